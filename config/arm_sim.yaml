@@ -1,0 +1,13 @@
+# arm_sim: the simulated hardware of the paper's 2-DOF antagonistic MR-clutch arm.
+# ROS 2 params-file format: `ros2 run mr_actuator_ros arm_sim --ros-args --params-file <copy>`.
+# The physics (clutches, fluid, hysteresis, sensors) lives in plant.yaml, with units and sources.
+arm_sim:
+  ros__parameters:
+    plant_config: ''            # path of the plant parameter YAML; '' = the shipped config/plant.yaml
+    mode: blocked               # blocked: outputs held against load cells (paper sec. V) | free: arm moves
+    motor_speed_rad_s: 0.0      # clutch input (motor) speed, rad/s; 0.0 = plant.yaml's value
+    seed: 0                     # seed of the sensor noise (-); the plant is deterministic for a seed
+    rate_hz: 1000.0             # step and publish rate, Hz (the paper's 2-DOF experiment: 1 kHz)
+    command_timeout_s: 0.05     # s without a current command on a clutch -> its coil current set to 0 A
+    max_catch_up_steps: 5       # steps the plant may take in one tick to stay on wall-clock time (-)
+    publish_ground_truth: true  # publish /mr_arm/ground_truth/effort (simulation-only truth)

@@ -1,0 +1,75 @@
+"""Reading the few fields the 1 kHz nodes need straight from serialized CDR bytes.
+
+The controller and simulator subscribe with ``raw=True`` (rclpy hands the callback ``bytes``):
+at 1 kHz per topic, building a Python message object per sample costs more than the control law.
+These helpers decode XCDR1 little/big-endian layouts of the ROS 2 messages used (pure Python,
+no rclpy); test/test_cdr.py checks them against rclpy's own serializer.
+"""
+from __future__ import annotations
+
+import struct
+
+_HEADER = struct.Struct('<iI')  # builtin_interfaces/Time: int32 sec, uint32 nanosec
+
+
+def _endian(buf: bytes) -> str:
+    # Encapsulation: 0x00 0x01 = CDR_LE, 0x00 0x00 = CDR_BE (the 2nd byte's low bit).
+    return '<' if buf[1] & 1 else '>'
+
+
+def _skip_header(buf: bytes, e: str) -> tuple[float, int]:
+    """Return (stamp_s, offset after std_msgs/Header) for a message starting with a Header."""
+    sec, nsec = struct.unpack_from(e + 'iI', buf, 4)
+    (slen,) = struct.unpack_from(e + 'I', buf, 12)
+    return sec + nsec * 1e-9, 16 + slen
+
+
+def _align(off: int, n: int) -> int:
+    # CDR alignment is relative to the start of the payload (after the 4-byte encapsulation).
+    rel = off - 4
+    return off + (-rel) % n
+
+
+def float64(buf: bytes) -> float:
+    """std_msgs/Float64 -> data."""
+    return struct.unpack_from(_endian(buf) + 'd', buf, 4)[0]
+
+
+def magnetic_field(buf: bytes) -> tuple[float, float, float, float]:
+    """sensor_msgs/MagneticField -> (stamp_s, x_t, y_t, z_t)."""
+    e = _endian(buf)
+    stamp, off = _skip_header(buf, e)
+    off = _align(off, 8)
+    x, y, z = struct.unpack_from(e + 'ddd', buf, off)
+    return stamp, x, y, z
+
+
+def _double_seq(buf: bytes, off: int, e: str) -> tuple[tuple[float, ...], int]:
+    off = _align(off, 4)
+    (n,) = struct.unpack_from(e + 'I', buf, off)
+    off += 4
+    if n == 0:
+        return (), off
+    off = _align(off, 8)
+    vals = struct.unpack_from(e + f'{n}d', buf, off)
+    return vals, off + 8 * n
+
+
+def joint_state(buf: bytes) -> tuple[float, list[str], tuple, tuple, tuple]:
+    """sensor_msgs/JointState -> (stamp_s, names, positions, velocities, efforts)."""
+    e = _endian(buf)
+    stamp, off = _skip_header(buf, e)
+    off = _align(off, 4)
+    (count,) = struct.unpack_from(e + 'I', buf, off)
+    off += 4
+    names = []
+    for _ in range(count):
+        off = _align(off, 4)
+        (slen,) = struct.unpack_from(e + 'I', buf, off)
+        off += 4
+        names.append(buf[off:off + slen - 1].decode())
+        off += slen
+    pos, off = _double_seq(buf, off, e)
+    vel, off = _double_seq(buf, off, e)
+    eff, off = _double_seq(buf, off, e)
+    return stamp, names, pos, vel, eff

@@ -1,0 +1,182 @@
+"""arm_sim: the simulated 2-DOF MR-clutch arm as ROS 2 hardware (thin shell over model.ArmPlant).
+
+Publishes at ``rate_hz`` (1 kHz):
+  /mr_arm/clutch/<clutch>/field   sensor_msgs/MagneticField  Hall reading, T (z = gap axis)
+  /joint_states                   sensor_msgs/JointState     joint1, joint2: position rad, velocity
+                                                             rad/s, effort = load cell N*m;
+                                                             motor: position, velocity (effort NaN)
+  /mr_arm/ground_truth/effort     sensor_msgs/JointState     simulation ground truth (evaluation only):
+                                                             true joint and clutch torques, N*m
+  /diagnostics                    diagnostic_msgs/DiagnosticArray, 1 Hz
+Subscribes:
+  /mr_arm/clutch/<clutch>/current_command  std_msgs/Float64  coil current, A. Non-finite: refused and
+      counted; outside the amplifier's range: clipped and counted; none for ``command_timeout_s``:
+      that coil goes to 0 A (as a hardware interface's command timeout would).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState, MagneticField
+from std_msgs.msg import Float64
+
+from mr_actuator_ros import cdr
+from mr_actuator_ros.config import ConfigError
+from mr_actuator_ros.model import CLUTCHES, ArmPlant, load_plant_params
+from mr_actuator_ros.nodes.common import declare_from_yaml, run, status
+
+SENSOR_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+TRUTH_NAMES = ['joint1', 'joint2'] + [f'{c}_clutch' for c in CLUTCHES]
+
+
+class ArmSim(Node):
+    def __init__(self):
+        super().__init__('arm_sim')
+        p = declare_from_yaml(self, 'arm_sim.yaml')
+        if p['mode'] not in ('blocked', 'free'):
+            raise ConfigError(f"arm_sim: parameter mode: must be 'blocked' or 'free', got {p['mode']!r}")
+        if not p['rate_hz'] > 0 or not p['command_timeout_s'] > 0:
+            raise ConfigError('arm_sim: rate_hz and command_timeout_s must be > 0')
+        params = load_plant_params(p['plant_config'] or None)
+        arm = params.arm
+        if p['motor_speed_rad_s'] != 0.0:
+            arm = dataclasses.replace(arm, motor_speed_rad_s=float(p['motor_speed_rad_s']))
+        self.dt_s = 1.0 / float(p['rate_hz'])
+        if abs(self.dt_s - arm.dt_s) > 1e-12:
+            arm = dataclasses.replace(arm, dt_s=self.dt_s)
+        self.plant = ArmPlant(arm, n=1, seed=int(p['seed']), mode=p['mode'])
+        self.limits_a = np.array([c.current_limit_a for c in arm.clutches])
+        self.timeout_s = float(p['command_timeout_s'])
+        self.max_catch_up = max(1, int(p['max_catch_up_steps']))
+        self.publish_truth = bool(p['publish_ground_truth'])
+
+        n = len(CLUTCHES)
+        self.command_a = np.zeros((1, n))
+        self.last_command_s = [-math.inf] * n
+        self.refused = [0] * n
+        self.clipped = [0] * n
+        self.timeouts = [0] * n
+        self.timed_out = [True] * n
+        self.overruns = 0
+        self.steps = 0
+
+        self.field_pubs = [self.create_publisher(MagneticField, f'/mr_arm/clutch/{c}/field',
+                                                 SENSOR_QOS) for c in CLUTCHES]
+        self.js_pub = self.create_publisher(JointState, '/joint_states', SENSOR_QOS)
+        self.truth_pub = self.create_publisher(JointState, '/mr_arm/ground_truth/effort', SENSOR_QOS)
+        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        for k, c in enumerate(CLUTCHES):
+            self.create_subscription(Float64, f'/mr_arm/clutch/{c}/current_command',
+                                     self._command_cb(k), SENSOR_QOS, raw=True)
+
+        self.field_msgs = []
+        sigma = self.plant.hall_noise_std_t()
+        for k, c in enumerate(CLUTCHES):
+            m = MagneticField()
+            m.header.frame_id = f'{c}_hall'
+            m.magnetic_field_covariance = [0.0] * 9
+            m.magnetic_field_covariance[8] = float(sigma[k]) ** 2  # z: the sensed (gap) axis
+            self.field_msgs.append(m)
+        self.js = JointState(name=['joint1', 'joint2', 'motor'])
+        self.truth = JointState(name=TRUTH_NAMES)
+
+        self.t0_wall = time.monotonic()
+        self.create_timer(self.dt_s, self._tick)
+        self.create_timer(1.0, self._diagnostics)
+        self.get_logger().info(f"arm_sim: mode={p['mode']} rate={p['rate_hz']:g} Hz "
+                               f'motor={arm.motor_speed_rad_s:g} rad/s seed={p["seed"]}')
+
+    def _command_cb(self, k: int):
+        limit = self.limits_a[k]
+        clutch = CLUTCHES[k]
+
+        def cb(raw: bytes):
+            value = cdr.float64(raw)
+            if not math.isfinite(value):
+                self.refused[k] += 1
+                self.get_logger().warn(f'{clutch}: refused non-finite current command {value}',
+                                       throttle_duration_sec=1.0)
+                return
+            if abs(value) > limit:
+                self.clipped[k] += 1
+                value = math.copysign(limit, value)
+            self.command_a[0, k] = value
+            self.last_command_s[k] = time.monotonic()
+            self.timed_out[k] = False
+        return cb
+
+    def _tick(self):
+        now = time.monotonic()
+        for k in range(len(CLUTCHES)):
+            if not self.timed_out[k] and now - self.last_command_s[k] > self.timeout_s:
+                self.timed_out[k] = True
+                self.timeouts[k] += 1
+                self.get_logger().warn(f'{CLUTCHES[k]}: no current command for '
+                                       f'{self.timeout_s:g} s, coil current set to 0 A')
+            if self.timed_out[k]:
+                self.command_a[0, k] = 0.0
+        # Stay on wall-clock time: take the steps that are due (the arm does not wait for us).
+        due = int((now - self.t0_wall) / self.dt_s) - self.steps
+        if due > self.max_catch_up:
+            self.overruns += 1
+            self.steps += due - self.max_catch_up
+            due = self.max_catch_up
+        for _ in range(max(1, due)):
+            self.plant.step(self.command_a)
+            self.steps += 1
+        self._publish()
+
+    def _publish(self):
+        stamp = self.get_clock().now().to_msg()
+        m = self.plant.measure()
+        for k, pub in enumerate(self.field_pubs):
+            msg = self.field_msgs[k]
+            msg.header.stamp = stamp
+            msg.magnetic_field.z = float(m.field_t[0, k])
+            pub.publish(msg)
+        js = self.js
+        js.header.stamp = stamp
+        js.position = [float(m.joint_pos_rad[0, 0]), float(m.joint_pos_rad[0, 1]),
+                       float(m.motor_pos_rad[0])]
+        js.velocity = [float(m.joint_vel_rad_s[0, 0]), float(m.joint_vel_rad_s[0, 1]),
+                       float(m.motor_vel_rad_s[0])]
+        js.effort = [float(m.load_cell_nm[0, 0]), float(m.load_cell_nm[0, 1]), math.nan]
+        self.js_pub.publish(js)
+        if self.publish_truth:
+            t = self.plant.truth()
+            self.truth.header.stamp = stamp
+            self.truth.effort = [float(t.joint_torque_nm[0, 0]), float(t.joint_torque_nm[0, 1])] + \
+                [float(x) for x in t.clutch_torque_nm[0]]
+            self.truth_pub.publish(self.truth)
+
+    def _diagnostics(self):
+        arr = DiagnosticArray()
+        arr.header.stamp = self.get_clock().now().to_msg()
+        sim_rt = self.steps * self.dt_s / max(time.monotonic() - self.t0_wall, 1e-9)
+        level = DiagnosticStatus.WARN if self.overruns else DiagnosticStatus.OK
+        arr.status.append(status('arm_sim: plant', 'arm_sim', level,
+                                 'overruns' if self.overruns else 'OK',
+                                 {'steps': self.steps, 'real_time_factor': sim_rt,
+                                  'overruns': self.overruns}))
+        for k, c in enumerate(CLUTCHES):
+            lvl = DiagnosticStatus.WARN if (self.timed_out[k] or self.refused[k]) else DiagnosticStatus.OK
+            msg = 'command timeout: coil at 0 A' if self.timed_out[k] else 'OK'
+            arr.status.append(status(f'arm_sim: clutch {c}', c, lvl, msg,
+                                     {'command_a': float(self.command_a[0, k]),
+                                      'refused_non_finite': self.refused[k],
+                                      'clipped': self.clipped[k], 'timeouts': self.timeouts[k]}))
+        self.diag_pub.publish(arr)
+
+
+def main(args=None) -> int:
+    return run(ArmSim, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

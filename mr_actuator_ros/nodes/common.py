@@ -1,0 +1,92 @@
+"""What every node of the package shares: parameter defaults from config/*.yaml, the spin loop,
+clean shutdown on SIGINT/SIGTERM, diagnostics helpers.
+
+Parameter defaults live in the shipped ``config/<node>.yaml`` in the ROS 2 params-file format
+(``<node_name>: ros__parameters: {...}``), so ``--ros-args --params-file`` with a copy of that file
+works as users expect, and the file is the single source of the defaults.
+"""
+from __future__ import annotations
+
+import signal
+import threading
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.executors import ExternalShutdownException
+
+from mr_actuator_ros.config import ConfigError, config_path, load_yaml
+
+
+def yaml_defaults(filename: str, node_name: str) -> dict:
+    """The ``ros__parameters`` mapping of ``node_name`` in the shipped ``config/<filename>``."""
+    path = config_path(filename)
+    data = load_yaml(path)
+    try:
+        params = data[node_name]['ros__parameters']
+    except (KeyError, TypeError) as exc:
+        raise ConfigError(f'{path}: {node_name}.ros__parameters: missing') from exc
+    if not isinstance(params, dict):
+        raise ConfigError(f'{path}: {node_name}.ros__parameters: must be a mapping')
+    return params
+
+
+def declare_from_yaml(node, filename: str, descriptions: dict | None = None) -> dict:
+    """Declare every parameter of the shipped YAML with its default; return {name: value}.
+
+    Overrides from ``--ros-args -p`` / ``--params-file`` apply as usual at declaration time.
+    """
+    descriptions = descriptions or {}
+    values = {}
+    for name, default in yaml_defaults(filename, node.get_name()).items():
+        desc = ParameterDescriptor(description=descriptions.get(name, ''))
+        values[name] = node.declare_parameter(name, default, desc).value
+    return values
+
+
+def run(node_factory, args=None) -> int:
+    """Create the node, spin it until SIGINT/SIGTERM or shutdown, then tear down cleanly.
+
+    Uses rclpy's EventsExecutor (``spin_once`` in a loop: measured here at a fraction of the
+    SingleThreadedExecutor's CPU at 1 kHz; its ``spin()`` does not stop on signals).
+    Returns the process exit code (0 on a clean stop).
+    """
+    from rclpy.experimental.events_executor import EventsExecutor
+
+    rclpy.init(args=args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    node = None
+    code = 0
+    try:
+        node = node_factory()
+        executor = EventsExecutor()
+        executor.add_node(node)
+        while not stop.is_set() and rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ConfigError as exc:
+        print(f'error: {exc}', flush=True)
+        code = 2
+    finally:
+        if node is not None:
+            close = getattr(node, 'close', None)
+            if close is not None:
+                close()
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return code
+
+
+def status(name: str, hardware_id: str, level, message: str, values: dict) -> DiagnosticStatus:
+    """A DiagnosticStatus (``level``: DiagnosticStatus.OK/WARN/ERROR/STALE) with key/values
+    formatted for humans (floats to 6 significant digits)."""
+    def fmt(v):
+        return f'{v:.6g}' if isinstance(v, float) else str(v)
+    return DiagnosticStatus(level=level if isinstance(level, bytes) else bytes([level]), name=name, hardware_id=hardware_id,
+                            message=message,
+                            values=[KeyValue(key=k, value=fmt(v)) for k, v in values.items()])
+

@@ -1,0 +1,75 @@
+"""torque_reference: publish one of the core's reference trajectories as a joint torque setpoint.
+
+Publishes std_msgs/Float64 (N*m) on ``/mr_arm/<joint>/torque_setpoint`` at ``rate_hz``, the value
+of the trajectory at the wall-clock time of each sample (t = 0 when the first subscriber is
+matched, if ``wait_for_subscriber``). The trajectories are those of
+``mr_actuator_ros.control.trajectories`` (the offline experiments use the same objects).
+"""
+from __future__ import annotations
+
+import time
+
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float64
+
+from mr_actuator_ros.config import ConfigError, Section
+from mr_actuator_ros.control import trajectories
+from mr_actuator_ros.nodes.common import declare_from_yaml, run
+
+TRAJECTORY_KEYS = ('type', 'amplitude_nm', 'offset_nm', 'frequency_hz', 'phase_rad', 'f_min_hz',
+                   'f_max_hz', 'n_freq', 'times_s', 'levels_nm', 't0_s', 't1_s', 'v0_nm',
+                   'v1_nm', 'value_nm')
+
+
+def trajectory_from_parameters(p: dict):
+    """The trajectory named by the node's parameters (or by its ``scenario``)."""
+    if p['scenario']:
+        from mr_actuator_ros.experiments.scenarios import load_scenario
+        return load_scenario(p['scenario']).reference
+    data = {k: (list(p[k]) if isinstance(p[k], (list, tuple)) else p[k]) for k in TRAJECTORY_KEYS}
+    return trajectories.from_config(Section(data, '', 'torque_reference parameters'))
+
+
+class TorqueReference(Node):
+    def __init__(self):
+        super().__init__('torque_reference')
+        p = declare_from_yaml(self, 'torque_reference.yaml')
+        if p['joint'] not in ('joint1', 'joint2'):
+            raise ConfigError(f"torque_reference: joint must be joint1 or joint2, got {p['joint']!r}")
+        if not p['rate_hz'] > 0:
+            raise ConfigError('torque_reference: rate_hz must be > 0')
+        self.trajectory = trajectory_from_parameters(p)
+        self.duration_s = float(p['duration_s'])
+        self.wait = bool(p['wait_for_subscriber'])
+        topic = f"/mr_arm/{p['joint']}/torque_setpoint"
+        self.pub = self.create_publisher(
+            Float64, topic, QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        self.msg = Float64()
+        self.t0 = None
+        self.samples = 0
+        self.create_timer(1.0 / float(p['rate_hz']), self._tick)
+        self.get_logger().info(f'torque_reference: {self.trajectory} on {topic} at '
+                               f"{p['rate_hz']:g} Hz")
+
+    def _tick(self):
+        now = time.monotonic()
+        if self.t0 is None:
+            if self.wait and self.pub.get_subscription_count() == 0:
+                return
+            self.t0 = now
+            self.get_logger().info('torque_reference: trajectory started (t = 0)')
+        t = now - self.t0
+        if self.duration_s > 0 and t > self.duration_s:
+            t = self.duration_s
+        self.msg.data = float(self.trajectory(t)[0])
+        self.pub.publish(self.msg)
+        self.samples += 1
+
+
+def main(args=None) -> int:
+    return run(TorqueReference, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

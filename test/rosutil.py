@@ -1,0 +1,87 @@
+"""Test helpers for ROS tests: a fresh domain, an in-process probe node, installed executables.
+
+Each test gets its own ROS domain (``ProcessSet`` picks one; the probe's rclpy context is initialised
+with the same id), discovery limited to localhost, and every process it starts is ended by its pid.
+"""
+from __future__ import annotations
+
+import os
+import time
+
+import pytest
+
+import rclpy  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+
+from mr_actuator_ros.experiments.processes import ProcessSet, executable  # noqa: E402
+
+
+def installed() -> bool:
+    try:
+        executable('arm_sim')
+        return True
+    except Exception:  # noqa: BLE001
+        return False
+
+
+needs_install = pytest.mark.skipif(
+    not installed() and not os.environ.get('CI'),
+    reason='package not built: run `make test` (colcon install + AMENT_PREFIX_PATH)')
+
+
+class RosProbe:
+    """A node in the test process on the ProcessSet's domain, collecting messages per topic."""
+
+    def __init__(self, procs: ProcessSet):
+        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+        self.ctx = rclpy.Context()
+        self.ctx.init(domain_id=procs.domain_id)
+        self.node = Node('test_probe', context=self.ctx)
+        self.executor = SingleThreadedExecutor(context=self.ctx)
+        self.executor.add_node(self.node)
+        self.msgs: dict[str, list] = {}
+        self.times: dict[str, list] = {}
+
+    def collect(self, msg_type, topic: str, depth: int = 100):
+        self.msgs[topic] = []
+        self.times[topic] = []
+
+        def cb(msg):
+            self.msgs[topic].append(msg)
+            self.times[topic].append(time.monotonic())
+        self.node.create_subscription(msg_type, topic, cb, depth)
+        return self.msgs[topic]
+
+    def publisher(self, msg_type, topic: str):
+        return self.node.create_publisher(msg_type, topic, 10)
+
+    def spin_for(self, seconds: float):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.01)
+
+    def spin_until(self, predicate, timeout_s: float) -> bool:
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            if predicate():
+                return True
+            self.executor.spin_once(timeout_sec=0.01)
+        return bool(predicate())
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self.ctx.shutdown()
+
+
+@pytest.fixture
+def ros(tmp_path):
+    """(ProcessSet, RosProbe) on a fresh domain; everything ended afterwards."""
+    procs = ProcessSet(log_dir=tmp_path / 'logs')
+    probe = RosProbe(procs)
+    try:
+        yield procs, probe
+    finally:
+        procs.close()
+        probe.close()
