@@ -23,10 +23,14 @@ TRAJECTORY_KEYS = ('type', 'amplitude_nm', 'offset_nm', 'frequency_hz', 'phase_r
 
 
 def trajectory_from_parameters(p: dict):
-    """The trajectory named by the node's parameters (or by its ``scenario``)."""
+    """The trajectory named by the node's parameters (or by its ``scenario``: that scenario's
+    reference for ``joint``)."""
     if p['scenario']:
-        from mr_actuator_ros.experiments.scenarios import load_scenario
-        return load_scenario(p['scenario']).reference
+        from mr_actuator_ros.experiments.scenarios import get_scenario
+        scenario = get_scenario(p['scenario'])
+        if scenario.plant != 'arm':
+            raise ConfigError(f"torque_reference: scenario {p['scenario']!r} is not an arm scenario")
+        return scenario.reference if p['joint'] == 'joint1' else scenario.joint2_reference
     data = {k: (list(p[k]) if isinstance(p[k], (list, tuple)) else p[k]) for k in TRAJECTORY_KEYS}
     return trajectories.from_config(Section(data, '', 'torque_reference parameters'))
 

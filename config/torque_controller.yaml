@@ -1,0 +1,22 @@
+# torque_controller: one torque loop per MR clutch at control_rate_hz (ROS 2 params-file format).
+# The controllers' structure and priors are in controller.yaml; geometry and the datasheet fluid
+# curve (all the controller knows of the clutch) in plant.yaml; tuned PID gains in pid_gains.yaml.
+torque_controller:
+  ros__parameters:
+    mode: adaptive              # adaptive (paper sec. IV, no torque sensor) | pid (load-cell feedback)
+    control_rate_hz: 1000.0     # Hz: the paper's 2-DOF experiment ran its loops at 1 kHz
+    field_timeout_s: 0.02       # s: a field sample older than this is stale -> that loop commands 0 A, ERROR
+    setpoint_timeout_s: 0.0     # s: no setpoint for this long -> joint setpoint back to 0 N*m; 0 = hold the last
+    plant_config: ''            # plant.yaml path ('' = shipped): clutch geometry p1, p2 and the datasheet fluid curve
+    controller_config: ''       # controller.yaml path ('' = shipped)
+    pid_gains_file: ''          # pid_gains.yaml path ('' = shipped; written by `mr_arm tune-pid`)
+    pid_scenario: 2dof_sine_1hz # which tuned gain set of pid_gains.yaml the PID starts with
+    state_publish_divider: 1    # publish controller_state every N control ticks (-), 1 = every tick
+    # Gains settable at run time (`ros2 param set`); a negative gain or a NaN is refused.
+    # -1.0 = take the value from controller.yaml / pid_gains.yaml.
+    a_per_s: -1.0               # 1/s, eq. 12 error gain a
+    nu: -1.0                    # eq. 15 adaptation gain nu (units in controller.yaml)
+    kappa: -1.0                 # eq. 16 adaptation gain kappa (units in controller.yaml)
+    kp_a_per_nm: -1.0           # A/(N*m), PID proportional gain
+    ki_a_per_nm_s: -1.0         # A/(N*m*s), PID integral gain
+    kd_a_s_per_nm: -1.0         # A*s/(N*m), PID derivative gain

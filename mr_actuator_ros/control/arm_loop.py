@@ -1,0 +1,143 @@
+"""ArmTorqueLoop: one control tick of the 2-DOF arm, from joint setpoints to coil currents.
+
+    joint setpoints (n,2) --SetpointPrefilter--> (T_d, dT_d/dt) per joint
+                          --JointTorqueAllocator--> desired clutch torques (n,3) and derivatives
+                          --3 clutch loops (adaptive eq. 12, or PID on the load cells)--> currents
+
+The torque_controller node and the offline runner both drive this object one sample at a time,
+so the ROS experiment and the offline experiment run the same code. Lanes: clutch k of arm j is
+lane 3*j + k of the batched controller (CLUTCHES order joint1_pos, joint1_neg, joint2).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .adaptive import _C_A, _C_KAPPA, _C_NU, AdaptiveController
+from .allocator import JointTorqueAllocator
+from .pid import PidController, PidGains
+from .prefilter import SetpointPrefilter
+
+MODES = ('adaptive', 'pid')
+
+
+class ArmTorqueLoop:
+    """Batched (n arms) torque control of the arm's three clutches.
+
+    ``arm`` is model.ArmParams (geometry p1/p2, the DATASHEET fluid, current limits, spring);
+    ``ctrl`` is control.ControllerParams for the arm; ``pid_gains`` a PidGains (mode 'pid').
+    """
+
+    def __init__(self, mode: str, arm, ctrl, dt_s: float, n: int = 1,
+                 pid_gains: PidGains | None = None):
+        if mode not in MODES:
+            raise ValueError(f"mode: must be one of {MODES}, got {mode!r}")
+        self.mode = mode
+        self.n = int(n)
+        self.dt_s = float(dt_s)
+        clutches = arm.clutches
+        lanes = 3 * self.n
+        p1 = np.tile([c.p1_m3 for c in clutches], self.n)
+        p2 = np.tile([c.p2_nm_s for c in clutches], self.n)
+        limit = np.tile([c.current_limit_a for c in clutches], self.n)
+        fluid = clutches[0].fluid_datasheet
+        self.spring_torque_nm = float(arm.spring_torque_nm)
+        self.prefilter = SetpointPrefilter(ctrl.prefilter, self.dt_s, n=2 * self.n)
+        capacity = [c.capacity_datasheet_nm for c in clutches]
+        self.allocator = JointTorqueAllocator(ctrl.allocator, self.spring_torque_nm, capacity,
+                                              n=self.n)
+        if mode == 'adaptive':
+            self.controller = AdaptiveController(ctrl.adaptive, p1, p2, fluid, self.dt_s,
+                                                 n=lanes, current_limit_a=limit)
+        else:
+            if pid_gains is None:
+                raise ValueError("mode 'pid' needs pid_gains (config/pid_gains.yaml)")
+            gains = PidGains(*(np.repeat(np.broadcast_to(np.asarray(g, float), (self.n,)), 3)
+                               for g in (pid_gains.kp_a_per_nm, pid_gains.ki_a_per_nm_s,
+                                         pid_gains.kd_a_s_per_nm)))
+            self.controller = PidController(gains, p1, p2, fluid, self.dt_s, limit, n=lanes,
+                                            settings=ctrl.pid)
+        self.joint_des_nm = np.zeros((self.n, 2))
+        self.joint_des_dot_nm_s = np.zeros((self.n, 2))
+        self.clutch_des_nm = np.zeros((self.n, 3))
+        self.clipped = np.zeros((self.n, 3), dtype=bool)
+
+    def reset(self):
+        """Adapted parameters back to their priors (adaptive), integrators cleared (PID)."""
+        self.controller.reset()
+
+    def set_gains(self, **gains):
+        """Change gains at run time: a_per_s, nu, kappa (adaptive) or kp_a_per_nm,
+        ki_a_per_nm_s, kd_a_s_per_nm (PID); values validated by the caller (finite, >= 0)."""
+        c = self.controller
+        slots = ({'a_per_s': _C_A, 'nu': _C_NU, 'kappa': _C_KAPPA} if self.mode == 'adaptive'
+                 else {'kp_a_per_nm': 'kp', 'ki_a_per_nm_s': 'ki', 'kd_a_s_per_nm': 'kd'})
+        for name, value in gains.items():
+            if name not in slots:
+                raise ValueError(f'{name}: not a gain of the {self.mode} controller')
+            if self.mode == 'adaptive':
+                c._cfg[slots[name]] = float(value)
+            else:
+                getattr(c, slots[name])[:] = float(value)
+
+    def step(self, setpoint_nm, field_t, slip_rad_s, load_cell_nm=None, hold=None) -> np.ndarray:
+        """One sample. setpoint_nm (n,2) joint torques; field_t, slip_rad_s (n,3); load_cell_nm
+        (n,2) (PID only); hold (n,3) bool: lanes whose sensor data is stale — they command 0 A
+        and do not adapt or integrate (their error is taken as zero). Returns the (n,3) current
+        commands, A (a view: copy to keep)."""
+        y, dy = self.prefilter.step(np.asarray(setpoint_nm, dtype=np.float64).reshape(-1))
+        self.joint_des_nm[:] = y.reshape(self.n, 2)
+        self.joint_des_dot_nm_s[:] = dy.reshape(self.n, 2)
+        td, tdd, clip = self.allocator.allocate(self.joint_des_nm[:, 0],
+                                                self.joint_des_dot_nm_s[:, 0],
+                                                self.joint_des_nm[:, 1],
+                                                self.joint_des_dot_nm_s[:, 1])
+        self.clutch_des_nm[:] = td
+        self.clipped[:] = clip
+        b = np.abs(np.asarray(field_t, dtype=np.float64)).reshape(-1)
+        w = np.asarray(slip_rad_s, dtype=np.float64).reshape(-1)
+        td, tdd = td.reshape(-1), tdd.reshape(-1)
+        held = None
+        if hold is not None and np.any(hold):
+            held = np.asarray(hold, dtype=bool).reshape(-1)
+            td, tdd = td.copy(), tdd.copy()
+            tdd[held] = 0.0
+        if self.mode == 'adaptive':
+            if held is not None:    # e_T = 0 on held lanes: eq. 15/16 rates vanish
+                td[held] = self.controller.estimate_nm[held]
+            i = self.controller.step(b, w, td, tdd)
+        else:
+            if load_cell_nm is None:
+                raise ValueError("mode 'pid' needs the load-cell torques")
+            meas = JointTorqueAllocator.clutch_measured_from_joint(
+                td.reshape(self.n, 3), np.asarray(load_cell_nm, dtype=np.float64).reshape(self.n, 2),
+                self.joint_des_nm, self.spring_torque_nm).reshape(-1)
+            if held is not None:    # e = 0 on held lanes: no integration
+                meas[held] = td[held]
+            i = self.controller.step(meas, w, td, tdd)
+        if held is not None:
+            i[held] = 0.0
+        return i.reshape(self.n, 3)
+
+    # Logged state, per clutch (n,3)
+    @property
+    def current_a(self) -> np.ndarray:
+        return self.controller.current_a.reshape(self.n, 3)
+
+    @property
+    def saturated(self) -> np.ndarray:
+        return self.controller.saturated.reshape(self.n, 3)
+
+    @property
+    def estimate_nm(self) -> np.ndarray:
+        """Sensorless torque estimate of eq. 6 (adaptive), NaN for the PID."""
+        if self.mode == 'adaptive':
+            return self.controller.estimate_nm.reshape(self.n, 3)
+        return np.full((self.n, 3), np.nan)
+
+    @property
+    def parameters(self) -> tuple[np.ndarray, np.ndarray]:
+        """(v_hat (n,3), alpha (n,3,m+1)) of the adaptive loops; empty arrays for the PID."""
+        if self.mode == 'adaptive':
+            c = self.controller
+            return c.v_hat.reshape(self.n, 3), c.alpha.reshape(self.n, 3, -1)
+        return np.zeros((self.n, 3)), np.zeros((self.n, 3, 0))

@@ -1,0 +1,268 @@
+"""torque_controller: one torque loop per MR clutch at 1 kHz (thin shell over control.ArmTorqueLoop).
+
+Subscribes (raw CDR, parsed without building message objects):
+  /mr_arm/clutch/<clutch>/field          sensor_msgs/MagneticField  T
+  /joint_states                          sensor_msgs/JointState     joint and motor velocities (slip),
+                                                                    load-cell efforts (PID mode)
+  /mr_arm/joint1/torque_setpoint,
+  /mr_arm/joint2/torque_setpoint         std_msgs/Float64           N*m (non-finite: refused)
+Publishes:
+  /mr_arm/clutch/<clutch>/current_command   std_msgs/Float64  A, every tick
+  /mr_arm/clutch/<clutch>/controller_state  sensor_msgs/JointState used as a stamped named array:
+      name = torque_desired, torque_estimate, error, current_command, v_hat, alpha_0..alpha_m;
+      position = the values (N*m, N*m, N*m, A, A*s/T, T/s per T^i)
+  /diagnostics                              per loop: rate, period jitter, field age, saturation
+Service: ~/reset_adaptation (std_srvs/Trigger): adapted parameters back to their priors.
+
+One timer serves the three loops in a fixed order (joint1_pos, joint1_neg, joint2): the loops
+share one batched kernel call, one sample of every sensor, and a third of the timer callbacks of
+a timer-per-loop layout (README: measured figures).
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState, MagneticField
+from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
+
+from mr_actuator_ros import cdr
+from mr_actuator_ros.config import ConfigError
+from mr_actuator_ros.control import load_controller_params, load_pid_gains
+from mr_actuator_ros.control.arm_loop import MODES, ArmTorqueLoop
+from mr_actuator_ros.loop_stats import LoopStats
+from mr_actuator_ros.model import CLUTCHES, load_plant_params
+from mr_actuator_ros.nodes.common import declare_from_yaml, run, status
+
+QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+ADAPTIVE_GAINS = ('a_per_s', 'nu', 'kappa')
+PID_GAINS = ('kp_a_per_nm', 'ki_a_per_nm_s', 'kd_a_s_per_nm')
+
+
+class TorqueController(Node):
+    def __init__(self):
+        super().__init__('torque_controller')
+        p = declare_from_yaml(self, 'torque_controller.yaml')
+        self.p = p
+        if p['mode'] not in MODES:
+            raise ConfigError(f"torque_controller: mode must be one of {MODES}, got {p['mode']!r}")
+        for key in ('control_rate_hz', 'field_timeout_s'):
+            if not (math.isfinite(p[key]) and p[key] > 0):
+                raise ConfigError(f'torque_controller: {key} must be > 0, got {p[key]}')
+        self.dt_s = 1.0 / p['control_rate_hz']
+        self.arm = load_plant_params(p['plant_config'] or None).arm
+        self.ctrl = load_controller_params(p['controller_config'] or None, plant='arm')
+        self.loop = self._make_loop(p['mode'])
+        self.field_timeout_s = float(p['field_timeout_s'])
+        self.setpoint_timeout_s = float(p['setpoint_timeout_s'])
+        self.divider = max(1, int(p['state_publish_divider']))
+
+        nc = len(CLUTCHES)
+        self.field_t = np.zeros((1, nc))
+        self.field_rx_s = [-math.inf] * nc
+        self.slip = np.zeros((1, nc))
+        self.load_cell = np.zeros((1, 2))
+        self.setpoint = np.zeros((1, 2))
+        self.setpoint_rx_s = [-math.inf, -math.inf]
+        self.refused_setpoints = 0
+        self.js_index = None
+        self.stale = [True] * nc
+        self.hold = np.zeros((1, nc), dtype=bool)
+        self.ticks = 0
+        self.stats = [LoopStats() for _ in CLUTCHES]
+
+        for k, c in enumerate(CLUTCHES):
+            self.create_subscription(MagneticField, f'/mr_arm/clutch/{c}/field', self._field_cb(k), QOS, raw=True)
+        self.create_subscription(JointState, '/joint_states', self._js_cb, QOS, raw=True)
+        for j, joint in enumerate(('joint1', 'joint2')):
+            self.create_subscription(Float64, f'/mr_arm/{joint}/torque_setpoint',
+                                     self._setpoint_cb(j), QOS, raw=True)
+        self.cmd_pubs = [self.create_publisher(Float64, f'/mr_arm/clutch/{c}/current_command', QOS)
+                         for c in CLUTCHES]
+        self.state_pubs = [self.create_publisher(JointState, f'/mr_arm/clutch/{c}/controller_state',
+                                                 QOS) for c in CLUTCHES]
+        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.cmd_msg = Float64()
+        m = self.ctrl.adaptive.m
+        self.state_names = (['torque_desired', 'torque_estimate', 'error', 'current_command',
+                             'v_hat'] + [f'alpha_{i}' for i in range(m + 1)])
+        self.state_msgs = [JointState(name=list(self.state_names)) for _ in CLUTCHES]
+        self.create_service(Trigger, '~/reset_adaptation', self._reset_cb)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.create_timer(self.dt_s, self._tick)
+        self.create_timer(1.0, self._diagnostics)
+        self.get_logger().info(f"torque_controller: mode={p['mode']} at {p['control_rate_hz']:g} Hz")
+
+    # ------------------------------------------------------------------ construction, parameters
+    def _make_loop(self, mode: str) -> ArmTorqueLoop:
+        gains = None
+        if mode == 'pid':
+            gains = load_pid_gains(self.p['pid_scenario'], self.p['pid_gains_file'] or None)
+        loop = ArmTorqueLoop(mode, self.arm, self.ctrl, self.dt_s, n=1, pid_gains=gains)
+        overrides = {k: self.p[k] for k in ADAPTIVE_GAINS + PID_GAINS if self.p[k] >= 0}
+        loop.set_gains(**{k: v for k, v in overrides.items()
+                          if k in (ADAPTIVE_GAINS if mode == 'adaptive' else PID_GAINS)})
+        return loop
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        changes = {}
+        for prm in params:
+            name, value = prm.name, prm.value
+            if name in ADAPTIVE_GAINS + PID_GAINS:
+                if not isinstance(value, (int, float)) or isinstance(value, bool) or \
+                        not math.isfinite(value) or value < 0:
+                    return SetParametersResult(successful=False,
+                                               reason=f'{name}: must be a finite number >= 0, got {value!r}')
+                if name == 'a_per_s' and value == 0:
+                    return SetParametersResult(successful=False, reason='a_per_s: must be > 0 (eq. 12)')
+                changes[name] = float(value)
+            elif name == 'mode':
+                if value not in MODES:
+                    return SetParametersResult(successful=False,
+                                               reason=f'mode: must be one of {MODES}, got {value!r}')
+            elif name in ('control_rate_hz', 'plant_config', 'controller_config'):
+                return SetParametersResult(successful=False,
+                                           reason=f'{name}: set at start-up only (restart the node)')
+        for prm in params:
+            if prm.name == 'mode' and prm.value != self.loop.mode:
+                try:
+                    self.loop = self._make_loop(prm.value)
+                except (ConfigError, ValueError) as exc:
+                    return SetParametersResult(successful=False, reason=str(exc))
+                self.get_logger().info(f'torque_controller: mode switched to {prm.value}')
+        mine = ADAPTIVE_GAINS if self.loop.mode == 'adaptive' else PID_GAINS
+        self.loop.set_gains(**{k: v for k, v in changes.items() if k in mine})
+        for prm in params:
+            self.p[prm.name] = prm.value
+        return SetParametersResult(successful=True)
+
+    def _reset_cb(self, request, response):
+        self.loop.reset()
+        response.success = True
+        response.message = f'{self.loop.mode}: parameters reset to their priors'
+        return response
+
+    # ------------------------------------------------------------------ inputs
+    def _field_cb(self, k: int):
+        def cb(raw: bytes):
+            _, _, _, z = cdr.magnetic_field(raw)
+            if math.isfinite(z):
+                self.field_t[0, k] = z
+                self.field_rx_s[k] = time.monotonic()
+        return cb
+
+    def _js_cb(self, raw: bytes):
+        _, names, _, vel, eff = cdr.joint_state(raw)
+        if self.js_index is None or len(names) != len(self.js_index[3]) or \
+                names != self.js_index[3]:
+            try:
+                self.js_index = (names.index('joint1'), names.index('joint2'),
+                                 names.index('motor'), names)
+            except ValueError:
+                self.get_logger().error(f'/joint_states without joint1/joint2/motor: {names}',
+                                        throttle_duration_sec=5.0)
+                self.js_index = None
+                return
+        i1, i2, im, _ = self.js_index
+        wm, q1, q2 = vel[im], vel[i1], vel[i2]
+        self.slip[0, 0] = wm - q1
+        self.slip[0, 1] = wm + q1
+        self.slip[0, 2] = wm - q2
+        if len(eff) > max(i1, i2):
+            self.load_cell[0, 0] = eff[i1]
+            self.load_cell[0, 1] = eff[i2]
+
+    def _setpoint_cb(self, j: int):
+        joint = ('joint1', 'joint2')[j]
+
+        def cb(raw: bytes):
+            value = cdr.float64(raw)
+            if not math.isfinite(value):
+                self.refused_setpoints += 1
+                self.get_logger().error(f'{joint}: refused non-finite torque setpoint {value}',
+                                        throttle_duration_sec=1.0)
+                return
+            self.setpoint[0, j] = value
+            self.setpoint_rx_s[j] = time.monotonic()
+        return cb
+
+    # ------------------------------------------------------------------ the 1 kHz tick
+    def _tick(self):
+        now = time.monotonic()
+        if self.setpoint_timeout_s > 0:
+            for j in (0, 1):
+                if now - self.setpoint_rx_s[j] > self.setpoint_timeout_s:
+                    self.setpoint[0, j] = 0.0
+        hold = self.hold
+        for k in range(len(CLUTCHES)):
+            stale = now - self.field_rx_s[k] > self.field_timeout_s
+            if stale and not self.stale[k]:
+                self.get_logger().error(f'{CLUTCHES[k]}: field data stale (> '
+                                        f'{self.field_timeout_s:g} s): commanding 0 A')
+            elif self.stale[k] and not stale:
+                self.get_logger().info(f'{CLUTCHES[k]}: field data fresh again')
+            self.stale[k] = stale
+            hold[0, k] = stale
+        current = self.loop.step(self.setpoint, self.field_t, self.slip, self.load_cell, hold=hold)
+        msg = self.cmd_msg
+        for k, pub in enumerate(self.cmd_pubs):
+            msg.data = float(current[0, k])
+            pub.publish(msg)
+        self.ticks += 1
+        sat = self.loop.saturated
+        for k, st in enumerate(self.stats):
+            st.tick(now, now - self.field_rx_s[k], bool(sat[0, k]))
+        if self.ticks % self.divider == 0:
+            self._publish_state(current)
+
+    def _publish_state(self, current):
+        stamp = self.get_clock().now().to_msg()
+        loop = self.loop
+        des, est = loop.clutch_des_nm[0], loop.estimate_nm[0]
+        v_hat, alpha = loop.parameters
+        m1 = len(self.state_names) - 5
+        for k, pub in enumerate(self.state_pubs):
+            msg = self.state_msgs[k]
+            msg.header.stamp = stamp
+            a = list(alpha[0, k]) if alpha.shape[-1] else [math.nan] * m1
+            msg.position = [float(des[k]), float(est[k]), float(des[k] - est[k]),
+                            float(current[0, k]), float(v_hat[0, k])] + [float(x) for x in a]
+            pub.publish(msg)
+
+    # ------------------------------------------------------------------ diagnostics
+    def _diagnostics(self):
+        arr = DiagnosticArray()
+        arr.header.stamp = self.get_clock().now().to_msg()
+        for k, c in enumerate(CLUTCHES):
+            s = self.stats[k].summary()
+            if self.stale[k]:
+                level, text = DiagnosticStatus.ERROR, 'field data stale: commanding 0 A'
+            elif s.get('saturated_fraction', 0.0) > 0.5:
+                level, text = DiagnosticStatus.WARN, 'current saturated'
+            else:
+                level, text = DiagnosticStatus.OK, 'OK'
+            values = {'mode': self.loop.mode, 'rate_hz': s.get('rate_hz', 0.0),
+                      'period_p50_s': s.get('period_p50_s', math.nan),
+                      'period_p99_s': s.get('period_p99_s', math.nan),
+                      'period_max_s': s.get('period_max_s', math.nan),
+                      'jitter_s': s.get('jitter_s', math.nan),
+                      'field_age_p50_s': s.get('age_p50_s', math.nan),
+                      'field_age_p99_s': s.get('age_p99_s', math.nan),
+                      'saturated_fraction': s.get('saturated_fraction', 0.0),
+                      'refused_setpoints': self.refused_setpoints}
+            arr.status.append(status(f'torque_controller: loop {c}', c, level, text, values))
+        self.diag_pub.publish(arr)
+
+
+def main(args=None) -> int:
+    return run(TorqueController, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
