@@ -1,0 +1,104 @@
+"""The plant's numba kernel: one sample period of a batch of n arms (or benches).
+
+One code path for n = 1 and batches. Per internal substep (dt / nsub) and per clutch:
+amplifier (first-order current loop, clipped command), eq. 1-2 + Jiles-Atherton
+(model/hysteresis.py), eq. 5 torque (model/clutch.py); in free mode the planar two-link
+arm dynamics (model/arm.py) under the joint torques. In blocked mode the joints are held and
+torque is evaluated once at the end of the sample (it does not feed back).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .clutch import clutch_dtorque_dslip, clutch_torque
+from .fluid import fluid_tau_row
+from .hysteresis import magnetic_substep
+from .arm import arm_accel
+
+# mech array layout (arm): see arm.pack_mech
+
+
+@njit(cache=True, fastmath=True)
+def plant_step(icmd, cur, hx, he, mirr, bfield, torque, q, qd, mpos, tauj,
+               cpar, b_grid, tau_tab, dtau_tab, cjoint, cdir, spring, mech,
+               motor_speed, dt, nsub, free):
+    """Advance all n plants by ``dt`` with ``nsub`` substeps; arrays are updated in place.
+
+    icmd (n,nc) A commands; cur, hx, he, mirr, bfield, torque (n,nc) clutch states/outputs;
+    q, qd, tauj (n,nj); mpos (n,); cpar (nc,12); tau_tab, dtau_tab (nc,G) true fluid tables on
+    b_grid (G,); cjoint (nc,) int joint of each clutch; cdir (nc,) +-1; spring (nj,) N*m
+    constant opposing torques; mech: arm parameters (free mode, nj = 2).
+    """
+    n, nc = icmd.shape
+    nj = q.shape[1]
+    dts = dt / nsub
+    amp_decay = np.empty(nc)
+    amp_mean = np.empty(nc)
+    for c in range(nc):
+        x = 2.0 * math.pi * cpar[c, 2] * dts
+        amp_decay[c] = math.exp(-x)
+        # the mean of i over the substep is i_old + amp_mean*(i_new - i_old) (exact exponential)
+        amp_mean[c] = (1.0 / (1.0 - amp_decay[c]) - 1.0 / x) if x > 1e-6 else 0.5
+    b0 = b_grid[0]
+    inv_step = 1.0 / (b_grid[1] - b_grid[0])
+    for p in range(n):
+        for s in range(nsub):
+            for c in range(nc):
+                # amplifier: first-order current loop, exact for the held (ZOH) command
+                ic = icmd[p, c]
+                lim = cpar[c, 1]
+                if ic > lim:
+                    ic = lim
+                elif ic < -lim:
+                    ic = -lim
+                i_old = cur[p, c]
+                i_new = ic + (i_old - ic) * amp_decay[c]
+                cur[p, c] = i_new
+                # eq. 1: applied field, at the substep's mean current (second order in dts)
+                h_app = cpar[c, 0] * (i_old + amp_mean[c] * (i_new - i_old))
+                hx[p, c], he[p, c], mirr[p, c], bfield[p, c] = magnetic_substep(
+                    h_app, hx[p, c], he[p, c], mirr[p, c], cpar[c, 3], cpar[c, 4], cpar[c, 5],
+                    cpar[c, 6], cpar[c, 7], cpar[c, 8], dts)
+            if free:
+                t0 = -spring[0]
+                t1 = -spring[1]
+                d0 = 0.0
+                d1 = 0.0
+                qd0 = qd[p, 0]
+                qd1 = qd[p, 1]
+                for c in range(nc):
+                    j = cjoint[c]
+                    w = motor_speed - cdir[c] * (qd0 if j == 0 else qd1)
+                    ty = fluid_tau_row(bfield[p, c], b0, inv_step, tau_tab, c)
+                    t = cdir[c] * clutch_torque(ty, w, cpar[c, 9], cpar[c, 10], cpar[c, 11])
+                    # d(joint torque)/d(joint velocity) = -dT/dw (for both directions)
+                    dd = clutch_dtorque_dslip(ty, w, cpar[c, 9], cpar[c, 10], cpar[c, 11])
+                    if j == 0:
+                        t0 += t
+                        d0 += dd
+                    else:
+                        t1 += t
+                        d1 += dd
+                # linearly implicit in the clutch damping (stiff when a clutch locks, slip ~ 0)
+                a1, a2 = arm_accel(q[p, 0], q[p, 1], qd0, qd1, t0, t1, mech, d0 * dts, d1 * dts)
+                # semi-implicit (symplectic) Euler
+                qd0 += a1 * dts
+                qd1 += a2 * dts
+                qd[p, 0] = qd0
+                qd[p, 1] = qd1
+                q[p, 0] += qd0 * dts
+                q[p, 1] += qd1 * dts
+        mpos[p] += motor_speed * dt
+        # outputs at the end of the sample
+        for j in range(nj):
+            tauj[p, j] = -spring[j]
+        for c in range(nc):
+            j = cjoint[c]
+            w = motor_speed - cdir[c] * qd[p, j]
+            ty = fluid_tau_row(bfield[p, c], b0, inv_step, tau_tab, c)
+            t = clutch_torque(ty, w, cpar[c, 9], cpar[c, 10], cpar[c, 11])
+            torque[p, c] = t
+            tauj[p, j] += cdir[c] * t

@@ -1,0 +1,222 @@
+"""The 2-DOF arm and the 1-DOF bench: torque signs, joint torques, sensors, free dynamics,
+determinism and integration convergence."""
+import dataclasses
+
+import numpy as np
+import pytest
+
+from mr_actuator_ros.model import (CLUTCHES, ArmPlant, BenchPlant, clutch_slip,
+                                   kinetic_energy_j, load_plant_params)
+
+
+@pytest.fixture(scope='module')
+def params():
+    return load_plant_params()
+
+
+def run(plant, cmds):
+    tr = []
+    for c in cmds:
+        plant.step(c)
+        tr.append(plant.truth())
+    return tr
+
+
+def test_clutch_slip_frames():
+    w = clutch_slip(20.0, np.array([[1.0, -2.0]]))
+    assert w.shape == (1, 3)
+    np.testing.assert_allclose(w, [[19.0, 21.0, 22.0]])
+
+
+def test_torque_sign_follows_slip(params):
+    out = {}
+    for w in (-20.0, -0.05, 0.0, 0.05, 20.0):
+        arm = dataclasses.replace(params.arm, motor_speed_rad_s=w)
+        p = ArmPlant(arm, n=1, seed=0)
+        run(p, [np.full(3, 2.0)] * 300)
+        out[w] = p.truth().clutch_torque_nm[0]
+    assert np.all(out[20.0] > 1.0) and np.all(out[-20.0] < -1.0)
+    np.testing.assert_allclose(out[-20.0], -out[20.0], rtol=1e-9)
+    np.testing.assert_allclose(out[0.0], 0.0, atol=1e-12)
+    assert np.all(out[0.05] > 0) and np.all(out[-0.05] < 0)
+    assert np.all(out[0.05] < out[20.0])            # smooth sign near zero slip
+
+
+def test_blocked_joint_torques_and_load_cells(params):
+    p = ArmPlant(params.arm, n=1, seed=3, mode='blocked')
+    rng = np.random.default_rng(1)
+    lc, tj = [], []
+    for s in range(2000):
+        p.step(rng.uniform(0.0, 3.0, 3) if s % 200 == 0 else p._cmd)
+        tr = p.truth()
+        T = tr.clutch_torque_nm[0]
+        np.testing.assert_allclose(tr.joint_torque_nm[0, 0], T[0] - T[1], atol=1e-12)
+        np.testing.assert_allclose(tr.joint_torque_nm[0, 1], T[2] - params.arm.spring_torque_nm,
+                                   atol=1e-12)
+        m = p.measure()
+        assert np.all(m.joint_vel_rad_s == 0)
+        np.testing.assert_allclose(m.joint_pos_rad[0], params.arm.initial_joint_pos_rad)
+        lc.append(m.load_cell_nm[0])
+        tj.append(tr.joint_torque_nm[0])
+    err = np.array(lc) - np.array(tj)
+    sd = p.load_cell_noise_std_nm()
+    assert abs(err.mean()) < 4 * sd / np.sqrt(err.shape[0])
+    assert 0.8 * sd < err.std() < 1.2 * sd
+
+
+def test_hall_reads_field_with_offset_noise_quantisation(params):
+    p = ArmPlant(params.arm, n=64, seed=5)
+    run(p, [np.array([1.0, 2.0, 0.5])] * 300)
+    b = p.truth().field_t
+    h = p.measure().field_t
+    q = params.arm.hall.quantum_t
+    np.testing.assert_allclose(h / q, np.round(h / q), atol=1e-6)
+    offs = np.array([c.hall_offset_t for c in params.arm.clutches])
+    err = h - b - offs
+    sd = p.hall_noise_std_t()
+    assert sd.shape == (3,)
+    assert np.all(np.abs(err.mean(axis=0)) < 5 * sd / 8)
+    assert np.all((err.std(axis=0) > 0.6 * sd) & (err.std(axis=0) < 1.4 * sd))
+
+
+def test_deterministic_for_seed(params):
+    def go(seed):
+        p = ArmPlant(params.arm, n=4, seed=seed, mode='free')
+        rng = np.random.default_rng(0)
+        for _ in range(300):
+            p.step(rng.uniform(0, 2.0, (4, 3)))
+        m = p.measure()
+        return np.concatenate([m.field_t.ravel(), m.load_cell_nm.ravel(), m.joint_pos_rad.ravel()])
+    a, b, c = go(7), go(7), go(8)
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_batch_equals_single(params):
+    cmds = np.random.default_rng(2).uniform(0, 3.0, (200, 3, 3))
+    pb = ArmPlant(params.arm, n=3, seed=0, mode='free')
+    for c in cmds:
+        pb.step(c)
+    for k in range(3):
+        ps = ArmPlant(params.arm, n=1, seed=0, mode='free')
+        for c in cmds:
+            ps.step(c[k:k + 1])
+        np.testing.assert_allclose(ps.truth().clutch_torque_nm[0], pb.truth().clutch_torque_nm[k],
+                                   rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(ps.measure().joint_pos_rad[0], pb.measure().joint_pos_rad[k],
+                                   rtol=1e-12, atol=1e-12)
+
+
+def _torque_trace(arm, mode):
+    """5 Hz antagonistic drive of joint 1 and a step on joint 2. In free mode the drive is kept
+    away from clutch lock-up (slip -> 0) and the stops: those are events whose timing, not the
+    integration, dominates a trajectory comparison."""
+    p = ArmPlant(arm, n=1, seed=0, mode=mode)
+    out = []
+    dt = arm.dt_s
+    for k in range(600):
+        t = (k + 1) * dt
+        s = np.sin(2 * np.pi * 5.0 * t)
+        if mode == 'free':
+            p.step([1.0 + 0.3 * s, 1.0 - 0.3 * s, 0.9])
+        else:
+            p.step([1.5 + 1.5 * s, 1.5 - 1.2 * s, 2.5 * (t > 0.1)])
+        out.append(p.truth().clutch_torque_nm[0])
+    return np.array(out)
+
+
+@pytest.mark.parametrize('mode', ['blocked', 'free'])
+def test_halving_substeps_changes_torque_less_than_1pct(params, mode):
+    arm = params.arm
+    a = _torque_trace(arm, mode)
+    b = _torque_trace(dataclasses.replace(arm, substep_s=arm.substep_s / 2), mode)
+    scale = np.abs(a).max(axis=0)
+    assert np.all(np.abs(a - b).max(axis=0) < 0.01 * scale)
+
+
+def test_free_arm_energy_balance(params):
+    """Work of the joint torques = change of kinetic energy (no damping, no stops, no gravity)."""
+    arm = dataclasses.replace(params.arm, joint_damping_nm_s=(0.0, 0.0),
+                              joint_limits_rad=((-100.0, 100.0), (-100.0, 100.0)))
+    p = ArmPlant(arm, n=1, seed=0, mode='free')
+    ke0 = p.kinetic_energy_j()[0]
+    power = [0.0]
+    dt = arm.dt_s
+    for k in range(400):
+        t = k * dt
+        p.step([1.2 + 0.3 * np.sin(2 * np.pi * 2 * t), 1.0, 0.8])
+        tr, m = p.truth(), p.measure()
+        power.append(float(tr.joint_torque_nm[0] @ m.joint_vel_rad_s[0]))
+    work = np.trapezoid(power, dx=dt)
+    dke = p.kinetic_energy_j()[0] - ke0
+    assert dke > 0.5                                # J: the arm really moved
+    assert abs(work - dke) < 0.01 * dke
+
+
+def test_free_arm_respects_stops(params):
+    p = ArmPlant(params.arm, n=1, seed=0, mode='free')
+    run(p, [np.array([2.0, 0.0, 3.0])] * 1500)      # both joints driven hard positive
+    q = p.measure().joint_pos_rad[0]
+    (lo1, hi1), (lo2, hi2) = params.arm.joint_limits_rad
+    assert hi1 - 0.2 < q[0] < hi1 + 0.2
+    assert hi2 - 0.2 < q[1] < hi2 + 0.2
+    kin = p.kinetic_energy_j()[0]
+    assert kin < 0.05                              # resting against the stops
+
+
+def test_free_mode_slip_depends_on_joint_velocity(params):
+    p = ArmPlant(params.arm, n=1, seed=0, mode='free')
+    run(p, [np.array([2.0, 0.0, 0.0])] * 100)
+    m, tr = p.measure(), p.truth()
+    qd = m.joint_vel_rad_s[0, 0]
+    assert qd > 1.0
+    w = clutch_slip(m.motor_vel_rad_s, m.joint_vel_rad_s)[0]
+    cp = params.arm.clutches[1]
+    # joint1_neg at zero current transmits its viscous torque at the slip motor + qd
+    assert tr.clutch_torque_nm[0, 1] == pytest.approx(cp.p2_nm_s * w[1], rel=1e-6)
+
+
+def test_bench_blocked_75nm(params):
+    b = BenchPlant(params.bench, n=2, seed=0)
+    assert b.dt_s == pytest.approx(1 / 250)
+    run(b, [np.array([[3.0], [1.0]])] * 250)
+    tr, m = b.truth(), b.measure()
+    assert tr.clutch_torque_nm.shape == (2, 1) and m.field_t.shape == (2, 1)
+    assert 70.0 < tr.clutch_torque_nm[0, 0] < 80.0
+    assert tr.clutch_torque_nm[1, 0] < tr.clutch_torque_nm[0, 0]
+    np.testing.assert_allclose(tr.joint_torque_nm, tr.clutch_torque_nm)
+    assert np.all(np.abs(m.load_cell_nm - tr.joint_torque_nm) < 6 * b.load_cell_noise_std_nm())
+    with pytest.raises(ValueError):
+        BenchPlant(params.bench, mode='free')
+
+
+def test_bad_commands_refused(params):
+    p = ArmPlant(params.arm, n=2)
+    with pytest.raises(ValueError, match='shape'):
+        p.step(np.zeros((3, 3)))
+    with pytest.raises(ValueError, match='NaN'):
+        p.step(np.array([[np.nan, 0, 0], [0, 0, 0]]))
+    with pytest.raises(ValueError, match='mode'):
+        ArmPlant(params.arm, mode='floating')
+
+
+def test_current_limit_and_amplifier(params):
+    p = ArmPlant(params.arm, n=1)
+    run(p, [np.array([10.0, -10.0, 1.0])] * 50)
+    i = p.truth().coil_current_a[0]
+    lim = params.arm.clutches[0].current_limit_a
+    np.testing.assert_allclose(i[:2], [lim, -lim], rtol=1e-6)
+    p2 = ArmPlant(params.arm, n=1)
+    p2.step([1.0, 0, 0])
+    bw = params.arm.clutches[0].amp_bandwidth_hz
+    expect = 1.0 - np.exp(-2 * np.pi * bw * params.arm.dt_s)
+    assert p2.truth().coil_current_a[0, 0] == pytest.approx(expect, rel=1e-9)
+    assert CLUTCHES == ('joint1_pos', 'joint1_neg', 'joint2')
+
+
+def test_kinetic_energy_helper(params):
+    ke = kinetic_energy_j(params.arm, np.array([[0.0, 0.0]]), np.array([[1.0, 0.0]]))
+    a = params.arm
+    i11 = (a.mass_kg[0] * a.com_m[0] ** 2 + a.inertia_kg_m2[0] + a.actuator_inertia_kg_m2[0]
+           + a.mass_kg[1] * (a.length_m[0] + a.com_m[1]) ** 2 + a.inertia_kg_m2[1])
+    assert ke[0] == pytest.approx(0.5 * i11)

@@ -1,0 +1,97 @@
+"""Plant configuration: derived values, and bad files refused with the key named."""
+import math
+
+import numpy as np
+import pytest
+import yaml
+
+from mr_actuator_ros.config import ConfigError, config_path
+from mr_actuator_ros.model import CLUTCHES, FluidCurve, fluid_eval, load_plant_params
+
+
+@pytest.fixture(scope='module')
+def raw():
+    return yaml.safe_load(config_path('plant.yaml').read_text())
+
+
+def write(tmp_path, data):
+    p = tmp_path / 'plant.yaml'
+    p.write_text(yaml.safe_dump(data))
+    return p
+
+
+def test_default_loads_with_design_figures():
+    p = load_plant_params()
+    assert [c.name for c in p.arm.clutches] == list(CLUTCHES)
+    for c in p.arm.clutches[:2]:
+        assert 10.0 < c.capacity_nm < 20.0
+    assert 5.0 < p.arm.clutches[2].capacity_nm <= p.arm.clutches[0].capacity_nm * 1.1
+    assert 72.0 < p.bench.clutch.capacity_nm < 78.0
+    assert p.arm.dt_s == 1e-3 and p.bench.dt_s == pytest.approx(1 / 250)
+    c = p.arm.clutches[0]
+    # eq. 5 factors from the geometry
+    assert c.p1_m3 == pytest.approx(4 * c.n_disks * math.pi * (c.r_outer_m ** 3 - c.r_inner_m ** 3) / 3)
+    assert c.p2_nm_s == pytest.approx(c.n_disks * math.pi * c.viscosity_pa_s *
+                                      (c.r_outer_m ** 4 - c.r_inner_m ** 4) / c.gap_m)
+    assert c.alpha_eff < 0
+
+
+def test_true_fluid_differs_from_datasheet_by_a_few_percent():
+    p = load_plant_params()
+    b = np.linspace(0.1, 1.0, 10)
+    for c in p.arm.clutches + (p.bench.clutch,):
+        rel = c.fluid_true.tau_y(b) / c.fluid_datasheet.tau_y(b) - 1
+        assert 0.005 < np.max(np.abs(rel)) < 0.08, c.name
+
+
+def test_fluid_curve_carlson_and_table():
+    f = FluidCurve(0.32, 1.0)
+    # Carlson at H = 80 kA/m: B = 0.451 T, tau = 22.4 kPa (MRF-132DG data sheet 23.5 kPa)
+    assert f.tau_y(0.451) == pytest.approx(22.4e3, rel=0.01)
+    assert f.tau_y(0.0) == 0.0
+    assert f.tau_y(-0.5) == f.tau_y(0.5)
+    b, tau, dtau = f.table()
+    assert np.all(np.diff(tau) >= 0) and np.all(dtau >= 0)
+    # derivative consistent with the curve
+    num = (f.tau_y(0.6 + 1e-4) - f.tau_y(0.6 - 1e-4)) / 2e-4
+    assert f.dtau_db(0.6) == pytest.approx(num, rel=0.01)
+    t, d = fluid_eval(0.6, b, tau, dtau)
+    assert t == pytest.approx(f.tau_y(0.6)) and d == pytest.approx(f.dtau_db(0.6))
+    assert f.scaled(1.1).tau_y(0.6) == pytest.approx(1.1 * f.tau_y(0.6))
+
+
+@pytest.mark.parametrize('path, value, key', [
+    (('clutches', 'joint1_pos', 'r_outer_m'), None, 'clutches.joint1_pos.r_outer_m'),
+    (('clutches', 'joint2', 'gap_m'), -0.001, 'clutches.joint2.gap_m'),
+    (('arm', 'dt_s'), float('nan'), 'arm.dt_s'),
+    (('magnetics', 'arm', 'ms_a_m'), float('nan'), 'magnetics.arm.ms_a_m'),
+    (('fluid', 'viscosity_pa_s'), None, 'fluid.viscosity_pa_s'),
+    (('arm', 'links', 'length_m'), [0.3, -0.25], 'arm.links.length_m.1'),
+    (('sensors', 'hall', 'noise_std_t'), -1e-4, 'sensors.hall.noise_std_t'),
+    (('clutches', 'bench', 'current_limit_a'), 'three', 'clutches.bench.current_limit_a'),
+    (('magnetics', 'arm', 'demag_factor'), 0.0, 'magnetics.arm.demag_factor'),
+    (('clutches', 'joint1_neg', 'r_inner_m'), 0.05, 'clutches.joint1_neg.r_inner_m'),
+])
+def test_bad_file_refused_naming_key(tmp_path, raw, path, value, key):
+    import copy
+    data = copy.deepcopy(raw)
+    d = data
+    for k in path[:-1]:
+        d = d[k]
+    if value is None:
+        del d[path[-1]]
+    else:
+        d[path[-1]] = value
+    with pytest.raises(ConfigError) as exc:
+        load_plant_params(write(tmp_path, data))
+    assert key in str(exc.value)
+    assert 'plant.yaml' in str(exc.value)
+
+
+def test_every_config_value_has_a_comment():
+    """Style contract: every value line in plant.yaml carries a unit/source comment."""
+    for n, line in enumerate(config_path('plant.yaml').read_text().splitlines(), 1):
+        s = line.strip()
+        if not s or s.startswith('#') or s.endswith(':') or s.split('#')[0].strip().endswith(':'):
+            continue
+        assert '#' in s, f'plant.yaml line {n} has no comment: {s}'
