@@ -62,8 +62,10 @@ class ArmTorqueLoop:
         self.clipped = np.zeros((self.n, 3), dtype=bool)
 
     def reset(self):
-        """Adapted parameters back to their priors (adaptive), integrators cleared (PID)."""
+        """Adapted parameters back to their priors (adaptive), integrators cleared (PID); the
+        prefilter restarts from the next setpoint sample."""
         self.controller.reset()
+        self.prefilter.reset()
 
     def set_gains(self, **gains):
         """Change gains at run time: a_per_s, nu, kappa (adaptive) or kp_a_per_nm,

@@ -95,6 +95,7 @@ class TorqueController(Node):
         self.state_msgs = [JointState(name=list(self.state_names)) for _ in CLUTCHES]
         self.create_service(Trigger, '~/reset_adaptation', self._reset_cb)
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        self._warm_up()
         self.create_timer(self.dt_s, self._tick)
         self.create_timer(1.0, self._diagnostics)
         self.get_logger().info(f"torque_controller: mode={p['mode']} at {p['control_rate_hz']:g} Hz")
@@ -109,6 +110,12 @@ class TorqueController(Node):
         loop.set_gains(**{k: v for k, v in overrides.items()
                           if k in (ADAPTIVE_GAINS if mode == 'adaptive' else PID_GAINS)})
         return loop
+
+    def _warm_up(self):
+        """Compile the numba kernels before the first tick (a cold first call takes ~1 s),
+        then start from a clean state."""
+        self.loop.step(self.setpoint, self.field_t, self.slip, self.load_cell, hold=self.hold)
+        self.loop.reset()
 
     def _on_set_parameters(self, params) -> SetParametersResult:
         changes = {}
@@ -247,15 +254,9 @@ class TorqueController(Node):
                 level, text = DiagnosticStatus.WARN, 'current saturated'
             else:
                 level, text = DiagnosticStatus.OK, 'OK'
-            values = {'mode': self.loop.mode, 'rate_hz': s.get('rate_hz', 0.0),
-                      'period_p50_s': s.get('period_p50_s', math.nan),
-                      'period_p99_s': s.get('period_p99_s', math.nan),
-                      'period_max_s': s.get('period_max_s', math.nan),
-                      'jitter_s': s.get('jitter_s', math.nan),
-                      'field_age_p50_s': s.get('age_p50_s', math.nan),
-                      'field_age_p99_s': s.get('age_p99_s', math.nan),
-                      'saturated_fraction': s.get('saturated_fraction', 0.0),
-                      'refused_setpoints': self.refused_setpoints}
+            values = {'mode': self.loop.mode}
+            values.update({key.replace('age_', 'field_age_'): v for key, v in s.items()})
+            values['refused_setpoints'] = self.refused_setpoints
             arr.status.append(status(f'torque_controller: loop {c}', c, level, text, values))
         self.diag_pub.publish(arr)
 

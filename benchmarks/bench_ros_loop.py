@@ -1,0 +1,129 @@
+"""Benchmark: arm_sim, torque_controller and torque_reference (and optionally bag_recorder)
+together over DDS for 30 s, as separate processes on a ROS domain of their own.
+
+Prints per control loop: achieved rate, period p50/p99/max, field-sample age p50/p99 (whole run,
+from the controller's own LoopStats as reported on /diagnostics), and each process's CPU share
+(of one core, from /proc/<pid>/stat over the measured window). Targets (issue 4): >= 995 Hz per
+loop, p99 period <= 1.5 ms, controller <= 40 % of one core.
+
+    python benchmarks/bench_ros_loop.py [--duration 30] [--scenario 2dof_sine_5hz]
+        [--controller adaptive|pid] [--record] [--json out.json]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), '..'))
+
+from mr_actuator_ros.experiments.processes import ProcessSet, wait_until  # noqa: E402
+
+CLK = os.sysconf('SC_CLK_TCK')
+
+
+def cpu_seconds(pid: int) -> float:
+    with open(f'/proc/{pid}/stat') as f:
+        fields = f.read().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / CLK          # utime + stime
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    ap.add_argument('--duration', type=float, default=30.0, help='measured window, s')
+    ap.add_argument('--warmup', type=float, default=3.0, help='s before the window starts')
+    ap.add_argument('--scenario', default='2dof_sine_5hz')
+    ap.add_argument('--controller', default='adaptive', choices=('adaptive', 'pid'))
+    ap.add_argument('--record', action='store_true', help='also run bag_recorder')
+    ap.add_argument('--json', help='write the figures to this file')
+    ap.add_argument('-p', dest='ctl_params', action='append', default=[],
+                    help='extra torque_controller parameter NAME:=VALUE (repeatable)')
+    args = ap.parse_args(argv)
+
+    import tempfile
+
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+
+    tmp = tempfile.mkdtemp(prefix='bench_ros_')
+    with ProcessSet(log_dir=os.path.join(tmp, 'logs')) as procs:
+        ctx = rclpy.Context()
+        ctx.init(domain_id=procs.domain_id)
+        node = Node('bench_probe', context=ctx)
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(node)
+        last = {}
+
+        def on_diag(msg):
+            for st in msg.status:
+                last[st.name] = {kv.key: kv.value for kv in st.values}
+                last[st.name]['_rx'] = time.monotonic()
+        node.create_subscription(DiagnosticArray, '/diagnostics', on_diag, 10)
+        procs.start('arm_sim')
+        extra = dict(kv.split(':=', 1) for kv in args.ctl_params)
+        procs.start('torque_controller', params={'mode': args.controller,
+                                                 'pid_scenario': args.scenario, **extra})
+        if args.record:
+            procs.start('bag_recorder', params={'output': os.path.join(tmp, 'bag')})
+        procs.start('torque_reference', params={'scenario': args.scenario})
+
+        def spin(seconds):
+            end = time.monotonic() + seconds
+            while time.monotonic() < end:
+                ex.spin_once(timeout_sec=0.05)
+
+        ok = wait_until(lambda: (spin(0.1), any(k.startswith('torque_controller') for k in last))[1], 30)
+        if not ok:
+            print('controller did not report on /diagnostics', file=sys.stderr)
+            return 1
+        spin(args.warmup)
+        pids = {k: p.pid for k, p in procs.procs.items()}
+        cpu0 = {k: cpu_seconds(pid) for k, pid in pids.items()}
+        t0 = time.monotonic()
+        loops0 = {k: dict(v) for k, v in last.items() if k.startswith('torque_controller')}
+        spin(args.duration)
+        wall = time.monotonic() - t0
+        cpu = {k: (cpu_seconds(pid) - cpu0[k]) / wall for k, pid in pids.items()}
+        spin(1.2)
+        loops = {k: dict(v) for k, v in last.items() if k.startswith('torque_controller')}
+        ex.shutdown()
+        node.destroy_node()
+        ctx.shutdown()
+
+    result = {'duration_s': wall, 'controller': args.controller, 'scenario': args.scenario,
+              'record': args.record, 'cpu_share_of_one_core': cpu, 'loops': {}}
+    print(f'{args.controller} on {args.scenario}, {wall:.1f} s measured'
+          f'{" with bag_recorder" if args.record else ""}; machine: {os.cpu_count()} cores')
+    print(f"{'loop':<12} {'rate Hz':>8} {'p50 ms':>7} {'p99 ms':>7} {'max ms':>7} "
+          f"{'age p50 ms':>10} {'age p99 ms':>10}")
+    for name, v in loops.items():
+        clutch = name.rsplit(' ', 1)[1]
+        v0 = loops0.get(name, {})
+        ticks = float(v['total_ticks']) - float(v0['total_ticks'])
+        # rate in the measured window: the controller's ticks between two of its reports
+        rate = ticks / (v['_rx'] - v0['_rx'])
+        fig = {'rate_hz': rate, 'period_p50_s': float(v['total_period_p50_s']),
+               'period_p99_s': float(v['total_period_p99_s']),
+               'period_max_s': float(v['total_period_max_s']),
+               'field_age_p50_s': float(v['total_field_age_p50_s']),
+               'field_age_p99_s': float(v['total_field_age_p99_s']), 'ticks_in_window': ticks}
+        result['loops'][clutch] = fig
+        print(f"{clutch:<12} {rate:8.1f} {1e3 * fig['period_p50_s']:7.3f} "
+              f"{1e3 * fig['period_p99_s']:7.3f} {1e3 * fig['period_max_s']:7.2f} "
+              f"{1e3 * fig['field_age_p50_s']:10.3f} {1e3 * fig['field_age_p99_s']:10.3f}")
+    print('CPU share of one core: ' + ', '.join(f'{k} {100 * v:.1f} %' for k, v in cpu.items()))
+    if args.json:
+        with open(args.json, 'w') as f:
+            json.dump(result, f, indent=2)
+    ok = all(f['rate_hz'] >= 995 and f['period_p99_s'] <= 1.5e-3 for f in result['loops'].values())
+    ok = ok and cpu['torque_controller'] <= 0.40
+    print('targets (>= 995 Hz, p99 <= 1.5 ms, controller <= 40 %):', 'met' if ok else 'NOT met')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
