@@ -1,0 +1,344 @@
+"""``ros2 run mr_actuator_ros bag_recorder``: record the arm's topics into a rosbag2 MCAP bag.
+
+Thin rclpy shell over :mod:`mr_actuator_ros.bag.writer` (the bag format lives there).
+
+Parameters (all optional):
+  output (string)            bag directory to create; '' = ``rosbag2_YYYY_MM_DD-HH_MM_SS`` in the
+                             working directory (rosbag2's default name). An existing path is
+                             refused (the node exits with an error; nothing is overwritten).
+  topics (string[])          topic names or prefixes (``/mr_arm`` matches ``/mr_arm/...``; ``/``
+                             matches everything); default ['/mr_arm', '/joint_states',
+                             '/diagnostics'].
+  compression (string)       'none' | 'zstd' (MCAP chunk compression).
+  max_bag_size_bytes (int)   split into ``<name>_<i>.mcap`` at this size (bytes); 0 = never.
+  max_bag_duration_s (double) split at this much recorded time (s); 0 = never.
+  chunk_duration_s (double)  longest a chunk stays in memory (s, 0 < x <= 10; default 1.0): the
+                             most data a SIGKILL or power cut can lose.
+  discovery_period_s (double) how often the graph is polled for new topics (s; default 0.5).
+  qos_depth (int)            KEEP_LAST depth of the subscriptions (messages; default 1000 = 1 s
+                             at 1 kHz: the DDS-side buffer while the executor is busy).
+  executor (string)          how messages are taken:
+                             'poll' (default): every ``poll_period_s`` the main thread takes
+                             all pending messages of every subscription (``take_message``, the
+                             call rclpy's executors make) and runs the SingleThreadedExecutor
+                             only for timers every 10 ms; with message info (publish_time =
+                             the publisher's source_timestamp, sequence numbers checked); the
+                             cheapest at 1 kHz x 11 topics (see benchmarks/bench_recorder.py).
+                             'single': one callback per message under the
+                             SingleThreadedExecutor (message info too; ~2.5x the CPU).
+                             'events': rclpy's experimental EventsExecutor; rclpy 7.1 hands its
+                             callbacks no message info, so publish_time = log_time.
+  custom_data (string[])     KEY=VALUE pairs stored in metadata.yaml's custom_data (e.g. the
+                             experiment runner's scenario=..., controller=...).
+  poll_period_s (double)     period of the 'poll' mode (s, 0 < x <= 0.1; default 0.002). The
+                             DDS reader history (qos_depth) holds what arrives in between.
+
+Each matching topic gets a raw subscription (``raw=True``: the CDR bytes as they arrive, never
+deserialized) whose reliability/durability are adapted to what its publishers offer, as
+rosbag2 does (:func:`mr_actuator_ros.bag.qos.adapt_request_to_offers`); the offered profiles
+are stored in the bag. The callback only stamps and enqueues; a writer thread does all disk
+I/O. Times: log_time = ``time.time_ns()`` in the callback (receive time, system clock, as
+rosbag2), publish_time = message_info ``source_timestamp``, sequence = message_info
+``publication_sequence_number``.
+
+It publishes ``/diagnostics`` at 1 Hz (received, written, dropped, lost upstream, queue depth)
+and logs a warning whenever it drops messages, sees a gap in a single publisher's sequence
+numbers (messages lost before it could take them) or its queue grows beyond ~2 s of data.
+SIGINT/SIGTERM: the queue is drained and the bag closed whole; per-topic counts are logged.
+"""
+from __future__ import annotations
+
+import importlib
+import os
+import sys
+import time
+from datetime import datetime
+from typing import Any
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from mr_actuator_ros.bag import msgdefs
+from mr_actuator_ros.bag.qos import adapt_request_to_offers, qos_from_profile
+from mr_actuator_ros.bag.writer import BagWriter, ThreadedBagWriter
+
+DEFAULT_TOPICS = ['/mr_arm', '/joint_states', '/diagnostics']
+NODE_NAME = 'bag_recorder'
+
+
+def topic_selected(name: str, selectors: list[str]) -> bool:
+    """True if ``name`` equals a selector or lies under it (``/a`` selects ``/a/b``)."""
+    for s in selectors:
+        base = s.rstrip('/')
+        if name == s or name == base or name.startswith(base + '/'):
+            return True
+    return False
+
+
+def message_class(type_name: str) -> Any:
+    pkg, ns, name = msgdefs.split_type(type_name)
+    return getattr(importlib.import_module(f'{pkg}.{ns}'), name)
+
+
+class BagRecorder(Node):
+    """The recorder node (see module docstring)."""
+
+    def __init__(self) -> None:
+        super().__init__(NODE_NAME)
+        p = self.declare_parameter
+        output = p('output', '').value
+        self.selectors = list(p('topics', DEFAULT_TOPICS).value)
+        compression = p('compression', 'none').value
+        max_size = int(p('max_bag_size_bytes', 0).value)
+        max_dur = float(p('max_bag_duration_s', 0.0).value)
+        chunk_s = float(p('chunk_duration_s', 1.0).value)
+        disc_s = float(p('discovery_period_s', 0.5).value)
+        self.qos_depth = int(p('qos_depth', 1000).value)
+        self.executor_kind = p('executor', 'poll').value
+        self.poll_period_s = float(p('poll_period_s', 0.002).value)
+        from rclpy.parameter import Parameter
+        custom = p('custom_data', Parameter.Type.STRING_ARRAY).value or []
+        problems = []
+        extra = {}
+        for item in custom:
+            key, sep, value = item.partition('=')
+            if not sep or not key:
+                problems.append(f'custom_data: {item!r} is not KEY=VALUE')
+            extra[key] = value
+        if compression not in ('none', 'zstd'):
+            problems.append(f"compression: {compression!r} is not 'none' or 'zstd'")
+        if not (0 < chunk_s <= 10):
+            problems.append(f'chunk_duration_s: {chunk_s} not in (0, 10] s')
+        if not (disc_s > 0):
+            problems.append(f'discovery_period_s: {disc_s} must be > 0 s')
+        if max_size < 0 or max_dur < 0:
+            problems.append('max_bag_size_bytes / max_bag_duration_s: must be >= 0 (0 = off)')
+        if self.qos_depth <= 0:
+            problems.append(f'qos_depth: {self.qos_depth} must be > 0')
+        if self.executor_kind not in ('poll', 'single', 'events'):
+            problems.append(f"executor: {self.executor_kind!r} is not 'poll', 'single' or "
+                            "'events'")
+        if not (0 < self.poll_period_s <= 0.1):
+            problems.append(f'poll_period_s: {self.poll_period_s} not in (0, 0.1] s')
+        if not self.selectors or any(not s.startswith('/') for s in self.selectors):
+            problems.append(f'topics: {self.selectors!r}: need absolute names/prefixes')
+        if problems:
+            raise ValueError('bag_recorder parameters: ' + '; '.join(problems))
+        if not output:
+            output = datetime.now().strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
+        self.output = os.path.abspath(output)
+        writer = BagWriter(self.output, compression=compression, chunk_duration_s=chunk_s,
+                           max_bag_size_bytes=max_size, max_bag_duration_s=max_dur,
+                           custom_data={'recorder': 'mr_actuator_ros bag_recorder',
+                                        'topics_selected': ','.join(self.selectors), **extra})
+        self.bag = ThreadedBagWriter(writer)
+        self._subs: dict[str, Any] = {}
+        self._poll_list: list[tuple[Any, Any, Any]] = []
+        self._skipped: set[str] = set()
+        self._warned_at = 0.0
+        self._last = {'dropped': 0, 'lost': 0}
+        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.discover()
+        self.create_timer(disc_s, self.discover)
+        self.create_timer(1.0, self.publish_diagnostics)
+        self.get_logger().info(
+            f'recording {self.selectors} into {self.output} (compression {compression}, '
+            f'chunks <= {chunk_s} s, executor {self.executor_kind})')
+
+    # -- discovery -------------------------------------------------------------------------
+    def discover(self) -> None:
+        for name, types in self.get_topic_names_and_types():
+            if name in self._subs or name in self._skipped or '/_' in name:
+                continue
+            if not topic_selected(name, self.selectors):
+                continue
+            if len(types) != 1:
+                self.get_logger().warning(f'{name}: several types {types}; recording {types[0]}')
+            self._subscribe(name, types[0])
+        single = set()
+        for name in self._subs:
+            if len(self.get_publishers_info_by_topic(name)) == 1:
+                single.add(name)
+        self.bag.seq_check = single
+
+    def _subscribe(self, name: str, type_name: str) -> None:
+        log = self.get_logger()
+        try:
+            cls = message_class(type_name)
+            definition = msgdefs.message_definition(type_name)
+        except Exception as exc:  # noqa: BLE001 - one bad topic must not stop the recording
+            log.error(f'{name}: cannot record type {type_name}: {exc}')
+            self._skipped.add(name)
+            return
+        infos = self.get_publishers_info_by_topic(name)
+        offers = [qos_from_profile(i.qos_profile) for i in infos]
+        adapted = adapt_request_to_offers(offers)
+        if adapted['warning']:
+            log.warning(f'{name}: {adapted["warning"]}')
+        th = msgdefs.type_hash_or_empty(type_name)
+        if not th and infos:
+            th = str(infos[0].topic_type_hash)
+        qos = QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=self.qos_depth,
+            reliability=(ReliabilityPolicy.RELIABLE if adapted['reliability'] == 'reliable'
+                         else ReliabilityPolicy.BEST_EFFORT),
+            durability=(DurabilityPolicy.TRANSIENT_LOCAL
+                        if adapted['durability'] == 'transient_local'
+                        else DurabilityPolicy.VOLATILE))
+        self.bag.add_topic(name, type_name, offered_qos_profiles=offers, type_hash=th,
+                           definition=definition)
+        cb = self._callback(name)
+        sub = self.create_subscription(cls, name, cb, qos, raw=True)
+        self._subs[name] = sub
+        self._poll_list.append((sub, cls, cb))
+        log.info(f'recording {name} [{type_name}] ({adapted["reliability"]}, '
+                 f'{adapted["durability"]}, {len(infos)} publisher(s))')
+
+    def _callback(self, name: str) -> Any:
+        put = self.bag.put
+        now = time.time_ns
+        if self.executor_kind == 'events':
+            def cb(data: bytes) -> None:
+                t = now()
+                put(name, t, data, t, 0)
+        else:
+            def cb(data: bytes, info: dict) -> None:
+                t = now()
+                put(name, t, data, info['source_timestamp'] or t,
+                    info['publication_sequence_number'] or 0)
+        return cb
+
+    def poll_once(self) -> int:
+        """Take every pending message of every subscription ('poll' mode); returns how many."""
+        n = 0
+        for sub, cls, cb in self._poll_list:
+            handle = sub.handle
+            with handle:
+                while True:
+                    r = handle.take_message(cls, True)
+                    if r is None:
+                        break
+                    cb(r[0], r[1])
+                    n += 1
+        return n
+
+    # -- diagnostics -----------------------------------------------------------------------
+    def stats(self) -> dict:
+        b = self.bag
+        w = b.writer
+        return {'received': sum(b.received.values()), 'written': b.written,
+                'dropped': sum(b.dropped.values()), 'lost': sum(b.lost_upstream.values()),
+                'queue_depth': b.queue_depth, 'max_queue_depth': b.max_depth,
+                'files': len(w.files), 'topics': len(self._subs)}
+
+    def publish_diagnostics(self) -> None:
+        s = self.stats()
+        b = self.bag
+        level, msg = DiagnosticStatus.OK, 'recording'
+        problems = []
+        if b.error is not None:
+            level, msg = DiagnosticStatus.ERROR, f'writer failed: {b.error!r}'
+        if s['dropped'] > self._last['dropped']:
+            problems.append(f'dropped {s["dropped"] - self._last["dropped"]} messages '
+                            '(writer queue full)')
+        if s['lost'] > self._last['lost']:
+            problems.append(f'{s["lost"] - self._last["lost"]} messages lost before the '
+                            'recorder took them (publisher sequence gaps)')
+        rate = max(1, s['topics']) * 1000
+        if s['queue_depth'] > 2 * rate:
+            problems.append(f'writer queue at {s["queue_depth"]} messages: disk too slow')
+        if problems and level == DiagnosticStatus.OK:
+            level, msg = DiagnosticStatus.WARN, 'cannot keep up: ' + '; '.join(problems)
+        if problems:
+            self.get_logger().warning(msg)
+        self._last = {'dropped': s['dropped'], 'lost': s['lost']}
+        st = DiagnosticStatus(level=level, name=f'{NODE_NAME}: {self.output}', message=msg,
+                              hardware_id='')
+        st.values = [KeyValue(key=k, value=str(v)) for k, v in s.items()]
+        for name in sorted(self._subs):
+            st.values.append(KeyValue(
+                key=f'{name}', value=f'received={b.received.get(name, 0)} '
+                f'written={w_count(b, name)} dropped={b.dropped.get(name, 0)} '
+                f'lost={b.lost_upstream.get(name, 0)}'))
+        arr = DiagnosticArray()
+        arr.header.stamp = self.get_clock().now().to_msg()
+        arr.status = [st]
+        self.diag_pub.publish(arr)
+
+    def close(self) -> dict:
+        """Drain and close the bag; returns per-topic counts (also logged)."""
+        b = self.bag
+        try:
+            b.close()
+        except RuntimeError as exc:
+            self._say(f'{exc}', error=True)
+        report = {n: {'received': b.received.get(n, 0), 'written': w_count(b, n),
+                      'dropped': b.dropped.get(n, 0), 'lost': b.lost_upstream.get(n, 0)}
+                  for n in sorted(b.writer.counts)}
+        for n, r in report.items():
+            self._say(f'{n}: {r}')
+        self._say(f'bag closed: {self.output} '
+                  f'({sum(r["written"] for r in report.values())} messages)')
+        return report
+
+    def _say(self, msg: str, error: bool = False) -> None:
+        """Log; after SIGINT/SIGTERM shut the context down, print instead (no /rosout)."""
+        if self.context.ok():
+            (self.get_logger().error if error else self.get_logger().info)(msg)
+        else:
+            print(f'[{"ERROR" if error else "INFO"}] [{NODE_NAME}]: {msg}', file=sys.stderr,
+                  flush=True)
+
+
+def w_count(b: ThreadedBagWriter, name: str) -> int:
+    return b.writer.counts.get(name, 0)
+
+
+def main(args: list[str] | None = None) -> int:
+    rclpy.init(args=args)
+    try:
+        node = BagRecorder()
+    except (ValueError, FileExistsError) as exc:
+        print(f'bag_recorder: {exc}', file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    if node.executor_kind == 'events':
+        from rclpy.experimental.events_executor import EventsExecutor
+        executor = EventsExecutor()
+    else:
+        executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        if node.executor_kind == 'poll':
+            period = node.poll_period_s
+            next_spin = 0.0
+            while rclpy.ok():
+                t = time.monotonic()
+                node.poll_once()
+                if t >= next_spin:         # timers (discovery, diagnostics); the callbacks
+                    next_spin = t + 0.01   # it may run are the same as poll_once's
+                    executor.spin_once(timeout_sec=0.0)
+                left = period - (time.monotonic() - t)
+                if left > 0:
+                    time.sleep(left)
+        else:
+            while rclpy.ok():
+                executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.close()
+        try:
+            executor.remove_node(node)
+            node.destroy_node()
+        except Exception:  # noqa: BLE001 - shutting down anyway
+            pass
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main(sys.argv))
