@@ -21,4 +21,4 @@ torque_reference:
     value_nm: 0.0            # N*m (constant)
     rate_hz: 1000.0          # publish rate, Hz (the controller's 1 kHz: followed sample by sample)
     duration_s: 0.0          # s of trajectory, then the end value is held; 0 = run until stopped
-    wait_for_subscriber: true  # start the trajectory's clock (t = 0) once the setpoint has a subscriber
+    wait_for_subscribers: 1  # start the trajectory's clock (t = 0) once the setpoint has this many subscribers (0 = at once)

@@ -73,12 +73,15 @@ class ProcessSet:
         self._logs = []
 
     def start(self, exe: str, *args: str, params: dict | None = None, key: str | None = None,
-              python_module: str | None = None) -> subprocess.Popen:
-        """Start an installed executable (or ``python -m module`` when given) with ROS args."""
+              python_module: str | None = None, node_name: str | None = None) -> subprocess.Popen:
+        """Start an installed executable (or ``python -m module`` when given) with ROS args;
+        ``node_name`` remaps the node's name (its parameters then sit under that name)."""
         key = key or exe
+        if key in self.procs and self.alive(key):
+            raise ValueError(f'{key}: already running in this set')
         cmd = ([os.environ.get('PYTHON', 'python3'), '-m', python_module] if python_module
                else [str(executable(exe))])
-        cmd += list(args) + ros_args(params)
+        cmd += list(args) + ros_args(params, name=node_name)
         if self.log_dir:
             out = open(self.log_dir / f'{key}.log', 'wb')  # noqa: SIM115 - closed in close()
             self._logs.append(out)

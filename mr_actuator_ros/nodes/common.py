@@ -34,11 +34,13 @@ def yaml_defaults(filename: str, node_name: str) -> dict:
 def declare_from_yaml(node, filename: str, descriptions: dict | None = None) -> dict:
     """Declare every parameter of the shipped YAML with its default; return {name: value}.
 
-    Overrides from ``--ros-args -p`` / ``--params-file`` apply as usual at declaration time.
+    The defaults are the ``<stem>.ros__parameters`` of ``config/<stem>.yaml`` whatever the
+    node is renamed to (``-r __node:=other``). Overrides from ``--ros-args -p`` /
+    ``--params-file`` apply as usual at declaration time.
     """
     descriptions = descriptions or {}
     values = {}
-    for name, default in yaml_defaults(filename, node.get_name()).items():
+    for name, default in yaml_defaults(filename, filename.rsplit('.', 1)[0]).items():
         desc = ParameterDescriptor(description=descriptions.get(name, ''))
         values[name] = node.declare_parameter(name, default, desc).value
     return values

@@ -1,8 +1,9 @@
 """torque_reference: publish one of the core's reference trajectories as a joint torque setpoint.
 
 Publishes std_msgs/Float64 (N*m) on ``/mr_arm/<joint>/torque_setpoint`` at ``rate_hz``, the value
-of the trajectory at the wall-clock time of each sample (t = 0 when the first subscriber is
-matched, if ``wait_for_subscriber``). The trajectories are those of
+of the trajectory at the wall-clock time of each sample (t = 0 once ``wait_for_subscribers``
+subscribers are matched: the controller, and a recorder if it should see the start). The
+trajectories are those of
 ``mr_actuator_ros.control.trajectories`` (the offline experiments use the same objects).
 """
 from __future__ import annotations
@@ -45,7 +46,7 @@ class TorqueReference(Node):
             raise ConfigError('torque_reference: rate_hz must be > 0')
         self.trajectory = trajectory_from_parameters(p)
         self.duration_s = float(p['duration_s'])
-        self.wait = bool(p['wait_for_subscriber'])
+        self.wait = int(p['wait_for_subscribers'])
         topic = f"/mr_arm/{p['joint']}/torque_setpoint"
         self.pub = self.create_publisher(
             Float64, topic, QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
@@ -59,7 +60,7 @@ class TorqueReference(Node):
     def _tick(self):
         now = time.monotonic()
         if self.t0 is None:
-            if self.wait and self.pub.get_subscription_count() == 0:
+            if self.pub.get_subscription_count() < self.wait:
                 return
             self.t0 = now
             self.get_logger().info('torque_reference: trajectory started (t = 0)')

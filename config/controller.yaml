@@ -1,0 +1,77 @@
+# Torque controllers of mr_actuator_ros (paper section IV, eq. 6-16, and the PID baseline).
+# Every value: unit and source; "chosen here" = this package's choice (the paper does not give
+# a, nu, kappa, m, nor the priors). Loaded by mr_actuator_ros.control.load_controller_params.
+# PID gains are tuned, not set here: config/pid_gains.yaml (written by `mr_arm tune-pid`).
+#
+# Priors (what both controllers are given about the magnetic circuit before any adaptation):
+# nominal *design* values, deliberately imprecise: the coil's N/l_path = 600/0.08 A/m per A is
+# known, the eddy-current lambda of eq. 2 is taken 20 % high (lambda_nom = 1.2 x design), and the
+# hysteresis is modelled as the fluid gaps' reluctance only: H(B) = B * N_demag/mu0 (a straight
+# line, no loop, no saturation). Hence v_hat0 = 1/theta_nom = lambda_nom * l_path / N and
+# alpha0 = (0, N_demag/(mu0 * lambda_nom), 0, 0).
+
+arm:                                 # the three clutches of the 2-DOF arm (joint1_pos, joint1_neg, joint2)
+  adaptive:
+    a_per_s: 1500.0                  # 1/s ; eq. 12 error gain a (chosen here by a scan on 2dof_sine_1hz/5hz: the theorem's bound rho = p1*eps*delta/a needs a large a because the polynomial cannot represent the loop width; a*dt = 1.5 < 2 keeps the sampled error dynamics e_k+1 ~ (1 - a*dt)*e_k stable; 150/600/1000 gave 1.58/0.43/0.12 N*m at 5 Hz)
+    nu: 5.0e-8                       # A*s^2/(T*N^2*m^2) ; eq. 15 gain (chosen here: 1/theta adaptation bandwidth ~10 rad/s for u_c ~ 4e3 N*m/s; 0 to 5e-5 change the RMSE < 2 %)
+    kappa: 3000.0                    # (T/s^2)/((N*m)^2/T * T^i) ; eq. 16 gain (chosen here by the same scan: fast enough for alpha to follow the loop's branch changes, sqrt(kappa)*p1*g ~ 1e3 rad/s; 5000 goes unstable at 5 Hz)
+    m: 1                             # - ; eq. 10-11 polynomial degree (chosen here: m = 3 measured worse, 0.074 vs 0.068 N*m at 5 Hz: fewer coefficients adapt faster)
+    v_hat0_a_s_t: 0.008              # A*s/T ; prior 1/theta = 1.2*50*0.08/600 (see header)
+    alpha0: [0.0, 286.5]             # T/s per T^i ; prior: 0.0216/(mu0*60) = 286.5 1/s on B^1 (see header)
+    theta_sign: +1                   # - ; sgn(theta) of eq. 15: +1 (current raises B), or 'step' to find it from a current step (paper footnote 2)
+    probe_current_a: 0.5             # A ; step amplitude used when theta_sign: step (chosen here)
+    probe_s: 0.02                    # s ; step duration used when theta_sign: step (chosen here: ~8 magnetic time constants)
+    dtau_db_floor_frac: 0.02         # - ; delta/max(d tau_y/dB) of the regularised 1/g, g_r = sqrt(g^2 + delta^2) (chosen here)
+    omega_dot_filter_hz: 20.0        # Hz ; cut-off of the filtered d(omega)/dt in eq. 12 (chosen here: encoder-rate noise)
+    current_min_a: 0.0               # A ; lowest current command (chosen here: clutches run with B >= 0; the allocator floor sits above the remanent torque)
+    saturation_adaptation: directional  # - ; freeze | directional: while the current saturates, keep only the adaptation that moves the command back inside (no wind-up; freeze can lock up with bad parameters)
+    robust:                          # robust modification against drift under Hall noise (chosen here)
+      enabled: true                  # - ; false = the paper's plain eq. 15/16
+      projection: true               # - ; keep v_hat and alpha in the bounds below
+      v_hat_min_a_s_t: 0.002         # A*s/T ; |v_hat| >= : theta at most 3x the nominal 150 T/(A*s)
+      v_hat_max_a_s_t: 0.03          # A*s/T ; |v_hat| <= : theta at least 1/4.5 of nominal
+      alpha_abs_max: [300.0, 2000.0] # T/s per T^i ; |alpha_i| bounds, several times the static loop's coefficients (~400 1/s)
+      sigma_per_s: 0.0               # 1/s ; sigma-modification leakage toward the prior (0 = off; projection suffices here)
+      deadzone_nm: 0.0               # N*m ; no adaptation while |e_T| < this (0 = off)
+  pid:
+    derivative_filter_hz: 100.0      # Hz ; first-order filter of the measured-torque derivative (chosen here: load-cell noise)
+    feedforward: true                # - ; eq. 12 with e_T = 0 at the desired field, with the priors above (same knowledge as the adaptive controller)
+  prefilter:
+    max_smooth_accel_nm_s2: 2.0e+4   # N*m/s^2 ; streams with |d2T/dt2| below this pass through unchanged (6 N*m at 5 Hz: 5.9e3)
+    min_step_nm: 0.05                # N*m ; residuals below this are never steps (chosen here: above the load-cell noise)
+    step_transition_s: 0.03          # s ; a step becomes a quintic transition this long (chosen here: ~4 / a)
+  allocator:
+    joint1_floor_nm: 1.0             # N*m ; minimum torque of each joint-1 clutch (chosen here: above the ~0.75 N*m remanent torque of plant.yaml's JA loop)
+    joint1_bias_nm: 0.5              # N*m ; smoothing bias b: each carries floor + b at zero joint torque (chosen here)
+    joint2_floor_nm: 1.5             # N*m ; minimum joint-2 clutch torque (chosen here, as joint 1)
+
+bench:                               # the 75 N*m clutch of the 1-DOF bench (250 Hz)
+  adaptive:
+    a_per_s: 250.0                   # 1/s ; eq. 12 (chosen here by a scan on 1dof_multisine: a*dt = 1.0 at 250 Hz; 60/150/250 gave 1.26/1.15/0.93 N*m)
+    nu: 1.0e-9                       # A*s^2/(T*N^2*m^2) ; eq. 15 (chosen here: u_c ~ 2e4 N*m/s on the bench)
+    kappa: 10.0                      # (T/s^2)/((N*m)^2/T * T^i) ; eq. 16 (chosen here by the same scan; 30 and above go unstable at 250 Hz)
+    m: 1                             # - ; as arm
+    v_hat0_a_s_t: 0.01568            # A*s/T ; prior 1/theta = 1.2*98*0.08/600 (see header)
+    alpha0: [0.0, 146.2]             # T/s per T^i ; prior 0.0216/(mu0*117.6) (see header)
+    theta_sign: +1                   # - ; as arm
+    probe_current_a: 0.5             # A ; as arm
+    probe_s: 0.04                    # s ; as arm (10 samples at 250 Hz)
+    dtau_db_floor_frac: 0.02         # - ; as arm
+    omega_dot_filter_hz: 10.0        # Hz ; as arm (lower: 250 Hz sampling)
+    current_min_a: 0.0               # A ; as arm
+    saturation_adaptation: directional  # - ; as arm
+    robust:
+      enabled: true                  # - ; as arm
+      projection: true               # - ; as arm
+      v_hat_min_a_s_t: 0.004         # A*s/T ; theta at most ~3x nominal 76.5 T/(A*s)
+      v_hat_max_a_s_t: 0.06          # A*s/T ; theta at least ~1/4.5 of nominal
+      alpha_abs_max: [150.0, 1000.0] # T/s per T^i ; as arm, scaled by lambda
+      sigma_per_s: 0.0               # 1/s ; as arm
+      deadzone_nm: 0.0               # N*m ; as arm
+  pid:
+    derivative_filter_hz: 40.0       # Hz ; as arm, lower for 250 Hz
+    feedforward: true                # - ; as arm
+  prefilter:
+    max_smooth_accel_nm_s2: 1.0e+5   # N*m/s^2 ; the 30 N*m multi-sine reaches ~1.2e4 N*m/s^2 (chosen here)
+    min_step_nm: 0.3                 # N*m ; chosen here (bench load-cell noise is larger)
+    step_transition_s: 0.06          # s ; chosen here (~4 / a)

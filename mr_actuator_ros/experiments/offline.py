@@ -1,0 +1,211 @@
+"""Offline closed loop: plant (model/) + controller (control/) at the scenario's rate, no ROS.
+
+Per sample k (t_k = k*dt), exactly what the ROS controller node does:
+
+1. read the sensors of the current plant state (Hall B, load cells, encoders);
+2. the reference sample of the scenario goes through the SAME SetpointPrefilter, sample by sample,
+   giving (T_d, dT_d/dt) (a 1 kHz smooth stream passes through, a step is smoothed);
+3. arm: JointTorqueAllocator splits joint torques into the three clutch torques (arm: through
+   control/arm_loop.ArmTorqueLoop, the object the torque_controller node drives);
+4. the controller (AdaptiveController: B + slip only; PidController: load cell) returns the
+   current commands; the plant advances one dt with them held.
+
+The error at t_k is the desired joint torque at t_k against the torque at t_k (the reading the
+controller had), like a bag's stamped setpoint and load-cell messages. Deterministic for a seed.
+Batched: n independent plants (e.g. n PID gain sets) run in one loop.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..analysis.metrics import rmse
+from ..control import (AdaptiveController, PidController, PidGains, SetpointPrefilter,
+                       load_controller_params, load_pid_gains)
+from ..model import ArmPlant, BenchPlant, clutch_slip, load_plant_params
+from ..control.arm_loop import ArmTorqueLoop
+from .scenarios import Scenario, get_scenario
+
+CONTROLLERS = ('adaptive', 'pid')
+
+
+@dataclass
+class RunResult:
+    """Time series of one batched closed-loop run (n plants); arrays are (n, N) unless noted."""
+    scenario: Scenario
+    controller: str
+    t_s: np.ndarray                       # (N,)
+    desired_nm: np.ndarray                # (N,) the scenario's reference (joint 1 / bench clutch)
+    desired_filtered_nm: np.ndarray       # (n, N) after the prefilter (what the controller got)
+    measured_nm: np.ndarray               # load-cell joint torque
+    true_nm: np.ndarray                   # plant's true joint torque
+    current_a: np.ndarray                 # (n, N, nc) current commands
+    saturated: np.ndarray                 # (n, N, nc) bool
+    clutch_desired_nm: np.ndarray | None = None   # (n, N, nc)
+    clutch_true_nm: np.ndarray | None = None      # (n, N, nc)
+    estimate_nm: np.ndarray | None = None         # (n, N, nc) adaptive eq. 6 estimate
+    v_hat: np.ndarray | None = None               # (n, M, nc) decimated
+    alpha: np.ndarray | None = None               # (n, M, nc, m+1) decimated
+    t_params_s: np.ndarray | None = None          # (M,)
+    wall_s: float = 0.0
+    info: dict = field(default_factory=dict)
+
+    def rmse_nm(self) -> np.ndarray:
+        return rmse(self.t_s, np.broadcast_to(self.desired_nm, self.measured_nm.shape),
+                    self.measured_nm, self.scenario.settle_s)
+
+    def rmse_true_nm(self) -> np.ndarray:
+        return rmse(self.t_s, np.broadcast_to(self.desired_nm, self.true_nm.shape),
+                    self.true_nm, self.scenario.settle_s)
+
+    def summary(self, lane: int = 0) -> dict:
+        """The JSON object of issue 3 for one lane."""
+        sc = self.scenario
+        amp = sc.amplitude_nm
+        r = float(self.rmse_nm()[lane])
+        rt = float(self.rmse_true_nm()[lane])
+        out = {
+            'scenario': sc.name, 'controller': self.controller, 'rate_hz': sc.rate_hz,
+            'duration_s': float(self.t_s[-1] + sc.dt_s), 'rmse_nm': r, 'rmse_true_nm': rt,
+            'settle_s': sc.settle_s,
+            'max_abs_current_a': float(np.max(np.abs(self.current_a[lane]))),
+            'saturated_fraction': float(np.mean(self.saturated[lane])),
+            'amplitude_nm': amp,
+            'rmse_fraction_of_amplitude': r / amp if amp > 0 else None,
+            'wall_s': self.wall_s,
+        }
+        out.update(self.info)
+        return out
+
+
+def _tile_clutch(values, n):
+    return np.tile(np.asarray(values, dtype=float), n)
+
+
+def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n: int = 1,
+                    seed: int = 0, duration_s: float | None = None, pid_gains: PidGains | None = None,
+                    plant_params=None, controller_params=None, record_params: bool = True,
+                    param_decimation: int = 10) -> RunResult:
+    """Run ``n`` copies of the scenario's closed loop; see the module docstring."""
+    sc = get_scenario(scenario) if isinstance(scenario, str) else scenario
+    if controller not in CONTROLLERS:
+        raise ValueError(f'controller: must be one of {CONTROLLERS}, got {controller!r}')
+    pp = plant_params or load_plant_params()
+    cp = controller_params or load_controller_params(plant=sc.plant)
+    if sc.plant == 'arm':
+        plant = ArmPlant(pp.arm, n=n, seed=seed, mode='blocked')
+        clutches = pp.arm.clutches
+        spring = pp.arm.spring_torque_nm
+    else:
+        plant = BenchPlant(pp.bench, n=n, seed=seed)
+        clutches = [pp.bench.clutch]
+        spring = 0.0
+    dt = plant.dt_s
+    if abs(1.0 / dt - sc.rate_hz) > 1e-6 * sc.rate_hz:
+        raise ValueError(f'scenario {sc.name}: rate_hz {sc.rate_hz:g} does not match the '
+                         f'{sc.plant} plant (1/dt_s = {1.0 / dt:g} Hz)')
+    nc = len(clutches)
+    dur = sc.duration_s if duration_s is None else float(duration_s)
+    if not dur > sc.settle_s:
+        raise ValueError(f'duration_s: must exceed the settle window {sc.settle_s:g} s, got {dur:g}')
+    steps = int(round(dur / dt))
+    fluid = clutches[0].fluid_datasheet
+    p1 = _tile_clutch([c.p1_m3 for c in clutches], n)
+    p2 = _tile_clutch([c.p2_nm_s for c in clutches], n)
+    ilim = _tile_clutch([c.current_limit_a for c in clutches], n)
+    lanes = n * nc
+    if controller == 'pid' and pid_gains is None:
+        pid_gains = load_pid_gains(sc.name)
+    t = np.arange(steps) * dt
+    ref1 = np.asarray(sc.reference(t)[0], dtype=float)
+    des_f = np.empty((n, steps))
+    meas = np.empty((n, steps))
+    true = np.empty((n, steps))
+    cur = np.empty((n, steps, nc))
+    sat = np.empty((n, steps, nc), dtype=bool)
+    cdes = np.empty((n, steps, nc))
+    ctrue = np.empty((n, steps, nc))
+    est = np.empty((n, steps, nc)) if controller == 'adaptive' else None
+    m_deg = cp.adaptive.m
+    rec_p = record_params and controller == 'adaptive'
+    n_par = (steps + param_decimation - 1) // param_decimation
+    vh = np.empty((n, n_par, nc)) if rec_p else None
+    al = np.empty((n, n_par, nc, m_deg + 1)) if rec_p else None
+    t0 = time.perf_counter()
+    if sc.plant == 'arm':
+        # the very object the torque_controller node drives (control/arm_loop.py)
+        loop = ArmTorqueLoop(controller, pp.arm, cp, dt, n=n, pid_gains=pid_gains)
+        ctl = loop.controller
+        sp = np.empty((n, 2))
+        ref2 = np.asarray(sc.joint2_reference(t)[0], dtype=float)
+        for k in range(steps):
+            m = plant.measure()
+            tr = plant.truth()
+            sp[:, 0] = ref1[k]
+            sp[:, 1] = ref2[k]
+            slip = clutch_slip(m.motor_vel_rad_s, m.joint_vel_rad_s)
+            i = loop.step(sp, m.field_t, slip, m.load_cell_nm)
+            des_f[:, k] = loop.joint_des_nm[:, 0]
+            meas[:, k] = m.load_cell_nm[:, 0]
+            true[:, k] = tr.joint_torque_nm[:, 0]
+            cdes[:, k, :] = loop.clutch_des_nm
+            ctrue[:, k, :] = tr.clutch_torque_nm
+            cur[:, k, :] = i
+            sat[:, k, :] = loop.saturated
+            if est is not None:
+                est[:, k, :] = loop.estimate_nm
+                if rec_p and k % param_decimation == 0:
+                    kk = k // param_decimation
+                    vh[:, kk, :] = ctl.v_hat.reshape(n, nc)
+                    al[:, kk, :, :] = ctl.alpha.reshape(n, nc, -1)
+            plant.step(i)
+    else:
+        # the bench: one clutch, its torque is the joint torque (no allocator)
+        if controller == 'adaptive':
+            ctl = AdaptiveController(cp.adaptive, p1, p2, fluid, dt, n=lanes, current_limit_a=ilim)
+        else:
+            ctl = PidController(PidGains(*(np.broadcast_to(np.asarray(g, float), (n,)).copy()
+                                           for g in (pid_gains.kp_a_per_nm, pid_gains.ki_a_per_nm_s,
+                                                     pid_gains.kd_a_s_per_nm))),
+                                p1, p2, fluid, dt, ilim, n=lanes, settings=cp.pid)
+        pref = SetpointPrefilter(cp.prefilter, dt, n=n)
+        x_in = np.empty(n)
+        for k in range(steps):
+            m = plant.measure()
+            tr = plant.truth()
+            x_in[:] = ref1[k]
+            y, dy = pref.step(x_in)
+            slip = np.ascontiguousarray(m.motor_vel_rad_s, dtype=float).reshape(n)
+            if controller == 'adaptive':
+                i = ctl.step(np.ascontiguousarray(m.field_t[:, 0]), slip, y, dy)
+                est[:, k, 0] = ctl.estimate_nm
+                if rec_p and k % param_decimation == 0:
+                    kk = k // param_decimation
+                    vh[:, kk, 0] = ctl.v_hat
+                    al[:, kk, 0, :] = ctl.alpha
+            else:
+                i = ctl.step(np.ascontiguousarray(m.load_cell_nm[:, 0]), slip, y, dy)
+            des_f[:, k] = y
+            meas[:, k] = m.load_cell_nm[:, 0]
+            true[:, k] = tr.joint_torque_nm[:, 0]
+            cdes[:, k, 0] = y
+            ctrue[:, k, :] = tr.clutch_torque_nm
+            cur[:, k, 0] = i
+            sat[:, k, 0] = ctl.saturated
+            plant.step(i.reshape(n, 1))
+    wall = time.perf_counter() - t0
+    info = {'seed': seed, 'n': n, 'steps': steps}
+    if controller == 'pid' and n == 1:
+        info['pid_gains'] = {'kp_a_per_nm': float(np.ravel(pid_gains.kp_a_per_nm)[0]),
+                             'ki_a_per_nm_s': float(np.ravel(pid_gains.ki_a_per_nm_s)[0]),
+                             'kd_a_s_per_nm': float(np.ravel(pid_gains.kd_a_s_per_nm)[0])}
+    if controller == 'adaptive' and n == 1:
+        a = cp.adaptive
+        info['adaptive_gains'] = {'a_per_s': a.a_per_s, 'nu': a.nu, 'kappa': a.kappa, 'm': a.m,
+                                  'robust': a.robust.enabled}
+        info['final_v_hat'] = np.asarray(ctl.v_hat).tolist()
+        info['final_alpha'] = ctl.alpha.tolist()
+    return RunResult(sc, controller, t, ref1, des_f, meas, true, cur, sat, cdes, ctrue, est,
+                     vh, al, t[::param_decimation] if rec_p else None, wall, info)

@@ -1,0 +1,55 @@
+"""The paper's experiments as scenarios (config/scenarios.yaml), validated."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..config import ConfigError, config_path, load_section
+from ..control import trajectories
+
+PLANTS = ('arm', 'bench')
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    plant: str                 # 'arm' or 'bench'
+    rate_hz: float
+    duration_s: float
+    settle_s: float
+    reference: object          # joint-1 (arm) or clutch (bench) torque trajectory, N*m
+    joint2_reference: object   # arm only (None on the bench)
+
+    @property
+    def dt_s(self) -> float:
+        return 1.0 / self.rate_hz
+
+    @property
+    def amplitude_nm(self) -> float:
+        return float(getattr(self.reference, 'amplitude_nm', 0.0))
+
+
+def load_scenarios(path=None) -> dict[str, Scenario]:
+    """All scenarios of scenarios.yaml, by name."""
+    top = load_section(path or config_path('scenarios.yaml'))
+    out = {}
+    for name in top.keys():
+        sec = top.section(name)
+        plant = sec.choice('plant', PLANTS)
+        dur = sec.positive('duration_s')
+        settle = sec.nonneg('settle_s')
+        if settle >= dur:
+            raise sec.error('settle_s', f'must be < duration_s ({dur:g} s), got {settle:g}')
+        ref = trajectories.from_config(sec.section('reference'))
+        j2 = None
+        if plant == 'arm':
+            j2 = (trajectories.from_config(sec.section('joint2_reference'))
+                  if sec.has('joint2_reference') else trajectories.Constant(0.0))
+        out[name] = Scenario(name, plant, sec.positive('rate_hz'), dur, settle, ref, j2)
+    return out
+
+
+def get_scenario(name: str, path=None) -> Scenario:
+    scen = load_scenarios(path)
+    if name not in scen:
+        raise ConfigError(f'unknown scenario {name!r}; known: {", ".join(sorted(scen))}')
+    return scen[name]

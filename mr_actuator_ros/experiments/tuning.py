@@ -1,0 +1,100 @@
+"""PID gain search on the batched offline simulator (``mr_arm tune-pid``).
+
+The paper's PID was "optimized to obtain the best result" (section V); ours is too: a batch of
+gain sets (one simulated plant each, same seed, same scenario) is run in ONE closed loop, and the
+search keeps the set of lowest load-cell torque RMSE (the metric of the comparison, after the same
+settle window). Search: log-uniform random samples over a box (plus the grid corners), then
+``rounds`` refinements that shrink the box around the best set. A gain set that saturates or
+diverges simply scores badly; NaN scores are +inf.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..control import PidGains
+from .offline import run_closed_loop
+from .scenarios import Scenario, get_scenario
+
+# default search box (log10 bounds) per plant: kp A/(N*m), ki A/(N*m*s), kd A*s/(N*m)
+DEFAULT_BOX = {
+    'arm': {'kp': (-2.5, 0.5), 'ki': (-1.0, 2.5), 'kd': (-6.0, -2.0)},
+    'bench': {'kp': (-3.0, 0.0), 'ki': (-2.0, 1.5), 'kd': (-6.0, -2.5)},
+}
+
+
+@dataclass
+class TuneResult:
+    scenario: str
+    best: PidGains
+    best_rmse_nm: float
+    evaluated: int
+    history: list          # (kp, ki, kd, rmse) of every set tried
+    wall_s: float
+
+
+def _score(sc, kp, ki, kd, seed, duration_s):
+    r = run_closed_loop(sc, 'pid', n=kp.size, seed=seed, duration_s=duration_s,
+                        pid_gains=PidGains(kp, ki, kd), record_params=False)
+    s = r.rmse_nm()
+    s = np.where(np.isfinite(s), s, np.inf)
+    return s
+
+
+def tune_pid(scenario: Scenario | str, *, batch: int = 48, rounds: int = 3, seed: int = 0,
+             sim_seed: int = 0, duration_s: float | None = None, box: dict | None = None,
+             log=print) -> TuneResult:
+    """Search kp, ki, kd minimising the scenario's load-cell RMSE; see the module docstring."""
+    sc = get_scenario(scenario) if isinstance(scenario, str) else scenario
+    if batch < 4 or rounds < 1:
+        raise ValueError('tune_pid: batch must be >= 4 and rounds >= 1')
+    bx = dict(box or DEFAULT_BOX[sc.plant])
+    lo = np.array([bx['kp'][0], bx['ki'][0], bx['kd'][0]], float)
+    hi = np.array([bx['kp'][1], bx['ki'][1], bx['kd'][1]], float)
+    rng = np.random.default_rng(seed)
+    t0 = time.perf_counter()
+    history = []
+    best_x, best_s = None, np.inf
+    for rnd in range(rounds + 1):
+        u = rng.random((batch, 3))
+        x = lo + u * (hi - lo)
+        if best_x is not None:
+            x[0] = best_x                 # keep the incumbent (scores are deterministic)
+        g = 10.0 ** x
+        s = _score(sc, g[:, 0].copy(), g[:, 1].copy(), g[:, 2].copy(), sim_seed, duration_s)
+        for row, v in zip(g, s):
+            history.append((float(row[0]), float(row[1]), float(row[2]), float(v)))
+        k = int(np.argmin(s))
+        if s[k] < best_s:
+            best_s, best_x = float(s[k]), x[k].copy()
+        log(f'  round {rnd}: {batch} sets, best so far kp={10 ** best_x[0]:.4g} '
+            f'ki={10 ** best_x[1]:.4g} kd={10 ** best_x[2]:.4g}  rmse={best_s:.4f} N*m')
+        # shrink the box around the incumbent (half width per round, clipped to the original)
+        half = (hi - lo) / 4.0
+        lo, hi = best_x - half, best_x + half
+    best = PidGains(float(10 ** best_x[0]), float(10 ** best_x[1]), float(10 ** best_x[2]))
+    return TuneResult(sc.name, best, best_s, len(history), history, time.perf_counter() - t0)
+
+
+def write_pid_gains(path, results: dict, command: str, existing: dict | None = None):
+    """Write config/pid_gains.yaml: one entry per scenario, every value with unit and source."""
+    entries = dict(existing or {})
+    for name, res in results.items():
+        entries[name] = res
+    lines = ['# Tuned PID gains of the baseline (paper section V: "optimized to obtain the best result").',
+             '# Written by `mr_arm tune-pid`; the comparison `--controller pid` uses these by default.',
+             f'# Produced by: {command}',
+             '# Each: minimum load-cell torque RMSE (after the scenario settle window) found by the',
+             '# batched random search + box refinement of mr_actuator_ros.experiments.tuning.', '']
+    for name in sorted(entries):
+        e = entries[name]
+        lines += [f'{name}:',
+                  f'  kp_a_per_nm: {e["kp_a_per_nm"]:.6g}        # A/(N*m) ; proportional (tuned, see header)',
+                  f'  ki_a_per_nm_s: {e["ki_a_per_nm_s"]:.6g}      # A/(N*m*s) ; integral (tuned)',
+                  f'  kd_a_s_per_nm: {e["kd_a_s_per_nm"]:.6g}      # A*s/(N*m) ; derivative (tuned)',
+                  f'  rmse_nm: {e["rmse_nm"]:.6g}            # N*m ; RMSE of these gains in the search (informational)',
+                  f'  evaluated: {int(e["evaluated"])}               # - ; gain sets tried (informational)']
+    with open(path, 'w') as fh:
+        fh.write('\n'.join(lines) + '\n')

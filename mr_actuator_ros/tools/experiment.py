@@ -1,0 +1,141 @@
+"""``mr_arm experiment``: the paper's experiments (section V).
+
+    mr_arm experiment --offline --scenario NAME --controller {adaptive,pid} [--duration S]
+                      [--seed N] [--json PATH] [--pid-gains YAML] [--plots DIR]
+    mr_arm experiment --offline --paper-table [--out DIR] [--json PATH] [--seed N]
+
+--offline runs the closed loop of plant and controller in this process (no ROS), deterministic
+for a seed. The over-ROS path (same command without --offline) is not available yet.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+# paper section V-B (2-DOF arm, joint 1), N*m
+PAPER = {'2dof_sine_1hz': {'adaptive': 0.2243, 'pid': 0.2776},
+         '2dof_sine_5hz': {'adaptive': 0.2365, 'pid': 0.2914},
+         '1dof_multisine': {'adaptive': None, 'pid': None}}   # Fig. 6: no RMSE given
+TABLE_SCENARIOS = ('2dof_sine_1hz', '2dof_sine_5hz', '1dof_multisine')
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog='mr_arm experiment', description=__doc__.split('\n\n')[0])
+    p.add_argument('--offline', action='store_true', help='run in-process, without ROS (required for now)')
+    p.add_argument('--scenario', help='scenario of config/scenarios.yaml')
+    p.add_argument('--controller', choices=('adaptive', 'pid'), default='adaptive')
+    p.add_argument('--duration', type=float, default=None, help='override the scenario duration (s)')
+    p.add_argument('--seed', type=int, default=0, help='plant noise seed')
+    p.add_argument('--json', default=None, help='write the result JSON here')
+    p.add_argument('--pid-gains', default=None, help='PID gains YAML (default config/pid_gains.yaml)')
+    p.add_argument('--plots', default=None, help='directory for PNG plots of this run')
+    p.add_argument('--paper-table', action='store_true',
+                   help='all scenarios x both controllers, table beside the paper, PNG plots')
+    p.add_argument('--out', default='out/paper_table', help='plot directory of --paper-table')
+    return p
+
+
+def _plots(res_by_ctl: dict, out: Path, name: str) -> list:
+    from ..analysis.plots import parameters_figure, tracking_figure
+    from ..model import CLUTCHES
+    files = []
+    any_res = next(iter(res_by_ctl.values()))
+    sc = any_res.scenario
+    period = 1.0
+    f = getattr(sc.reference, 'frequency_hz', None)
+    if f:
+        period = max(2.0 / f, 0.4)
+    zoom = (any_res.t_s[-1] - period, any_res.t_s[-1])
+    series = {f'{c} (load cell)': r.measured_nm[0] for c, r in res_by_ctl.items()}
+    files.append(tracking_figure(out / f'{name}_tracking.png', any_res.t_s, any_res.desired_nm,
+                                 series, name, zoom_s=zoom, settle_s=sc.settle_s))
+    ad = res_by_ctl.get('adaptive')
+    if ad is not None and ad.v_hat is not None:
+        names = CLUTCHES if sc.plant == 'arm' else ('bench',)
+        files.append(parameters_figure(out / f'{name}_parameters.png', ad.t_params_s,
+                                       ad.v_hat[0], ad.alpha[0], names,
+                                       f'{name}: adapted parameters'))
+    return files
+
+
+def run_offline(args) -> int:
+    """The --offline path: one scenario/controller, or the --paper-table."""
+    from ..config import ConfigError
+    from ..control import load_pid_gains
+    from ..experiments.offline import run_closed_loop
+    try:
+        if args.paper_table:
+            return _paper_table(args)
+        if not args.scenario:
+            print('mr_arm experiment: --scenario NAME is required (or --paper-table)', file=sys.stderr)
+            return 2
+        gains = load_pid_gains(args.scenario, args.pid_gains) if args.controller == 'pid' else None
+        res = run_closed_loop(args.scenario, args.controller, seed=args.seed,
+                              duration_s=args.duration, pid_gains=gains)
+    except (ConfigError, ValueError) as exc:
+        print(f'mr_arm experiment: {exc}', file=sys.stderr)
+        return 2
+    summary = res.summary()
+    print(json.dumps(summary, indent=2))
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(summary, indent=2) + '\n')
+    if args.plots:
+        for f in _plots({args.controller: res}, Path(args.plots), f'{args.scenario}_{args.controller}'):
+            print(f'wrote {f}')
+    return 0
+
+
+def _fmt(x, spec='.4f'):
+    return '-' if x is None else format(x, spec)
+
+
+def _paper_table(args) -> int:
+    from ..experiments.offline import run_closed_loop
+    t0 = time.perf_counter()
+    out = Path(args.out)
+    rows = []
+    results = {}
+    for name in TABLE_SCENARIOS:
+        per = {}
+        for ctl in ('adaptive', 'pid'):
+            per[ctl] = run_closed_loop(name, ctl, seed=args.seed)
+        results[name] = {c: r.summary() for c, r in per.items()}
+        files = _plots(per, out, name)
+        a, p = results[name]['adaptive'], results[name]['pid']
+        rows.append((name, a['rmse_nm'], p['rmse_nm'], a['rmse_nm'] / p['rmse_nm'],
+                     a['rmse_true_nm'], p['rmse_true_nm'], a['amplitude_nm'],
+                     PAPER[name]['adaptive'], PAPER[name]['pid'], files))
+    wall = time.perf_counter() - t0
+    hdr = (f'{"scenario":<16} {"adaptive":>9} {"PID":>9} {"ratio":>6} {"adapt/amp":>9} '
+           f'{"adapt_true":>10} {"PID_true":>9} | {"paper ad.":>9} {"paper PID":>9} {"ratio":>6}')
+    print('torque RMSE (N*m, load cell, after the settle window) beside the paper (section V-B)')
+    print(hdr)
+    print('-' * len(hdr))
+    for name, ra, rp, ratio, ta, tp, amp, pa, ppid, _ in rows:
+        pr = pa / ppid if pa and ppid else None
+        print(f'{name:<16} {ra:9.4f} {rp:9.4f} {ratio:6.2f} {ra / amp:9.1%} {ta:10.4f} {tp:9.4f} | '
+              f'{_fmt(pa):>9} {_fmt(ppid):>9} {_fmt(pr, ".2f"):>6}')
+    print(f'plots in {out}/ ; wall time {wall:.1f} s')
+    summary = {'scenarios': results, 'wall_s': wall,
+               'ratio_adaptive_over_pid': {r[0]: r[3] for r in rows}}
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(summary, indent=2) + '\n')
+    return 0
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    if not args.offline:
+        print('mr_arm experiment: only the offline path exists for now: add --offline '
+              '(the over-ROS experiment is not available yet)', file=sys.stderr)
+        return 2
+    return run_offline(args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
