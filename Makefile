@@ -10,6 +10,8 @@ BUILD_STAMP := install/.colcon-built
 SOURCES := $(shell find mr_actuator_ros config -type f \( -name '*.py' -o -name '*.yaml' \)) \
            setup.py setup.cfg package.xml
 OUT ?= out/demo
+# the installed executable, where `ros2 run mr_actuator_ros mr_arm` finds it
+MR_ARM := install/mr_actuator_ros/lib/mr_actuator_ros/mr_arm
 
 .PHONY: all venv build test demo bench clean
 
@@ -26,6 +28,8 @@ venv: $(VENV_STAMP)
 $(BUILD_STAMP): $(VENV_STAMP) $(SOURCES)
 	source $(VENV)/bin/activate && colcon build --packages-select mr_actuator_ros \
 	    --event-handlers console_cohesion- >/dev/null
+	@# numba's cache=True does not see edits of functions a kernel inlines: start clean
+	find install mr_actuator_ros -name '*.nbi' -delete -o -name '*.nbc' -delete
 	touch $@
 
 build: $(BUILD_STAMP)
@@ -36,7 +40,7 @@ test: $(BUILD_STAMP)
 
 demo: $(BUILD_STAMP)
 	source $(VENV)/bin/activate && source install/local_setup.bash && \
-	    mr_arm demo --out $(OUT)
+	    $(MR_ARM) demo --out $(OUT)
 
 bench: $(BUILD_STAMP)
 	source $(VENV)/bin/activate && source install/local_setup.bash && \

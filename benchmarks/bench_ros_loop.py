@@ -38,6 +38,8 @@ def main(argv=None) -> int:
     ap.add_argument('--controller', default='adaptive', choices=('adaptive', 'pid'))
     ap.add_argument('--record', action='store_true', help='also run bag_recorder')
     ap.add_argument('--json', help='write the figures to this file')
+    ap.add_argument('--renice', type=int, default=0,
+                    help='nice value for every thread of arm_sim and torque_controller (root)')
     ap.add_argument('-p', dest='ctl_params', action='append', default=[],
                     help='extra torque_controller parameter NAME:=VALUE (repeatable)')
     args = ap.parse_args(argv)
@@ -80,6 +82,11 @@ def main(argv=None) -> int:
         if not ok:
             print('controller did not report on /diagnostics', file=sys.stderr)
             return 1
+        if args.renice:
+            for key in ('arm_sim', 'torque_controller'):
+                pid = procs.procs[key].pid
+                for tid in os.listdir(f'/proc/{pid}/task'):
+                    os.setpriority(os.PRIO_PROCESS, int(tid), args.renice)
         spin(args.warmup)
         pids = {k: p.pid for k, p in procs.procs.items()}
         cpu0 = {k: cpu_seconds(pid) for k, pid in pids.items()}

@@ -11,7 +11,7 @@ torque_controller:
     controller_config: ''       # controller.yaml path ('' = shipped)
     pid_gains_file: ''          # pid_gains.yaml path ('' = shipped; written by `mr_arm tune-pid`)
     pid_scenario: 2dof_sine_1hz # which tuned gain set of pid_gains.yaml the PID starts with
-    state_publish_divider: 1    # publish controller_state every N control ticks (-), 1 = every tick
+    state_publish_divider: 10   # publish controller_state every N control ticks (-): 10 = 100 Hz (1 = every tick costs ~5 % of a core more; README)
     # Gains settable at run time (`ros2 param set`); a negative gain or a NaN is refused.
     # -1.0 = take the value from controller.yaml / pid_gains.yaml.
     a_per_s: -1.0               # 1/s, eq. 12 error gain a

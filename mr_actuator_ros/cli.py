@@ -9,6 +9,8 @@ import importlib
 import sys
 
 COMMANDS = {
+    'demo': ('mr_actuator_ros.tools.demo',
+             'the main job end to end: characterisation, paper table offline and over ROS, bags, analysis'),
     'characterize': ('mr_actuator_ros.tools.characterize',
                      'current sweeps of one clutch: hysteresis loops (PNG, JSON)'),
     'experiment': ('mr_actuator_ros.tools.experiment',

@@ -37,8 +37,9 @@ Each matching topic gets a raw subscription (``raw=True``: the CDR bytes as they
 deserialized) whose reliability/durability are adapted to what its publishers offer, as
 rosbag2 does (:func:`mr_actuator_ros.bag.qos.adapt_request_to_offers`); the offered profiles
 are stored in the bag. The callback only stamps and enqueues; a writer thread does all disk
-I/O. Times: log_time = ``time.time_ns()`` in the callback (receive time, system clock, as
-rosbag2), publish_time = message_info ``source_timestamp``, sequence = message_info
+I/O. Times: log_time = message_info ``received_timestamp`` (the DDS reception time, system
+clock: the receive time rosbag2 logs, unaffected by how late the sample is taken; ``time.time_ns()``
+at the take where the info is missing), publish_time = message_info ``source_timestamp``, sequence = message_info
 ``publication_sequence_number``.
 
 It publishes ``/diagnostics`` at 1 Hz (received, written, dropped, lost upstream, queue depth)
@@ -206,7 +207,9 @@ class BagRecorder(Node):
                 put(name, t, data, t, 0)
         else:
             def cb(data: bytes, info: dict) -> None:
-                t = now()
+                # log time = the DDS reception time of this sample (not when it was taken:
+                # 'poll' takes in batches); publish time = the writer's source timestamp
+                t = info['received_timestamp'] or now()
                 put(name, t, data, info['source_timestamp'] or t,
                     info['publication_sequence_number'] or 0)
         return cb

@@ -7,6 +7,7 @@ works as users expect, and the file is the single source of the defaults.
 """
 from __future__ import annotations
 
+import gc
 import signal
 import threading
 
@@ -63,6 +64,11 @@ def run(node_factory, args=None) -> int:
     code = 0
     try:
         node = node_factory()
+        # Everything built so far (modules, numba dispatchers, messages) lives for the whole
+        # run: move it out of the collector's reach, so a periodic full collection does not
+        # stall a 1 kHz timer for tens of ms.
+        gc.collect()
+        gc.freeze()
         executor = EventsExecutor()
         executor.add_node(node)
         while not stop.is_set() and rclpy.ok():

@@ -1,0 +1,523 @@
+"""Bag analysis: a recorded experiment as aligned numpy series, and its tracking metrics.
+
+Pure (no rclpy). Reads any rosbag2 bag :class:`mr_actuator_ros.bag.reader.BagReader` opens (ours,
+rosbag2's, ``rosbags``'), MCAP or sqlite3. Topics (CONTRACTS.md "Topics"):
+
+  /joint_states                         joint1, joint2 effort = load cell (N*m); velocities rad/s
+  /mr_arm/ground_truth/effort           true joint torques and clutch torques T_c (N*m)
+  /mr_arm/<joint>/torque_setpoint       Float64 desired joint torque (N*m), unstamped
+  /mr_arm/clutch/<c>/field              MagneticField, z = B (T)
+  /mr_arm/clutch/<c>/current_command    Float64 (A)
+  /mr_arm/clutch/<c>/controller_state   JointState as a named array (torque_estimate, v_hat,
+                                        alpha_i ... in ``position``)
+  /diagnostics                          torque_controller loops report key ``mode``
+
+Time base and alignment rule (one rule everywhere, stated so a test can redo it):
+
+- every time is the bag's **log time** (receive time, int ns). The setpoints are unstamped, and the
+  header stamps of the other topics come from other clocks; log time is the one clock all share.
+- ``t0`` = log time of the first torque setpoint (either joint): the start of the reference.
+- the desired value at a sample time t is the setpoint stream **linearly interpolated** at t
+  (``numpy.interp(t, t_sp, v_sp)``; samples before the first or after the last setpoint are not
+  used): the setpoint streams a continuous trajectory, and holding each sample for its period
+  would add half a period of lag (0.5 ms: ~0.1 N*m on a 6 N*m, 5 Hz sine) that the offline
+  runner, which compares at equal times, does not have. Ground truth against an estimate: the
+  zero-order hold of the ground truth at the estimate's log time (both come from one tick).
+- the package's recorder logs each message at its DDS reception time (message info
+  ``received_timestamp``), so log times of different topics are comparable to ~0.1 ms even when
+  the recorder takes messages in batches.
+- the **window** of a metric: samples with ``t0 + settle_ns <= t <= t_end`` where
+  ``settle_ns = round(settle_s * 1e9)`` and ``t_end`` = log time of the last setpoint of the
+  joint (of any joint for the clutch metrics): the same settle window for every bag, nothing
+  after the reference stopped.
+- error = desired - measured (e_T = T_d - T of eq. 7); RMSE = sqrt(mean(error^2)) over the window.
+- sensorless-estimate error (eq. 6's T_hat against the true clutch torque) = estimate - truth;
+  reported as RMSE and mean (the estimator's bias), NaN-free samples only (the PID publishes NaN
+  estimates: its metrics are ``None``).
+
+Experiment identity: ``metadata.yaml`` ``rosbag2_bagfile_information.custom_data`` keys
+``scenario`` and ``controller``; else the ``mode`` the torque_controller loops report in
+/diagnostics; else the caller's options.
+"""
+from __future__ import annotations
+
+import math
+import os
+import struct
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .. import cdr
+from ..bag.reader import BagError, BagReader  # noqa: F401 (BagError re-exported)
+from ..model import CLUTCHES, JOINTS
+
+JOINT_STATES = '/joint_states'
+TRUTH = '/mr_arm/ground_truth/effort'
+DIAGNOSTICS = '/diagnostics'
+STATE_NAMES_FIXED = ('torque_desired', 'torque_estimate', 'error', 'current_command', 'v_hat')
+
+
+def setpoint_topic(joint: str) -> str:
+    return f'/mr_arm/{joint}/torque_setpoint'
+
+
+def field_topic(clutch: str) -> str:
+    return f'/mr_arm/clutch/{clutch}/field'
+
+
+def current_topic(clutch: str) -> str:
+    return f'/mr_arm/clutch/{clutch}/current_command'
+
+
+def state_topic(clutch: str) -> str:
+    return f'/mr_arm/clutch/{clutch}/controller_state'
+
+
+def truth_name(clutch: str) -> str:
+    """Name of a clutch's torque in /mr_arm/ground_truth/effort."""
+    return f'{clutch}_clutch'
+
+
+class AnalysisError(ValueError):
+    """The bag lacks what an analysis needs; the message says what."""
+
+
+@dataclass
+class Scalar:
+    """A scalar stream: log times (int64 ns), values (float64) and, for stamped messages
+    (MagneticField), the header stamps (int64 ns; None for Float64)."""
+    t_ns: np.ndarray
+    value: np.ndarray
+    stamp_ns: np.ndarray | None = None
+
+
+@dataclass
+class Named:
+    """A named-array stream (JointState): log times (N,) and per-field (N, len(names)) arrays
+    (NaN where a message lacks a name or a field)."""
+    t_ns: np.ndarray
+    names: tuple
+    position: np.ndarray
+    velocity: np.ndarray
+    effort: np.ndarray
+    stamp_ns: np.ndarray | None = None   # header stamps, int64 ns
+
+    def col(self, name: str, kind: str = 'effort') -> np.ndarray:
+        if name not in self.names:
+            raise AnalysisError(f'no {name!r} in {self.names}')
+        return getattr(self, kind)[:, self.names.index(name)]
+
+
+@dataclass
+class BagData:
+    """A recorded experiment as numpy arrays (times are log times, int64 ns since the epoch)."""
+    path: str
+    custom_data: dict
+    first_ns: int
+    last_ns: int
+    joint_states: Named | None = None
+    truth: Named | None = None
+    setpoints: dict = field(default_factory=dict)   # joint -> Scalar (N*m)
+    fields: dict = field(default_factory=dict)      # clutch -> Scalar (T)
+    currents: dict = field(default_factory=dict)    # clutch -> Scalar (A)
+    states: dict = field(default_factory=dict)      # clutch -> Named (values in .position)
+    modes: list = field(default_factory=list)       # 'mode' values seen in /diagnostics
+    topic_counts: dict = field(default_factory=dict)
+
+    @property
+    def duration_s(self) -> float:
+        """Log-time span of all messages in the bag, s."""
+        return (self.last_ns - self.first_ns) * 1e-9
+
+    @property
+    def t0_ns(self) -> int:
+        """Start of the reference: log time of the first torque setpoint (either joint)."""
+        firsts = [int(s.t_ns[0]) for s in self.setpoints.values() if s.t_ns.size]
+        if not firsts:
+            raise AnalysisError(f'{self.path}: no torque setpoint recorded '
+                                f'({", ".join(setpoint_topic(j) for j in JOINTS)})')
+        return min(firsts)
+
+    @property
+    def controller(self) -> str | None:
+        """custom_data 'controller', else the single /diagnostics 'mode' ('mixed' if several)."""
+        if self.custom_data.get('controller'):
+            return str(self.custom_data['controller'])
+        modes = sorted(set(self.modes))
+        if len(modes) == 1:
+            return modes[0]
+        return 'mixed:' + '+'.join(modes) if modes else None
+
+    @property
+    def scenario(self) -> str | None:
+        return str(self.custom_data['scenario']) if self.custom_data.get('scenario') else None
+
+
+# ------------------------------------------------------------------------------------- loading
+class _NamedAcc:
+    def __init__(self):
+        self.t, self.rows, self.names, self.stamps = [], [], [], []
+        self.index = {}
+
+    def add(self, t_ns, stamp_ns, names, pos, vel, eff):
+        for n in names:
+            if n not in self.index:
+                self.index[n] = len(self.names)
+                self.names.append(n)
+        self.t.append(t_ns)
+        self.stamps.append(stamp_ns)
+        self.rows.append(([self.index[n] for n in names], pos, vel, eff))
+
+    def build(self) -> Named:
+        k = len(self.names)
+        arrs = [np.full((len(self.t), k), np.nan) for _ in range(3)]
+        for r, (idx, *vals) in enumerate(self.rows):
+            for a, v in zip(arrs, vals):
+                m = min(len(idx), len(v))
+                if m:
+                    a[r, idx[:m]] = v[:m]
+        order = np.argsort(np.asarray(self.t, dtype=np.int64), kind='stable')
+        return Named(np.asarray(self.t, dtype=np.int64)[order], tuple(self.names),
+                     *(a[order] for a in arrs),
+                     stamp_ns=np.asarray(self.stamps, dtype=np.int64)[order])
+
+
+def _scalar(acc) -> Scalar:
+    t = np.asarray([a[0] for a in acc], dtype=np.int64)
+    v = np.asarray([a[1] for a in acc], dtype=float)
+    order = np.argsort(t, kind='stable')
+    st = None
+    if acc and len(acc[0]) > 2:
+        st = np.asarray([a[2] for a in acc], dtype=np.int64)[order]
+    return Scalar(t[order], v[order], st)
+
+
+def _stamp_ns(buf: bytes) -> int:
+    """Header stamp (ns) of a CDR message that starts with std_msgs/Header."""
+    sec, nsec = struct.unpack_from(('<' if buf[1] & 1 else '>') + 'iI', buf, 4)
+    return sec * 1_000_000_000 + nsec
+
+
+def _msg_stamp_ns(msg) -> int:
+    return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+
+
+def load_bag(path: str | os.PathLike) -> BagData:
+    """Read the package's topics of a bag into :class:`BagData` (one pass over the messages).
+
+    JointState, MagneticField and Float64 are read from their CDR bytes with
+    :mod:`mr_actuator_ros.cdr` (checked against rclpy's serializer); a message those helpers cannot
+    parse is decoded with the bag's own schema (``BagReader.decode``). /diagnostics is decoded.
+    """
+    reader = BagReader(path)
+    custom = dict((reader.metadata or {}).get('custom_data') or {})
+    setp = {setpoint_topic(j): j for j in JOINTS}
+    fld = {field_topic(c): c for c in CLUTCHES}
+    cur = {current_topic(c): c for c in CLUTCHES}
+    sta = {state_topic(c): c for c in CLUTCHES}
+    js, truth = _NamedAcc(), _NamedAcc()
+    states = {c: _NamedAcc() for c in CLUTCHES}
+    sp_acc = {j: [] for j in JOINTS}
+    f_acc = {c: [] for c in CLUTCHES}
+    c_acc = {c: [] for c in CLUTCHES}
+    modes = []
+    first, last, counts = None, None, {}
+    for m in reader.messages():
+        t = m.log_time_ns
+        first = t if first is None or t < first else first
+        last = t if last is None or t > last else last
+        counts[m.topic] = counts.get(m.topic, 0) + 1
+        topic = m.topic
+        if topic == JOINT_STATES or topic == TRUTH or topic in sta:
+            try:
+                _, names, pos, vel, eff = cdr.joint_state(m.data)
+                stamp = _stamp_ns(m.data)
+            except (struct.error, UnicodeDecodeError, IndexError):
+                msg = reader.decode(m)
+                names, pos, vel, eff = (list(msg.name), list(msg.position),
+                                        list(msg.velocity), list(msg.effort))
+                stamp = _msg_stamp_ns(msg)
+            acc = js if topic == JOINT_STATES else truth if topic == TRUTH else states[sta[topic]]
+            acc.add(t, stamp, names, pos, vel, eff)
+        elif topic in fld:
+            try:
+                z = cdr.magnetic_field(m.data)[3]
+                stamp = _stamp_ns(m.data)
+            except struct.error:
+                msg = reader.decode(m)
+                z, stamp = float(msg.magnetic_field.z), _msg_stamp_ns(msg)
+            f_acc[fld[topic]].append((t, z, stamp))
+        elif topic in setp or topic in cur:
+            try:
+                v = cdr.float64(m.data)
+            except struct.error:
+                v = float(reader.decode(m).data)
+            (sp_acc[setp[topic]] if topic in setp else c_acc[cur[topic]]).append((t, v))
+        elif topic == DIAGNOSTICS:
+            msg = reader.decode(m)
+            for st in msg.status:
+                if not str(st.name).startswith('torque_controller'):
+                    continue
+                for kv in st.values:
+                    if kv.key == 'mode':
+                        modes.append(str(kv.value))
+    if first is None:
+        raise AnalysisError(f'{path}: the bag holds no messages')
+    data = BagData(str(path), custom, int(first), int(last), topic_counts=counts, modes=modes)
+    if js.t:
+        data.joint_states = js.build()
+    if truth.t:
+        data.truth = truth.build()
+    data.setpoints = {j: _scalar(a) for j, a in sp_acc.items() if a}
+    data.fields = {c: _scalar(a) for c, a in f_acc.items() if a}
+    data.currents = {c: _scalar(a) for c, a in c_acc.items() if a}
+    data.states = {c: a.build() for c, a in states.items() if a.t}
+    return data
+
+
+# ----------------------------------------------------------------------------------- alignment
+def zoh(t_src_ns: np.ndarray, v_src: np.ndarray, t_query_ns: np.ndarray):
+    """Zero-order hold: the last source value with log time <= each query time.
+
+    Returns (values, valid) with valid False (value NaN) before the first source sample.
+    """
+    idx = np.searchsorted(np.asarray(t_src_ns), np.asarray(t_query_ns), side='right') - 1
+    valid = idx >= 0
+    v = np.asarray(v_src, dtype=float)
+    out = np.full((len(idx),) + v.shape[1:], np.nan)
+    out[valid] = v[idx[valid]]
+    return out, valid
+
+
+def interp(t_src_ns: np.ndarray, v_src: np.ndarray, t_query_ns: np.ndarray):
+    """Linear interpolation of a sampled signal at query times (module rule).
+
+    Returns (values, valid); valid is False (value NaN) outside [first, last] source time.
+    Times are converted relative to the first source time before going to float, so no
+    precision is lost on epoch nanoseconds.
+    """
+    ts = np.asarray(t_src_ns, dtype=np.int64)
+    tq = np.asarray(t_query_ns, dtype=np.int64)
+    valid = (tq >= ts[0]) & (tq <= ts[-1])
+    out = np.full(tq.shape, np.nan)
+    out[valid] = np.interp((tq[valid] - ts[0]).astype(float), (ts - ts[0]).astype(float),
+                           np.asarray(v_src, dtype=float))
+    return out, valid
+
+
+def window_mask(t_ns: np.ndarray, t0_ns: int, settle_s: float, t_end_ns: int) -> np.ndarray:
+    """``t0 + round(settle_s*1e9) <= t <= t_end`` (see the module docstring)."""
+    if not (math.isfinite(settle_s) and settle_s >= 0):
+        raise AnalysisError(f'settle_s: must be a finite number >= 0, got {settle_s}')
+    start = int(t0_ns) + int(round(settle_s * 1e9))
+    return (t_ns >= start) & (t_ns <= int(t_end_ns))
+
+
+def _rms(x: np.ndarray) -> float | None:
+    return float(np.sqrt(np.mean(x ** 2))) if x.size else None
+
+
+@dataclass
+class JointTracking:
+    """Per joint: series for plots (t_s relative to t0) and the metrics over the window."""
+    joint: str
+    t_s: np.ndarray            # joint_states log times - t0, s
+    desired_nm: np.ndarray     # interpolated setpoint (NaN outside the setpoint stream)
+    measured_nm: np.ndarray    # load cell
+    window: np.ndarray         # bool
+    rmse_nm: float | None
+    rmse_true_nm: float | None
+    n_samples: int
+    true_t_s: np.ndarray | None = None
+    true_nm: np.ndarray | None = None
+
+
+def joint_tracking(data: BagData, joint: str, settle_s: float) -> JointTracking:
+    """Load cell (and ground truth) against the desired torque of ``joint`` (rule: module doc)."""
+    if data.joint_states is None:
+        raise AnalysisError(f'{data.path}: no {JOINT_STATES}')
+    sp = data.setpoints.get(joint)
+    if sp is None:
+        raise AnalysisError(f'{data.path}: no {setpoint_topic(joint)}')
+    t0 = data.t0_ns
+    js = data.joint_states
+    lc = js.col(joint, 'effort')
+    des, valid = interp(sp.t_ns, sp.value, js.t_ns)
+    win = window_mask(js.t_ns, t0, settle_s, int(sp.t_ns[-1])) & valid & np.isfinite(lc)
+    err = des[win] - lc[win]
+    out = JointTracking(joint, (js.t_ns - t0) * 1e-9, des, lc, win, _rms(err), None,
+                        int(win.sum()))
+    if data.truth is not None and joint in data.truth.names:
+        tt = data.truth.col(joint, 'effort')
+        d2, v2 = interp(sp.t_ns, sp.value, data.truth.t_ns)
+        w2 = window_mask(data.truth.t_ns, t0, settle_s, int(sp.t_ns[-1])) & v2 & np.isfinite(tt)
+        out.rmse_true_nm = _rms(d2[w2] - tt[w2])
+        out.true_t_s, out.true_nm = (data.truth.t_ns - t0) * 1e-9, tt
+    return out
+
+
+def estimate_error(data: BagData, clutch: str, settle_s: float, align: str = 'log') -> dict:
+    """controller_state torque_estimate (eq. 6) - ground-truth T_c, ZOH of the truth at the
+    estimate's log time (``align='log'``, the rule of the module docstring) or at its header
+    stamp (``align='stamp'``: both nodes stamp with the ROS clock of one machine, immune to the
+    recorder's receive-order skew between topics), over the window (log times).
+    {estimate_rmse_nm, estimate_mean_error_nm, n_samples} (None where there is no estimate: PID,
+    or no ground truth recorded)."""
+    out = {'estimate_rmse_nm': None, 'estimate_mean_error_nm': None, 'n_samples': 0}
+    st = data.states.get(clutch)
+    if st is None or data.truth is None or truth_name(clutch) not in data.truth.names \
+            or 'torque_estimate' not in st.names:
+        return out
+    est = st.col('torque_estimate', 'position')
+    if align == 'log':
+        tru, valid = zoh(data.truth.t_ns, data.truth.col(truth_name(clutch)), st.t_ns)
+    elif align == 'stamp':
+        o = np.argsort(data.truth.stamp_ns, kind='stable')
+        tru, valid = zoh(data.truth.stamp_ns[o], data.truth.col(truth_name(clutch))[o],
+                         st.stamp_ns)
+    else:
+        raise ValueError(f"align: must be 'log' or 'stamp', got {align!r}")
+    t_end = max(int(s.t_ns[-1]) for s in data.setpoints.values())
+    win = window_mask(st.t_ns, data.t0_ns, settle_s, t_end) & valid & np.isfinite(est) \
+        & np.isfinite(tru)
+    e = est[win] - tru[win]
+    if e.size:
+        out.update(estimate_rmse_nm=_rms(e), estimate_mean_error_nm=float(np.mean(e)),
+                   n_samples=int(e.size))
+    return out
+
+
+def adapted_parameters(data: BagData, clutch: str):
+    """(t_s relative to t0, v_hat (N,), alpha (N, m+1)) from controller_state, or None."""
+    st = data.states.get(clutch)
+    if st is None or 'v_hat' not in st.names:
+        return None
+    alpha_names = sorted((n for n in st.names if n.startswith('alpha_')),
+                         key=lambda n: int(n.split('_')[1]))
+    alpha = np.stack([st.col(n, 'position') for n in alpha_names], axis=1) if alpha_names \
+        else np.zeros((st.t_ns.size, 0))
+    return (st.t_ns - data.t0_ns) * 1e-9, st.col('v_hat', 'position'), alpha
+
+
+# ------------------------------------------------------------------------------------ analysis
+def resolve_settle_s(scenario: str | None, settle_s: float | None,
+                     scenarios_path=None) -> tuple[float, str]:
+    """(settle_s, source): the option if given, else the scenario config's ``settle_s``."""
+    if settle_s is not None:
+        if not (math.isfinite(settle_s) and settle_s >= 0):
+            raise AnalysisError(f'--settle-s: must be a finite number >= 0, got {settle_s}')
+        return float(settle_s), 'option'
+    if scenario is None:
+        raise AnalysisError('settle window unknown: the bag has no custom_data scenario; '
+                            'pass --scenario NAME or --settle-s S')
+    from ..experiments.scenarios import get_scenario
+    return float(get_scenario(scenario, scenarios_path).settle_s), f'scenarios.yaml:{scenario}'
+
+
+@dataclass
+class BagAnalysis:
+    data: BagData
+    scenario: str | None
+    controller: str | None
+    settle_s: float
+    settle_source: str
+    joints: dict        # joint -> JointTracking
+    clutches: dict      # clutch -> estimate_error dict
+
+    def to_json(self) -> dict:
+        return {
+            'path': self.data.path,
+            'scenario': self.scenario,
+            'controller': self.controller,
+            'duration_s': self.data.duration_s,
+            'settle_s': self.settle_s,
+            'settle_source': self.settle_source,
+            'custom_data': self.data.custom_data,
+            'joints': {j: {'rmse_nm': jt.rmse_nm, 'rmse_true_nm': jt.rmse_true_nm,
+                           'n_samples': jt.n_samples} for j, jt in self.joints.items()},
+            'clutches': {c: dict(v) for c, v in self.clutches.items()},
+        }
+
+
+def analyze_bag(path: str | os.PathLike, settle_s: float | None = None,
+                scenario: str | None = None, controller: str | None = None,
+                scenarios_path=None, estimate_align: str = 'log') -> BagAnalysis:
+    """Load a bag and compute its metrics (module docstring). ``scenario``/``controller`` are
+    fallbacks for a bag without custom_data; ``settle_s`` overrides the scenario's."""
+    data = load_bag(path)
+    scen = data.scenario or scenario
+    ctrl = data.controller or controller
+    s, src = resolve_settle_s(scen, settle_s, scenarios_path)
+    joints = {j: joint_tracking(data, j, s) for j in JOINTS if j in data.setpoints}
+    if not joints:
+        raise AnalysisError(f'{path}: no torque setpoint recorded')
+    clutches = {c: estimate_error(data, c, s, estimate_align) for c in CLUTCHES}
+    return BagAnalysis(data, scen, ctrl, s, src, joints, clutches)
+
+
+# ----------------------------------------------------------------------------------- comparison
+PAPER_RMSE_NM = {  # paper section V-B, joint 1 of the 2-DOF arm, Figs. 7-8
+    1.0: {'adaptive': 0.2243, 'pid': 0.2776},
+    5.0: {'adaptive': 0.2365, 'pid': 0.2914},
+}
+
+
+def scenario_frequency_hz(scenario: str | None, scenarios_path=None) -> float | None:
+    """Frequency of a scenario's sinusoidal joint-1 reference (None if not a sinusoid/unknown)."""
+    if not scenario:
+        return None
+    try:
+        from ..experiments.scenarios import get_scenario
+        return getattr(get_scenario(scenario, scenarios_path).reference, 'frequency_hz', None)
+    except Exception:  # noqa: BLE001 - an unknown scenario simply has no paper row
+        return None
+
+
+def comparison_rows(results: list[dict], joint: str = 'joint1', scenarios_path=None) -> list[dict]:
+    """One row per scenario: our adaptive and PID RMSE (mean over bags) beside the paper's."""
+    by = {}
+    for r in results:
+        v = (r.get('joints') or {}).get(joint, {}).get('rmse_nm')
+        if v is None:
+            continue
+        by.setdefault(r.get('scenario'), {}).setdefault(r.get('controller'), []).append(v)
+    rows = []
+    for scen in sorted(by, key=lambda s: (s is None, str(s))):
+        f = scenario_frequency_hz(scen, scenarios_path)
+        paper = PAPER_RMSE_NM.get(float(f)) if f is not None else None
+        row = {'scenario': scen, 'frequency_hz': f}
+        for ctrl in ('adaptive', 'pid'):
+            vals = by[scen].get(ctrl, [])
+            row[ctrl] = float(np.mean(vals)) if vals else None
+            row[f'{ctrl}_n'] = len(vals)
+            row[f'paper_{ctrl}'] = paper[ctrl] if paper else None
+        row['ratio'] = (row['adaptive'] / row['pid']) if row['adaptive'] and row['pid'] else None
+        row['paper_ratio'] = (paper['adaptive'] / paper['pid']) if paper else None
+        row['other'] = {k: float(np.mean(v)) for k, v in by[scen].items()
+                        if k not in ('adaptive', 'pid')}
+        rows.append(row)
+    return rows
+
+
+def format_comparison(rows: list[dict], joint: str = 'joint1') -> str:
+    def f(x, w=8, p=4):
+        return f'{x:>{w}.{p}f}' if x is not None else f'{"-":>{w}}'
+    lines = [f'{joint} torque RMSE, load cell vs desired after the settle window (N*m); '
+             'paper: Yadmellat & Kermani section V-B',
+             f'{"scenario":<18} {"f_hz":>5} {"adaptive":>8} {"paper":>8} {"pid":>8} {"paper":>8}'
+             f' {"ratio":>6} {"paper":>6}']
+    for r in rows:
+        fz = f'{r["frequency_hz"]:g}' if r['frequency_hz'] is not None else '-'
+        lines.append(f'{str(r["scenario"]):<18} {fz:>5} {f(r["adaptive"])} {f(r["paper_adaptive"])}'
+                     f' {f(r["pid"])} {f(r["paper_pid"])} {f(r["ratio"], 6, 2)}'
+                     f' {f(r["paper_ratio"], 6, 2)}')
+        for k, v in r['other'].items():
+            lines.append(f'{"":<18} {"":>5} (controller {k}: {v:.4f})')
+    return '\n'.join(lines)
+
+
+def bag_label(path: str) -> str:
+    p = Path(path)
+    return p.stem if p.is_file() else p.name

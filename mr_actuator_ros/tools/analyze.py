@@ -1,0 +1,111 @@
+"""``mr_arm analyze BAG [BAG ...] --out DIR``: tracking RMSE and plots from recorded bags.
+
+Writes ``DIR/analysis.json``: ``{"bags": [per bag: path, scenario, controller, duration_s,
+settle_s, settle_source, custom_data, joints: {joint: {rmse_nm, rmse_true_nm, n_samples}},
+clutches: {clutch: {estimate_rmse_nm, estimate_mean_error_nm, n_samples}}], "comparison": rows}``.
+With several bags, prints the joint-1 comparison adaptive vs PID per scenario (1 Hz, 5 Hz) beside
+the paper's figures (section V-B). PNGs: ``DIR/<scenario>_<joint>_tracking.png`` (all bags of
+the scenario, like Figs. 7-8) and ``DIR/<bag>_parameters.png`` (adapted v_hat, alpha_hat).
+
+Scenario and controller come from metadata.yaml ``custom_data`` (keys ``scenario``,
+``controller``); else ``--scenario`` / the /diagnostics ``mode``. The settle window is the
+scenario's ``settle_s`` (config/scenarios.yaml) unless ``--settle-s`` is given; the alignment rule
+is in :mod:`mr_actuator_ros.analysis.bag_analysis`.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from mr_actuator_ros.analysis.bag_analysis import (AnalysisError, BagError, analyze_bag,
+                                                   adapted_parameters, bag_label,
+                                                   comparison_rows, format_comparison)
+from mr_actuator_ros.config import ConfigError
+from mr_actuator_ros.model import CLUTCHES
+
+
+def _fmt(x, p=4):
+    return f'{x:.{p}f}' if x is not None else '-'
+
+
+def write_plots(out: Path, analyses: list, zoom_s: float = 1.0) -> list[Path]:
+    from mr_actuator_ros.analysis import bag_plots
+    written = []
+    by_scen = {}
+    for a in analyses:
+        by_scen.setdefault(a.scenario or 'unknown', []).append(a)
+    for scen, group in by_scen.items():
+        runs = [(bag_label(a.data.path), a) for a in
+                sorted(group, key=lambda a: (str(a.controller), a.data.path))]
+        for joint in sorted({j for _, a in runs for j in a.joints}):
+            written.append(bag_plots.tracking_figure(out / f'{scen}_{joint}_tracking.png', runs,
+                                                     joint, zoom_s, scen))
+    for a in analyses:
+        params = {}
+        for c in CLUTCHES:
+            p = adapted_parameters(a.data, c)
+            if p is not None and p[1].size and not all(x != x for x in p[1]):
+                params[c] = p
+        if params:
+            written.append(bag_plots.parameters_figure(
+                out / f'{bag_label(a.data.path)}_parameters.png', params,
+                f'{a.scenario} {a.controller}'))
+    return written
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog='mr_arm analyze', description=__doc__.split('\n')[0])
+    ap.add_argument('bags', nargs='+', metavar='BAG', help='bag directories (or .mcap/.db3 files)')
+    ap.add_argument('--out', required=True, help='output directory (analysis.json, PNGs)')
+    ap.add_argument('--settle-s', type=float, default=None,
+                    help='transient excluded from every metric, s (default: the scenario\'s '
+                         'settle_s in config/scenarios.yaml)')
+    ap.add_argument('--scenario', default=None,
+                    help='scenario of bags without custom_data scenario')
+    ap.add_argument('--controller', default=None,
+                    help='controller of bags without custom_data controller nor /diagnostics mode')
+    ap.add_argument('--estimate-align', choices=('log', 'stamp'), default='log',
+                    help='sensorless-estimate error: truth held at the controller_state log time '
+                         '(default) or header stamp')
+    ap.add_argument('--zoom-s', type=float, default=1.0, help='zoomed window of the plots, s')
+    ap.add_argument('--no-plots', action='store_true', help='write analysis.json only')
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    analyses = []
+    for b in args.bags:
+        try:
+            analyses.append(analyze_bag(b, args.settle_s, args.scenario, args.controller,
+                                         estimate_align=args.estimate_align))
+        except (AnalysisError, BagError, ConfigError) as exc:
+            print(f'mr_arm analyze: {b}: {exc}', file=sys.stderr)
+            return 2
+    results = [a.to_json() for a in analyses]
+    rows = comparison_rows(results)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / 'analysis.json').write_text(json.dumps({'bags': results, 'comparison': rows},
+                                                  indent=2, allow_nan=False) + '\n')
+    for r in results:
+        j = r['joints']
+        print(f"{r['path']}: scenario {r['scenario']}, controller {r['controller']}, "
+              f"{r['duration_s']:.2f} s, settle {r['settle_s']:g} s ({r['settle_source']})")
+        for name, v in j.items():
+            print(f"  {name}: RMSE load cell {_fmt(v['rmse_nm'])} N*m, true "
+                  f"{_fmt(v['rmse_true_nm'])} N*m ({v['n_samples']} samples)")
+        for c, v in r['clutches'].items():
+            if v['estimate_rmse_nm'] is not None:
+                print(f"  {c}: sensorless estimate - true: RMSE {_fmt(v['estimate_rmse_nm'])}, "
+                      f"mean {_fmt(v['estimate_mean_error_nm'])} N*m")
+    if len(results) > 1:
+        print()
+        print(format_comparison(rows))
+    if not args.no_plots:
+        for p in write_plots(out, analyses, args.zoom_s):
+            print(f'wrote {p}')
+    print(f"wrote {out / 'analysis.json'}")
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,81 @@
+"""``mr_arm demo``: the package's main job, end to end (what ``make demo`` runs).
+
+1. characterise one clutch of the plant (hysteresis loops at 0.1, 1, 2, 5 Hz);
+2. the paper's table offline (both controllers, all scenarios, plots);
+3. the two 2-DOF scenarios with both controllers over ROS (separate processes on a domain of
+   their own), each recorded as a rosbag2 MCAP bag;
+4. ``mr_arm analyze`` on those bags: the comparison table beside the paper, plots.
+
+Everything goes below ``--out``/<timestamp>/ (bags are never overwritten), with a ``latest``
+link beside it.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+ROS_SCENARIOS = ('2dof_sine_1hz', '2dof_sine_5hz')
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog='mr_arm demo', description=__doc__.split('\n\n')[0])
+    ap.add_argument('--out', default='out/demo', help='output root (a timestamped run below it)')
+    ap.add_argument('--duration', type=float, default=None,
+                    help='override each over-ROS run duration, s (default: the scenario\'s)')
+    ap.add_argument('--skip-ros', action='store_true', help='offline parts only')
+    args = ap.parse_args(argv)
+
+    from mr_actuator_ros.tools import analyze, characterize, experiment
+
+    root = Path(args.out)
+    run = root / time.strftime('%Y%m%d-%H%M%S')
+    run.mkdir(parents=True, exist_ok=False)
+    latest = root / 'latest'
+    if latest.is_symlink() or not latest.exists():
+        if latest.is_symlink():
+            latest.unlink()
+        latest.symlink_to(run.name)
+    t0 = time.perf_counter()
+
+    print(f'== 1/4 characterising clutch joint1_pos -> {run / "characterize"}', flush=True)
+    if characterize.main(['--out', str(run / 'characterize')]) != 0:
+        return 1
+    print(f'\n== 2/4 the paper table offline -> {run / "offline"}', flush=True)
+    if experiment.main(['--offline', '--paper-table', '--out', str(run / 'offline'),
+                        '--json', str(run / 'offline' / 'paper_table.json')]) != 0:
+        return 1
+    if args.skip_ros:
+        print(f'\ndone in {time.perf_counter() - t0:.0f} s: {run}')
+        return 0
+
+    from mr_actuator_ros.tools.ros_experiment import run_over_ros
+    print('\n== 3/4 over ROS: arm_sim + torque_controller + torque_reference + bag_recorder',
+          flush=True)
+    offline = json.loads((run / 'offline' / 'paper_table.json').read_text())['scenarios']
+    summaries, bags = [], []
+    for scenario in ROS_SCENARIOS:
+        for controller in ('adaptive', 'pid'):
+            out = run / 'ros' / f'{scenario}_{controller}'
+            print(f'-- {scenario} {controller} -> {out}', flush=True)
+            s = run_over_ros(scenario, controller, args.duration, out)
+            off = offline[scenario][controller]['rmse_nm']
+            s['offline_rmse_nm'] = off
+            summaries.append(s)
+            bags.append(s['bag'])
+            print(f'   RMSE over ROS {s["rmse_nm"]:.4f} N*m (offline {off:.4f}, '
+                  f'{s["rmse_nm"] / off - 1:+.0%}), wall {s["wall_s"]:.0f} s', flush=True)
+    (run / 'ros' / 'summaries.json').write_text(json.dumps(summaries, indent=2) + '\n')
+
+    print(f'\n== 4/4 analysis of the recorded bags -> {run / "analysis"}', flush=True)
+    if analyze.main(bags + ['--out', str(run / 'analysis')]) != 0:
+        return 1
+    print(f'\ndone in {time.perf_counter() - t0:.0f} s: {run}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,158 @@
+"""The paper's 2-DOF experiments over ROS: the package's executables as separate processes.
+
+``run_over_ros`` starts ``arm_sim``, ``torque_controller`` and (when recording) ``bag_recorder``
+from the colcon install (the executables ``ros2 run`` would start) on a ROS domain of its own,
+localhost only; waits until they are connected; starts ``torque_reference`` with the scenario's
+trajectory; runs for the duration; stops them in order with SIGINT (reference, recorder,
+controller, simulator); and computes the summary from the recorded bag with the same analysis
+``mr_arm analyze`` uses. Writes DIR/summary.json (the keys of the offline run), DIR/bag/ and
+DIR/logs/.
+"""
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+from mr_actuator_ros.experiments.processes import ProcessSet
+from mr_actuator_ros.control.trajectories import Constant
+from mr_actuator_ros.experiments.scenarios import get_scenario
+from mr_actuator_ros.model import CLUTCHES
+
+CONNECT_TIMEOUT_S = 60.0
+
+
+class _GraphProbe:
+    """An rclpy node on the run's domain that only looks at the graph (no subscriptions)."""
+
+    def __init__(self, domain_id: int):
+        import rclpy
+        from rclpy.node import Node
+        self.ctx = rclpy.Context()
+        self.ctx.init(domain_id=domain_id)
+        self.node = Node('mr_arm_experiment', context=self.ctx)
+
+    def subscribers(self, topic: str) -> int:
+        return self.node.count_subscribers(topic)
+
+    def publishers(self, topic: str) -> int:
+        return self.node.count_publishers(topic)
+
+    def close(self):
+        self.node.destroy_node()
+        self.ctx.shutdown()
+
+
+def _wait(predicate, timeout_s: float, what: str, procs: ProcessSet):
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        for key in procs.procs:
+            if not procs.alive(key):
+                raise RuntimeError(f'{key} exited with code {procs.procs[key].returncode} '
+                                   f'while waiting for {what} (see its log in {procs.log_dir})')
+        if predicate():
+            return
+        time.sleep(0.1)
+    raise TimeoutError(f'timed out after {timeout_s:g} s waiting for {what}')
+
+
+def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, out_dir,
+                 seed: int = 0, record: bool = True, compression: str = 'none') -> dict:
+    """Run one scenario over ROS; returns the summary dict (also written to summary.json)."""
+    scenario = get_scenario(scenario_name)
+    if scenario.plant != 'arm':
+        raise ValueError(f'scenario {scenario_name!r} runs on the {scenario.plant} plant; over ROS '
+                         'only the 2-DOF arm (arm_sim) is simulated: use --offline')
+    if not record:
+        raise ValueError('over ROS the summary is computed from the recorded bag: record must be on')
+    duration = float(duration_s or scenario.duration_s)
+    if duration <= scenario.settle_s:
+        raise ValueError(f'--duration {duration:g} s must exceed the settle window '
+                         f'{scenario.settle_s:g} s of {scenario_name}')
+    out = Path(out_dir)
+    bag = out / 'bag'
+    if bag.exists():
+        raise FileExistsError(f'{bag}: exists; bags are never overwritten (choose another --out)')
+    out.mkdir(parents=True, exist_ok=True)
+    started = time.time()
+    with ProcessSet(log_dir=out / 'logs') as procs:
+        probe = _GraphProbe(procs.domain_id)
+        try:
+            procs.start('arm_sim', params={'seed': seed, 'mode': 'blocked'})
+            procs.start('torque_controller', params={'mode': controller,
+                                                     'pid_scenario': scenario_name})
+            procs.start('bag_recorder', params={
+                'output': str(bag), 'compression': compression,
+                'custom_data': [f'scenario={scenario_name}', f'controller={controller}',
+                                f'seed={seed}', f'duration_s={duration:g}',
+                                f'settle_s={scenario.settle_s:g}']})
+            _wait(lambda: probe.subscribers('/joint_states') >= 2 and all(
+                probe.subscribers(f'/mr_arm/clutch/{c}/controller_state') >= 1 for c in CLUTCHES),
+                CONNECT_TIMEOUT_S, 'arm_sim, torque_controller and bag_recorder to connect', procs)
+            procs.start('torque_reference', params={'scenario': scenario_name,
+                                                    'duration_s': duration,
+                                                    'wait_for_subscribers': 2})
+            j2 = scenario.joint2_reference
+            if not (isinstance(j2, Constant) and j2.value_nm == 0.0):
+                # the controller holds joint 2 at 0 N*m without a setpoint; anything else is streamed
+                procs.start('torque_reference', key='torque_reference_joint2',
+                            params={'scenario': scenario_name, 'joint': 'joint2',
+                                    'duration_s': duration, 'wait_for_subscribers': 2},
+                            node_name='torque_reference_joint2')
+            _wait(lambda: probe.publishers('/mr_arm/joint1/torque_setpoint') >= 1,
+                  CONNECT_TIMEOUT_S, 'torque_reference', procs)
+            time.sleep(duration + 0.5)
+            codes = {}
+            for key in [k for k in procs.procs if k.startswith('torque_reference')] + \
+                    ['bag_recorder', 'torque_controller', 'arm_sim']:
+                codes[key] = procs.stop(key, timeout_s=20.0)
+        finally:
+            probe.close()
+    bad = {k: c for k, c in codes.items() if c != 0}
+    if bad:
+        raise RuntimeError(f'processes did not stop cleanly: {bad} (logs in {out / "logs"})')
+    from mr_actuator_ros.analysis.bag_analysis import analyze_bag
+    result = analyze_bag(bag, settle_s=scenario.settle_s)
+    analysis = result.to_json()
+    analysis.update(current_figures(result, scenario))
+    summary = summary_from_analysis(analysis, scenario, controller)
+    summary['over_ros'] = True
+    summary['wall_s'] = time.time() - started
+    summary['bag'] = str(bag)
+    (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
+    return summary
+
+
+def current_figures(result, scenario) -> dict:
+    """max |current command| and the fraction of commands at a limit, over the RMSE window."""
+    from mr_actuator_ros.analysis.bag_analysis import window_mask
+    from mr_actuator_ros.control import load_controller_params
+    from mr_actuator_ros.model import load_plant_params
+    data = result.data
+    limits = [c.current_limit_a for c in load_plant_params().arm.clutches]
+    i_min = load_controller_params(plant='arm').adaptive.current_min_a
+    t_end = max(int(sp.t_ns[-1]) for sp in data.setpoints.values())
+    peak, at_limit, total = 0.0, 0, 0
+    for k, c in enumerate(CLUTCHES):
+        cur = data.currents.get(c)
+        if cur is None:
+            continue
+        v = cur.value[window_mask(cur.t_ns, data.t0_ns, result.settle_s, t_end)]
+        if v.size:
+            peak = max(peak, float(abs(v).max()))
+            at_limit += int(((v >= limits[k] - 1e-6) | (v <= i_min + 1e-9)).sum())
+            total += v.size
+    return {'max_abs_current_a': peak, 'saturated_fraction': at_limit / total if total else None}
+
+
+def summary_from_analysis(analysis: dict, scenario, controller: str) -> dict:
+    """The offline run's summary keys from a bag analysis (joint 1: the controlled joint)."""
+    j1 = analysis['joints']['joint1']
+    return {
+        'scenario': scenario.name, 'controller': controller, 'rate_hz': scenario.rate_hz,
+        'duration_s': analysis['duration_s'], 'rmse_nm': j1['rmse_nm'],
+        'rmse_true_nm': j1['rmse_true_nm'], 'settle_s': analysis['settle_s'],
+        'max_abs_current_a': analysis.get('max_abs_current_a'),
+        'saturated_fraction': analysis.get('saturated_fraction'),
+        'amplitude_nm': scenario.amplitude_nm,
+    }
