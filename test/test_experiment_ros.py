@@ -1,0 +1,109 @@
+"""The main job over ROS: `run_over_ros` starts the installed arm_sim, torque_controller,
+torque_reference and bag_recorder as separate processes (a ROS domain of their own, localhost),
+records a running arm, and computes the summary from the bag. The bag is then checked the way a
+user would: with `rosbags` (an independent reader) and `mcap_ros2`'s decoder — every topic, type
+and count matches what the recorder reported, every message decodes — and the RMSE recomputed
+from it in a few lines with `rosbags` equals the summary's within 1e-9."""
+import json
+
+import numpy as np
+import pytest
+import yaml
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_typestore
+from rosutil import needs_install
+
+from mr_actuator_ros.model import CLUTCHES
+from mr_actuator_ros.tools.ros_experiment import run_over_ros
+
+pytestmark = needs_install
+TS = get_typestore(Stores.ROS2_JAZZY)
+CONTRACT_TOPICS = {
+    '/joint_states': 'sensor_msgs/msg/JointState',
+    '/mr_arm/ground_truth/effort': 'sensor_msgs/msg/JointState',
+    '/mr_arm/joint1/torque_setpoint': 'std_msgs/msg/Float64',
+    '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
+    **{f'/mr_arm/clutch/{c}/field': 'sensor_msgs/msg/MagneticField' for c in CLUTCHES},
+    **{f'/mr_arm/clutch/{c}/current_command': 'std_msgs/msg/Float64' for c in CLUTCHES},
+    **{f'/mr_arm/clutch/{c}/controller_state': 'sensor_msgs/msg/JointState' for c in CLUTCHES},
+}
+
+
+@pytest.fixture(scope='module')
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp('ros_run')
+    summary = run_over_ros('2dof_sine_1hz', 'adaptive', 6.5, out)
+    return out, summary
+
+
+def test_summary_keys_and_tracking(run):
+    out, s = run
+    on_disk = json.loads((out / 'summary.json').read_text())
+    assert on_disk == s
+    for key in ('scenario', 'controller', 'rate_hz', 'duration_s', 'rmse_nm', 'rmse_true_nm',
+                'settle_s', 'max_abs_current_a', 'saturated_fraction'):
+        assert key in s, key
+    assert s['scenario'] == '2dof_sine_1hz' and s['controller'] == 'adaptive'
+    # tracking, not just running: well under 5 % of the 6 N*m amplitude (untracked: ~4.2 N*m)
+    assert 0 < s['rmse_nm'] < 0.05 * s['amplitude_nm'], s
+    assert 0 < s['max_abs_current_a'] <= 3.0
+
+
+def test_bag_opens_in_independent_readers(run):
+    out, _ = run
+    bag = out / 'bag'
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert info['version'] == 9 and info['storage_identifier'] == 'mcap'
+    assert info['custom_data']['scenario'] == '2dof_sine_1hz'
+    received = json.loads(info['custom_data']['recorder_received'])
+    assert sum(json.loads(info['custom_data']['recorder_dropped']).values()) == 0
+    in_meta = {t['topic_metadata']['name']: t['message_count']
+               for t in info['topics_with_message_count']}
+    assert in_meta == received
+    with AnyReader([bag], default_typestore=TS) as ar:
+        types = {c.topic: c.msgtype for c in ar.connections}
+        counts = {c.topic: c.msgcount for c in ar.connections}
+        n = 0
+        for conn, _, raw in ar.messages():
+            ar.deserialize(raw, conn.msgtype)
+            n += 1
+    assert counts == received and n == sum(received.values())
+    for topic, typ in CONTRACT_TOPICS.items():
+        assert types.get(topic) == typ, topic
+    assert counts['/joint_states'] > 0.9 * 1000 * 6.5      # the arm ran at ~1 kHz
+    n = 0
+    for f in info['relative_file_paths']:
+        with open(bag / f, 'rb') as fh:
+            reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+            assert reader.get_header().profile == 'ros2'
+            for _ in reader.iter_decoded_messages():
+                n += 1
+    assert n == sum(received.values())
+
+
+def test_rmse_from_bag_by_hand_with_rosbags(run):
+    """The stated rule (bag_analysis): log times; desired = setpoints interpolated linearly at
+    each /joint_states sample; window from the first setpoint + settle to the last setpoint."""
+    out, s = run
+    sp, js = [], []
+    with AnyReader([out / 'bag'], default_typestore=TS) as ar:
+        conns = [c for c in ar.connections
+                 if c.topic in ('/joint_states', '/mr_arm/joint1/torque_setpoint')]
+        for c, t, raw in ar.messages(connections=conns):
+            m = ar.deserialize(raw, c.msgtype)
+            if c.topic == '/joint_states':
+                js.append((t, m.effort[list(m.name).index('joint1')]))
+            else:
+                sp.append((t, m.data))
+    sp.sort()
+    js.sort()
+    t_sp = np.array([t for t, _ in sp])
+    v_sp = np.array([v for _, v in sp])
+    t_js = np.array([t for t, _ in js])
+    lc = np.array([v for _, v in js])
+    win = (t_js >= t_sp[0] + round(s['settle_s'] * 1e9)) & (t_js <= t_sp[-1])
+    desired = np.interp((t_js[win] - t_sp[0]).astype(float), (t_sp - t_sp[0]).astype(float), v_sp)
+    rmse = float(np.sqrt(np.mean((desired - lc[win]) ** 2)))
+    assert abs(rmse - s['rmse_nm']) < 1e-9
