@@ -17,8 +17,7 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-numba-pip</exec_depend>
-  <exec_depend>python3-mcap-pip</exec_depend>
+  <!-- numba, mcap and zstandard have no rosdep keys: pip install them (README). -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -108,6 +108,10 @@ sensors:
     full_scale_n: 4448.0             # N ; SBO-1K capacity (1000 lb)
     noise_fraction_fs: 1.0e-4        # - ; noise std as fraction of full scale (chosen here: 0.01 % FS, amplifier + ADC)
     adc_bits: 16                     # - ; over +-full scale (dSPACE DS1103 / NI USB-6229 are 16-bit)
+    # In blocked (isometric) mode the load cell is the spring that holds the output: it reads its
+    # own deflection force, k_lc*x, not the clutch torque. Torsional stiffness about the joint
+    # k_t = k_lc * lever^2 (arm 0.05 m: 4.4e4 N*m/rad; bench 0.15 m: 3.9e5 N*m/rad).
+    axial_stiffness_n_m: 1.75e+7     # N/m ; S-beam cells of the SBO-1K class deflect ~0.25 mm (0.010 in, the usual catalogue figure for S-beams in this range) at the 4448 N rating: 4448/0.254e-3 = 1.75e7 N/m. Approximate (not read off an SBO-1K sheet here); the mounting (rod ends, brackets) can only make it softer
 
 arm:
   dt_s: 0.001                        # s ; 1 kHz control/sampling (paper section V, 2-DOF)
@@ -128,6 +132,13 @@ arm:
   joint_limits_rad: [[-1.5, 1.5], [-2.0, 2.0]]   # rad ; mechanical stops (chosen here)
   limit_stiffness_nm_rad: 200.0      # N*m/rad ; stop modelled as a stiff spring (chosen here)
   limit_damping_nm_s: 2.0            # N*m*s/rad ; stop damping (chosen here)
+  # Blocked mode: each joint's output sits on its load cell (k_t above). The deflections d (rad)
+  # obey M(q_held)*d'' + C*d' + K*d = tau (clutch torques minus the spring), with M the arm's mass
+  # matrix at the held angles (its diagonal: joint 1 = whole arm about joint 1 with joint 2 held,
+  # 0.136 kg*m^2; joint 2 = link 2 + its actuator, 0.0127 kg*m^2; the off-diagonal 0.031 couples
+  # them) and K = diag(k_t). Modes at the shipped values: 88 Hz (mostly joint 1; uncoupled
+  # sqrt(k_t/M11) = 90 Hz) and 449 Hz (mostly joint 2; uncoupled 295 Hz).
+  blocked_damping_ratio: 0.03        # - ; modal damping ratio of both modes (chosen here: bolted steel assembly, load cell on rod ends/brackets; the commonly quoted range for bolted steel structures is 2-5 %, the monolithic S-beam itself is well below 1 %; bearing friction 0.02 N*m*s/rad adds ~1e-4 and is neglected)
 
 bench:
   dt_s: 0.004                        # s ; 250 Hz sampling (paper section V, 1-DOF)
@@ -135,3 +146,5 @@ bench:
   motor_speed_rad_s: 15.0            # rad/s ; Maxon EC 60 input speed (chosen here)
   smooth_slip_rad_s: 0.1             # rad/s ; as arm
   load_cell_lever_m: 0.15            # m ; (chosen here: 75 N*m -> 500 N)
+  output_inertia_kg_m2: 4.0e-3       # kg*m^2 ; clutch output about its axis with the lever (chosen here, estimated: 4 steel output disks R 47.7 mm x 1 mm ~2.6e-4, output hub/housing ~1e-3, 0.15 m steel lever ~0.3 kg -> m*L^2/3 ~2.3e-3). Mode on the load cell sqrt(k_t/J) = 1.58 kHz
+  blocked_damping_ratio: 0.03        # - ; as arm (chosen here)

@@ -37,7 +37,8 @@ def test_torque_sign_follows_slip(params):
         out[w] = p.truth().clutch_torque_nm[0]
     assert np.all(out[20.0] > 1.0) and np.all(out[-20.0] < -1.0)
     np.testing.assert_allclose(out[-20.0], -out[20.0], rtol=1e-9)
-    np.testing.assert_allclose(out[0.0], 0.0, atol=1e-12)
+    # zero motor speed: only the held outputs' tiny ringing (deflection rate, ~1e-6 rad/s) slips
+    np.testing.assert_allclose(out[0.0], 0.0, atol=1e-9)
     assert np.all(out[0.05] > 0) and np.all(out[-0.05] < 0)
     assert np.all(out[0.05] < out[20.0])            # smooth sign near zero slip
 
@@ -45,7 +46,9 @@ def test_torque_sign_follows_slip(params):
 def test_blocked_joint_torques_and_load_cells(params):
     p = ArmPlant(params.arm, n=1, seed=3, mode='blocked')
     rng = np.random.default_rng(1)
-    lc, tj = [], []
+    lc, lct = [], []
+    kt = params.arm.load_cell.stiffness_nm_rad
+    q0 = np.array(params.arm.initial_joint_pos_rad)
     for s in range(2000):
         p.step(rng.uniform(0.0, 3.0, 3) if s % 200 == 0 else p._cmd)
         tr = p.truth()
@@ -54,14 +57,106 @@ def test_blocked_joint_torques_and_load_cells(params):
         np.testing.assert_allclose(tr.joint_torque_nm[0, 1], T[2] - params.arm.spring_torque_nm,
                                    atol=1e-12)
         m = p.measure()
-        assert np.all(m.joint_vel_rad_s == 0)
-        np.testing.assert_allclose(m.joint_pos_rad[0], params.arm.initial_joint_pos_rad)
+        # the encoders see the held angle plus the load cells' deflection K^-1 * (spring torque)
+        np.testing.assert_allclose(m.joint_pos_rad[0] - q0, tr.load_cell_torque_nm[0] / kt,
+                                   rtol=1e-9, atol=1e-15)
+        assert np.all(np.abs(m.joint_pos_rad[0] - q0) < 1e-3)
+        assert np.all(np.abs(m.joint_vel_rad_s[0]) < 0.2)
         lc.append(m.load_cell_nm[0])
-        tj.append(tr.joint_torque_nm[0])
-    err = np.array(lc) - np.array(tj)
+        lct.append(tr.load_cell_torque_nm[0])
+    err = np.array(lc) - np.array(lct)
     sd = p.load_cell_noise_std_nm()
     assert abs(err.mean()) < 4 * sd / np.sqrt(err.shape[0])
     assert 0.8 * sd < err.std() < 1.2 * sd
+
+
+def _peaks(x):
+    """Indices of the local maxima of x."""
+    return np.where((x[1:-1] > x[:-2]) & (x[1:-1] >= x[2:]))[0] + 1
+
+
+def _ring(t, x):
+    """(damped frequency Hz, decay rate 1/s) of a free oscillation x(t) about 0."""
+    up = np.where((x[:-1] < 0) & (x[1:] >= 0))[0]
+    tz = t[up] - x[up] * (t[up + 1] - t[up]) / (x[up + 1] - x[up])
+    f = (len(tz) - 1) / (tz[-1] - tz[0])
+    pk = _peaks(x)
+    pk = pk[x[pk] > 0]
+    slope = np.polyfit(t[pk], np.log(x[pk]), 1)[0]
+    return f, -slope
+
+
+def test_blocked_output_rings_on_the_load_cell_at_the_predicted_mode(params):
+    """A joint-1 torque step: the arm (whole arm about joint 1, joint 2 held) rings on the stiff
+    load cell at the mass matrix's first mode, sqrt(k_t/J) with the joint-2 coupling, decaying
+    at zeta*omega; at rest the load cell reads the clutch torque tau_joint."""
+    arm = dataclasses.replace(params.arm, dt_s=1e-4, substep_s=1e-4)   # sample the ringing
+    p = ArmPlant(arm, n=1, seed=0, mode='blocked')
+    mnt = p.mounts[0]
+    kt = arm.load_cell.stiffness_nm_rad
+    j11 = mnt.m[0, 0]
+    assert abs(np.sqrt(kt / j11) / (2 * np.pi) - mnt.frequencies_hz[0]) < 0.05 * mnt.frequencies_hz[0]
+    assert 50.0 < mnt.frequencies_hz[0] < 150.0 and mnt.frequencies_hz[1] > 2 * mnt.frequencies_hz[0]
+    t, eta, lct, tauj = [], [], [], []
+    for k in range(5000):
+        p.step([2.0, 0.0, 0.0])
+        tr = p.truth()
+        t.append(p.t)
+        d_dyn = (tr.load_cell_torque_nm[0] - tr.joint_torque_nm[0]) / kt   # about the static d
+        eta.append(mnt.modes.T @ mnt.m @ d_dyn)                            # modal coordinates
+        lct.append(tr.load_cell_torque_nm[0])
+        tauj.append(tr.joint_torque_nm[0])
+    t, eta, lct, tauj = map(np.array, (t, eta, lct, tauj))
+    w1, z = mnt.omega_rad_s[0], arm.blocked_damping_ratio
+    win = (t > 0.05) & (t < 0.3)                   # torque settled (magnetic lag ~ms), ringing on
+    f, decay = _ring(t[win], eta[win, 0])
+    assert f == pytest.approx(w1 * np.sqrt(1 - z * z) / (2 * np.pi), rel=0.01)
+    assert decay == pytest.approx(z * w1, rel=0.1)
+    assert np.max(np.abs(lct[win, 0] - tauj[win, 0])) > 0.1       # really rings (N*m)
+    # static: the load cell reads tau_joint (joint 1 and joint 2) once the ringing has decayed
+    np.testing.assert_allclose(lct[-1], tauj[-1], atol=2e-3 * np.abs(tauj[-1]).max())
+
+
+def test_blocked_second_mode_and_bench_mode(params):
+    """Free decay from a deflection along each mode shape (arm mode 2; the bench's single
+    mode): frequency and decay as predicted by sqrt(k_t/J) and zeta."""
+    arm = dataclasses.replace(params.arm, dt_s=2e-5, substep_s=2e-5)
+    p = ArmPlant(arm, n=1, seed=0, mode='blocked')
+    mnt = p.mounts[0]
+    kt = arm.load_cell.stiffness_nm_rad
+    d0 = p._dq[0].copy()
+    p._dq[0] = d0 + 1e-5 * mnt.modes[:, 1] / np.abs(mnt.modes[:, 1]).max()
+    t, eta = [], []
+    for k in range(1500):
+        p.step([0.0, 0.0, 0.0])
+        tr = p.truth()
+        t.append(p.t)
+        eta.append((mnt.modes.T @ mnt.m @ ((tr.load_cell_torque_nm[0] - tr.joint_torque_nm[0]) / kt))[1])
+    f, decay = _ring(np.array(t), np.array(eta))
+    w2, z = mnt.omega_rad_s[1], arm.blocked_damping_ratio
+    assert f == pytest.approx(w2 * np.sqrt(1 - z * z) / (2 * np.pi), rel=0.01)
+    assert decay == pytest.approx(z * w2, rel=0.1)
+    # bench: one output inertia on k_t, static reading = clutch torque
+    bp = dataclasses.replace(params.bench, dt_s=2e-5, substep_s=2e-5)
+    b = BenchPlant(bp, n=1, seed=0)
+    ktb = bp.load_cell.stiffness_nm_rad
+    assert b.mode_frequencies_hz()[0] == pytest.approx(
+        np.sqrt(ktb / bp.output_inertia_kg_m2) / (2 * np.pi), rel=1e-9)
+    for _ in range(2500):                          # 50 ms at 1 A: torque settled, at rest
+        b.step([[1.0]])
+    tr = b.truth()
+    np.testing.assert_allclose(tr.load_cell_torque_nm, tr.joint_torque_nm, rtol=1e-3)
+    b._dq[0, 0] += 1e-6                            # then a small deflection, released
+    t, x = [], []
+    for k in range(1000):
+        b.step([[1.0]])
+        tr = b.truth()
+        t.append(b.t)
+        x.append(tr.load_cell_torque_nm[0, 0] - tr.joint_torque_nm[0, 0])
+    f, decay = _ring(np.array(t), np.array(x))
+    wb = np.sqrt(ktb / bp.output_inertia_kg_m2)
+    assert f == pytest.approx(wb * np.sqrt(1 - bp.blocked_damping_ratio ** 2) / (2 * np.pi), rel=0.01)
+    assert decay == pytest.approx(bp.blocked_damping_ratio * wb, rel=0.1)
 
 
 def test_hall_reads_field_with_offset_noise_quantisation(params):

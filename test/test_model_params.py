@@ -95,3 +95,30 @@ def test_every_config_value_has_a_comment():
         if not s or s.startswith('#') or s.endswith(':') or s.split('#')[0].strip().endswith(':'):
             continue
         assert '#' in s, f'plant.yaml line {n} has no comment: {s}'
+
+
+@pytest.mark.parametrize('path, bad, expect', [
+    (('sensors', 'load_cell', 'axial_stiffness_n_m'), None, 'axial_stiffness_n_m'),
+    (('sensors', 'load_cell', 'axial_stiffness_n_m'), -1.0, 'axial_stiffness_n_m'),
+    (('arm', 'blocked_damping_ratio'), 1.5, 'arm.blocked_damping_ratio'),
+    (('bench', 'output_inertia_kg_m2'), float('nan'), 'bench.output_inertia_kg_m2'),
+])
+def test_blocked_mount_keys_validated(tmp_path, raw, path, bad, expect):
+    import copy
+    data = copy.deepcopy(raw)
+    node = data
+    for k in path[:-1]:
+        node = node[k]
+    if bad is None:
+        del node[path[-1]]
+    else:
+        node[path[-1]] = bad
+    with pytest.raises(ConfigError, match=expect.replace('.', r'\.')):
+        load_plant_params(write(tmp_path, data))
+
+
+def test_load_cell_torsional_stiffness_is_k_lc_lever_squared(raw):
+    p = load_plant_params()
+    k_lc = raw['sensors']['load_cell']['axial_stiffness_n_m']
+    assert p.arm.load_cell.stiffness_nm_rad == pytest.approx(k_lc * raw['arm']['load_cell_lever_m'] ** 2)
+    assert p.bench.load_cell.stiffness_nm_rad == pytest.approx(k_lc * raw['bench']['load_cell_lever_m'] ** 2)

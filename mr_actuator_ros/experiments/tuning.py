@@ -20,7 +20,9 @@ from .scenarios import Scenario, get_scenario
 
 # default search box (log10 bounds) per plant: kp A/(N*m), ki A/(N*m*s), kd A*s/(N*m)
 DEFAULT_BOX = {
-    'arm': {'kp': (-2.5, 0.5), 'ki': (-1.0, 2.5), 'kd': (-6.0, -2.0)},
+    # arm: kp and kd widened downwards (was kp >= 10^-2.5, kd >= 10^-6) once the outputs ring on
+    # the load cells (config/plant.yaml, blocked mode): the optimum then sits at kp ~ 1e-3, kd ~ 5e-6
+    'arm': {'kp': (-4.5, 0.5), 'ki': (-1.0, 2.5), 'kd': (-8.0, -2.0)},
     'bench': {'kp': (-3.0, 0.0), 'ki': (-2.0, 1.5), 'kd': (-6.0, -2.5)},
 }
 

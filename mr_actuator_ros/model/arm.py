@@ -11,7 +11,9 @@ isometric experiments: each clutch slips at the motor speed) and 'free' (planar 
     M(q) qdd + C(q, qd) qd + G(q) = tau - b qd + tau_limits
 
 with joint stops as stiff spring-dampers; gravity in the plane, default 0 = horizontal plane).
-In free mode the load cells stand for series joint-torque sensors and read tau.
+In free mode the load cells stand for series joint-torque sensors and read tau. In blocked mode
+the load cells are the stiff springs that hold the outputs (model/mount.py): the outputs ring on
+them (M(q_held) d'' + C d' + K d = tau) and each load cell reads its spring torque K d, not tau.
 """
 from __future__ import annotations
 
@@ -114,11 +116,14 @@ class Measurement:
 @dataclass
 class Truth:
     """Simulation ground truth: gap B (T), coil current (A), clutch torques T_c (eq. 5, N*m,
-    in each clutch's frame) and joint torques (N*m)."""
+    in each clutch's frame), joint torques tau the clutches apply (N*m: what the torque
+    controllers try to produce) and the noise-free load-cell torque (N*m: K*d in blocked mode,
+    the spring force of the held output; tau in free mode)."""
     field_t: np.ndarray
     coil_current_a: np.ndarray
     clutch_torque_nm: np.ndarray
     joint_torque_nm: np.ndarray
+    load_cell_torque_nm: np.ndarray | None = None
 
 
 class _PlantBase:
@@ -127,9 +132,12 @@ class _PlantBase:
     _modes = ('blocked', 'free')
 
     def _setup(self, clutches, hall, load_cell, cjoint, cdir, spring, q0, mech, n, seed, mode,
-               dt_s, substeps, motor_speed):
+               dt_s, substeps, motor_speed, held_inertia, zeta):
         from .kernel import plant_step  # compiled on first use
         self._kernel = plant_step
+        self._held_inertia = held_inertia     # q (nj,) -> (nj,nj) inertia of the held outputs
+        self._zeta = float(zeta)
+        self._k_t = float(load_cell.stiffness_nm_rad)
         if not isinstance(n, (int, np.integer)) or n < 1:
             raise ValueError(f'n must be an integer >= 1, got {n!r}')
         self.n = int(n)
@@ -162,25 +170,58 @@ class _PlantBase:
         self._qd = np.zeros((self.n, self.nj))
         self._mpos = np.zeros(self.n)
         self._tauj = np.zeros((self.n, self.nj))
+        self._lct = np.zeros((self.n, self.nj))
+        self._dq = np.zeros((self.n, self.nj))
+        self._dqd = np.zeros((self.n, self.nj))
+        self._qhold = self._q.copy()
+        self._kt = np.full(self.nj, self._k_t)
+        self._ad = np.zeros((self.n, 2 * self.nj, 2 * self.nj))
+        self._bd = np.zeros((self.n, 2 * self.nj, self.nj))
+        self.mounts = [None] * self.n
         self._cmd = np.zeros(shp)
         self.t = 0.0
         self.steps = 0
         self.mode = None
-        self.set_mode(mode)
         # outputs of the initial state (zero field: viscous torque only)
+        self._evaluate()
+        self.set_mode(mode)
+        self._sample()
+
+    def _evaluate(self):
+        """Outputs (torques, load cells) of the current state, nothing moves (dt = 0)."""
         self._kernel(self._cmd, self._cur, self._hx, self._he, self._mirr, self._b, self._torque,
                      self._q, self._qd, self._mpos, self._tauj, self._cpar, self._b_grid,
                      self._tau_tab, self._dtau_tab, self._cjoint, self._cdir, self._spring,
-                     self._mech, self.motor_speed_rad_s, 0.0, 1, False)
-        self._sample()
+                     self._mech, self.motor_speed_rad_s, 0.0, 1, self.mode == 'free',
+                     self._dq, self._dqd, self._qhold, self._ad, self._bd, self._kt, self._lct)
 
     def set_mode(self, mode: str):
-        """'blocked': hold the joints where they are (velocity 0); 'free': let them move."""
+        """'blocked': hold the joints where they are, on their load cells (model/mount.py), at
+        rest in static equilibrium with the present torques (d = K^-1 tau, d' = 0);
+        'free': let them move."""
         if mode not in self._modes:
             raise ValueError(f'mode must be one of {self._modes}, got {mode!r}')
         if mode == 'blocked':
+            from .mount import BlockedMount
+            self._qhold[:] = self._q
             self._qd[:] = 0.0
+            self._dqd[:] = 0.0
+            h = self.dt_s / self.substeps
+            cache = {}
+            for p in range(self.n):
+                key = tuple(np.round(self._qhold[p], 12))
+                if key not in cache:
+                    cache[key] = BlockedMount(self._held_inertia(self._qhold[p]), self._k_t,
+                                              self._zeta, h)
+                mnt = cache[key]
+                self.mounts[p] = mnt
+                self._ad[p] = mnt.ad
+                self._bd[p] = mnt.bd
+            self.mode = mode
+            self._evaluate()
+            self._dq[:] = self._tauj / self._k_t
         self.mode = mode
+        self._evaluate()
 
     def _commands(self, current_cmd_a) -> np.ndarray:
         cmd = np.asarray(current_cmd_a, dtype=float)
@@ -201,14 +242,15 @@ class _PlantBase:
                      self._q, self._qd, self._mpos, self._tauj, self._cpar, self._b_grid,
                      self._tau_tab, self._dtau_tab, self._cjoint, self._cdir, self._spring,
                      self._mech, self.motor_speed_rad_s, self.dt_s, self.substeps,
-                     self.mode == 'free')
+                     self.mode == 'free', self._dq, self._dqd, self._qhold, self._ad, self._bd,
+                     self._kt, self._lct)
         self.steps += 1
         self.t = self.steps * self.dt_s
         self._sample()
 
     def _sample(self):
         self._hall_reading = self.hall.read(self._b, self.rng)
-        self._lc_reading = self.load_cells.read(self._tauj, self.rng)
+        self._lc_reading = self.load_cells.read(self._lct, self.rng)
 
     def measure(self) -> Measurement:
         """Sensor readings of the current sample (noise drawn once per step)."""
@@ -220,7 +262,14 @@ class _PlantBase:
 
     def truth(self) -> Truth:
         return Truth(field_t=self._b.copy(), coil_current_a=self._cur.copy(),
-                     clutch_torque_nm=self._torque.copy(), joint_torque_nm=self._tauj.copy())
+                     clutch_torque_nm=self._torque.copy(), joint_torque_nm=self._tauj.copy(),
+                     load_cell_torque_nm=self._lct.copy())
+
+    def mode_frequencies_hz(self, lane: int = 0) -> np.ndarray:
+        """Natural frequencies (Hz) of the outputs held on the load cells (blocked mode)."""
+        if self.mode != 'blocked':
+            raise ValueError('mode_frequencies_hz: only in blocked mode')
+        return self.mounts[lane].frequencies_hz
 
     def hall_noise_std_t(self) -> np.ndarray:
         """(nc,) std of each Hall reading (noise + quantisation), T: MagneticField covariance."""
@@ -244,7 +293,11 @@ class ArmPlant(_PlantBase):
         self._setup(params.clutches, params.hall, params.load_cell, CLUTCH_JOINT, CLUTCH_DIR,
                     [0.0, params.spring_torque_nm], params.initial_joint_pos_rad,
                     pack_mech(params), n, seed, mode, params.dt_s, params.substeps,
-                    params.motor_speed_rad_s)
+                    params.motor_speed_rad_s, self._held, params.blocked_damping_ratio)
+
+    def _held(self, q):
+        from .mount import arm_held_inertia
+        return arm_held_inertia(self._mech, q[1])
 
     def kinetic_energy_j(self) -> np.ndarray:
         """(n,) kinetic energy of the links, J."""

@@ -1,5 +1,6 @@
 """The 1-DOF bench of the paper (section V): one 75 N*m clutch, output blocked against a
-load cell, 250 Hz. Same API as ArmPlant, with 1 clutch and 1 joint (always 'blocked')."""
+load cell, 250 Hz. Same API as ArmPlant, with 1 clutch and 1 joint (always 'blocked'): the
+output inertia (bench.output_inertia_kg_m2) rings on the load cell (model/mount.py)."""
 from __future__ import annotations
 
 import numpy as np
@@ -16,4 +17,6 @@ class BenchPlant(_PlantBase):
         self.params = params
         self._setup([params.clutch], params.hall, params.load_cell, [0], [1.0], [0.0], [0.0],
                     np.zeros(18), n, seed, mode, params.dt_s, params.substeps,
-                    params.motor_speed_rad_s)
+                    params.motor_speed_rad_s,
+                    lambda q: np.array([[params.output_inertia_kg_m2]]),
+                    params.blocked_damping_ratio)

@@ -3,8 +3,10 @@
 One code path for n = 1 and batches. Per internal substep (dt / nsub) and per clutch:
 amplifier (first-order current loop, clipped command), eq. 1-2 + Jiles-Atherton
 (model/hysteresis.py), eq. 5 torque (model/clutch.py); in free mode the planar two-link
-arm dynamics (model/arm.py) under the joint torques. In blocked mode the joints are held and
-torque is evaluated once at the end of the sample (it does not feed back).
+arm dynamics (model/arm.py) under the joint torques. In blocked mode the joint outputs sit on
+their load cells (model/mount.py): per substep the clutch torques (slip = motor speed minus the
+deflection rate) drive the deflections d through the exact discretisation x+ = Ad x + Bd tau of
+M d'' + C d' + K d = tau; the joint encoders then read q_held + d, d', the load cells K d.
 """
 from __future__ import annotations
 
@@ -24,17 +26,23 @@ from .arm import arm_accel
 @njit(cache=True, fastmath=True)
 def plant_step(icmd, cur, hx, he, mirr, bfield, torque, q, qd, mpos, tauj,
                cpar, b_grid, tau_tab, dtau_tab, cjoint, cdir, spring, mech,
-               motor_speed, dt, nsub, free):
+               motor_speed, dt, nsub, free, dq, dqd, qhold, ad, bd, kt, lct):
     """Advance all n plants by ``dt`` with ``nsub`` substeps; arrays are updated in place.
 
     icmd (n,nc) A commands; cur, hx, he, mirr, bfield, torque (n,nc) clutch states/outputs;
     q, qd, tauj (n,nj); mpos (n,); cpar (nc,12); tau_tab, dtau_tab (nc,G) true fluid tables on
     b_grid (G,); cjoint (nc,) int joint of each clutch; cdir (nc,) +-1; spring (nj,) N*m
     constant opposing torques; mech: arm parameters (free mode, nj = 2).
+    Blocked mode: dq, dqd (n,nj) load-cell deflections (rad, rad/s), qhold (n,nj) held angles,
+    ad (n,2nj,2nj), bd (n,2nj,nj) the mount's exact discretisation for the substep dt/nsub,
+    kt (nj,) load-cell torsional stiffness; lct (n,nj) out: load-cell torque (K d; free: tau).
+    ``dt = 0`` evaluates the outputs of the current state without moving anything.
     """
     n, nc = icmd.shape
     nj = q.shape[1]
     dts = dt / nsub
+    tb = np.empty(nj)
+    xs = np.empty(2 * nj)
     amp_decay = np.empty(nc)
     amp_mean = np.empty(nc)
     for c in range(nc):
@@ -91,7 +99,32 @@ def plant_step(icmd, cur, hx, he, mirr, bfield, torque, q, qd, mpos, tauj,
                 qd[p, 1] = qd1
                 q[p, 0] += qd0 * dts
                 q[p, 1] += qd1 * dts
+            elif dt > 0.0:
+                # outputs on the load cells: torques held over the substep (ZOH), exact update
+                for j in range(nj):
+                    tb[j] = -spring[j]
+                    xs[j] = dq[p, j]
+                    xs[nj + j] = dqd[p, j]
+                for c in range(nc):
+                    j = cjoint[c]
+                    w = motor_speed - cdir[c] * xs[nj + j]
+                    ty = fluid_tau_row(bfield[p, c], b0, inv_step, tau_tab, c)
+                    tb[j] += cdir[c] * clutch_torque(ty, w, cpar[c, 9], cpar[c, 10], cpar[c, 11])
+                for r in range(2 * nj):
+                    acc = 0.0
+                    for cc in range(2 * nj):
+                        acc += ad[p, r, cc] * xs[cc]
+                    for j in range(nj):
+                        acc += bd[p, r, j] * tb[j]
+                    if r < nj:
+                        dq[p, r] = acc
+                    else:
+                        dqd[p, r - nj] = acc
         mpos[p] += motor_speed * dt
+        if not free:
+            for j in range(nj):
+                q[p, j] = qhold[p, j] + dq[p, j]
+                qd[p, j] = dqd[p, j]
         # outputs at the end of the sample
         for j in range(nj):
             tauj[p, j] = -spring[j]
@@ -102,3 +135,5 @@ def plant_step(icmd, cur, hx, he, mirr, bfield, torque, q, qd, mpos, tauj,
             t = clutch_torque(ty, w, cpar[c, 9], cpar[c, 10], cpar[c, 11])
             torque[p, c] = t
             tauj[p, j] += cdir[c] * t
+        for j in range(nj):
+            lct[p, j] = tauj[p, j] if free else kt[j] * dq[p, j]

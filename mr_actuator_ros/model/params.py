@@ -78,9 +78,11 @@ class HallParams:
 
 @dataclass(frozen=True)
 class LoadCellParams:
-    """A static load cell on a lever: torque noise std and quantum, N*m."""
+    """A load cell on a lever: torque noise std and quantum, N*m; its torsional stiffness about
+    the joint k_t = k_lc * lever^2 (N*m/rad), the spring that holds the output in blocked mode."""
     noise_std_nm: float
     quantum_nm: float
+    stiffness_nm_rad: float = math.inf
 
     @property
     def total_std_nm(self) -> float:
@@ -108,6 +110,7 @@ class ArmParams:
     joint_limits_rad: tuple
     limit_stiffness_nm_rad: float
     limit_damping_nm_s: float
+    blocked_damping_ratio: float = 0.03   # modal damping ratio of the output-on-load-cell modes, -
 
     @property
     def substeps(self) -> int:
@@ -124,6 +127,8 @@ class BenchParams:
     dt_s: float
     substep_s: float
     motor_speed_rad_s: float
+    output_inertia_kg_m2: float = 4.0e-3  # clutch output + lever about the axis, kg*m^2
+    blocked_damping_ratio: float = 0.03   # damping ratio of the output-on-load-cell mode, -
 
     @property
     def substeps(self) -> int:
@@ -205,9 +210,11 @@ def _load_cell(top: Section, lever_sec: Section) -> LoadCellParams:
     fs_n = lc.positive('full_scale_n')
     frac = lc.nonneg('noise_fraction_fs')
     bits = lc.integer('adc_bits', ge=1)
+    k_lc = lc.positive('axial_stiffness_n_m')
     lever = lever_sec.positive('load_cell_lever_m')
     fs_nm = fs_n * lever
-    return LoadCellParams(noise_std_nm=frac * fs_nm, quantum_nm=2.0 * fs_nm / 2 ** bits)
+    return LoadCellParams(noise_std_nm=frac * fs_nm, quantum_nm=2.0 * fs_nm / 2 ** bits,
+                          stiffness_nm_rad=k_lc * lever * lever)
 
 
 def _hall(top: Section) -> HallParams:
@@ -256,13 +263,16 @@ def load_plant_params(path=None) -> PlantParams:
         joint_damping_nm_s=_vector(links, 'joint_damping_nm_s', 2, nonneg=True),
         gravity_m_s2=a.nonneg('gravity_m_s2'), joint_limits_rad=tuple(lims),
         limit_stiffness_nm_rad=a.positive('limit_stiffness_nm_rad'),
-        limit_damping_nm_s=a.nonneg('limit_damping_nm_s'))
+        limit_damping_nm_s=a.nonneg('limit_damping_nm_s'),
+        blocked_damping_ratio=a.number('blocked_damping_ratio', gt=0.0, lt=1.0))
 
     b = top.section('bench')
     bench = BenchParams(
         clutch=_clutch(top, 'bench', datasheet, eta, b.positive('smooth_slip_rad_s')),
         hall=hall, load_cell=_load_cell(top, b), dt_s=b.positive('dt_s'),
-        substep_s=b.positive('substep_s'), motor_speed_rad_s=b.positive('motor_speed_rad_s'))
+        substep_s=b.positive('substep_s'), motor_speed_rad_s=b.positive('motor_speed_rad_s'),
+        output_inertia_kg_m2=b.positive('output_inertia_kg_m2'),
+        blocked_damping_ratio=b.number('blocked_damping_ratio', gt=0.0, lt=1.0))
     return PlantParams(arm=arm, bench=bench, source=str(path))
 
 

@@ -3,6 +3,8 @@
     mr_arm experiment --offline --scenario NAME --controller {adaptive,pid} [--duration S]
                       [--seed N] [--json PATH] [--pid-gains YAML] [--plots DIR]
     mr_arm experiment --offline --paper-table [--out DIR] [--json PATH] [--seed N]
+    mr_arm experiment --offline --sweep-fluid-error 0,0.02,0.04,0.08,0.12 --scenario NAME
+                      [--lanes 4] [--out DIR]      (writes DIR/sweep.json and DIR/sweep.png)
 
 --offline runs the closed loop of plant and controller in this process (no ROS), deterministic
 for a seed. The over-ROS path (same command without --offline) is not available yet.
@@ -34,7 +36,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--plots', default=None, help='directory for PNG plots of this run')
     p.add_argument('--paper-table', action='store_true',
                    help='all scenarios x both controllers, table beside the paper, PNG plots')
-    p.add_argument('--out', default='out/paper_table', help='plot directory of --paper-table')
+    p.add_argument('--out', default=None,
+                   help='output directory of --paper-table (default out/paper_table) or '
+                        '--sweep-fluid-error (default out/sweep)')
+    p.add_argument('--sweep-fluid-error', default=None, metavar='E1,E2,...',
+                   help='datasheet-curve errors (largest |tau_scale-1| of the clutches, e.g. 0.04 = '
+                        '4 %%); every clutch\'s true-fluid error is scaled to it; both controllers, '
+                        'nothing re-tuned (experiments/sweep.py)')
+    p.add_argument('--lanes', type=int, default=4,
+                   help='--sweep-fluid-error: batched plants (noise realisations) per value')
     return p
 
 
@@ -69,6 +79,8 @@ def run_offline(args) -> int:
     try:
         if args.paper_table:
             return _paper_table(args)
+        if args.sweep_fluid_error is not None:
+            return _sweep(args)
         if not args.scenario:
             print('mr_arm experiment: --scenario NAME is required (or --paper-table)', file=sys.stderr)
             return 2
@@ -93,10 +105,31 @@ def _fmt(x, spec='.4f'):
     return '-' if x is None else format(x, spec)
 
 
+def _sweep(args) -> int:
+    from ..experiments.sweep import fluid_error_sweep, sweep_figure
+    if not args.scenario:
+        print('mr_arm experiment: --sweep-fluid-error needs --scenario NAME', file=sys.stderr)
+        return 2
+    try:
+        errors = [float(x) for x in args.sweep_fluid_error.split(',') if x.strip()]
+    except ValueError:
+        raise ValueError(f'--sweep-fluid-error: expected comma-separated numbers, got '
+                         f'{args.sweep_fluid_error!r}') from None
+    out = Path(args.out or 'out/sweep')
+    print(f'fluid-error sweep on {args.scenario} ({args.lanes} lanes per value)')
+    res = fluid_error_sweep(args.scenario, errors, lanes=args.lanes, seed=args.seed,
+                            duration_s=args.duration)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / 'sweep.json').write_text(json.dumps(res, indent=2) + '\n')
+    sweep_figure(out / 'sweep.png', res)
+    print(f'wrote {out / "sweep.json"} and {out / "sweep.png"} ; wall time {res["wall_s"]:.1f} s')
+    return 0
+
+
 def _paper_table(args) -> int:
     from ..experiments.offline import run_closed_loop
     t0 = time.perf_counter()
-    out = Path(args.out)
+    out = Path(args.out or 'out/paper_table')
     rows = []
     results = {}
     for name in TABLE_SCENARIOS:
@@ -119,8 +152,18 @@ def _paper_table(args) -> int:
         pr = pa / ppid if pa and ppid else None
         print(f'{name:<16} {ra:9.4f} {rp:9.4f} {ratio:6.2f} {ra / amp:9.1%} {ta:10.4f} {tp:9.4f} | '
               f'{_fmt(pa):>9} {_fmt(ppid):>9} {_fmt(pr, ".2f"):>6}')
+    from ..model import ArmPlant, BenchPlant, load_plant_params
+    pp = load_plant_params()
+    modes = {'arm_hz': ArmPlant(pp.arm).mode_frequencies_hz().tolist(),
+             'bench_hz': BenchPlant(pp.bench).mode_frequencies_hz().tolist(),
+             'damping_ratio': {'arm': pp.arm.blocked_damping_ratio,
+                               'bench': pp.bench.blocked_damping_ratio}}
+    print('outputs held on the load cells (plant.yaml): arm modes '
+          + ', '.join(f'{f:.0f}' for f in modes['arm_hz']) + ' Hz, bench '
+          + ', '.join(f'{f:.0f}' for f in modes['bench_hz'])
+          + f' Hz, damping ratio {pp.arm.blocked_damping_ratio:g}')
     print(f'plots in {out}/ ; wall time {wall:.1f} s')
-    summary = {'scenarios': results, 'wall_s': wall,
+    summary = {'scenarios': results, 'wall_s': wall, 'load_cell_modes': modes,
                'ratio_adaptive_over_pid': {r[0]: r[3] for r in rows}}
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
