@@ -68,7 +68,7 @@ def main(argv=None) -> int:
         procs.start('arm_sim')
         extra = dict(kv.split(':=', 1) for kv in args.ctl_params)
         procs.start('torque_controller', params={'mode': args.controller,
-                                                 'pid_scenario': args.scenario, **extra})
+                                                 'pid_scenario': f'ros:{args.scenario}', **extra})
         if args.record:
             procs.start('bag_recorder', params={'output': os.path.join(tmp, 'bag')})
         procs.start('torque_reference', params={'scenario': args.scenario})

@@ -38,7 +38,7 @@ arm:                                 # the three clutches of the 2-DOF arm (join
     feedforward: true                # - ; eq. 12 with e_T = 0 at the desired field, with the priors above (same knowledge as the adaptive controller)
   prefilter:
     max_smooth_accel_nm_s2: 2.0e+4   # N*m/s^2 ; streams with |d2T/dt2| below this pass through unchanged (6 N*m at 5 Hz: 5.9e3)
-    min_step_nm: 0.05                # N*m ; residuals below this are never steps (chosen here: above the load-cell noise)
+    min_step_nm: 1.0                 # N*m ; residuals below this are never steps (chosen here: over ROS a 1 kHz stream arrives in bursts when the controller's executor is busy, leaving residuals of a few tenths of a N*m even after control/setpoint_stream.py; taken for steps, they restart the quintic with offsets that add up (a 5 Hz, 6 N*m run drifted by 1-10 N*m at 0.05 and at 0.3); a step below 1 N*m passes unsmoothed: a derivative pulse of <= 1.5 N*m/ms for one sample)
     step_transition_s: 0.03          # s ; a step becomes a quintic transition this long (chosen here: ~4 / a)
   allocator:
     joint1_floor_nm: 1.0             # N*m ; minimum torque of each joint-1 clutch (chosen here: above the ~0.75 N*m remanent torque of plant.yaml's JA loop)

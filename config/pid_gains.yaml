@@ -1,24 +1,43 @@
 # Tuned PID gains of the baseline (paper section V: "optimized to obtain the best result").
 # Written by `mr_arm tune-pid`; the comparison `--controller pid` uses these by default.
-# Produced by: mr_arm tune-pid --scenario all --batch 96 --rounds 6
-# Each: minimum load-cell torque RMSE (after the scenario settle window) found by the
-# batched random search + box refinement of mr_actuator_ros.experiments.tuning.
+# Each entry: minimum load-cell torque RMSE (after the scenario settle window) found by
+# the batched random search + box refinement of mr_actuator_ros.experiments.tuning,
+# and the command that produced it. `<scenario>`: the paper deployment (no actuation
+# delay); `ros:<scenario>`: the ROS deployment (experiments/deployment.py), used by the
+# torque_controller node.
 
 1dof_multisine:
+  command: "mr_arm tune-pid --scenario all --batch 96 --rounds 6"   # - ; how these gains were produced
   kp_a_per_nm: 0.0128693        # A/(N*m) ; proportional (tuned, see header)
   ki_a_per_nm_s: 29.1963      # A/(N*m*s) ; integral (tuned)
   kd_a_s_per_nm: 0.000504737      # A*s/(N*m) ; derivative (tuned)
   rmse_nm: 0.143491            # N*m ; RMSE of these gains in the search (informational)
   evaluated: 672               # - ; gain sets tried (informational)
 2dof_sine_1hz:
+  command: "mr_arm tune-pid --scenario all --batch 96 --rounds 6"   # - ; how these gains were produced
   kp_a_per_nm: 5.1454e-05        # A/(N*m) ; proportional (tuned, see header)
   ki_a_per_nm_s: 34.4962      # A/(N*m*s) ; integral (tuned)
   kd_a_s_per_nm: 4.50566e-09      # A*s/(N*m) ; derivative (tuned)
   rmse_nm: 0.0576522            # N*m ; RMSE of these gains in the search (informational)
   evaluated: 672               # - ; gain sets tried (informational)
 2dof_sine_5hz:
+  command: "mr_arm tune-pid --scenario all --batch 96 --rounds 6"   # - ; how these gains were produced
   kp_a_per_nm: 7.19952e-05        # A/(N*m) ; proportional (tuned, see header)
   ki_a_per_nm_s: 38.6701      # A/(N*m*s) ; integral (tuned)
   kd_a_s_per_nm: 2.41214e-05      # A*s/(N*m) ; derivative (tuned)
   rmse_nm: 0.227944            # N*m ; RMSE of these gains in the search (informational)
+  evaluated: 672               # - ; gain sets tried (informational)
+ros:2dof_sine_1hz:
+  command: "mr_arm tune-pid --scenario 2dof_sine_1hz --scenario 2dof_sine_5hz --batch 96 --rounds 6 --deployment ros"   # - ; how these gains were produced
+  kp_a_per_nm: 4.91958e-05        # A/(N*m) ; proportional (tuned, see header)
+  ki_a_per_nm_s: 34.0329      # A/(N*m*s) ; integral (tuned)
+  kd_a_s_per_nm: 9.54283e-09      # A*s/(N*m) ; derivative (tuned)
+  rmse_nm: 0.0506611            # N*m ; RMSE of these gains in the search (informational)
+  evaluated: 672               # - ; gain sets tried (informational)
+ros:2dof_sine_5hz:
+  command: "mr_arm tune-pid --scenario 2dof_sine_1hz --scenario 2dof_sine_5hz --batch 96 --rounds 6 --deployment ros"   # - ; how these gains were produced
+  kp_a_per_nm: 2.34698e-05        # A/(N*m) ; proportional (tuned, see header)
+  ki_a_per_nm_s: 39.1307      # A/(N*m*s) ; integral (tuned)
+  kd_a_s_per_nm: 1.73581e-05      # A*s/(N*m) ; derivative (tuned)
+  rmse_nm: 0.195242            # N*m ; RMSE of these gains in the search (informational)
   evaluated: 672               # - ; gain sets tried (informational)

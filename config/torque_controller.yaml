@@ -10,13 +10,21 @@ torque_controller:
     plant_config: ''            # plant.yaml path ('' = shipped): clutch geometry p1, p2 and the datasheet fluid curve
     controller_config: ''       # controller.yaml path ('' = shipped)
     pid_gains_file: ''          # pid_gains.yaml path ('' = shipped; written by `mr_arm tune-pid`)
-    pid_scenario: 2dof_sine_1hz # which tuned gain set of pid_gains.yaml the PID starts with
+    pid_scenario: ros:2dof_sine_1hz  # which tuned gain set of pid_gains.yaml the PID starts with (ros: = tuned for this deployment's loop)
     state_publish_divider: 10   # publish controller_state every N control ticks (-): 10 = 100 Hz (1 = every tick costs ~5 % of a core more; README)
     # Gains settable at run time (`ros2 param set`); a negative gain or a NaN is refused.
     # -1.0 = take the value from controller.yaml / pid_gains.yaml.
-    a_per_s: -1.0               # 1/s, eq. 12 error gain a
+    # This deployment's loop (experiments/deployment.py): no actuation delay in plant time while
+    # an answer reaches arm_sim within the period, one (rarely two) samples when it misses the
+    # tick, and the setpoint seen ~0.5 ms ahead. controller.yaml's a = 1500/s, kappa = 3000 (the
+    # paper's platform) go unstable with one sample of delay (1.9/2.0 N*m at 1/5 Hz offline).
+    # Chosen here by an offline scan with delay 0 / 1 / 2 samples, lead 0.5 ms (1 Hz/5 Hz RMSE):
+    # 700/300: 0.056/0.20, 0.057/0.25, 0.060/0.31; 800/600: 0.044/0.13, 0.047/0.16, 0.28/0.61;
+    # 1000/1000: 0.042/0.080, 0.048/0.105, 5.2/6.2 (unstable). Over ROS 1200/1000 diverged in 2
+    # of 2 runs at 5 Hz; 700/300, the pair that holds with two samples of delay, ran 3 of 3.
+    a_per_s: 700.0              # 1/s, eq. 12 error gain a (see above)
     nu: -1.0                    # eq. 15 adaptation gain nu (units in controller.yaml)
-    kappa: -1.0                 # eq. 16 adaptation gain kappa (units in controller.yaml)
+    kappa: 300.0                # eq. 16 adaptation gain kappa (units in controller.yaml; see above)
     kp_a_per_nm: -1.0           # A/(N*m), PID proportional gain
     ki_a_per_nm_s: -1.0         # A/(N*m*s), PID integral gain
     kd_a_s_per_nm: -1.0         # A*s/(N*m), PID derivative gain

@@ -8,7 +8,9 @@ Per sample k (t_k = k*dt), exactly what the ROS controller node does:
 3. arm: JointTorqueAllocator splits joint torques into the three clutch torques (arm: through
    control/arm_loop.ArmTorqueLoop, the object the torque_controller node drives);
 4. the controller (AdaptiveController: B + slip only; PidController: load cell) returns the
-   current commands; the plant advances one dt with them held.
+   current commands; they act on the plant after the scenario's ``delay_samples`` (1: the
+   command computed from the sample at t_k is held over [t_(k+1), t_(k+2)), as a digital
+   controller and the ROS deployment do), and the plant advances one dt.
 
 The error at t_k is the desired joint torque at t_k against the torque at t_k (the reading the
 controller had), like a bag's stamped setpoint and load-cell messages. Deterministic for a seed.
@@ -80,6 +82,21 @@ class RunResult:
         return out
 
 
+class _CommandDelay:
+    """The loop's actuation delay: ``push(command)`` returns the command of d samples ago
+    (zeros at the start), so a command computed at t_k acts from t_(k+d) (scenarios.yaml)."""
+
+    def __init__(self, d: int, shape):
+        self.buf = [np.zeros(shape) for _ in range(d)]
+
+    def push(self, command):
+        if not self.buf:
+            return command
+        out = self.buf.pop(0)
+        self.buf.append(np.array(command, dtype=float).reshape(out.shape))
+        return out
+
+
 def _tile_clutch(values, n):
     return np.tile(np.asarray(values, dtype=float), n)
 
@@ -120,6 +137,9 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
         pid_gains = load_pid_gains(sc.name)
     t = np.arange(steps) * dt
     ref1 = np.asarray(sc.reference(t)[0], dtype=float)
+    # what the controller is fed: the reference at its own tick time (scenario lead, 0 offline;
+    # the ROS deployment's controller ticks on average half a period after the sample)
+    ref_in = np.asarray(sc.reference(t + sc.reference_lead_s)[0], dtype=float)
     des_f = np.empty((n, steps))
     meas = np.empty((n, steps))
     true = np.empty((n, steps))
@@ -140,10 +160,11 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
         ctl = loop.controller
         sp = np.empty((n, 2))
         ref2 = np.asarray(sc.joint2_reference(t)[0], dtype=float)
+        pending = _CommandDelay(sc.delay_samples, (n, nc))
         for k in range(steps):
             m = plant.measure()
             tr = plant.truth()
-            sp[:, 0] = ref1[k]
+            sp[:, 0] = ref_in[k]
             sp[:, 1] = ref2[k]
             slip = clutch_slip(m.motor_vel_rad_s, m.joint_vel_rad_s)
             i = loop.step(sp, m.field_t, slip, m.load_cell_nm)
@@ -160,7 +181,7 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
                     kk = k // param_decimation
                     vh[:, kk, :] = ctl.v_hat.reshape(n, nc)
                     al[:, kk, :, :] = ctl.alpha.reshape(n, nc, -1)
-            plant.step(i)
+            plant.step(pending.push(i))
     else:
         # the bench: one clutch, its torque is the joint torque (no allocator)
         if controller == 'adaptive':
@@ -172,10 +193,11 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
                                 p1, p2, fluid, dt, ilim, n=lanes, settings=cp.pid)
         pref = SetpointPrefilter(cp.prefilter, dt, n=n)
         x_in = np.empty(n)
+        pending = _CommandDelay(sc.delay_samples, (n, 1))
         for k in range(steps):
             m = plant.measure()
             tr = plant.truth()
-            x_in[:] = ref1[k]
+            x_in[:] = ref_in[k]
             y, dy = pref.step(x_in)
             slip = np.ascontiguousarray(m.motor_vel_rad_s, dtype=float).reshape(n)
             if controller == 'adaptive':
@@ -194,7 +216,7 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
             ctrue[:, k, :] = tr.clutch_torque_nm
             cur[:, k, 0] = i
             sat[:, k, 0] = ctl.saturated
-            plant.step(i.reshape(n, 1))
+            plant.step(pending.push(i.reshape(n, 1)))
     wall = time.perf_counter() - t0
     info = {'seed': seed, 'n': n, 'steps': steps}
     if controller == 'pid' and n == 1:

@@ -18,6 +18,8 @@ class Scenario:
     settle_s: float
     reference: object          # joint-1 (arm) or clutch (bench) torque trajectory, N*m
     joint2_reference: object   # arm only (None on the bench)
+    delay_samples: int = 1     # commands computed from the sample at t_k act from t_(k+d)
+    reference_lead_s: float = 0.0  # the controller sees the reference at t_k + this (s)
 
     @property
     def dt_s(self) -> float:
@@ -44,7 +46,8 @@ def load_scenarios(path=None) -> dict[str, Scenario]:
         if plant == 'arm':
             j2 = (trajectories.from_config(sec.section('joint2_reference'))
                   if sec.has('joint2_reference') else trajectories.Constant(0.0))
-        out[name] = Scenario(name, plant, sec.positive('rate_hz'), dur, settle, ref, j2)
+        out[name] = Scenario(name, plant, sec.positive('rate_hz'), dur, settle, ref, j2,
+                             sec.integer('delay_samples', ge=0))
     return out
 
 

@@ -9,6 +9,8 @@ diverges simply scores badly; NaN scores are +inf.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import time
 from dataclasses import dataclass
 
@@ -37,17 +39,23 @@ class TuneResult:
     wall_s: float
 
 
-def _score(sc, kp, ki, kd, seed, duration_s):
-    r = run_closed_loop(sc, 'pid', n=kp.size, seed=seed, duration_s=duration_s,
-                        pid_gains=PidGains(kp, ki, kd), record_params=False)
-    s = r.rmse_nm()
-    s = np.where(np.isfinite(s), s, np.inf)
-    return s
+def _score(sc, kp, ki, kd, seed, duration_s, delays=None):
+    """Load-cell RMSE of each gain set; with ``delays``, the worst over those actuation delays
+    (a deployment whose delay varies needs gains that hold for all of them)."""
+    out = None
+    for d in (delays or (sc.delay_samples,)):
+        scd = dataclasses.replace(sc, delay_samples=int(d))
+        r = run_closed_loop(scd, 'pid', n=kp.size, seed=seed, duration_s=duration_s,
+                            pid_gains=PidGains(kp, ki, kd), record_params=False)
+        s = r.rmse_nm()
+        s = np.where(np.isfinite(s), s, np.inf)
+        out = s if out is None else np.maximum(out, s)
+    return out
 
 
 def tune_pid(scenario: Scenario | str, *, batch: int = 48, rounds: int = 3, seed: int = 0,
              sim_seed: int = 0, duration_s: float | None = None, box: dict | None = None,
-             log=print) -> TuneResult:
+             delays=None, log=print) -> TuneResult:
     """Search kp, ki, kd minimising the scenario's load-cell RMSE; see the module docstring."""
     sc = get_scenario(scenario) if isinstance(scenario, str) else scenario
     if batch < 4 or rounds < 1:
@@ -65,7 +73,8 @@ def tune_pid(scenario: Scenario | str, *, batch: int = 48, rounds: int = 3, seed
         if best_x is not None:
             x[0] = best_x                 # keep the incumbent (scores are deterministic)
         g = 10.0 ** x
-        s = _score(sc, g[:, 0].copy(), g[:, 1].copy(), g[:, 2].copy(), sim_seed, duration_s)
+        s = _score(sc, g[:, 0].copy(), g[:, 1].copy(), g[:, 2].copy(), sim_seed, duration_s,
+                   delays)
         for row, v in zip(g, s):
             history.append((float(row[0]), float(row[1]), float(row[2]), float(v)))
         k = int(np.argmin(s))
@@ -87,12 +96,15 @@ def write_pid_gains(path, results: dict, command: str, existing: dict | None = N
         entries[name] = res
     lines = ['# Tuned PID gains of the baseline (paper section V: "optimized to obtain the best result").',
              '# Written by `mr_arm tune-pid`; the comparison `--controller pid` uses these by default.',
-             f'# Produced by: {command}',
-             '# Each: minimum load-cell torque RMSE (after the scenario settle window) found by the',
-             '# batched random search + box refinement of mr_actuator_ros.experiments.tuning.', '']
+             '# Each entry: minimum load-cell torque RMSE (after the scenario settle window) found by',
+             '# the batched random search + box refinement of mr_actuator_ros.experiments.tuning,',
+             '# and the command that produced it. `<scenario>`: the paper deployment (no actuation',
+             '# delay); `ros:<scenario>`: the ROS deployment (experiments/deployment.py), used by the',
+             '# torque_controller node.', '']
     for name in sorted(entries):
         e = entries[name]
         lines += [f'{name}:',
+                  f'  command: "{e.get("command", command)}"   # - ; how these gains were produced',
                   f'  kp_a_per_nm: {e["kp_a_per_nm"]:.6g}        # A/(N*m) ; proportional (tuned, see header)',
                   f'  ki_a_per_nm_s: {e["ki_a_per_nm_s"]:.6g}      # A/(N*m*s) ; integral (tuned)',
                   f'  kd_a_s_per_nm: {e["kd_a_s_per_nm"]:.6g}      # A*s/(N*m) ; derivative (tuned)',

@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections import deque
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -65,6 +66,8 @@ class ArmSim(Node):
         self.timed_out = [True] * n
         self.overruns = 0
         self.steps = 0
+        self.pending = [deque(maxlen=8) for _ in CLUTCHES]   # (receive time s, command A)
+        self.phase_c, self.phase_s = 1.0, 0.0
 
         self.field_pubs = [self.create_publisher(MagneticField, f'/mr_arm/clutch/{c}/field',
                                                  SENSOR_QOS) for c in CLUTCHES]
@@ -106,10 +109,29 @@ class ArmSim(Node):
             if abs(value) > limit:
                 self.clipped[k] += 1
                 value = math.copysign(limit, value)
-            self.command_a[0, k] = value
-            self.last_command_s[k] = time.monotonic()
+            now = time.monotonic()
+            self.pending[k].append((now, value))
+            self.last_command_s[k] = now
             self.timed_out[k] = False
+            # arrival phase within the step period, averaged on the unit circle
+            ph = 2.0 * math.pi * ((now - self.t0_wall) % self.dt_s) / self.dt_s
+            self.phase_c += 0.01 * (math.cos(ph) - self.phase_c)
+            self.phase_s += 0.01 * (math.sin(ph) - self.phase_s)
         return cb
+
+    def _latch_commands(self, now: float):
+        """Take, per clutch, the newest command that arrived before the latch point: half a
+        period away from where commands usually arrive. Commands of a free-running controller
+        then act from a consistent step (no random 0/1-sample slips, which would inject
+        torque noise into the 88 Hz load-cell mode); where the answers arrive in the period
+        decides whether that is the same step or the next, for the whole run."""
+        arrival = math.atan2(self.phase_s, self.phase_c) / (2.0 * math.pi) * self.dt_s
+        latch_phase = (arrival + 0.5 * self.dt_s) % self.dt_s
+        now_phase = (now - self.t0_wall) % self.dt_s
+        latch = now - ((now_phase - latch_phase) % self.dt_s)
+        for k, q in enumerate(self.pending):
+            while q and q[0][0] <= latch:
+                self.command_a[0, k] = q.popleft()[1]
 
     def _tick(self):
         now = time.monotonic()
@@ -119,6 +141,8 @@ class ArmSim(Node):
                 self.timeouts[k] += 1
                 self.get_logger().warn(f'{CLUTCHES[k]}: no current command for '
                                        f'{self.timeout_s:g} s, coil current set to 0 A')
+        self._latch_commands(now)
+        for k in range(len(CLUTCHES)):
             if self.timed_out[k]:
                 self.command_a[0, k] = 0.0
         # Stay on wall-clock time: take the steps that are due (the arm does not wait for us).

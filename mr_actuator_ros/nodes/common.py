@@ -14,22 +14,11 @@ import threading
 import rclpy
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 
-from mr_actuator_ros.config import ConfigError, config_path, load_yaml
-
-
-def yaml_defaults(filename: str, node_name: str) -> dict:
-    """The ``ros__parameters`` mapping of ``node_name`` in the shipped ``config/<filename>``."""
-    path = config_path(filename)
-    data = load_yaml(path)
-    try:
-        params = data[node_name]['ros__parameters']
-    except (KeyError, TypeError) as exc:
-        raise ConfigError(f'{path}: {node_name}.ros__parameters: missing') from exc
-    if not isinstance(params, dict):
-        raise ConfigError(f'{path}: {node_name}.ros__parameters: must be a mapping')
-    return params
+from mr_actuator_ros.config import ConfigError
+from mr_actuator_ros.nodes_config import node_defaults
 
 
 def declare_from_yaml(node, filename: str, descriptions: dict | None = None) -> dict:
@@ -41,7 +30,7 @@ def declare_from_yaml(node, filename: str, descriptions: dict | None = None) -> 
     """
     descriptions = descriptions or {}
     values = {}
-    for name, default in yaml_defaults(filename, filename.rsplit('.', 1)[0]).items():
+    for name, default in node_defaults(filename.rsplit('.', 1)[0]).items():
         desc = ParameterDescriptor(description=descriptions.get(name, ''))
         values[name] = node.declare_parameter(name, default, desc).value
     return values
@@ -75,7 +64,8 @@ def run(node_factory, args=None) -> int:
             executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ConfigError as exc:
+    except (ConfigError, ValueError, ParameterException) as exc:
+        # a malformed config file or parameter: say what is wrong, no traceback
         print(f'error: {exc}', flush=True)
         code = 2
     finally:

@@ -36,6 +36,7 @@ from mr_actuator_ros import cdr
 from mr_actuator_ros.config import ConfigError
 from mr_actuator_ros.control import load_controller_params, load_pid_gains
 from mr_actuator_ros.control.arm_loop import MODES, ArmTorqueLoop
+from mr_actuator_ros.control.setpoint_stream import SetpointStream
 from mr_actuator_ros.loop_stats import LoopStats
 from mr_actuator_ros.model import CLUTCHES, load_plant_params
 from mr_actuator_ros.nodes.common import declare_from_yaml, run, status
@@ -66,10 +67,17 @@ class TorqueController(Node):
         nc = len(CLUTCHES)
         self.field_t = np.zeros((1, nc))
         self.field_rx_s = [-math.inf] * nc
+        self.field_stamp_s = [-math.inf] * nc   # the sample's header stamp (system clock), s
         self.slip = np.zeros((1, nc))
         self.load_cell = np.zeros((1, 2))
         self.setpoint = np.zeros((1, 2))
         self.setpoint_rx_s = [-math.inf, -math.inf]
+        self.stream = SetpointStream(2)   # jitter-free resampling of setpoint streams at the ticks
+        # The load cells (PID mode), resampled at the tick time from their samples' stamps: the
+        # simulator's and this timer's clocks are independent, and a tick that sees the same
+        # sample twice and then two new ones turns the PID's derivative of a signal ringing at
+        # the mount's 88 Hz into 0 / 2x spikes (measured: unstable over ROS at any ki with kd > 0).
+        self.lc_stream = SetpointStream(2, step_nm=1e3, max_extrapolation_s=1.0 / p['control_rate_hz'])
         self.refused_setpoints = 0
         self.js_index = None
         self.stale = [True] * nc
@@ -158,14 +166,15 @@ class TorqueController(Node):
     # ------------------------------------------------------------------ inputs
     def _field_cb(self, k: int):
         def cb(raw: bytes):
-            _, _, _, z = cdr.magnetic_field(raw)
+            stamp, _, _, z = cdr.magnetic_field(raw)
             if math.isfinite(z):
                 self.field_t[0, k] = z
                 self.field_rx_s[k] = time.monotonic()
+                self.field_stamp_s[k] = stamp
         return cb
 
     def _js_cb(self, raw: bytes):
-        _, names, _, vel, eff = cdr.joint_state(raw)
+        stamp, names, _, vel, eff = cdr.joint_state(raw)
         if self.js_index is None or len(names) != len(self.js_index[3]) or \
                 names != self.js_index[3]:
             try:
@@ -182,8 +191,8 @@ class TorqueController(Node):
         self.slip[0, 1] = wm + q1
         self.slip[0, 2] = wm - q2
         if len(eff) > max(i1, i2):
-            self.load_cell[0, 0] = eff[i1]
-            self.load_cell[0, 1] = eff[i2]
+            self.lc_stream.receive(0, eff[i1], stamp)
+            self.lc_stream.receive(1, eff[i2], stamp)
 
     def _setpoint_cb(self, j: int):
         joint = ('joint1', 'joint2')[j]
@@ -195,17 +204,18 @@ class TorqueController(Node):
                 self.get_logger().error(f'{joint}: refused non-finite torque setpoint {value}',
                                         throttle_duration_sec=1.0)
                 return
-            self.setpoint[0, j] = value
-            self.setpoint_rx_s[j] = time.monotonic()
+            now = time.monotonic()
+            self.stream.receive(j, value, now)
+            self.setpoint_rx_s[j] = now
         return cb
 
     # ------------------------------------------------------------------ the 1 kHz tick
     def _tick(self):
         now = time.monotonic()
-        if self.setpoint_timeout_s > 0:
-            for j in (0, 1):
-                if now - self.setpoint_rx_s[j] > self.setpoint_timeout_s:
-                    self.setpoint[0, j] = 0.0
+        for j in (0, 1):
+            if self.setpoint_timeout_s > 0 and now - self.setpoint_rx_s[j] > self.setpoint_timeout_s:
+                self.stream.reset(j, 0.0)
+            self.setpoint[0, j] = self.stream.sample(j, now)
         hold = self.hold
         for k in range(len(CLUTCHES)):
             stale = now - self.field_rx_s[k] > self.field_timeout_s
@@ -216,6 +226,10 @@ class TorqueController(Node):
                 self.get_logger().info(f'{CLUTCHES[k]}: field data fresh again')
             self.stale[k] = stale
             hold[0, k] = stale
+        wall = time.time()
+        if self.loop.mode == 'pid':
+            self.load_cell[0, 0] = self.lc_stream.sample(0, wall)
+            self.load_cell[0, 1] = self.lc_stream.sample(1, wall)
         current = self.loop.step(self.setpoint, self.field_t, self.slip, self.load_cell, hold=hold)
         msg = self.cmd_msg
         for k, pub in enumerate(self.cmd_pubs):
@@ -224,7 +238,9 @@ class TorqueController(Node):
         self.ticks += 1
         sat = self.loop.saturated
         for k, st in enumerate(self.stats):
-            st.tick(now, now - self.field_rx_s[k], bool(sat[0, k]))
+            # sample age: from the sample's own stamp (the sensor's time), not from when this
+            # process got to it -- a backlog in the executor shows here
+            st.tick(now, wall - self.field_stamp_s[k], bool(sat[0, k]))
         if self.ticks % self.divider == 0:
             self._publish_state(current)
 

@@ -1,9 +1,11 @@
 """``mr_arm demo``: the package's main job, end to end (what ``make demo`` runs).
 
 1. characterise one clutch of the plant (hysteresis loops at 0.1, 1, 2, 5 Hz);
-2. the paper's table offline (both controllers, all scenarios, plots);
+2. the paper's table offline (both controllers, all scenarios, plots; the paper's delay-free
+   platform);
 3. the two 2-DOF scenarios with both controllers over ROS (separate processes on a domain of
-   their own), each recorded as a rosbag2 MCAP bag;
+   their own), each recorded as a rosbag2 MCAP bag, beside the same run offline in the ROS
+   deployment's loop (one sample of actuation delay, the node's gains);
 4. ``mr_arm analyze`` on those bags: the comparison table beside the paper, plots.
 
 Everything goes below ``--out``/<timestamp>/ (bags are never overwritten), with a ``latest``
@@ -55,20 +57,28 @@ def main(argv: list[str] | None = None) -> int:
     from mr_actuator_ros.tools.ros_experiment import run_over_ros
     print('\n== 3/4 over ROS: arm_sim + torque_controller + torque_reference + bag_recorder',
           flush=True)
-    offline = json.loads((run / 'offline' / 'paper_table.json').read_text())['scenarios']
     summaries, bags = [], []
     for scenario in ROS_SCENARIOS:
         for controller in ('adaptive', 'pid'):
             out = run / 'ros' / f'{scenario}_{controller}'
             print(f'-- {scenario} {controller} -> {out}', flush=True)
             s = run_over_ros(scenario, controller, args.duration, out)
-            off = offline[scenario][controller]['rmse_nm']
-            s['offline_rmse_nm'] = off
+            off = experiment.run_deployed(scenario, controller, 'ros',
+                                          duration_s=args.duration).summary()['rmse_nm']
+            s['offline_ros_deployment_rmse_nm'] = off
             summaries.append(s)
             bags.append(s['bag'])
-            print(f'   RMSE over ROS {s["rmse_nm"]:.4f} N*m (offline {off:.4f}, '
-                  f'{s["rmse_nm"] / off - 1:+.0%}), wall {s["wall_s"]:.0f} s', flush=True)
+            print(f'   RMSE over ROS {s["rmse_nm"]:.4f} N*m; offline, same loop {off:.4f} '
+                  f'({s["rmse_nm"] / off - 1:+.0%}); wall {s["wall_s"]:.0f} s', flush=True)
     (run / 'ros' / 'summaries.json').write_text(json.dumps(summaries, indent=2) + '\n')
+    print(f'\n{"scenario":<15} {"over ROS: adaptive":>18} {"PID":>8} {"ratio":>6} | '
+          f'{"offline (ros loop): adaptive":>28} {"PID":>8} {"ratio":>6}')
+    by = {(s['scenario'], s['controller']): s for s in summaries}
+    for scenario in ROS_SCENARIOS:
+        a, p = by[(scenario, 'adaptive')], by[(scenario, 'pid')]
+        oa, op = a['offline_ros_deployment_rmse_nm'], p['offline_ros_deployment_rmse_nm']
+        print(f'{scenario:<15} {a["rmse_nm"]:18.4f} {p["rmse_nm"]:8.4f} '
+              f'{a["rmse_nm"] / p["rmse_nm"]:6.2f} | {oa:28.4f} {op:8.4f} {oa / op:6.2f}')
 
     print(f'\n== 4/4 analysis of the recorded bags -> {run / "analysis"}', flush=True)
     if analyze.main(bags + ['--out', str(run / 'analysis')]) != 0:

@@ -26,7 +26,14 @@ TABLE_SCENARIOS = ('2dof_sine_1hz', '2dof_sine_5hz', '1dof_multisine')
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog='mr_arm experiment', description=__doc__.split('\n\n')[0])
-    p.add_argument('--offline', action='store_true', help='run in-process, without ROS (required for now)')
+    p.add_argument('--offline', action='store_true',
+                   help='run in-process, without ROS; without it the scenario runs over ROS '
+                        '(the installed executables as separate processes, a bag per run)')
+    p.add_argument('--deployment', choices=('paper', 'ros'), default=None,
+                   help='offline loop: paper = the paper\'s platform (no actuation delay, '
+                        'controller.yaml gains; the default), ros = the ROS deployment (one '
+                        'sample of delay, torque_controller.yaml gains, ros: PID gains; the '
+                        'offline twin of an over-ROS run)')
     p.add_argument('--scenario', help='scenario of config/scenarios.yaml')
     p.add_argument('--controller', choices=('adaptive', 'pid'), default='adaptive')
     p.add_argument('--duration', type=float, default=None, help='override the scenario duration (s)')
@@ -84,9 +91,8 @@ def run_offline(args) -> int:
         if not args.scenario:
             print('mr_arm experiment: --scenario NAME is required (or --paper-table)', file=sys.stderr)
             return 2
-        gains = load_pid_gains(args.scenario, args.pid_gains) if args.controller == 'pid' else None
-        res = run_closed_loop(args.scenario, args.controller, seed=args.seed,
-                              duration_s=args.duration, pid_gains=gains)
+        res = run_deployed(args.scenario, args.controller, args.deployment or 'paper',
+                           seed=args.seed, duration_s=args.duration, pid_gains_path=args.pid_gains)
     except (ConfigError, ValueError) as exc:
         print(f'mr_arm experiment: {exc}', file=sys.stderr)
         return 2
@@ -99,6 +105,23 @@ def run_offline(args) -> int:
         for f in _plots({args.controller: res}, Path(args.plots), f'{args.scenario}_{args.controller}'):
             print(f'wrote {f}')
     return 0
+
+
+def run_deployed(scenario: str, controller: str, deployment: str = 'paper', *, seed: int = 0,
+                 duration_s=None, pid_gains_path=None, n: int = 1):
+    """run_closed_loop in a deployment's loop (experiments/deployment.py)."""
+    from ..control import load_controller_params, load_pid_gains
+    from ..experiments import deployment as dep
+    from ..experiments.offline import run_closed_loop
+    from ..experiments.scenarios import get_scenario
+    sc = dep.scenario_for(get_scenario(scenario), deployment)
+    cp = dep.controller_params_for(load_controller_params(plant=sc.plant), deployment)
+    gains = (load_pid_gains(dep.pid_key(scenario, deployment), pid_gains_path)
+             if controller == 'pid' else None)
+    res = run_closed_loop(sc, controller, n=n, seed=seed, duration_s=duration_s,
+                          pid_gains=gains, controller_params=cp)
+    res.info['deployment'] = deployment
+    return res
 
 
 def _fmt(x, spec='.4f'):
@@ -132,10 +155,13 @@ def _paper_table(args) -> int:
     out = Path(args.out or 'out/paper_table')
     rows = []
     results = {}
-    for name in TABLE_SCENARIOS:
+    deployment = args.deployment or 'paper'
+    # the ROS deployment simulates the 2-DOF arm only (arm_sim): no bench rows there
+    names = [n for n in TABLE_SCENARIOS if deployment == 'paper' or not n.startswith('1dof')]
+    for name in names:
         per = {}
         for ctl in ('adaptive', 'pid'):
-            per[ctl] = run_closed_loop(name, ctl, seed=args.seed)
+            per[ctl] = run_deployed(name, ctl, args.deployment or 'paper', seed=args.seed)
         results[name] = {c: r.summary() for c, r in per.items()}
         files = _plots(per, out, name)
         a, p = results[name]['adaptive'], results[name]['pid']
@@ -174,10 +200,33 @@ def _paper_table(args) -> int:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     if not args.offline:
-        print('mr_arm experiment: only the offline path exists for now: add --offline '
-              '(the over-ROS experiment is not available yet)', file=sys.stderr)
-        return 2
+        return run_ros(args)
     return run_offline(args)
+
+
+def run_ros(args) -> int:
+    """The over-ROS path: one scenario and controller, DIR/summary.json and DIR/bag."""
+    from ..config import ConfigError
+    if args.paper_table or args.sweep_fluid_error is not None:
+        print('mr_arm experiment: --paper-table and --sweep-fluid-error are offline '
+              '(add --offline); over ROS run one --scenario at a time', file=sys.stderr)
+        return 2
+    if not args.scenario or not args.out:
+        print('mr_arm experiment: over ROS needs --scenario NAME and --out DIR '
+              '(or --offline for the in-process run)', file=sys.stderr)
+        return 2
+    if args.deployment == 'paper':
+        print('mr_arm experiment: an over-ROS run is the ros deployment', file=sys.stderr)
+        return 2
+    from .ros_experiment import run_over_ros
+    try:
+        summary = run_over_ros(args.scenario, args.controller, args.duration, args.out,
+                               seed=args.seed)
+    except (ConfigError, ValueError, FileExistsError, RuntimeError, TimeoutError) as exc:
+        print(f'mr_arm experiment: {exc}', file=sys.stderr)
+        return 2
+    print(json.dumps(summary, indent=2))
+    return 0
 
 
 if __name__ == '__main__':

@@ -57,8 +57,10 @@ def _wait(predicate, timeout_s: float, what: str, procs: ProcessSet):
 
 
 def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, out_dir,
-                 seed: int = 0, record: bool = True, compression: str = 'none') -> dict:
-    """Run one scenario over ROS; returns the summary dict (also written to summary.json)."""
+                 seed: int = 0, record: bool = True, compression: str = 'none',
+                 controller_params: dict | None = None) -> dict:
+    """Run one scenario over ROS; returns the summary dict (also written to summary.json).
+    ``controller_params``: extra torque_controller parameters (e.g. gains to try)."""
     scenario = get_scenario(scenario_name)
     if scenario.plant != 'arm':
         raise ValueError(f'scenario {scenario_name!r} runs on the {scenario.plant} plant; over ROS '
@@ -80,7 +82,8 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
         try:
             procs.start('arm_sim', params={'seed': seed, 'mode': 'blocked'})
             procs.start('torque_controller', params={'mode': controller,
-                                                     'pid_scenario': scenario_name})
+                                                     'pid_scenario': f'ros:{scenario_name}',
+                                                     **(controller_params or {})})
             procs.start('bag_recorder', params={
                 'output': str(bag), 'compression': compression,
                 'custom_data': [f'scenario={scenario_name}', f'controller={controller}',

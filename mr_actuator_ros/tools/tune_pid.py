@@ -24,6 +24,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--seed', type=int, default=0, help='seed of the search')
     p.add_argument('--duration', type=float, default=None, help='override the scenario duration (s)')
     p.add_argument('--out', default=None, help='YAML to write (default: config/pid_gains.yaml)')
+    p.add_argument('--deployment', choices=('paper', 'ros'), default='paper',
+                   help='the loop to tune in (experiments/deployment.py): ros writes the '
+                        '`ros:<scenario>` entries the torque_controller node uses')
     return p
 
 
@@ -50,18 +53,22 @@ def main(argv=None) -> int:
             existing = yaml.safe_load(fh) or {}
     except OSError:
         pass
+    from ..experiments import deployment as dep
+    cmd = 'mr_arm tune-pid ' + ' '.join(shlex.quote(a) for a in (argv if argv is not None else sys.argv[1:]))
     results = {}
     for name in names:
-        print(f'tuning PID on {name} (batch {args.batch}, {args.rounds} rounds)')
-        r = tune_pid(name, batch=args.batch, rounds=args.rounds, seed=args.seed,
-                     duration_s=args.duration)
-        results[name] = {'kp_a_per_nm': r.best.kp_a_per_nm, 'ki_a_per_nm_s': r.best.ki_a_per_nm_s,
+        key = dep.pid_key(name, args.deployment)
+        print(f'tuning PID on {name}, {args.deployment} deployment (batch {args.batch}, '
+              f'{args.rounds} rounds)')
+        r = tune_pid(dep.scenario_for(known[name], args.deployment), batch=args.batch,
+                     rounds=args.rounds, seed=args.seed, duration_s=args.duration,
+                     delays=dep.tuning_delays(args.deployment))
+        results[key] = {'command': cmd,'kp_a_per_nm': r.best.kp_a_per_nm, 'ki_a_per_nm_s': r.best.ki_a_per_nm_s,
                          'kd_a_s_per_nm': r.best.kd_a_s_per_nm, 'rmse_nm': r.best_rmse_nm,
                          'evaluated': r.evaluated}
-        print(f'  {name}: kp={r.best.kp_a_per_nm:.4g} A/(N*m) ki={r.best.ki_a_per_nm_s:.4g} '
+        print(f'  {key}: kp={r.best.kp_a_per_nm:.4g} A/(N*m) ki={r.best.ki_a_per_nm_s:.4g} '
               f'A/(N*m*s) kd={r.best.kd_a_s_per_nm:.4g} A*s/(N*m)  rmse={r.best_rmse_nm:.4f} N*m '
               f'({r.evaluated} sets, {r.wall_s:.1f} s)')
-    cmd = 'mr_arm tune-pid ' + ' '.join(shlex.quote(a) for a in (argv if argv is not None else sys.argv[1:]))
     write_pid_gains(out, results, cmd, existing={k: v for k, v in existing.items() if k not in results})
     print(f'wrote {out}')
     return 0
