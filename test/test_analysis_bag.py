@@ -237,7 +237,8 @@ def test_analysis_json_keys_and_comparison_table(bags, tmp_path, capsys):
     rm = doc['bags'][0]['joints']['joint1']['rmse_nm']
     assert f'{rm:.4f}' in row[0]
     assert (out / '2dof_sine_1hz_joint1_tracking.png').stat().st_size > 10_000
-    assert (out / 'adaptive_parameters.png').stat().st_size > 10_000
+    assert (out / '2dof_sine_1hz_adaptive_parameters.png').stat().st_size > 10_000
+    assert not (out / '2dof_sine_1hz_pid_parameters.png').exists()    # the PID adapts nothing
 
 
 def test_identity_fallbacks(bags, tmp_path):

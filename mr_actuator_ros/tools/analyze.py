@@ -5,7 +5,7 @@ settle_s, settle_source, custom_data, joints: {joint: {rmse_nm, rmse_true_nm, n_
 clutches: {clutch: {estimate_rmse_nm, estimate_mean_error_nm, n_samples}}], "comparison": rows}``.
 With several bags, prints the joint-1 comparison adaptive vs PID per scenario (1 Hz, 5 Hz) beside
 the paper's figures (section V-B). PNGs: ``DIR/<scenario>_<joint>_tracking.png`` (all bags of
-the scenario, like Figs. 7-8) and ``DIR/<bag>_parameters.png`` (adapted v_hat, alpha_hat).
+the scenario, like Figs. 7-8) and ``DIR/<scenario>_<controller>_parameters.png`` (adapted v_hat, alpha_hat).
 
 Scenario and controller come from metadata.yaml ``custom_data`` (keys ``scenario``,
 ``controller``); else ``--scenario`` / the /diagnostics ``mode``. The settle window is the
@@ -30,19 +30,34 @@ def _fmt(x, p=4):
     return f'{x:.{p}f}' if x is not None else '-'
 
 
+def run_labels(analyses: list) -> list[str]:
+    """A unique, readable label per bag: <scenario>_<controller> when known (bags written by
+    the experiment runner are all called ``bag``), else the bag's directory name."""
+    labels, seen = [], {}
+    for a in analyses:
+        base = (f'{a.scenario}_{a.controller}' if a.scenario and a.controller
+                else bag_label(a.data.path))
+        seen[base] = seen.get(base, 0) + 1
+        labels.append(base if seen[base] == 1 else f'{base}_{seen[base]}')
+    return labels
+
+
 def write_plots(out: Path, analyses: list, zoom_s: float = 1.0) -> list[Path]:
     from mr_actuator_ros.analysis import bag_plots
     written = []
+    label = dict(zip(map(id, analyses), run_labels(analyses)))
     by_scen = {}
     for a in analyses:
         by_scen.setdefault(a.scenario or 'unknown', []).append(a)
     for scen, group in by_scen.items():
-        runs = [(bag_label(a.data.path), a) for a in
+        runs = [(label[id(a)], a) for a in
                 sorted(group, key=lambda a: (str(a.controller), a.data.path))]
         for joint in sorted({j for _, a in runs for j in a.joints}):
             written.append(bag_plots.tracking_figure(out / f'{scen}_{joint}_tracking.png', runs,
                                                      joint, zoom_s, scen))
     for a in analyses:
+        if a.controller == 'pid':           # the PID adapts nothing
+            continue
         params = {}
         for c in CLUTCHES:
             p = adapted_parameters(a.data, c)
@@ -50,7 +65,7 @@ def write_plots(out: Path, analyses: list, zoom_s: float = 1.0) -> list[Path]:
                 params[c] = p
         if params:
             written.append(bag_plots.parameters_figure(
-                out / f'{bag_label(a.data.path)}_parameters.png', params,
+                out / f'{label[id(a)]}_parameters.png', params,
                 f'{a.scenario} {a.controller}'))
     return written
 
