@@ -6,47 +6,33 @@ import numpy as np
 
 from mr_actuator_ros.control.setpoint_stream import SetpointStream
 
+F_HZ, AMP_NM = 5.0, 6.0
+TICKS = np.arange(1, 2000) * 1e-3 + 0.0004        # the timer's phase vs the stream's
 
-def test_slipping_stream_is_resampled_at_tick_times():
-    f, amp = 5.0, 6.0
+
+def _feed(take):
+    """Samples published every 1 ms arrive 0.1-0.8 ms later (so ticks slip); at each tick,
+    ``take(stream, t)`` is what the tick sees. Returns the derivative seen and the true one."""
     s = SetpointStream(1)
     rng = np.random.default_rng(1)
-    ticks = np.arange(1, 2000) * 1e-3 + 0.0004        # the timer's phase vs the stream's
-    k_pub = 0
-    out = []
-    for t in ticks:
-        # samples published every 1 ms, arriving 0.1-0.8 ms later (jitter makes ticks slip)
-        while True:
-            t_pub = k_pub * 1e-3
-            t_arr = t_pub + rng.uniform(1e-4, 8e-4)
-            if t_arr > t:
-                break
-            s.receive(0, amp * math.sin(2 * math.pi * f * t_pub), t_arr)
+    k_pub, out = 0, []
+    for t in TICKS:
+        while (t_arr := k_pub * 1e-3 + rng.uniform(1e-4, 8e-4)) <= t:
+            s.receive(0, AMP_NM * math.sin(2 * math.pi * F_HZ * k_pub * 1e-3), t_arr)
             k_pub += 1
-        out.append(s.sample(0, t))
-    out = np.array(out[10:])
-    d = np.diff(out) / 1e-3
-    d_true = amp * 2 * math.pi * f * np.cos(2 * math.pi * f * ticks[10:-1])
-    rms = float(np.sqrt(np.mean((d - d_true) ** 2)))
-    held = SetpointStream(1)
-    raw = []
-    k_pub = 0
-    rng = np.random.default_rng(1)
-    for t in ticks:
-        while True:
-            t_pub = k_pub * 1e-3
-            t_arr = t_pub + rng.uniform(1e-4, 8e-4)
-            if t_arr > t:
-                break
-            held.receive(0, amp * math.sin(2 * math.pi * f * t_pub), t_arr)
-            k_pub += 1
-        raw.append(held.v[0][2])
-    d_raw = np.diff(np.array(raw[10:])) / 1e-3
-    rms_raw = float(np.sqrt(np.mean((d_raw - d_true) ** 2)))
+        out.append(take(s, t))
+    d = np.diff(np.array(out[10:])) / 1e-3
+    d_true = AMP_NM * 2 * math.pi * F_HZ * np.cos(2 * math.pi * F_HZ * TICKS[10:-1])
+    return float(np.sqrt(np.mean((d - d_true) ** 2)))
+
+
+def test_slipping_stream_is_resampled_at_tick_times():
+    rms = _feed(lambda s, t: s.sample(0, t))
+    rms_held = _feed(lambda s, t: s.v[0][2])             # the newest sample as it is
     # what it avoids: holding the newest sample gives 0 / 2x slips of the derivative the
     # prefilter sees (rms ~ its amplitude); resampled, only the arrival jitter is left
-    assert rms_raw > 0.4 * amp * 2 * math.pi * f
-    assert rms < 0.5 * rms_raw, (rms, rms_raw)
+    assert rms_held > 0.4 * AMP_NM * 2 * math.pi * F_HZ
+    assert rms < 0.5 * rms_held, (rms, rms_held)
 
 
 def test_steps_and_single_setpoints_are_held():
@@ -59,3 +45,12 @@ def test_steps_and_single_setpoints_are_held():
     assert s.sample(1, 0.0059) == 3.0
     s.receive(0, 2.5, 3.0)                 # two samples far apart: not a stream
     assert s.sample(0, 3.001) == 2.5
+
+
+def test_a_skipped_sample_is_not_a_jump():
+    s = SetpointStream(1)
+    for k in range(6):                     # a ramp at 100 N*m/s, 1 kHz
+        s.receive(0, 0.1 * k, 0.001 * k)
+    s.receive(0, 0.1 * 7, 0.007)           # sample 6 never came
+    assert s.count[0] >= 3                 # still a stream: extrapolated at the next tick
+    assert abs(s.sample(0, 0.0075) - 0.75) < 0.05

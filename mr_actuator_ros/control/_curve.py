@@ -78,3 +78,16 @@ def curve_inverse(tau, b_grid, tau_grid):
     if t1 <= t0:
         return b_grid[k]
     return b_grid[k] + (tau - t0) / (t1 - t0) * (b_grid[k + 1] - b_grid[k])
+
+
+def lane(x, n: int, name: str) -> np.ndarray:
+    """A scalar or an (n,) array as a contiguous float64 (n,) array, finite (per-lane values of
+    the batched controllers); the error names ``name``."""
+    arr = np.asarray(x, dtype=np.float64)
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    if arr.shape != (n,):
+        raise ValueError(f'{name}: expected a scalar or shape ({n},), got shape {arr.shape}')
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f'{name}: must be finite')
+    return np.ascontiguousarray(arr)

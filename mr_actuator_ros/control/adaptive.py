@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from ._curve import curve_eval, curve_table
+from ._curve import lane as _lane, curve_eval, curve_table
 
 # layout of the scalar configuration vector passed to the kernel
 _C_DT, _C_A, _C_NU, _C_KAPPA, _C_WF, _C_ROBUST, _C_PROJ, _C_VMIN, _C_VMAX, _C_SIGMA, \
@@ -223,16 +223,6 @@ def adaptive_kernel(b_t, w_rad_s, td_nm, tdd_nm_s,
             alpha[j, k] = an
             bp *= b
 
-
-def _lane(x, n, name):
-    arr = np.asarray(x, dtype=np.float64)
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape != (n,):
-        raise ValueError(f'{name}: expected a scalar or shape ({n},), got shape {arr.shape}')
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f'{name}: must be finite')
-    return np.ascontiguousarray(arr)
 
 
 class AdaptiveController:

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from ._curve import curve_eval, curve_inverse, curve_table
+from ._curve import lane as _lane, curve_eval, curve_inverse, curve_table
 
 
 @dataclass(frozen=True)
@@ -92,16 +92,6 @@ def pid_kernel(t_meas, w, td, tdd, p1, p2, i_min, i_max, delta, kp, ki, kd,
         if not ((hi and e > 0.0) or (lo and e < 0.0)):
             integ[j] += ki[j] * e * dt
 
-
-def _lane(x, n, name):
-    arr = np.asarray(x, dtype=np.float64)
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape != (n,):
-        raise ValueError(f'{name}: expected a scalar or shape ({n},), got shape {arr.shape}')
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f'{name}: must be finite')
-    return np.ascontiguousarray(arr)
 
 
 class PidController:
