@@ -43,14 +43,15 @@ class RosProbe:
         self.msgs: dict[str, list] = {}
         self.times: dict[str, list] = {}
 
-    def collect(self, msg_type, topic: str, depth: int = 100):
+    def collect(self, msg_type, topic: str, depth: int = 100, raw: bool = False):
+        """Keep every message of ``topic`` (serialized bytes with ``raw``: cheaper at 1 kHz)."""
         self.msgs[topic] = []
         self.times[topic] = []
 
         def cb(msg):
             self.msgs[topic].append(msg)
             self.times[topic].append(time.monotonic())
-        self.node.create_subscription(msg_type, topic, cb, depth)
+        self.node.create_subscription(msg_type, topic, cb, depth, raw=raw)
         return self.msgs[topic]
 
     def publisher(self, msg_type, topic: str):

@@ -3,6 +3,7 @@ published by the test is tracked, /diagnostics reports each loop OK, and killing
 makes the controller report ERROR and command 0 A within its field timeout."""
 import math
 import signal
+import threading
 import time
 
 import numpy as np
@@ -11,6 +12,7 @@ from rosutil import needs_install
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
+from mr_actuator_ros import cdr
 from mr_actuator_ros.model import CLUTCHES
 
 pytestmark = needs_install
@@ -19,12 +21,12 @@ AMPLITUDE_NM = 6.0          # as scenario 2dof_sine_1hz
 FREQ_HZ = 1.0
 SETTLE_S = 4.0              # as the scenario's settle window
 MEASURE_S = 4.0
-# Offline RMSE of 2dof_sine_1hz (adaptive, load cell vs desired) is ~0.25-0.3 N*m. Over ROS the
-# setpoint is streamed by this test's Python process (jitter up to ms on a loaded 2-core
-# machine) and the loop has one extra transport delay (~1 ms: 0.04 N*m at 1 Hz, 6 N*m); allow
-# 0.6 N*m = 10 % of the amplitude, still far below what an untracked or lagging loop gives
-# (a 20 ms lag alone would be 0.53 N*m; no control at all ~4.2 N*m).
-RMSE_BOUND_NM = 0.6
+# The offline twin of this loop (`mr_arm experiment --offline --deployment ros`, 2dof_sine_1hz,
+# adaptive) gives 0.056 N*m and `make demo` over ROS ~0.07 N*m. Here the setpoint is streamed
+# by this test's own thread (measured here 0.058-0.063 N*m in three runs); allow 0.2 N*m, 3x
+# that, still far below what an untracked or lagging loop gives (a 10 ms lag alone would be
+# 0.27 N*m; no control at all ~4.2 N*m).
+RMSE_BOUND_NM = 0.2
 FIELD_TIMEOUT_S = 0.02
 
 
@@ -38,7 +40,7 @@ def _latest_status(diags, name):
 
 def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
     procs, probe = ros
-    js = probe.collect(JointState, '/joint_states', 1000)
+    js = probe.collect(JointState, '/joint_states', 1000, raw=True)
     diags = probe.collect(DiagnosticArray, '/diagnostics', 50)
     sp_pub = probe.publisher(Float64, '/mr_arm/joint1/torque_setpoint')
     procs.start('arm_sim', params={'seed': 1})
@@ -46,19 +48,31 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
     assert probe.spin_until(lambda: len(js) > 100 and sp_pub.get_subscription_count() > 0, 30.0), \
         'sim and controller not connected'
 
-    # Stream the sinusoid at 1 kHz from the test (a timer of the probe node), sampling the load
-    # cell on /joint_states as it arrives.
-    # Times on the system clock, the one arm_sim stamps its samples with.
+    # Stream the sinusoid at 1 kHz from the test: a thread of its own on absolute times (the
+    # probe's executor, busy with /joint_states, would publish it in bursts), while the
+    # executor samples the load cell on /joint_states. Times on the system clock, the one
+    # arm_sim stamps its samples with.
     t0 = time.time()
+    stop = threading.Event()
 
-    def publish_setpoint():
-        sp_pub.publish(Float64(data=AMPLITUDE_NM * math.sin(2 * math.pi * FREQ_HZ *
-                                                             (time.time() - t0))))
-    timer = probe.node.create_timer(0.001, publish_setpoint)
+    def stream():
+        t_next = time.monotonic()
+        while not stop.is_set():
+            sp_pub.publish(Float64(data=AMPLITUDE_NM * math.sin(2 * math.pi * FREQ_HZ *
+                                                                 (time.time() - t0))))
+            t_next += 0.001
+            wait = t_next - time.monotonic()
+            if wait > 0:
+                time.sleep(wait)
+            else:
+                t_next = time.monotonic()       # fell behind: skip, never burst
+    streamer = threading.Thread(target=stream, daemon=True)
+    streamer.start()
     n_js0 = len(js)
     probe.spin_for(SETTLE_S + MEASURE_S)
-    t_js = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in js[n_js0:]])
-    eff = np.array([m.effort[0] for m in js[n_js0:]])
+    parsed = [cdr.joint_state(raw) for raw in js[n_js0:]]
+    t_js = np.array([p[0] for p in parsed])
+    eff = np.array([p[4][0] for p in parsed])
     keep = t_js > t0 + SETTLE_S
     desired = AMPLITUDE_NM * np.sin(2 * math.pi * FREQ_HZ * (t_js[keep] - t0))
     rmse = float(np.sqrt(np.mean((eff[keep] - desired) ** 2)))
@@ -66,7 +80,8 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
     print(f"over-ROS RMSE {rmse:.3f} N*m")
     assert rmse < RMSE_BOUND_NM, rmse
     assert np.ptp(eff[keep]) > 1.6 * AMPLITUDE_NM, 'the joint torque really swings'
-    timer.cancel()
+    stop.set()
+    streamer.join(2.0)
 
     probe.spin_for(1.2)
     for c in CLUTCHES:
