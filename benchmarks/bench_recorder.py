@@ -59,6 +59,12 @@ def publish(role: str, ticks: int, rate_hz: float, wait_subs_s: float, depth: in
     while time.monotonic() < t_end and not all(p.get_subscription_count() > 0
                                                 for _, _, p in pubs):
         ex.spin_once(timeout_sec=0.05)
+    # Matching is not symmetric in time: this writer may see the reader before the reader has
+    # matched this writer, and a reliable reader drops samples of a writer it does not know
+    # yet (seen: the first ~30 of 3000 lost on one topic). Give the other side time to match.
+    t_settle = time.monotonic() + 0.5
+    while time.monotonic() < t_settle:
+        ex.spin_once(timeout_sec=0.05)
     counts = {name: 0 for name, _, _ in pubs}
     state = {'tick': 0}
     mf = MagneticField()

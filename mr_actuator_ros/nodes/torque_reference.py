@@ -1,6 +1,7 @@
 """torque_reference: publish one of the core's reference trajectories as a joint torque setpoint.
 
-Publishes std_msgs/Float64 (N*m) on ``/mr_arm/<joint>/torque_setpoint`` at ``rate_hz``, the value
+Publishes std_msgs/Float64 (N*m) on ``/mr_arm/<joint>/torque_setpoint`` at ``rate_hz`` (from a
+thread paced on absolute times), the value
 of the trajectory at the wall-clock time of each sample (t = 0 once ``wait_for_subscribers``
 subscribers are matched: the controller, and a recorder if it should see the start). The
 trajectories are those of
@@ -8,6 +9,7 @@ trajectories are those of
 """
 from __future__ import annotations
 
+import threading
 import time
 
 from rclpy.node import Node
@@ -53,23 +55,41 @@ class TorqueReference(Node):
         self.msg = Float64()
         self.t0 = None
         self.samples = 0
-        self.create_timer(1.0 / float(p['rate_hz']), self._tick)
+        self.period_s = 1.0 / float(p['rate_hz'])
+        # The stream is published from a thread of its own on absolute times: an executor timer
+        # that starts late drops the period, and gaps are what the controller's prefilter has to
+        # bridge (measured in bags of 10 s runs beside the other nodes: under an executor timer
+        # 218 gaps > 1.5 ms, 21 > 3 ms, max 18 ms; from this thread 83-110, 2-9, max 4-5 ms).
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._stream, name='torque_reference', daemon=True)
+        self._thread.start()
         self.get_logger().info(f'torque_reference: {self.trajectory} on {topic} at '
                                f"{p['rate_hz']:g} Hz")
 
-    def _tick(self):
-        now = time.monotonic()
-        if self.t0 is None:
-            if self.pub.get_subscription_count() < self.wait:
-                return
-            self.t0 = now
-            self.get_logger().info('torque_reference: trajectory started (t = 0)')
-        t = now - self.t0
-        if self.duration_s > 0 and t > self.duration_s:
-            t = self.duration_s
-        self.msg.data = float(self.trajectory(t)[0])
-        self.pub.publish(self.msg)
-        self.samples += 1
+    def _stream(self):
+        t_next = time.monotonic()
+        while not self._stop.is_set():
+            now = time.monotonic()
+            if self.t0 is None and self.pub.get_subscription_count() >= self.wait:
+                self.t0 = now
+                self.get_logger().info('torque_reference: trajectory started (t = 0)')
+            if self.t0 is not None:
+                t = now - self.t0
+                if self.duration_s > 0 and t > self.duration_s:
+                    t = self.duration_s
+                self.msg.data = float(self.trajectory(t)[0])
+                self.pub.publish(self.msg)
+                self.samples += 1
+            t_next += self.period_s
+            wait = t_next - time.monotonic()
+            if wait > 0:
+                time.sleep(wait)
+            else:
+                t_next = time.monotonic()        # fell behind: skip the lost periods, no burst
+
+    def close(self):
+        self._stop.set()
+        self._thread.join(1.0)
 
 
 def main(args=None) -> int:
