@@ -33,6 +33,10 @@ from mr_actuator_ros.model import CLUTCHES, ArmPlant, load_plant_params
 from mr_actuator_ros.nodes.common import declare_from_yaml, run, status
 
 SENSOR_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+# Publishers keep 1 s of samples at 1 kHz: a reliable reader that missed samples (a recorder
+# descheduled for a few hundred ms on a loaded machine, its socket buffer overflowing) gets
+# them repaired from this history; with the default 10 they are lost for good (seen in tests).
+PUB_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 TRUTH_NAMES = ['joint1', 'joint2'] + [f'{c}_clutch' for c in CLUTCHES]
 
 
@@ -70,9 +74,9 @@ class ArmSim(Node):
         self.phase_c, self.phase_s = 1.0, 0.0
 
         self.field_pubs = [self.create_publisher(MagneticField, f'/mr_arm/clutch/{c}/field',
-                                                 SENSOR_QOS) for c in CLUTCHES]
-        self.js_pub = self.create_publisher(JointState, '/joint_states', SENSOR_QOS)
-        self.truth_pub = self.create_publisher(JointState, '/mr_arm/ground_truth/effort', SENSOR_QOS)
+                                                 PUB_QOS) for c in CLUTCHES]
+        self.js_pub = self.create_publisher(JointState, '/joint_states', PUB_QOS)
+        self.truth_pub = self.create_publisher(JointState, '/mr_arm/ground_truth/effort', PUB_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         for k, c in enumerate(CLUTCHES):
             self.create_subscription(Float64, f'/mr_arm/clutch/{c}/current_command',

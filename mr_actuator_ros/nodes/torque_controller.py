@@ -42,6 +42,7 @@ from mr_actuator_ros.model import CLUTCHES, load_plant_params
 from mr_actuator_ros.nodes.common import declare_from_yaml, run, status
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+PUB_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)  # as arm_sim's: 1 s of repair
 ADAPTIVE_GAINS = ('a_per_s', 'nu', 'kappa')
 PID_GAINS = ('kp_a_per_nm', 'ki_a_per_nm_s', 'kd_a_s_per_nm')
 
@@ -91,10 +92,10 @@ class TorqueController(Node):
         for j, joint in enumerate(('joint1', 'joint2')):
             self.create_subscription(Float64, f'/mr_arm/{joint}/torque_setpoint',
                                      self._setpoint_cb(j), QOS, raw=True)
-        self.cmd_pubs = [self.create_publisher(Float64, f'/mr_arm/clutch/{c}/current_command', QOS)
-                         for c in CLUTCHES]
+        self.cmd_pubs = [self.create_publisher(Float64, f'/mr_arm/clutch/{c}/current_command',
+                                               PUB_QOS) for c in CLUTCHES]
         self.state_pubs = [self.create_publisher(JointState, f'/mr_arm/clutch/{c}/controller_state',
-                                                 QOS) for c in CLUTCHES]
+                                                 PUB_QOS) for c in CLUTCHES]
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.cmd_msg = Float64()
         m = self.ctrl.adaptive.m
