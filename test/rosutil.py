@@ -14,7 +14,17 @@ import rclpy  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 
-from mr_actuator_ros.experiments.processes import ProcessSet, executable  # noqa: E402
+from mr_actuator_ros.experiments.processes import (ProcessSet, executable,  # noqa: E402
+                                                   pick_domain_id, ros_env)
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def isolated_env(_offset: int = 0) -> dict:
+    """Environment for processes a test starts itself: a fresh random ROS domain, localhost
+    discovery, unbuffered output, the source tree importable."""
+    return ros_env(pick_domain_id(),
+                   {'PYTHONPATH': ROOT + os.pathsep + os.environ.get('PYTHONPATH', '')})
 
 
 def installed() -> bool:

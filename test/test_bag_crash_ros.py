@@ -19,7 +19,8 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
 from mr_actuator_ros.bag.reader import BagReader
-from mr_actuator_ros.experiments.processes import executable, pick_domain_id
+from mr_actuator_ros.experiments.processes import executable
+from rosutil import isolated_env
 from mr_actuator_ros.bag.repair import is_complete_mcap
 from mr_actuator_ros.tools import bag as bag_tool
 
@@ -29,13 +30,7 @@ TS = get_typestore(Stores.ROS2_JAZZY)
 CHUNK_S = 0.5
 
 
-def ros_env(offset: int) -> dict:
-    env = dict(os.environ)
-    env['ROS_DOMAIN_ID'] = str(pick_domain_id())   # random 1..100, as the lead's harness
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env['PYTHONPATH'] = str(ROOT) + os.pathsep + env.get('PYTHONPATH', '')
-    env['PYTHONUNBUFFERED'] = '1'
-    return env
+ros_env = isolated_env
 
 
 @pytest.fixture

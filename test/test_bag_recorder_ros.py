@@ -23,20 +23,15 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
 from mr_actuator_ros.bag.reader import BagReader
-from mr_actuator_ros.experiments.processes import executable, pick_domain_id
+from mr_actuator_ros.experiments.processes import executable
+from rosutil import isolated_env
 
 ROOT = Path(__file__).resolve().parents[1]
 BENCH = ROOT / 'benchmarks' / 'bench_recorder.py'
 TS = get_typestore(Stores.ROS2_JAZZY)
 
 
-def ros_env(offset: int) -> dict:
-    env = dict(os.environ)
-    env['ROS_DOMAIN_ID'] = str(pick_domain_id())   # random 1..100, as the lead's harness
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env['PYTHONPATH'] = str(ROOT) + os.pathsep + env.get('PYTHONPATH', '')
-    env['PYTHONUNBUFFERED'] = '1'
-    return env
+ros_env = isolated_env
 
 
 class Procs:
