@@ -8,7 +8,6 @@ DDS isolation: own ROS_DOMAIN_ID, localhost discovery; every process started is 
 from __future__ import annotations
 
 import json
-import os
 import signal
 import subprocess
 import sys

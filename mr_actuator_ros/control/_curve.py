@@ -80,6 +80,19 @@ def curve_inverse(tau, b_grid, tau_grid):
     return b_grid[k] + (tau - t0) / (t1 - t0) * (b_grid[k + 1] - b_grid[k])
 
 
+@njit(cache=True, inline='always')
+def saturate(i, i_min, i_max):
+    """The amplifier's range: (i clipped to [i_min, i_max], at the upper limit, at the lower
+    limit); a NaN command is held at the floor (i_min), flagged as neither."""
+    if i > i_max:
+        return i_max, True, False
+    if i < i_min:
+        return i_min, False, True
+    if not (i == i):
+        return i_min, False, False
+    return i, False, False
+
+
 def lane(x, n: int, name: str) -> np.ndarray:
     """A scalar or an (n,) array as a contiguous float64 (n,) array, finite (per-lane values of
     the batched controllers); the error names ``name``."""

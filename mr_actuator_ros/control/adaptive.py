@@ -43,7 +43,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from ._curve import lane as _lane, curve_eval, curve_table
+from ._curve import curve_eval, curve_table, saturate
+from ._curve import lane as _lane
 
 # layout of the scalar configuration vector passed to the kernel
 _C_DT, _C_A, _C_NU, _C_KAPPA, _C_WF, _C_ROBUST, _C_PROJ, _C_VMIN, _C_VMAX, _C_SIGMA, \
@@ -163,17 +164,7 @@ def adaptive_kernel(b_t, w_rad_s, td_nm, tdd_nm_s,
         i_raw = vh * (x / (p1[j] * g_r) + h)               # eq. 12 (regularised 1/g)
         uc = x * (g / g_r) + p1[j] * g * h                  # u_c of eq. 14 (realised rate)
         out_uc[j] = uc
-        i_cmd = i_raw
-        sat_hi = False
-        sat_lo = False
-        if i_cmd > i_max[j]:
-            i_cmd = i_max[j]
-            sat_hi = True
-        elif i_cmd < i_min[j]:
-            i_cmd = i_min[j]
-            sat_lo = True
-        if not (i_cmd == i_cmd):                           # NaN guard: hold at the floor
-            i_cmd = i_min[j]
+        i_cmd, sat_hi, sat_lo = saturate(i_raw, i_min[j], i_max[j])   # NaN: held at the floor
         out_i[j] = i_cmd
         out_sat[j] = sat_hi or sat_lo
         # adaptation, eq. 15 and 16
@@ -303,6 +294,16 @@ class AdaptiveController:
         self._first = True
         self.current_a[:] = 0.0
         self.saturated[:] = False
+
+    def set_gains(self, a_per_s=None, nu=None, kappa=None):
+        """Change the eq. 12, 15, 16 gains between samples (the node's ``ros2 param set``)."""
+        for slot, value, name in ((_C_A, a_per_s, 'a_per_s'), (_C_NU, nu, 'nu'),
+                                  (_C_KAPPA, kappa, 'kappa')):
+            if value is None:
+                continue
+            if not (np.isfinite(value) and value >= 0 and (value > 0 or slot != _C_A)):
+                raise ValueError(f'{name}: must be finite and >= 0 (a_per_s > 0), got {value}')
+            self._cfg[slot] = float(value)
 
     @property
     def probing(self) -> np.ndarray:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .adaptive import _C_A, _C_KAPPA, _C_NU, AdaptiveController
+from .adaptive import AdaptiveController
 from .allocator import JointTorqueAllocator
 from .pid import PidController, PidGains
 from .prefilter import SetpointPrefilter
@@ -69,17 +69,8 @@ class ArmTorqueLoop:
 
     def set_gains(self, **gains):
         """Change gains at run time: a_per_s, nu, kappa (adaptive) or kp_a_per_nm,
-        ki_a_per_nm_s, kd_a_s_per_nm (PID); values validated by the caller (finite, >= 0)."""
-        c = self.controller
-        slots = ({'a_per_s': _C_A, 'nu': _C_NU, 'kappa': _C_KAPPA} if self.mode == 'adaptive'
-                 else {'kp_a_per_nm': 'kp', 'ki_a_per_nm_s': 'ki', 'kd_a_s_per_nm': 'kd'})
-        for name, value in gains.items():
-            if name not in slots:
-                raise ValueError(f'{name}: not a gain of the {self.mode} controller')
-            if self.mode == 'adaptive':
-                c._cfg[slots[name]] = float(value)
-            else:
-                getattr(c, slots[name])[:] = float(value)
+        ki_a_per_nm_s, kd_a_s_per_nm (PID); the controllers refuse a NaN or a negative gain."""
+        self.controller.set_gains(**gains)
 
     def step(self, setpoint_nm, field_t, slip_rad_s, load_cell_nm=None, hold=None) -> np.ndarray:
         """One sample. setpoint_nm (n,2) joint torques; field_t, slip_rad_s (n,3); load_cell_nm

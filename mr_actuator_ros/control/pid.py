@@ -22,7 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from ._curve import lane as _lane, curve_eval, curve_inverse, curve_table
+from ._curve import curve_eval, curve_inverse, curve_table, saturate
+from ._curve import lane as _lane
 
 
 @dataclass(frozen=True)
@@ -75,17 +76,7 @@ def pid_kernel(t_meas, w, td, tdd, p1, p2, i_min, i_max, delta, kp, ki, kd,
             ff = ff_v * (h + tdd[j] / (p1[j] * g_r))
         out_ff[j] = ff
         i_raw = ff + kp[j] * e + integ[j] + kd[j] * (tdd[j] - tmdot[j])
-        i_cmd = i_raw
-        hi = False
-        lo = False
-        if i_cmd > i_max[j]:
-            i_cmd = i_max[j]
-            hi = True
-        elif i_cmd < i_min[j]:
-            i_cmd = i_min[j]
-            lo = True
-        if not (i_cmd == i_cmd):
-            i_cmd = i_min[j]
+        i_cmd, hi, lo = saturate(i_raw, i_min[j], i_max[j])
         out_i[j] = i_cmd
         out_sat[j] = hi or lo
         # conditional integration (anti-wind-up)
@@ -132,6 +123,17 @@ class PidController:
         self.saturated = np.zeros(n, dtype=np.bool_)
         self.feedforward_a = np.zeros(n)
         self.reset()
+
+    def set_gains(self, kp_a_per_nm=None, ki_a_per_nm_s=None, kd_a_s_per_nm=None):
+        """Change the gains of every lane between samples (the node's ``ros2 param set``)."""
+        for arr, value, name in ((self.kp, kp_a_per_nm, 'kp_a_per_nm'),
+                                 (self.ki, ki_a_per_nm_s, 'ki_a_per_nm_s'),
+                                 (self.kd, kd_a_s_per_nm, 'kd_a_s_per_nm')):
+            if value is None:
+                continue
+            if not (np.isfinite(value) and value >= 0):
+                raise ValueError(f'{name}: PID gains must be finite and >= 0, got {value}')
+            arr[:] = float(value)
 
     def reset(self):
         self.integral_a = np.zeros(self.n)

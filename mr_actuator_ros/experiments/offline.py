@@ -114,11 +114,9 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
     if sc.plant == 'arm':
         plant = ArmPlant(pp.arm, n=n, seed=seed, mode='blocked')
         clutches = pp.arm.clutches
-        spring = pp.arm.spring_torque_nm
     else:
         plant = BenchPlant(pp.bench, n=n, seed=seed)
         clutches = [pp.bench.clutch]
-        spring = 0.0
     dt = plant.dt_s
     if abs(1.0 / dt - sc.rate_hz) > 1e-6 * sc.rate_hz:
         raise ValueError(f'scenario {sc.name}: rate_hz {sc.rate_hz:g} does not match the '

@@ -81,8 +81,6 @@ def _plots(res_by_ctl: dict, out: Path, name: str) -> list:
 def run_offline(args) -> int:
     """The --offline path: one scenario/controller, or the --paper-table."""
     from ..config import ConfigError
-    from ..control import load_pid_gains
-    from ..experiments.offline import run_closed_loop
     try:
         if args.paper_table:
             return _paper_table(args)
@@ -150,7 +148,6 @@ def _sweep(args) -> int:
 
 
 def _paper_table(args) -> int:
-    from ..experiments.offline import run_closed_loop
     t0 = time.perf_counter()
     out = Path(args.out or 'out/paper_table')
     rows = []
