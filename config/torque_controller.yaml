@@ -5,6 +5,7 @@ torque_controller:
   ros__parameters:
     mode: adaptive              # adaptive (paper sec. IV, no torque sensor) | pid (load-cell feedback)
     control_rate_hz: 1000.0     # Hz: the paper's 2-DOF experiment ran its loops at 1 kHz
+    max_catch_up_steps: 5       # control samples a late timer callback may take to stay on time (-): the missed ones first (setpoint interpolated), then the newest; more due -> dropped, counted in /diagnostics
     field_timeout_s: 0.02       # s: a field sample older than this is stale -> that loop commands 0 A, ERROR
     setpoint_timeout_s: 0.0     # s: no setpoint for this long -> joint setpoint back to 0 N*m; 0 = hold the last
     plant_config: ''            # plant.yaml path ('' = shipped): clutch geometry p1, p2 and the datasheet fluid curve
@@ -28,3 +29,4 @@ torque_controller:
     kp_a_per_nm: -1.0           # A/(N*m), PID proportional gain
     ki_a_per_nm_s: -1.0         # A/(N*m*s), PID integral gain
     kd_a_s_per_nm: -1.0         # A*s/(N*m), PID derivative gain
+    thread_priority: 50         # SCHED_FIFO priority of all the node's threads (1..99; 0 = time-shared): as ros2_control's controller_manager thread_priority (default 50); refused without CAP_SYS_NICE -> time-shared + warning

@@ -2,10 +2,14 @@
 non-finite commands, clips out-of-range ones, and drops a coil to 0 A on command timeout."""
 import math
 
+import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.serialization import deserialize_message
 from rosutil import needs_install
 from sensor_msgs.msg import JointState, MagneticField
 from std_msgs.msg import Float64
+
+from mr_actuator_ros import cdr
 
 pytestmark = needs_install
 
@@ -18,21 +22,45 @@ def _diag_value(arrays, name, key):
     return None
 
 
+class _Last:
+    """``[-1]``: the newest message of a raw collection, deserialized."""
+
+    def __init__(self, raw: list, msg_type):
+        self.raw, self.type = raw, msg_type
+
+    def __len__(self):
+        return len(self.raw)
+
+    def __getitem__(self, i):
+        return deserialize_message(self.raw[i], self.type)
+
+
 def test_arm_sim_topics_commands_and_timeout(ros):
     procs, probe = ros
-    js = probe.collect(JointState, '/joint_states', 1000)
-    field = probe.collect(MagneticField, '/mr_arm/clutch/joint1_pos/field', 1000)
-    truth = probe.collect(JointState, '/mr_arm/ground_truth/effort', 1000)
+    # raw (CDR bytes, parsed here): a Python probe deserializing three 1 kHz streams falls
+    # behind on a busy 2-core machine, and what it then loses is not the simulator's fault
+    js_raw = probe.collect(JointState, '/joint_states', 1000, raw=True)
+    field_raw = probe.collect(MagneticField, '/mr_arm/clutch/joint1_pos/field', 1000, raw=True)
+    truth_raw = probe.collect(JointState, '/mr_arm/ground_truth/effort', 1000, raw=True)
+    js = _Last(js_raw, JointState)
+    field = _Last(field_raw, MagneticField)
+    truth = _Last(truth_raw, JointState)
     diags = probe.collect(DiagnosticArray, '/diagnostics')
     cmd = probe.publisher(Float64, '/mr_arm/clutch/joint1_pos/current_command')
     procs.start('arm_sim', params={'command_timeout_s': 0.1, 'seed': 3})
     assert probe.spin_until(lambda: len(js) > 50 and len(field) > 50, 20.0), 'no sensor data'
 
-    # Rate: about 1 kHz over a second (the probe may miss a few; require > 800 Hz received).
-    n0, t0 = len(js), probe.times['/joint_states'][-1]
-    probe.spin_for(1.0)
-    rate = (len(js) - n0) / (probe.times['/joint_states'][-1] - t0)
-    assert rate > 800, rate
+    # Rate: the sensor samples of one second of the simulator's own time (header stamps), taken
+    # once the probe has caught up: 1 kHz, every step one sample (a late callback publishes the
+    # samples it owes as a burst; > max_catch_up_steps late, steps are dropped and counted).
+    probe.spin_for(0.5)
+    t_a = cdr.joint_state(js_raw[-1])[0]
+    probe.spin_for(1.5)
+    stamps = np.array([cdr.joint_state(raw)[0] for raw in js_raw])
+    window = stamps[(stamps > t_a) & (stamps <= t_a + 1.0)]
+    assert len(window) >= 950, len(window)
+    assert np.all(np.diff(stamps) > 0), 'stamps strictly increasing: no sample twice'
+    assert abs(np.median(np.diff(window)) - 1e-3) < 2e-5, 'one sample per 1 ms step'
     assert js[-1].name == ['joint1', 'joint2', 'motor']
     assert js[-1].velocity[2] > 1.0, 'motor turning'
     cov = field[-1].magnetic_field_covariance

@@ -2,8 +2,8 @@
 published by the test is tracked, /diagnostics reports each loop OK, and killing the simulator
 makes the controller report ERROR and command 0 A within its field timeout."""
 import math
+import os
 import signal
-import threading
 import time
 
 import numpy as np
@@ -30,6 +30,19 @@ RMSE_BOUND_NM = 0.2
 FIELD_TIMEOUT_S = 0.02
 
 
+def _drain(probe, collections, quiet_s=0.2, timeout_s=5.0):
+    """Spin until no collection has grown for ``quiet_s`` (the probe has taken its backlog)."""
+    end = time.monotonic() + timeout_s
+    sizes, still = None, time.monotonic()
+    while time.monotonic() < end:
+        now = [len(v) for v in collections.values()]
+        if now != sizes:
+            sizes, still = now, time.monotonic()
+        elif time.monotonic() - still > quiet_s:
+            return
+        probe.spin_for(0.02)
+
+
 def _latest_status(diags, name):
     for arr in reversed(diags):
         for st in arr.status:
@@ -48,26 +61,14 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
     assert probe.spin_until(lambda: len(js) > 100 and sp_pub.get_subscription_count() > 0, 30.0), \
         'sim and controller not connected'
 
-    # Stream the sinusoid at 1 kHz from the test: a thread of its own on absolute times (the
-    # probe's executor, busy with /joint_states, would publish it in bursts), while the
-    # executor samples the load cell on /joint_states. Times on the system clock, the one
-    # arm_sim stamps its samples with.
-    t0 = time.time()
-    stop = threading.Event()
-
-    def stream():
-        t_next = time.monotonic()
-        while not stop.is_set():
-            sp_pub.publish(Float64(data=AMPLITUDE_NM * math.sin(2 * math.pi * FREQ_HZ *
-                                                                 (time.time() - t0))))
-            t_next += 0.001
-            wait = t_next - time.monotonic()
-            if wait > 0:
-                time.sleep(wait)
-            else:
-                t_next = time.monotonic()       # fell behind: skip, never burst
-    streamer = threading.Thread(target=stream, daemon=True)
-    streamer.start()
+    # Stream the sinusoid at 1 kHz from the test's own publisher process (setpoint_streamer.py:
+    # absolute times, SCHED_FIFO like torque_reference), while the probe samples the load cell
+    # on /joint_states. t0 on the system clock, the one arm_sim stamps its samples with.
+    procs.env['PYTHONPATH'] = os.path.dirname(__file__) + os.pathsep + procs.env.get('PYTHONPATH', '')
+    procs.start('setpoint_streamer', str(AMPLITUDE_NM), str(FREQ_HZ), python_module='setpoint_streamer')
+    log = procs.log_dir / 'setpoint_streamer.log'
+    assert probe.spin_until(lambda: log.exists() and 't0 ' in log.read_text(), 20.0), 'streamer'
+    t0 = float(log.read_text().split('t0 ', 1)[1].split()[0])
     n_js0 = len(js)
     probe.spin_for(SETTLE_S + MEASURE_S)
     parsed = [cdr.joint_state(raw) for raw in js[n_js0:]]
@@ -80,30 +81,41 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
     print(f"over-ROS RMSE {rmse:.3f} N*m")
     assert rmse < RMSE_BOUND_NM, rmse
     assert np.ptp(eff[keep]) > 1.6 * AMPLITUDE_NM, 'the joint torque really swings'
-    stop.set()
-    streamer.join(2.0)
+    assert procs.stop('setpoint_streamer') == 0
 
     probe.spin_for(1.2)
     for c in CLUTCHES:
         st = _latest_status(diags, f'torque_controller: loop {c}')
         assert st is not None and st.level == DiagnosticStatus.OK, st
-        values = {kv.key: float(kv.value) for kv in st.values if kv.key != 'mode'}
+        values = {kv.key: kv.value for kv in st.values}
+        # thread_priority 50 (config): the loop runs SCHED_FIFO where the OS permits it (root here)
+        assert values.pop('scheduling').startswith('SCHED_FIFO 50' if os.geteuid() == 0 else 'SCHED_OTHER'), st
+        values = {k: float(v) for k, v in values.items() if k != 'mode'}
         assert values['rate_hz'] > 900, values
 
     # Kill the simulator: the controller must go to ERROR and command 0 A within the timeout.
-    cmds = {c: probe.collect(Float64, f'/mr_arm/clutch/{c}/current_command', 1000)
+    # Judged on the controller's own stamps (controller_state, stamped when computed) and on
+    # the command stream once the probe has taken everything: a probe that is behind on a busy
+    # machine must not decide when a command was sent.
+    cmds = {c: probe.collect(Float64, f'/mr_arm/clutch/{c}/current_command', 1000, raw=True)
             for c in CLUTCHES}
+    states = {c: probe.collect(JointState, f'/mr_arm/clutch/{c}/controller_state', 1000, raw=True)
+              for c in CLUTCHES}
     assert probe.spin_until(lambda: all(len(v) > 20 for v in cmds.values()), 5.0)
+    killed_wall = time.time()
     procs.stop('arm_sim', sig=signal.SIGKILL)
-    killed = time.monotonic()
     n_cmd = {c: len(v) for c, v in cmds.items()}
-    probe.spin_for(0.3)
+    probe.spin_for(0.5)
+    _drain(probe, cmds)
     for c in CLUTCHES:
-        t_cmd = np.array(probe.times[f'/mr_arm/clutch/{c}/current_command'][n_cmd[c]:])
-        v_cmd = np.array([m.data for m in cmds[c][n_cmd[c]:]])
-        late = t_cmd > killed + FIELD_TIMEOUT_S + 0.01
-        assert late.sum() > 100, 'controller keeps publishing'
-        assert np.all(v_cmd[late] == 0.0), (c, v_cmd[late][:5])
+        v_cmd = np.array([cdr.float64(raw) for raw in cmds[c][n_cmd[c]:]])
+        assert len(v_cmd) > 300, (c, len(v_cmd), 'controller keeps publishing at 1 kHz')
+        assert np.all(v_cmd[-100:] == 0.0), (c, v_cmd[-100:][:5])
+        parsed = [cdr.joint_state(raw) for raw in states[c]]
+        late = [p for p in parsed if p[0] > killed_wall + FIELD_TIMEOUT_S + 0.01]
+        assert len(late) >= 20, (c, len(late))
+        i_cmd = late[0][1].index('current_command')
+        assert all(p[2][i_cmd] == 0.0 for p in late), (c, [p[2][i_cmd] for p in late][:5])
     assert probe.spin_until(lambda: all(
         (s := _latest_status(diags[-1:], f'torque_controller: loop {c}')) is not None
         and s.level == DiagnosticStatus.ERROR for c in CLUTCHES), 3.0)

@@ -59,6 +59,11 @@ DIAGNOSTICS = '/diagnostics'
 STATE_NAMES_FIXED = ('torque_desired', 'torque_estimate', 'error', 'current_command', 'v_hat')
 
 
+# The recorder's log time may trail the publisher's stamp by this much (p99, ms) before a bag's
+# figures are flagged: at 1 kHz a 5 ms misalignment of a 6 N*m, 5 Hz sine is ~0.9 N*m of error.
+LOG_LAG_WARN_MS = 5.0
+
+
 def setpoint_topic(joint: str) -> str:
     return f'/mr_arm/{joint}/torque_setpoint'
 
@@ -125,6 +130,21 @@ class BagData:
     states: dict = field(default_factory=dict)      # clutch -> Named (values in .position)
     modes: list = field(default_factory=list)       # 'mode' values seen in /diagnostics
     topic_counts: dict = field(default_factory=dict)
+    log_lag_ms: np.ndarray | None = None            # log time - publish time per message, ms
+
+    def recording_timing(self) -> dict:
+        """How late the recorder logged the messages (log time - the publisher's source
+        timestamp), ms. The analysis aligns on log times, so a recorder that lagged behind
+        (descheduled, overloaded) shifts signals against each other: a p99 above
+        LOG_LAG_WARN_MS makes the figures of that bag suspect. None where the writer stored no
+        publish times (publish time 0 or equal to the log time, as some writers do)."""
+        lag = self.log_lag_ms
+        if lag is None or not lag.size:
+            return {'log_lag_p50_ms': None, 'log_lag_p99_ms': None, 'log_lag_max_ms': None,
+                    'timing_ok': None}
+        p99 = float(np.percentile(lag, 99))
+        return {'log_lag_p50_ms': float(np.median(lag)), 'log_lag_p99_ms': p99,
+                'log_lag_max_ms': float(lag.max()), 'timing_ok': p99 <= LOG_LAG_WARN_MS}
 
     @property
     def duration_s(self) -> float:
@@ -223,9 +243,12 @@ def load_bag(path: str | os.PathLike) -> BagData:
     f_acc = {c: [] for c in CLUTCHES}
     c_acc = {c: [] for c in CLUTCHES}
     modes = []
+    lags = []
     first, last, counts = None, None, {}
     for m in reader.messages():
         t = m.log_time_ns
+        if m.publish_time_ns and m.publish_time_ns != t:
+            lags.append(t - m.publish_time_ns)
         first = t if first is None or t < first else first
         last = t if last is None or t > last else last
         counts[m.topic] = counts.get(m.topic, 0) + 1
@@ -265,7 +288,8 @@ def load_bag(path: str | os.PathLike) -> BagData:
                         modes.append(str(kv.value))
     if first is None:
         raise AnalysisError(f'{path}: the bag holds no messages')
-    data = BagData(str(path), custom, int(first), int(last), topic_counts=counts, modes=modes)
+    data = BagData(str(path), custom, int(first), int(last), topic_counts=counts, modes=modes,
+                   log_lag_ms=np.asarray(lags, dtype=np.float64) * 1e-6)
     if js.t:
         data.joint_states = js.build()
     if truth.t:
@@ -438,6 +462,7 @@ class BagAnalysis:
             'joints': {j: {'rmse_nm': jt.rmse_nm, 'rmse_true_nm': jt.rmse_true_nm,
                            'n_samples': jt.n_samples} for j, jt in self.joints.items()},
             'clutches': {c: dict(v) for c, v in self.clutches.items()},
+            'recording': self.data.recording_timing(),
         }
 
 

@@ -26,6 +26,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState, MagneticField
 from std_msgs.msg import Float64
+from builtin_interfaces.msg import Time as TimeMsg
 
 from mr_actuator_ros import cdr
 from mr_actuator_ros.config import ConfigError
@@ -94,6 +95,7 @@ class ArmSim(Node):
         self.js = JointState(name=['joint1', 'joint2', 'motor'])
         self.truth = JointState(name=TRUTH_NAMES)
 
+        self.stamp = TimeMsg()
         self.t0_wall = time.monotonic()
         self.create_timer(self.dt_s, self._tick)
         self.create_timer(1.0, self._diagnostics)
@@ -156,13 +158,19 @@ class ArmSim(Node):
             self.overruns += 1
             self.steps += due - self.max_catch_up
             due = self.max_catch_up
-        for _ in range(max(1, due)):
+        # Every step is one sample of the sensors, published with the step's own time: a late
+        # callback delivers the samples it owes as a burst, as a late driver would, and the
+        # streams (and bags) keep their 1 kHz content.
+        due = max(1, due)
+        now_ns = time.time_ns()
+        for i in range(due):
             self.plant.step(self.command_a)
             self.steps += 1
-        self._publish()
+            self._publish(now_ns - int((due - 1 - i) * self.dt_s * 1e9))
 
-    def _publish(self):
-        stamp = self.get_clock().now().to_msg()
+    def _publish(self, stamp_ns: int):
+        stamp = self.stamp
+        stamp.sec, stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
         m = self.plant.measure()
         for k, pub in enumerate(self.field_pubs):
             msg = self.field_msgs[k]
@@ -192,7 +200,8 @@ class ArmSim(Node):
         arr.status.append(status('arm_sim: plant', 'arm_sim', level,
                                  'overruns' if self.overruns else 'OK',
                                  {'steps': self.steps, 'real_time_factor': sim_rt,
-                                  'overruns': self.overruns}))
+                                  'overruns': self.overruns,
+                                  'scheduling': getattr(self, 'scheduling', 'SCHED_OTHER')}))
         for k, c in enumerate(CLUTCHES):
             lvl = DiagnosticStatus.WARN if (self.timed_out[k] or self.refused[k]) else DiagnosticStatus.OK
             msg = 'command timeout: coil at 0 A' if self.timed_out[k] else 'OK'

@@ -32,6 +32,12 @@ Parameters (all optional):
                              experiment runner's scenario=..., controller=...).
   poll_period_s (double)     period of the 'poll' mode (s, 0 < x <= 0.1; default 0.002). The
                              DDS reader history (qos_depth) holds what arrives in between.
+  thread_priority (int)      SCHED_FIFO priority of all the recorder's threads (1..99; 0 =
+                             time-shared; default 30, below arm_sim 60 and torque_controller 50).
+                             Time-shared beside a busy process, the recorder was measured here
+                             lagging 0.7 s and losing 9,708 of ~110,000 messages (publisher
+                             history overrun; reported as lost). Refused without CAP_SYS_NICE:
+                             time-shared, with a warning.
 
 Each matching topic gets a raw subscription (``raw=True``: the CDR bytes as they arrive, never
 deserialized) whose reliability/durability are adapted to what its publishers offer, as
@@ -100,6 +106,7 @@ class BagRecorder(Node):
         self.qos_depth = int(p('qos_depth', 1000).value)
         self.executor_kind = p('executor', 'poll').value
         self.poll_period_s = float(p('poll_period_s', 0.002).value)
+        self.thread_priority = p('thread_priority', 30).value
         from rclpy.parameter import Parameter
         custom = p('custom_data', Parameter.Type.STRING_ARRAY).value or []
         problems = []
@@ -126,6 +133,8 @@ class BagRecorder(Node):
             problems.append(f'poll_period_s: {self.poll_period_s} not in (0, 0.1] s')
         if not self.selectors or any(not s.startswith('/') for s in self.selectors):
             problems.append(f'topics: {self.selectors!r}: need absolute names/prefixes')
+        if not isinstance(self.thread_priority, int) or not 0 <= self.thread_priority <= 99:
+            problems.append(f'thread_priority: {self.thread_priority!r} not an integer 0..99')
         if problems:
             raise ValueError('bag_recorder parameters: ' + '; '.join(problems))
         if not output:
@@ -261,6 +270,7 @@ class BagRecorder(Node):
         st = DiagnosticStatus(level=level, name=f'{NODE_NAME}: {self.output}', message=msg,
                               hardware_id='')
         st.values = [KeyValue(key=k, value=str(v)) for k, v in s.items()]
+        st.values.append(KeyValue(key='scheduling', value=getattr(self, 'scheduling', 'SCHED_OTHER')))
         for name in sorted(self._subs):
             st.values.append(KeyValue(
                 key=f'{name}', value=f'received={b.received.get(name, 0)} '
@@ -308,6 +318,9 @@ def main(args: list[str] | None = None) -> int:
         print(f'bag_recorder: {exc}', file=sys.stderr)
         rclpy.try_shutdown()
         return 2
+    from mr_actuator_ros.realtime import fifo_threads
+    applied, node.scheduling = fifo_threads(node.thread_priority)
+    (node.get_logger().info if applied else node.get_logger().warning)(f'scheduling: {node.scheduling}')
     if node.executor_kind == 'events':
         from rclpy.experimental.events_executor import EventsExecutor
         executor = EventsExecutor()

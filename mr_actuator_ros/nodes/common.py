@@ -19,6 +19,7 @@ from rclpy.executors import ExternalShutdownException
 
 from mr_actuator_ros.config import ConfigError
 from mr_actuator_ros.nodes_config import node_defaults
+from mr_actuator_ros.realtime import fifo_threads
 
 
 def declare_from_yaml(node, filename: str, descriptions: dict | None = None) -> dict:
@@ -41,6 +42,8 @@ def run(node_factory, args=None) -> int:
 
     Uses rclpy's EventsExecutor (``spin_once`` in a loop: measured here at a fraction of the
     SingleThreadedExecutor's CPU at 1 kHz; its ``spin()`` does not stop on signals).
+    A node with a ``thread_priority`` parameter (1..99) gets SCHED_FIFO for all its threads
+    (realtime.fifo_threads); where that is refused it runs time-shared, with a warning.
     Returns the process exit code (0 on a clean stop).
     """
     from rclpy.experimental.events_executor import EventsExecutor
@@ -53,6 +56,10 @@ def run(node_factory, args=None) -> int:
     code = 0
     try:
         node = node_factory()
+        if node.has_parameter('thread_priority'):
+            applied, node.scheduling = fifo_threads(node.get_parameter('thread_priority').value)
+            log = node.get_logger().info if applied else node.get_logger().warning
+            log(f'scheduling: {node.scheduling}')
         # Everything built so far (modules, numba dispatchers, messages) lives for the whole
         # run: move it out of the collector's reach, so a periodic full collection does not
         # stall a 1 kHz timer for tens of ms.

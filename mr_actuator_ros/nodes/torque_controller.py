@@ -71,7 +71,14 @@ class TorqueController(Node):
         self.field_stamp_s = [-math.inf] * nc   # the sample's header stamp (system clock), s
         self.slip = np.zeros((1, nc))
         self.load_cell = np.zeros((1, 2))
-        self.setpoint = np.zeros((1, 2))
+        self.setpoint = np.zeros((1, 2))       # the last control sample's joint setpoints, N*m
+        self.setpoint_now = np.zeros((1, 2))   # the stream sampled at this callback, N*m
+        self.max_catch_up = max(1, int(p['max_catch_up_steps']))
+        self.t_start = None                    # monotonic time of control sample 0, s
+        self.samples = 0                       # control samples taken (callbacks + catch-up)
+        self.caught_up = 0                     # samples taken late, in a later callback
+        self.overruns = 0                      # callbacks that found > max_catch_up samples due
+        self.dropped_samples = 0               # samples given up on in those
         self.setpoint_rx_s = [-math.inf, -math.inf]
         self.stream = SetpointStream(2)   # jitter-free resampling of setpoint streams at the ticks
         # The load cells (PID mode), resampled at the tick time from their samples' stamps: the
@@ -142,7 +149,7 @@ class TorqueController(Node):
                 if value not in MODES:
                     return SetParametersResult(successful=False,
                                                reason=f'mode: must be one of {MODES}, got {value!r}')
-            elif name in ('control_rate_hz', 'plant_config', 'controller_config'):
+            elif name in ('control_rate_hz', 'plant_config', 'controller_config', 'thread_priority'):
                 return SetParametersResult(successful=False,
                                            reason=f'{name}: set at start-up only (restart the node)')
         for prm in params:
@@ -212,11 +219,31 @@ class TorqueController(Node):
 
     # ------------------------------------------------------------------ the 1 kHz tick
     def _tick(self):
+        """One timer callback: the control samples due since the last one, then one command.
+
+        The loops are discrete-time controllers at ``control_rate_hz``: every elapsed period is
+        one sample of the prefilter, the allocator and eq. 6-16 (their dt). A callback that
+        comes late (a busy or preempted machine: rclpy then skips the missed calls) first takes
+        the samples it missed, the setpoint spread evenly from the last sample's to the newest,
+        the sensors as they are now (held), up to ``max_catch_up_steps``; only the newest
+        command is published. Beyond that the missed samples are dropped and counted
+        (``overruns``). Without this, a late tick would double dT_d/dt and halve the
+        adaptation's time base -- torque spikes that ring the load-cell mount's 88 Hz mode.
+        """
         now = time.monotonic()
+        if self.t_start is None:
+            self.t_start = now
+        due = int((now - self.t_start) / self.dt_s) + 1 - self.samples
+        if due > self.max_catch_up:
+            self.overruns += 1
+            self.dropped_samples += due - self.max_catch_up
+            self.samples += due - self.max_catch_up
+            due = self.max_catch_up
+        due = max(due, 1)
         for j in (0, 1):
             if self.setpoint_timeout_s > 0 and now - self.setpoint_rx_s[j] > self.setpoint_timeout_s:
                 self.stream.reset(j, 0.0)
-            self.setpoint[0, j] = self.stream.sample(j, now)
+            self.setpoint_now[0, j] = self.stream.sample(j, now)
         hold = self.hold
         for k in range(len(CLUTCHES)):
             stale = now - self.field_rx_s[k] > self.field_timeout_s
@@ -231,7 +258,16 @@ class TorqueController(Node):
         if self.loop.mode == 'pid':
             self.load_cell[0, 0] = self.lc_stream.sample(0, wall)
             self.load_cell[0, 1] = self.lc_stream.sample(1, wall)
-        current = self.loop.step(self.setpoint, self.field_t, self.slip, self.load_cell, hold=hold)
+        prev = self.setpoint.copy() if due > 1 else None
+        for i in range(1, due + 1):
+            if prev is None:
+                self.setpoint[:] = self.setpoint_now
+            else:
+                self.setpoint[:] = prev + (self.setpoint_now - prev) * (i / due)
+            current = self.loop.step(self.setpoint, self.field_t, self.slip, self.load_cell,
+                                     hold=hold)
+        self.samples += due
+        self.caught_up += due - 1
         msg = self.cmd_msg
         for k, pub in enumerate(self.cmd_pubs):
             msg.data = float(current[0, k])
@@ -274,6 +310,11 @@ class TorqueController(Node):
             values = {'mode': self.loop.mode}
             values.update({key.replace('age_', 'field_age_'): v for key, v in s.items()})
             values['refused_setpoints'] = self.refused_setpoints
+            values['scheduling'] = getattr(self, 'scheduling', 'SCHED_OTHER')
+            values['control_samples'] = self.samples
+            values['caught_up_samples'] = self.caught_up
+            values['overruns'] = self.overruns
+            values['dropped_samples'] = self.dropped_samples
             arr.status.append(status(f'torque_controller: loop {c}', c, level, text, values))
         self.diag_pub.publish(arr)
 

@@ -19,8 +19,8 @@ import json
 import sys
 from pathlib import Path
 
-from mr_actuator_ros.analysis.bag_analysis import (AnalysisError, BagError, analyze_bag,
-                                                   adapted_parameters, bag_label,
+from mr_actuator_ros.analysis.bag_analysis import (LOG_LAG_WARN_MS, AnalysisError, BagError,
+                                                   adapted_parameters, analyze_bag, bag_label,
                                                    comparison_rows, format_comparison)
 from mr_actuator_ros.config import ConfigError
 from mr_actuator_ros.model import CLUTCHES
@@ -112,6 +112,11 @@ def main(argv: list[str] | None = None) -> int:
             if v['estimate_rmse_nm'] is not None:
                 print(f"  {c}: sensorless estimate - true: RMSE {_fmt(v['estimate_rmse_nm'])}, "
                       f"mean {_fmt(v['estimate_mean_error_nm'])} N*m")
+        rec = r['recording']
+        if rec['timing_ok'] is False:
+            print(f"  warning: the recorder logged messages up to {rec['log_lag_max_ms']:.1f} ms "
+                  f"late (p99 {rec['log_lag_p99_ms']:.1f} ms > {LOG_LAG_WARN_MS:g} ms): signals are "
+                  "aligned on log times, so this bag's RMSE is suspect", file=sys.stderr)
     if len(results) > 1:
         print()
         print(format_comparison(rows))

@@ -120,6 +120,12 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
     analysis.update(current_figures(result, scenario))
     summary = summary_from_analysis(analysis, scenario, controller)
     summary['over_ros'] = True
+    summary['recording'] = analysis['recording']
+    if analysis['recording']['timing_ok'] is False:
+        import sys
+        print(f"mr_arm experiment: warning: the recorder lagged (log-time p99 "
+              f"{analysis['recording']['log_lag_p99_ms']:.1f} ms): RMSE suspect; see "
+              f"{out / 'logs'}", file=sys.stderr)
     summary['wall_s'] = time.time() - started
     summary['bag'] = str(bag)
     (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')

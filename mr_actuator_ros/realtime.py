@@ -1,0 +1,48 @@
+"""Real-time scheduling for the 1 kHz processes (no rclpy): SCHED_FIFO for every thread of this
+process, as ros2_control's controller_manager does for its update loop (its ``thread_priority``
+parameter, default 50).
+
+A 1 kHz loop under the default time-sharing scheduler shares the CPU with whatever else runs:
+measured here, one busy process on one of the two cores turned the over-ROS 1 Hz tracking error
+from 0.06 N*m into 0.75-1.2 N*m (timer ticks late, field samples stale, the load-cell mount's
+88 Hz mode excited). With SCHED_FIFO the loop pre-empts time-shared work, as it would on the
+real arm's computer. Needs CAP_SYS_NICE (root, or ``rtprio`` in /etc/security/limits.conf); where
+it is refused the process keeps running time-shared and says so.
+"""
+from __future__ import annotations
+
+import os
+
+
+def fifo_threads(priority: int) -> tuple[bool, str]:
+    """Put every thread of this process (the executor and the DDS threads) under SCHED_FIFO at
+    ``priority`` (1..99; 0 = leave the scheduling as it is). Threads started later inherit it
+    from the thread that starts them. Returns (applied, a sentence for the log/diagnostics)."""
+    if not isinstance(priority, int) or isinstance(priority, bool) or not 0 <= priority <= 99:
+        raise ValueError(f'thread_priority: must be an integer 0..99 (0 = time-shared), got {priority!r}')
+    if priority == 0:
+        return False, 'SCHED_OTHER (thread_priority 0)'
+    if not hasattr(os, 'sched_setscheduler'):
+        return False, 'SCHED_OTHER (no sched_setscheduler on this platform)'
+    param = os.sched_param(priority)
+    try:
+        tids = [int(t) for t in os.listdir('/proc/self/task')]
+    except OSError:
+        tids = [0]
+    try:
+        for tid in tids:
+            try:
+                os.sched_setscheduler(tid, os.SCHED_FIFO, param)
+            except ProcessLookupError:
+                pass                    # a thread that ended meanwhile
+    except PermissionError as exc:
+        return False, (f'SCHED_OTHER: SCHED_FIFO {priority} refused ({exc.strerror}); '
+                       'grant CAP_SYS_NICE or an rtprio limit for real-time timing')
+    return True, f'SCHED_FIFO {priority}'
+
+
+def current_policy() -> str:
+    """The scheduling policy of the calling thread, for diagnostics."""
+    policy = os.sched_getscheduler(0)
+    names = {os.SCHED_OTHER: 'SCHED_OTHER', os.SCHED_FIFO: 'SCHED_FIFO', os.SCHED_RR: 'SCHED_RR'}
+    return f'{names.get(policy, policy)} {os.sched_getparam(0).sched_priority}'
