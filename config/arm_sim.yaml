@@ -11,4 +11,4 @@ arm_sim:
     command_timeout_s: 0.05     # s without a current command on a clutch -> its coil current set to 0 A
     max_catch_up_steps: 5       # steps the plant may take in one tick to stay on wall-clock time (-)
     publish_ground_truth: true  # publish /mr_arm/ground_truth/effort (simulation-only truth)
-    thread_priority: 60         # SCHED_FIFO priority (1..99; 0 = time-shared): the simulated hardware keeps real time ahead of the controller (50); refused without CAP_SYS_NICE -> time-shared + warning
+    thread_priority: 0      # SCHED_FIFO priority of all the node's threads, 1..99 (0 = time-shared, the default here: on this 2-core VM SCHED_FIFO measured worse, README); on a real-time kernel use 60, as ros2_control's thread_priority; refused without CAP_SYS_NICE -> time-shared + warning

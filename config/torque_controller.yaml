@@ -29,4 +29,4 @@ torque_controller:
     kp_a_per_nm: -1.0           # A/(N*m), PID proportional gain
     ki_a_per_nm_s: -1.0         # A/(N*m*s), PID integral gain
     kd_a_s_per_nm: -1.0         # A*s/(N*m), PID derivative gain
-    thread_priority: 50         # SCHED_FIFO priority of all the node's threads (1..99; 0 = time-shared): as ros2_control's controller_manager thread_priority (default 50); refused without CAP_SYS_NICE -> time-shared + warning
+    thread_priority: 0      # SCHED_FIFO priority of all the node's threads, 1..99 (0 = time-shared, the default here: on this 2-core VM SCHED_FIFO measured worse, README); on a real-time kernel use 50, as ros2_control's thread_priority; refused without CAP_SYS_NICE -> time-shared + warning

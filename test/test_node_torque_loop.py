@@ -88,8 +88,8 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
         st = _latest_status(diags, f'torque_controller: loop {c}')
         assert st is not None and st.level == DiagnosticStatus.OK, st
         values = {kv.key: kv.value for kv in st.values}
-        # thread_priority 50 (config): the loop runs SCHED_FIFO where the OS permits it (root here)
-        assert values.pop('scheduling').startswith('SCHED_FIFO 50' if os.geteuid() == 0 else 'SCHED_OTHER'), st
+        # thread_priority 0 (config default): time-shared, and the diagnostics say so
+        assert values.pop('scheduling') == 'SCHED_OTHER (thread_priority 0)', st
         values = {k: float(v) for k, v in values.items() if k != 'mode'}
         assert values['rate_hz'] > 900, values
 

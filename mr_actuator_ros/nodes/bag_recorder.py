@@ -32,12 +32,12 @@ Parameters (all optional):
                              experiment runner's scenario=..., controller=...).
   poll_period_s (double)     period of the 'poll' mode (s, 0 < x <= 0.1; default 0.002). The
                              DDS reader history (qos_depth) holds what arrives in between.
-  thread_priority (int)      SCHED_FIFO priority of all the recorder's threads (1..99; 0 =
-                             time-shared; default 30, below arm_sim 60 and torque_controller 50).
-                             Time-shared beside a busy process, the recorder was measured here
-                             lagging 0.7 s and losing 9,708 of ~110,000 messages (publisher
-                             history overrun; reported as lost). Refused without CAP_SYS_NICE:
-                             time-shared, with a warning.
+  thread_priority (int)      SCHED_FIFO priority of all the recorder's threads (1..99; default 0 =
+                             time-shared). With the loops under SCHED_FIFO, give the recorder a
+                             priority too (below theirs): time-shared beside a busy process it
+                             was measured here lagging 0.7 s and losing 9,708 of ~110,000
+                             messages (publisher history overrun; reported as lost). Refused
+                             without CAP_SYS_NICE: time-shared, with a warning.
 
 Each matching topic gets a raw subscription (``raw=True``: the CDR bytes as they arrive, never
 deserialized) whose reliability/durability are adapted to what its publishers offer, as
@@ -106,7 +106,7 @@ class BagRecorder(Node):
         self.qos_depth = int(p('qos_depth', 1000).value)
         self.executor_kind = p('executor', 'poll').value
         self.poll_period_s = float(p('poll_period_s', 0.002).value)
-        self.thread_priority = p('thread_priority', 30).value
+        self.thread_priority = p('thread_priority', 0).value
         from rclpy.parameter import Parameter
         custom = p('custom_data', Parameter.Type.STRING_ARRAY).value or []
         problems = []
