@@ -17,15 +17,20 @@ torque_controller:
     # -1.0 = take the value from controller.yaml / pid_gains.yaml.
     # This deployment's loop (experiments/deployment.py): no actuation delay in plant time while
     # an answer reaches arm_sim within the period, one (rarely two) samples when it misses the
-    # tick, and the setpoint seen ~0.5 ms ahead. controller.yaml's a = 1500/s, kappa = 3000 (the
-    # paper's platform) go unstable with one sample of delay (1.9/2.0 N*m at 1/5 Hz offline).
-    # Chosen here by an offline scan with delay 0 / 1 / 2 samples, lead 0.5 ms (1 Hz/5 Hz RMSE):
-    # 700/300: 0.056/0.20, 0.057/0.25, 0.060/0.31; 800/600: 0.044/0.13, 0.047/0.16, 0.28/0.61;
-    # 1000/1000: 0.042/0.080, 0.048/0.105, 5.2/6.2 (unstable). Over ROS 1200/1000 diverged in 2
-    # of 2 runs at 5 Hz; 700/300, the pair that holds with two samples of delay, ran 3 of 3.
-    a_per_s: 700.0              # 1/s, eq. 12 error gain a (see above)
+    # tick, and the setpoint seen ~0.5 ms ahead -- on a quiet machine. On this 2-core VM the
+    # host preempts the guest for milliseconds at a time (a bare 1 kHz sleep loop: 0.2-9 % of
+    # ticks > 1 ms late, up to 12 ms), so the gains must hold with several samples of delay.
+    # Offline scan, constant delay 0 / 6 / 10 samples, RMSE N*m (1 Hz | 5 Hz):
+    #   700/300 (the quiet-machine choice): 0.055 8.2 7.7 | 0.20 11.2 12.5  -- over ROS it
+    #           diverged (3.4, 5.3 N*m) in 2 of 4 runs of the tracking test here;
+    #   600/150: 0.087 0.099 0.12 | 0.29 0.74 15.6 (diverged over ROS once in 4);
+    #   600/100: 0.121 0.135 0.146 | 0.30 0.75 9.8  (over ROS 0.115-0.51, never diverged in 13);
+    #   600/60:  0.18 0.20 0.22 | 0.31 0.75 1.12.
+    # controller.yaml's a = 1500/s, kappa = 3000 (the paper's platform) go unstable with one
+    # sample of delay. Chosen: 600/100, the best nominal figures of the pairs that held over ROS.
+    a_per_s: 600.0              # 1/s, eq. 12 error gain a (see above)
     nu: -1.0                    # eq. 15 adaptation gain nu (units in controller.yaml)
-    kappa: 300.0                # eq. 16 adaptation gain kappa (units in controller.yaml; see above)
+    kappa: 100.0                # eq. 16 adaptation gain kappa (units in controller.yaml; see above)
     kp_a_per_nm: -1.0           # A/(N*m), PID proportional gain
     ki_a_per_nm_s: -1.0         # A/(N*m*s), PID integral gain
     kd_a_s_per_nm: -1.0         # A*s/(N*m), PID derivative gain

@@ -13,6 +13,11 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from mr_actuator_ros import cdr
+from mr_actuator_ros.analysis.metrics import TRACKING_BAND_HZ, band_rms
+from mr_actuator_ros.control import load_controller_params
+from mr_actuator_ros.experiments.deployment import controller_params_for, scenario_for
+from mr_actuator_ros.experiments.offline import run_closed_loop
+from mr_actuator_ros.experiments.scenarios import get_scenario
 from mr_actuator_ros.model import CLUTCHES
 
 pytestmark = needs_install
@@ -21,12 +26,15 @@ AMPLITUDE_NM = 6.0          # as scenario 2dof_sine_1hz
 FREQ_HZ = 1.0
 SETTLE_S = 4.0              # as the scenario's settle window
 MEASURE_S = 4.0
-# The offline twin of this loop (`mr_arm experiment --offline --deployment ros`, 2dof_sine_1hz,
-# adaptive) gives 0.056 N*m and `make demo` over ROS ~0.07 N*m. Here the setpoint is streamed
-# by this test's own thread (measured here 0.058-0.063 N*m in three runs); allow 0.2 N*m, 3x
-# that, still far below what an untracked or lagging loop gives (a 10 ms lag alone would be
-# 0.27 N*m; no control at all ~4.2 N*m).
-RMSE_BOUND_NM = 0.2
+# The bound: the offline twin of this loop (`mr_arm experiment --offline --deployment ros`,
+# 2dof_sine_1hz, adaptive, the same gains), run here, plus a margin, on the error below 20 Hz
+# (metrics.band_rms: how the 1 Hz reference is followed). Margin 0.07 N*m: what 2.6 ms more lag
+# than the twin's costs at 1 Hz, 6 N*m (6 * 2 pi * 1 Hz * 2.6 ms / sqrt 2); a 10 ms lag would be
+# 0.27 N*m, no control at all ~4.2 N*m. Above 20 Hz the error is the load-cell mount's 88 Hz mode
+# ringing, which the host's timing jitter excites (measured here 0.02-0.5 N*m from run to run):
+# reported, and bounded only against divergence (the 700/300 gains, diverging, gave 3-5 N*m).
+BAND_MARGIN_NM = 0.07
+DIVERGED_NM = 1.0
 FIELD_TIMEOUT_S = 0.02
 
 
@@ -77,9 +85,16 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
     keep = t_js > t0 + SETTLE_S
     desired = AMPLITUDE_NM * np.sin(2 * math.pi * FREQ_HZ * (t_js[keep] - t0))
     rmse = float(np.sqrt(np.mean((eff[keep] - desired) ** 2)))
+    low, high = band_rms(t_js[keep], eff[keep] - desired, TRACKING_BAND_HZ)
+    twin = run_closed_loop(scenario_for(get_scenario('2dof_sine_1hz'), 'ros'), 'adaptive', seed=1,
+                           controller_params=controller_params_for(
+                               load_controller_params(plant='arm'), 'ros')).summary()
     assert keep.sum() > 0.5 * MEASURE_S * 1000
-    print(f"over-ROS RMSE {rmse:.3f} N*m")
-    assert rmse < RMSE_BOUND_NM, rmse
+    print(f"over-ROS RMSE {rmse:.3f} N*m: below / above {TRACKING_BAND_HZ:g} Hz {low:.3f} / "
+          f"{high:.3f}; offline twin {twin['rmse_nm']:.3f}: {twin['rmse_below_band_nm']:.3f} / "
+          f"{twin['rmse_above_band_nm']:.3f}")
+    assert low < twin['rmse_below_band_nm'] + BAND_MARGIN_NM, (low, twin)
+    assert rmse < DIVERGED_NM, rmse
     assert np.ptp(eff[keep]) > 1.6 * AMPLITUDE_NM, 'the joint torque really swings'
     assert procs.stop('setpoint_streamer') == 0
 

@@ -52,6 +52,7 @@ import numpy as np
 from .. import cdr
 from ..bag.reader import BagError, BagReader  # noqa: F401 (BagError re-exported)
 from ..model import CLUTCHES, JOINTS
+from .metrics import TRACKING_BAND_HZ, band_rms
 
 JOINT_STATES = '/joint_states'
 TRUTH = '/mr_arm/ground_truth/effort'
@@ -356,6 +357,7 @@ class JointTracking:
     n_samples: int
     true_t_s: np.ndarray | None = None
     true_nm: np.ndarray | None = None
+    rmse_band_nm: tuple | None = None   # (below, above) TRACKING_BAND_HZ, load cell: metrics.band_rms
 
 
 def joint_tracking(data: BagData, joint: str, settle_s: float) -> JointTracking:
@@ -373,6 +375,8 @@ def joint_tracking(data: BagData, joint: str, settle_s: float) -> JointTracking:
     err = des[win] - lc[win]
     out = JointTracking(joint, (js.t_ns - t0) * 1e-9, des, lc, win, _rms(err), None,
                         int(win.sum()))
+    if win.sum() >= 8:
+        out.rmse_band_nm = band_rms(js.t_ns[win] * 1e-9, err, TRACKING_BAND_HZ)
     if data.truth is not None and joint in data.truth.names:
         tt = data.truth.col(joint, 'effort')
         d2, v2 = interp(sp.t_ns, sp.value, data.truth.t_ns)
@@ -460,6 +464,9 @@ class BagAnalysis:
             'settle_source': self.settle_source,
             'custom_data': self.data.custom_data,
             'joints': {j: {'rmse_nm': jt.rmse_nm, 'rmse_true_nm': jt.rmse_true_nm,
+                           'rmse_below_band_nm': jt.rmse_band_nm[0] if jt.rmse_band_nm else None,
+                           'rmse_above_band_nm': jt.rmse_band_nm[1] if jt.rmse_band_nm else None,
+                           'band_hz': TRACKING_BAND_HZ,
                            'n_samples': jt.n_samples} for j, jt in self.joints.items()},
             'clutches': {c: dict(v) for c, v in self.clutches.items()},
             'recording': self.data.recording_timing(),

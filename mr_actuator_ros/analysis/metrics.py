@@ -7,6 +7,10 @@ from __future__ import annotations
 
 import numpy as np
 
+# The load-cell RMSE is also split at this frequency (band_rms): below it, how the 1-5 Hz
+# references are followed; above it, mostly the ringing of the load-cell mount's 88 Hz mode.
+TRACKING_BAND_HZ = 20.0
+
 
 def settle_mask(t_s, settle_s: float) -> np.ndarray:
     """Boolean mask of the samples at or after ``t_s[0] + settle_s``."""
@@ -45,3 +49,40 @@ def max_abs(x, t_s=None, settle_s: float = 0.0) -> float:
     if t_s is not None:
         x = x[..., settle_mask(t_s, settle_s)]
     return float(np.max(np.abs(x))) if x.size else 0.0
+
+
+def band_rms(t_s, error, cutoff_hz: float) -> tuple[float, float]:
+    """Split a tracking error into (RMS below ``cutoff_hz``, RMS above), N*m: the error resampled
+    on a uniform grid at the median sample spacing (linear interpolation), then split at the
+    cutoff in the Fourier domain (Parseval: the two squares sum to the total's square).
+
+    Separates how well a 1-5 Hz reference is followed (below ~20 Hz) from the ringing of the
+    load-cell mount's 88 Hz mode (plant.yaml), which a controller's command jitter excites and
+    which a load cell reads as torque error too.
+    """
+    t = np.asarray(t_s, dtype=float)
+    e = np.asarray(error, dtype=float)
+    ok = np.isfinite(t) & np.isfinite(e)
+    t, e = t[ok], e[ok]
+    if t.size < 8:
+        raise ValueError(f'band_rms: need >= 8 finite samples, got {t.size}')
+    if not np.all(np.diff(t) > 0):
+        order = np.argsort(t, kind='stable')
+        t, e = t[order], e[order]
+        keep = np.concatenate(([True], np.diff(t) > 0))
+        t, e = t[keep], e[keep]
+    if not (np.isfinite(cutoff_hz) and cutoff_hz > 0):
+        raise ValueError(f'band_rms: cutoff_hz must be > 0, got {cutoff_hz}')
+    dt = float(np.median(np.diff(t)))
+    grid = np.arange(t[0], t[-1], dt)
+    eu = np.interp(grid, t, e)
+    spec = np.fft.rfft(eu)
+    f = np.fft.rfftfreq(eu.size, dt)
+    power = np.abs(spec) ** 2
+    power[1:] *= 2.0                              # one-sided: every bin but DC (and Nyquist)
+    if eu.size % 2 == 0:
+        power[-1] /= 2.0
+    scale = 1.0 / eu.size ** 2
+    low = float(np.sqrt(power[f < cutoff_hz].sum() * scale))
+    high = float(np.sqrt(power[f >= cutoff_hz].sum() * scale))
+    return low, high

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..analysis.metrics import rmse
+from ..analysis.metrics import TRACKING_BAND_HZ, band_rms, rmse, settle_mask
 from ..control import (AdaptiveController, PidController, PidGains, SetpointPrefilter,
                        load_controller_params, load_pid_gains)
 from ..model import ArmPlant, BenchPlant, clutch_slip, load_plant_params
@@ -68,10 +68,14 @@ class RunResult:
         amp = sc.amplitude_nm
         r = float(self.rmse_nm()[lane])
         rt = float(self.rmse_true_nm()[lane])
+        win = settle_mask(self.t_s, sc.settle_s)
+        low, high = band_rms(self.t_s[win], (self.measured_nm[lane] - np.broadcast_to(
+            self.desired_nm, self.measured_nm.shape)[lane])[win], TRACKING_BAND_HZ)
         out = {
             'scenario': sc.name, 'controller': self.controller, 'rate_hz': sc.rate_hz,
             'duration_s': float(self.t_s[-1] + sc.dt_s), 'rmse_nm': r, 'rmse_true_nm': rt,
             'settle_s': sc.settle_s,
+            'rmse_below_band_nm': low, 'rmse_above_band_nm': high, 'band_hz': TRACKING_BAND_HZ,
             'max_abs_current_a': float(np.max(np.abs(self.current_a[lane]))),
             'saturated_fraction': float(np.mean(self.saturated[lane])),
             'amplitude_nm': amp,

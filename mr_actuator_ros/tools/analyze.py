@@ -107,7 +107,9 @@ def main(argv: list[str] | None = None) -> int:
               f"{r['duration_s']:.2f} s, settle {r['settle_s']:g} s ({r['settle_source']})")
         for name, v in j.items():
             print(f"  {name}: RMSE load cell {_fmt(v['rmse_nm'])} N*m, true "
-                  f"{_fmt(v['rmse_true_nm'])} N*m ({v['n_samples']} samples)")
+                  f"{_fmt(v['rmse_true_nm'])} N*m ({v['n_samples']} samples); load cell below "
+                  f"/ above {v['band_hz']:g} Hz {_fmt(v['rmse_below_band_nm'])} / "
+                  f"{_fmt(v['rmse_above_band_nm'])} N*m")
         for c, v in r['clutches'].items():
             if v['estimate_rmse_nm'] is not None:
                 print(f"  {c}: sensorless estimate - true: RMSE {_fmt(v['estimate_rmse_nm'])}, "

@@ -161,6 +161,8 @@ def summary_from_analysis(analysis: dict, scenario, controller: str) -> dict:
         'scenario': scenario.name, 'controller': controller, 'rate_hz': scenario.rate_hz,
         'duration_s': analysis['duration_s'], 'rmse_nm': j1['rmse_nm'],
         'rmse_true_nm': j1['rmse_true_nm'], 'settle_s': analysis['settle_s'],
+        'rmse_below_band_nm': j1.get('rmse_below_band_nm'),
+        'rmse_above_band_nm': j1.get('rmse_above_band_nm'), 'band_hz': j1.get('band_hz'),
         'max_abs_current_a': analysis.get('max_abs_current_a'),
         'saturated_fraction': analysis.get('saturated_fraction'),
         'amplitude_nm': scenario.amplitude_nm,
