@@ -46,3 +46,34 @@ def current_policy() -> str:
     policy = os.sched_getscheduler(0)
     names = {os.SCHED_OTHER: 'SCHED_OTHER', os.SCHED_FIFO: 'SCHED_FIFO', os.SCHED_RR: 'SCHED_RR'}
     return f'{names.get(policy, policy)} {os.sched_getparam(0).sched_priority}'
+
+
+def fifo_middleware_threads(priority: int) -> tuple[bool, str]:
+    """SCHED_FIFO at ``priority`` for the middleware's threads of this process only (Fast DDS
+    names them ``dds.*``: the shared-memory and UDP receivers, the event thread), the Python
+    threads left as they are. For the recorder: its receivers only copy samples into the readers'
+    histories, but when they wait behind other processes for longer than the transport buffers
+    last (the shared-memory port holds a few tens of ms at 11 topics x 1 kHz) samples are dropped
+    and, once out of the publishers' 100-sample histories, lost for good (measured here: 1 run in
+    5 of test_record_sigint_counts_and_decoding lost ~110 of 3000 with time-shared receivers)."""
+    if not isinstance(priority, int) or isinstance(priority, bool) or not 0 <= priority <= 99:
+        raise ValueError(f'dds_thread_priority: must be an integer 0..99 (0 = time-shared), '
+                         f'got {priority!r}')
+    if priority == 0 or not hasattr(os, 'sched_setscheduler'):
+        return False, 'middleware threads SCHED_OTHER'
+    n = 0
+    try:
+        for t in os.listdir('/proc/self/task'):
+            try:
+                with open(f'/proc/self/task/{t}/comm') as f:
+                    if not f.read().startswith('dds.'):
+                        continue
+                os.sched_setscheduler(int(t), os.SCHED_FIFO, os.sched_param(priority))
+                n += 1
+            except (OSError, ProcessLookupError) as exc:
+                if isinstance(exc, PermissionError):
+                    raise
+    except PermissionError as exc:
+        return False, (f'middleware threads SCHED_OTHER: SCHED_FIFO {priority} refused '
+                       f'({exc.strerror})')
+    return n > 0, f'middleware threads ({n}) SCHED_FIFO {priority}'

@@ -34,11 +34,13 @@ from mr_actuator_ros.model import CLUTCHES, ArmPlant, load_plant_params
 from mr_actuator_ros.nodes.common import declare_from_yaml, run, status
 
 SENSOR_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-# Publishers keep 0.1 s of samples at 1 kHz: a reliable reader that missed samples (a recorder
-# descheduled on a loaded machine, its socket buffer overflowing) gets them repaired from this
-# history; with 10 (10 ms) a recorder lost 230 of 3000 for good in a test. 1000 (1 s) cost
-# the 1 kHz loops ~5 ticks/s on this 2-core machine (990 vs 996 Hz, bench_ros_loop.py).
-PUB_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+# Publishers keep 0.5 s of samples at 1 kHz: a reliable reader that missed samples (a recorder
+# whose receivers stalled, its transport buffer overflowing) gets them repaired from this
+# history. With 10 (10 ms) a recorder lost 230 of 3000 for good in a test; with 100 (0.1 s),
+# 1 run in 3 lost ~145 samples per topic when another participant joined the domain (a stall
+# of the reception of ~0.25 s, seen with the receivers at SCHED_FIFO too); with 500, 0 in 6.
+# (1000 cost the 1 kHz loops ~5 ticks/s in an earlier measurement, bench_ros_loop.py.)
+PUB_QOS = QoSProfile(depth=500, reliability=ReliabilityPolicy.RELIABLE)
 TRUTH_NAMES = ['joint1', 'joint2'] + [f'{c}_clutch' for c in CLUTCHES]
 
 

@@ -38,6 +38,10 @@ Parameters (all optional):
                              was measured here lagging 0.7 s and losing 9,708 of ~110,000
                              messages (publisher history overrun; reported as lost). Refused
                              without CAP_SYS_NICE: time-shared, with a warning.
+  dds_thread_priority (int)  SCHED_FIFO priority of the middleware's receiver threads only
+                             (``dds.*``; default 60; 0 = as thread_priority): they copy samples
+                             into the readers' histories and must not wait behind the 1 kHz
+                             processes (realtime.fifo_middleware_threads: the measurement).
 
 Each matching topic gets a raw subscription (``raw=True``: the CDR bytes as they arrive, never
 deserialized) whose reliability/durability are adapted to what its publishers offer, as
@@ -107,6 +111,7 @@ class BagRecorder(Node):
         self.executor_kind = p('executor', 'poll').value
         self.poll_period_s = float(p('poll_period_s', 0.002).value)
         self.thread_priority = p('thread_priority', 0).value
+        self.dds_thread_priority = p('dds_thread_priority', 60).value
         from rclpy.parameter import Parameter
         custom = p('custom_data', Parameter.Type.STRING_ARRAY).value or []
         problems = []
@@ -135,6 +140,8 @@ class BagRecorder(Node):
             problems.append(f'topics: {self.selectors!r}: need absolute names/prefixes')
         if not isinstance(self.thread_priority, int) or not 0 <= self.thread_priority <= 99:
             problems.append(f'thread_priority: {self.thread_priority!r} not an integer 0..99')
+        if not isinstance(self.dds_thread_priority, int) or not 0 <= self.dds_thread_priority <= 99:
+            problems.append(f'dds_thread_priority: {self.dds_thread_priority!r} not an integer 0..99')
         if problems:
             raise ValueError('bag_recorder parameters: ' + '; '.join(problems))
         if not output:
@@ -318,9 +325,13 @@ def main(args: list[str] | None = None) -> int:
         print(f'bag_recorder: {exc}', file=sys.stderr)
         rclpy.try_shutdown()
         return 2
-    from mr_actuator_ros.realtime import fifo_threads
+    from mr_actuator_ros.realtime import fifo_middleware_threads, fifo_threads
     applied, node.scheduling = fifo_threads(node.thread_priority)
     (node.get_logger().info if applied else node.get_logger().warning)(f'scheduling: {node.scheduling}')
+    if node.dds_thread_priority > node.thread_priority:
+        applied, text = fifo_middleware_threads(node.dds_thread_priority)
+        node.scheduling += '; ' + text
+        (node.get_logger().info if applied else node.get_logger().warning)(f'scheduling: {text}')
     if node.executor_kind == 'events':
         from rclpy.experimental.events_executor import EventsExecutor
         executor = EventsExecutor()
