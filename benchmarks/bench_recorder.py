@@ -206,8 +206,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--publish', choices=('sim', 'ctrl', 'all'))
     ap.add_argument('--ticks', type=int, default=3000)
     ap.add_argument('--rate', type=float, default=1000.0, help='Hz')
-    ap.add_argument('--depth', type=int, default=500,
-                    help='publisher KEEP_LAST depth (500 = 0.5 s, as the package\'s nodes)')
+    ap.add_argument('--depth', type=int, default=1000,
+                    help='publisher KEEP_LAST depth (1000 = 1 s, as the package\'s nodes)')
     ap.add_argument('--wait-subs', type=float, default=20.0, help='s')
     ap.add_argument('--duration', type=float, default=10.0, help='s of publishing')
     ap.add_argument('--executor', default='poll', choices=('poll', 'single', 'events'))

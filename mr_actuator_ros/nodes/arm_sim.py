@@ -34,13 +34,13 @@ from mr_actuator_ros.model import CLUTCHES, ArmPlant, load_plant_params
 from mr_actuator_ros.nodes.common import declare_from_yaml, run, status
 
 SENSOR_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-# Publishers keep 0.5 s of samples at 1 kHz: a reliable reader that missed samples (a recorder
+# Publishers keep 1 s of samples at 1 kHz: a reliable reader that missed samples (a recorder
 # whose receivers stalled, its transport buffer overflowing) gets them repaired from this
-# history. With 10 (10 ms) a recorder lost 230 of 3000 for good in a test; with 100 (0.1 s),
-# 1 run in 3 lost ~145 samples per topic when another participant joined the domain (a stall
-# of the reception of ~0.25 s, seen with the receivers at SCHED_FIFO too); with 500, 0 in 6.
-# (1000 cost the 1 kHz loops ~5 ticks/s in an earlier measurement, bench_ros_loop.py.)
-PUB_QOS = QoSProfile(depth=500, reliability=ReliabilityPolicy.RELIABLE)
+# history. Measured with test_record_sigint_counts_and_decoding (3000 samples per topic, a
+# second participant joining mid-run): depth 10 lost 230 for good; 100 lost ~145 per topic in
+# 1 run of 3 (a ~0.25 s stall of reception when the participant joins, with the receivers at
+# SCHED_FIFO too); 500 lost 32 in 1 of 7; 1000 lost none in 6.
+PUB_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 TRUTH_NAMES = ['joint1', 'joint2'] + [f'{c}_clutch' for c in CLUTCHES]
 
 
@@ -99,6 +99,7 @@ class ArmSim(Node):
 
         self.stamp = TimeMsg()
         self.t0_wall = time.monotonic()
+        self.last_stamp_ns = 0                 # the last sample's stamp, ns (system clock)
         self.create_timer(self.dt_s, self._tick)
         self.create_timer(1.0, self._diagnostics)
         self.get_logger().info(f"arm_sim: mode={p['mode']} rate={p['rate_hz']:g} Hz "
@@ -165,10 +166,15 @@ class ArmSim(Node):
         # streams (and bags) keep their 1 kHz content.
         due = max(1, due)
         now_ns = time.time_ns()
+        dt_ns = round(self.dt_s * 1e9)
         for i in range(due):
             self.plant.step(self.command_a)
             self.steps += 1
-            self._publish(now_ns - int((due - 1 - i) * self.dt_s * 1e9))
+            # the sample's time on the system clock: the steps of a burst spread back over the
+            # periods they stand for, never before the previous sample (strictly increasing)
+            stamp_ns = max(now_ns - (due - 1 - i) * dt_ns, self.last_stamp_ns + 1000)
+            self.last_stamp_ns = stamp_ns
+            self._publish(stamp_ns)
 
     def _publish(self, stamp_ns: int):
         stamp = self.stamp

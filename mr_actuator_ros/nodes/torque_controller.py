@@ -42,7 +42,7 @@ from mr_actuator_ros.model import CLUTCHES, load_plant_params
 from mr_actuator_ros.nodes.common import declare_from_yaml, run, status
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-PUB_QOS = QoSProfile(depth=500, reliability=ReliabilityPolicy.RELIABLE)  # as arm_sim's: 0.5 s of repair
+PUB_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)  # as arm_sim's: 1 s of repair
 ADAPTIVE_GAINS = ('a_per_s', 'nu', 'kappa')
 PID_GAINS = ('kp_a_per_nm', 'ki_a_per_nm_s', 'kd_a_s_per_nm')
 

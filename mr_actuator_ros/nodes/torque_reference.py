@@ -51,7 +51,7 @@ class TorqueReference(Node):
         self.wait = int(p['wait_for_subscribers'])
         topic = f"/mr_arm/{p['joint']}/torque_setpoint"
         self.pub = self.create_publisher(
-            Float64, topic, QoSProfile(depth=500, reliability=ReliabilityPolicy.RELIABLE))  # 0.5 s of repair, as arm_sim
+            Float64, topic, QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))  # 1 s of repair, as arm_sim
         self.msg = Float64()
         self.t0 = None
         self.samples = 0
