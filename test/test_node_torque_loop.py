@@ -106,7 +106,14 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
         # thread_priority 0 (config default): time-shared, and the diagnostics say so
         assert values.pop('scheduling') == 'SCHED_OTHER (thread_priority 0)', st
         values = {k: float(v) for k, v in values.items() if k != 'mode'}
-        assert values['rate_hz'] > 900, values
+        # The loops keep their 1 kHz sample rate: a late callback takes the samples it missed,
+        # and over the run fewer than 1 % were given up (callbacks > 5 ms late). The callback
+        # (= command) rate is what the host gives, 863-997 Hz here; below 500 Hz the timer
+        # would be starving, not jittering.
+        given_up = values['dropped_samples'] / (values['control_samples'] + values['dropped_samples'])
+        assert given_up < 0.01, values
+        assert values['control_samples'] > 0.99 * 1000 * (SETTLE_S + MEASURE_S), values
+        assert values['rate_hz'] > 500, values
 
     # Kill the simulator: the controller must go to ERROR and command 0 A within the timeout.
     # Judged on the controller's own stamps (controller_state, stamped when computed) and on

@@ -79,6 +79,7 @@ class TorqueController(Node):
         self.caught_up = 0                     # samples taken late, in a later callback
         self.overruns = 0                      # callbacks that found > max_catch_up samples due
         self.dropped_samples = 0               # samples given up on in those
+        self._last_diag = (time.monotonic(), 0)
         self.setpoint_rx_s = [-math.inf, -math.inf]
         self.stream = SetpointStream(2)   # jitter-free resampling of setpoint streams at the ticks
         # The load cells (PID mode), resampled at the tick time from their samples' stamps: the
@@ -299,6 +300,12 @@ class TorqueController(Node):
     def _diagnostics(self):
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
+        # control samples per second since the last report (callbacks + caught-up samples): the
+        # loops' discrete-time rate; 'rate_hz' is the callback (= published command) rate
+        now = time.monotonic()
+        last_t, last_n = self._last_diag
+        sample_rate = (self.samples - last_n) / (now - last_t) if now > last_t else math.nan
+        self._last_diag = (now, self.samples)
         for k, c in enumerate(CLUTCHES):
             s = self.stats[k].summary()
             if self.stale[k]:
@@ -312,6 +319,7 @@ class TorqueController(Node):
             values['refused_setpoints'] = self.refused_setpoints
             values['scheduling'] = getattr(self, 'scheduling', 'SCHED_OTHER')
             values['control_samples'] = self.samples
+            values['sample_rate_hz'] = sample_rate
             values['caught_up_samples'] = self.caught_up
             values['overruns'] = self.overruns
             values['dropped_samples'] = self.dropped_samples
