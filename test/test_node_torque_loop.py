@@ -51,6 +51,12 @@ def _drain(probe, collections, quiet_s=0.2, timeout_s=5.0):
         probe.spin_for(0.02)
 
 
+def _values(st) -> dict:
+    """A DiagnosticStatus's numeric key/values."""
+    assert st is not None, 'no controller diagnostics yet'
+    return {kv.key: float(kv.value) for kv in st.values if kv.key not in ('mode', 'scheduling')}
+
+
 def _latest_status(diags, name):
     for arr in reversed(diags):
         for st in arr.status:
@@ -78,7 +84,9 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
     assert probe.spin_until(lambda: log.exists() and 't0 ' in log.read_text(), 20.0), 'streamer'
     t0 = float(log.read_text().split('t0 ', 1)[1].split()[0])
     n_js0 = len(js)
-    probe.spin_for(SETTLE_S + MEASURE_S)
+    probe.spin_for(SETTLE_S)
+    at_start = {c: _values(_latest_status(diags, f'torque_controller: loop {c}')) for c in CLUTCHES}
+    probe.spin_for(MEASURE_S)
     parsed = [cdr.joint_state(raw) for raw in js[n_js0:]]
     t_js = np.array([p[0] for p in parsed])
     eff = np.array([p[4][0] for p in parsed])
@@ -107,12 +115,16 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
         assert values.pop('scheduling') == 'SCHED_OTHER (thread_priority 0)', st
         values = {k: float(v) for k, v in values.items() if k != 'mode'}
         # The loops keep their 1 kHz sample rate: a late callback takes the samples it missed,
-        # and over the run fewer than 1 % were given up (callbacks > 5 ms late). The callback
-        # (= command) rate is what the host gives, 863-997 Hz here; below 500 Hz the timer
-        # would be starving, not jittering.
-        given_up = values['dropped_samples'] / (values['control_samples'] + values['dropped_samples'])
-        assert given_up < 0.01, values
-        assert values['control_samples'] > 0.99 * 1000 * (SETTLE_S + MEASURE_S), values
+        # and over the measured window (from the report before it to the one after) fewer than
+        # 1 % were given up (callbacks > 5 ms late). Not from the start: a participant joining
+        # the domain stalls the processes for ~0.25 s (README), the streamer's did at start-up.
+        # The callback (= command) rate is what the host gives, 863-997 Hz here; below 500 Hz
+        # the timer would be starving, not jittering.
+        v0 = at_start[c]
+        taken = values['control_samples'] - v0['control_samples']
+        given_up = values['dropped_samples'] - v0['dropped_samples']
+        assert taken > 0.99 * 1000 * MEASURE_S, (values, v0)
+        assert given_up < 0.01 * (taken + given_up), (values, v0)
         assert values['rate_hz'] > 500, values
 
     # Kill the simulator: the controller must go to ERROR and command 0 A within the timeout.
