@@ -8,7 +8,7 @@ arm_sim:
     motor_speed_rad_s: 0.0      # clutch input (motor) speed, rad/s; 0.0 = plant.yaml's value
     seed: 0                     # seed of the sensor noise (-); the plant is deterministic for a seed
     rate_hz: 1000.0             # step and publish rate, Hz (the paper's 2-DOF experiment: 1 kHz)
-    command_timeout_s: 0.05     # s without a current command on a clutch -> its coil current set to 0 A
+    command_timeout_s: 0.1      # s without a current command on a clutch -> its coil current set to 0 A (above the host's 20-50 ms stalls, as torque_controller's field_timeout_s)
     max_catch_up_steps: 5       # steps the plant may take in one tick to stay on wall-clock time (-)
     publish_ground_truth: true  # publish /mr_arm/ground_truth/effort (simulation-only truth)
     thread_priority: 0      # SCHED_FIFO priority of all the node's threads, 1..99 (0 = time-shared, the default here: on this 2-core VM SCHED_FIFO measured worse, README); on a real-time kernel use 60, as ros2_control's thread_priority; refused without CAP_SYS_NICE -> time-shared + warning

@@ -5,8 +5,8 @@ torque_controller:
   ros__parameters:
     mode: adaptive              # adaptive (paper sec. IV, no torque sensor) | pid (load-cell feedback)
     control_rate_hz: 1000.0     # Hz: the paper's 2-DOF experiment ran its loops at 1 kHz
-    max_catch_up_steps: 5       # control samples a late timer callback may take to stay on time (-): the missed ones first (setpoint interpolated), then the newest; more due -> dropped, counted in /diagnostics
-    field_timeout_s: 0.02       # s: a field sample older than this is stale -> that loop commands 0 A, ERROR
+    max_catch_up_steps: 1       # control samples a late timer callback may take (-): 1 = none, the late callback computes one sample on the newest data; >1: the missed samples first (setpoint interpolated, sensors held), then the newest (measured here in a noisy minute: with 5, 2 of 4 tracking runs ringed to 7.7 N*m, the catch-up acting on stale sensors; with 1, 0.15-0.61 N*m)
+    field_timeout_s: 0.1        # s: a field sample older than this is stale -> that loop commands 0 A, ERROR (measured here: the host stalls the processes for 20-50 ms in noisy minutes; at 0.02 s the loops tripped ~16 times in 8 s, each trip a torque collapse of up to 6 N*m)
     setpoint_timeout_s: 0.0     # s: no setpoint for this long -> joint setpoint back to 0 N*m; 0 = hold the last
     plant_config: ''            # plant.yaml path ('' = shipped): clutch geometry p1, p2 and the datasheet fluid curve
     controller_config: ''       # controller.yaml path ('' = shipped)

@@ -356,6 +356,12 @@ def main(args: list[str] | None = None) -> int:
                 executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:  # noqa: BLE001
+        # SIGINT/SIGTERM shut the context down under a take or a spin in progress: rclpy then
+        # raises from that call (an invalid handle or context). That is the shutdown, not an
+        # error: the bag is still closed whole below. Anything else is re-raised.
+        if rclpy.ok():
+            raise
     finally:
         node.close()
         try:
