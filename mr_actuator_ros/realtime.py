@@ -14,27 +14,46 @@ from __future__ import annotations
 import os
 
 
-def fifo_threads(priority: int) -> tuple[bool, str]:
-    """Put every thread of this process (the executor and the DDS threads) under SCHED_FIFO at
-    ``priority`` (1..99; 0 = leave the scheduling as it is). Threads started later inherit it
-    from the thread that starts them. Returns (applied, a sentence for the log/diagnostics)."""
+def _check(name: str, priority) -> None:
     if not isinstance(priority, int) or isinstance(priority, bool) or not 0 <= priority <= 99:
-        raise ValueError(f'thread_priority: must be an integer 0..99 (0 = time-shared), got {priority!r}')
-    if priority == 0:
-        return False, 'SCHED_OTHER (thread_priority 0)'
-    if not hasattr(os, 'sched_setscheduler'):
-        return False, 'SCHED_OTHER (no sched_setscheduler on this platform)'
-    param = os.sched_param(priority)
+        raise ValueError(f'{name}: must be an integer 0..99 (0 = time-shared), got {priority!r}')
+
+
+def _set_fifo(priority: int, dds_only: bool) -> int:
+    """SCHED_FIFO at ``priority`` for this process's threads (only the middleware's ``dds.*``
+    ones with ``dds_only``); returns how many were set. PermissionError when refused."""
     try:
         tids = [int(t) for t in os.listdir('/proc/self/task')]
     except OSError:
         tids = [0]
-    try:
-        for tid in tids:
+    n = 0
+    for tid in tids:
+        if dds_only:
             try:
-                os.sched_setscheduler(tid, os.SCHED_FIFO, param)
-            except ProcessLookupError:
-                pass                    # a thread that ended meanwhile
+                with open(f'/proc/self/task/{tid}/comm') as f:
+                    if not f.read().startswith('dds.'):
+                        continue
+            except OSError:
+                continue                # a thread that ended meanwhile
+        try:
+            os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(priority))
+            n += 1
+        except ProcessLookupError:
+            pass                        # a thread that ended meanwhile
+    return n
+
+
+def fifo_threads(priority: int) -> tuple[bool, str]:
+    """Put every thread of this process (the executor and the DDS threads) under SCHED_FIFO at
+    ``priority`` (1..99; 0 = leave the scheduling as it is). Threads started later inherit it
+    from the thread that starts them. Returns (applied, a sentence for the log/diagnostics)."""
+    _check('thread_priority', priority)
+    if priority == 0:
+        return False, 'SCHED_OTHER (thread_priority 0)'
+    if not hasattr(os, 'sched_setscheduler'):
+        return False, 'SCHED_OTHER (no sched_setscheduler on this platform)'
+    try:
+        _set_fifo(priority, dds_only=False)
     except PermissionError as exc:
         return False, (f'SCHED_OTHER: SCHED_FIFO {priority} refused ({exc.strerror}); '
                        'grant CAP_SYS_NICE or an rtprio limit for real-time timing')
@@ -52,27 +71,14 @@ def fifo_middleware_threads(priority: int) -> tuple[bool, str]:
     """SCHED_FIFO at ``priority`` for the middleware's threads of this process only (Fast DDS
     names them ``dds.*``: the shared-memory and UDP receivers, the event thread), the Python
     threads left as they are. For the recorder: its receivers only copy samples into the readers'
-    histories, but when they wait behind other processes for longer than the transport buffers
-    last (the shared-memory port holds a few tens of ms at 11 topics x 1 kHz) samples are dropped
-    and, once out of the publishers' 100-sample histories, lost for good (measured here: 1 run in
-    5 of test_record_sigint_counts_and_decoding lost ~110 of 3000 with time-shared receivers)."""
-    if not isinstance(priority, int) or isinstance(priority, bool) or not 0 <= priority <= 99:
-        raise ValueError(f'dds_thread_priority: must be an integer 0..99 (0 = time-shared), '
-                         f'got {priority!r}')
+    histories and should not wait behind the 1 kHz processes. (Measured here: on its own it did
+    not stop the losses of test_record_sigint_counts_and_decoding, a ~0.25 s reception stall
+    when a participant joins; the publishers' 1 s histories did.)"""
+    _check('dds_thread_priority', priority)
     if priority == 0 or not hasattr(os, 'sched_setscheduler'):
         return False, 'middleware threads SCHED_OTHER'
-    n = 0
     try:
-        for t in os.listdir('/proc/self/task'):
-            try:
-                with open(f'/proc/self/task/{t}/comm') as f:
-                    if not f.read().startswith('dds.'):
-                        continue
-                os.sched_setscheduler(int(t), os.SCHED_FIFO, os.sched_param(priority))
-                n += 1
-            except (OSError, ProcessLookupError) as exc:
-                if isinstance(exc, PermissionError):
-                    raise
+        n = _set_fifo(priority, dds_only=True)
     except PermissionError as exc:
         return False, (f'middleware threads SCHED_OTHER: SCHED_FIFO {priority} refused '
                        f'({exc.strerror})')

@@ -15,11 +15,8 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 from rosutil import needs_install
 
-from mr_actuator_ros.control import load_controller_params
-from mr_actuator_ros.experiments.deployment import controller_params_for, scenario_for
-from mr_actuator_ros.experiments.offline import run_closed_loop
-from mr_actuator_ros.experiments.scenarios import get_scenario
 from mr_actuator_ros.model import CLUTCHES
+from mr_actuator_ros.tools.experiment import run_deployed
 from mr_actuator_ros.tools.ros_experiment import run_over_ros
 
 pytestmark = needs_install
@@ -54,9 +51,7 @@ def test_summary_keys_and_tracking(run):
     # the 1 Hz reference is followed) within the offline twin + 0.07 N*m (2.6 ms of extra lag);
     # the total, which adds the load-cell mount's ringing that the host's timing jitter excites
     # (0.02-0.5 N*m from run to run here), only against divergence (untracked: ~4.2 N*m).
-    twin = run_closed_loop(scenario_for(get_scenario('2dof_sine_1hz'), 'ros'), 'adaptive',
-                           controller_params=controller_params_for(
-                               load_controller_params(plant='arm'), 'ros')).summary()
+    twin = run_deployed('2dof_sine_1hz', 'adaptive', 'ros').summary()
     print(f"over ROS {s['rmse_nm']:.3f} ({s['rmse_below_band_nm']:.3f} / "
           f"{s['rmse_above_band_nm']:.3f}); twin {twin['rmse_below_band_nm']:.3f}")
     assert 0 < s['rmse_below_band_nm'] < twin['rmse_below_band_nm'] + 0.07, (s, twin)

@@ -60,6 +60,20 @@ def test_fluid_curve_carlson_and_table():
     assert f.scaled(1.1).tau_y(0.6) == pytest.approx(1.1 * f.tau_y(0.6))
 
 
+def _edited(raw: dict, path: tuple, value):
+    """A deep copy of the plant config with the key at ``path`` set to ``value`` (None: removed)."""
+    import copy
+    data = copy.deepcopy(raw)
+    node = data
+    for k in path[:-1]:
+        node = node[k]
+    if value is None:
+        del node[path[-1]]
+    else:
+        node[path[-1]] = value
+    return data
+
+
 @pytest.mark.parametrize('path, value, key', [
     (('clutches', 'joint1_pos', 'r_outer_m'), None, 'clutches.joint1_pos.r_outer_m'),
     (('clutches', 'joint2', 'gap_m'), -0.001, 'clutches.joint2.gap_m'),
@@ -73,17 +87,8 @@ def test_fluid_curve_carlson_and_table():
     (('clutches', 'joint1_neg', 'r_inner_m'), 0.05, 'clutches.joint1_neg.r_inner_m'),
 ])
 def test_bad_file_refused_naming_key(tmp_path, raw, path, value, key):
-    import copy
-    data = copy.deepcopy(raw)
-    d = data
-    for k in path[:-1]:
-        d = d[k]
-    if value is None:
-        del d[path[-1]]
-    else:
-        d[path[-1]] = value
     with pytest.raises(ConfigError) as exc:
-        load_plant_params(write(tmp_path, data))
+        load_plant_params(write(tmp_path, _edited(raw, path, value)))
     assert key in str(exc.value)
     assert 'plant.yaml' in str(exc.value)
 
@@ -104,17 +109,8 @@ def test_every_config_value_has_a_comment():
     (('bench', 'output_inertia_kg_m2'), float('nan'), 'bench.output_inertia_kg_m2'),
 ])
 def test_blocked_mount_keys_validated(tmp_path, raw, path, bad, expect):
-    import copy
-    data = copy.deepcopy(raw)
-    node = data
-    for k in path[:-1]:
-        node = node[k]
-    if bad is None:
-        del node[path[-1]]
-    else:
-        node[path[-1]] = bad
     with pytest.raises(ConfigError, match=expect.replace('.', r'\.')):
-        load_plant_params(write(tmp_path, data))
+        load_plant_params(write(tmp_path, _edited(raw, path, bad)))
 
 
 def test_load_cell_torsional_stiffness_is_k_lc_lever_squared(raw):

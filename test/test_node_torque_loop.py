@@ -14,11 +14,8 @@ from std_msgs.msg import Float64
 
 from mr_actuator_ros import cdr
 from mr_actuator_ros.analysis.metrics import TRACKING_BAND_HZ, band_rms
-from mr_actuator_ros.control import load_controller_params
-from mr_actuator_ros.experiments.deployment import controller_params_for, scenario_for
-from mr_actuator_ros.experiments.offline import run_closed_loop
-from mr_actuator_ros.experiments.scenarios import get_scenario
 from mr_actuator_ros.model import CLUTCHES
+from mr_actuator_ros.tools.experiment import run_deployed
 
 pytestmark = needs_install
 
@@ -94,9 +91,7 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
     desired = AMPLITUDE_NM * np.sin(2 * math.pi * FREQ_HZ * (t_js[keep] - t0))
     rmse = float(np.sqrt(np.mean((eff[keep] - desired) ** 2)))
     low, high = band_rms(t_js[keep], eff[keep] - desired, TRACKING_BAND_HZ)
-    twin = run_closed_loop(scenario_for(get_scenario('2dof_sine_1hz'), 'ros'), 'adaptive', seed=1,
-                           controller_params=controller_params_for(
-                               load_controller_params(plant='arm'), 'ros')).summary()
+    twin = run_deployed('2dof_sine_1hz', 'adaptive', 'ros', seed=1).summary()
     assert keep.sum() > 0.5 * MEASURE_S * 1000
     print(f"over-ROS RMSE {rmse:.3f} N*m: below / above {TRACKING_BAND_HZ:g} Hz {low:.3f} / "
           f"{high:.3f}; offline twin {twin['rmse_nm']:.3f}: {twin['rmse_below_band_nm']:.3f} / "
