@@ -39,8 +39,26 @@ def ros_env(domain_id: int, extra: dict | None = None) -> dict:
     env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                PYTHONUNBUFFERED='1', RCUTILS_COLORIZED_OUTPUT='0')
     env.pop('ROS_LOCALHOST_ONLY', None)
+    if 'FASTRTPS_DEFAULT_PROFILES_FILE' not in env:
+        profiles = fastdds_profiles()
+        if profiles is not None:
+            env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(profiles)
     env.update(extra or {})
     return env
+
+
+def fastdds_profiles() -> Path | None:
+    """The package's Fast DDS profiles (config/fastdds_profiles.xml: writer heartbeat period),
+    installed under share/, else the source tree's; None if neither exists."""
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        path = Path(get_package_share_directory(PACKAGE)) / 'config' / 'fastdds_profiles.xml'
+        if path.exists():
+            return path
+    except Exception:  # noqa: BLE001 - not installed: fall back to the source tree
+        pass
+    path = Path(__file__).resolve().parents[2] / 'config' / 'fastdds_profiles.xml'
+    return path if path.exists() else None
 
 
 def ros_args(params: dict | None = None, params_file: str | None = None,
