@@ -30,6 +30,12 @@ def _align(off: int, n: int) -> int:
     return off + (-rel) % n
 
 
+def stamp_ns(buf: bytes) -> int:
+    """Header stamp of a message that starts with std_msgs/Header, int ns (exact)."""
+    sec, nsec = struct.unpack_from(_endian(buf) + 'iI', buf, 4)
+    return sec * 1_000_000_000 + nsec
+
+
 def float64(buf: bytes) -> float:
     """std_msgs/Float64 -> data."""
     return struct.unpack_from(_endian(buf) + 'd', buf, 4)[0]

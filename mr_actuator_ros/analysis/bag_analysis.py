@@ -14,6 +14,11 @@ rosbag2's, ``rosbags``'), MCAP or sqlite3. Topics (CONTRACTS.md "Topics"):
 
 Time base and alignment rule (one rule everywhere, stated so a test can redo it):
 
+- **simulated time** (a lockstep run: the bag has ``/mr_arm/<joint>/torque_setpoint_stamped``):
+  every stamped message is placed at its header stamp, and the desired torque is the stamped
+  setpoint stream. All those stamps come from one simulated clock, exact to the step, so the
+  bag's samples pair up exactly as the offline runner's (the Float64 topics keep their log
+  times). Otherwise:
 - every time is the bag's **log time** (receive time, int ns). The setpoints are unstamped, and the
   header stamps of the other topics come from other clocks; log time is the one clock all share.
 - ``t0`` = log time of the first torque setpoint (either joint): the start of the reference.
@@ -67,6 +72,10 @@ LOG_LAG_WARN_MS = 5.0
 
 def setpoint_topic(joint: str) -> str:
     return f'/mr_arm/{joint}/torque_setpoint'
+
+
+def stamped_setpoint_topic(joint: str) -> str:
+    return f'/mr_arm/{joint}/torque_setpoint_stamped'
 
 
 def field_topic(clutch: str) -> str:
@@ -132,6 +141,8 @@ class BagData:
     modes: list = field(default_factory=list)       # 'mode' values seen in /diagnostics
     topic_counts: dict = field(default_factory=dict)
     log_lag_ms: np.ndarray | None = None            # log time - publish time per message, ms
+    time_base: str = 'log'                          # 'log' | 'stamp' (simulated time, module doc)
+    sim_diagnostics: dict | None = None             # arm_sim's last 'arm_sim: plant' key/values
 
     def recording_timing(self) -> dict:
         """How late the recorder logged the messages (log time - the publisher's source
@@ -235,6 +246,8 @@ def load_bag(path: str | os.PathLike) -> BagData:
     reader = BagReader(path)
     custom = dict((reader.metadata or {}).get('custom_data') or {})
     setp = {setpoint_topic(j): j for j in JOINTS}
+    stamped = {stamped_setpoint_topic(j): j for j in JOINTS}
+    st_acc = {j: [] for j in JOINTS}
     fld = {field_topic(c): c for c in CLUTCHES}
     cur = {current_topic(c): c for c in CLUTCHES}
     sta = {state_topic(c): c for c in CLUTCHES}
@@ -244,6 +257,7 @@ def load_bag(path: str | os.PathLike) -> BagData:
     f_acc = {c: [] for c in CLUTCHES}
     c_acc = {c: [] for c in CLUTCHES}
     modes = []
+    sim_diag = None
     lags = []
     first, last, counts = None, None, {}
     for m in reader.messages():
@@ -265,6 +279,11 @@ def load_bag(path: str | os.PathLike) -> BagData:
                 stamp = _msg_stamp_ns(msg)
             acc = js if topic == JOINT_STATES else truth if topic == TRUTH else states[sta[topic]]
             acc.add(t, stamp, names, pos, vel, eff)
+        elif topic in stamped:
+            _, names, _, _, eff = cdr.joint_state(m.data)
+            j = stamped[topic]
+            if j in names and len(eff) == len(names):
+                st_acc[j].append((_stamp_ns(m.data), eff[names.index(j)]))
         elif topic in fld:
             try:
                 z = cdr.magnetic_field(m.data)[3]
@@ -282,6 +301,8 @@ def load_bag(path: str | os.PathLike) -> BagData:
         elif topic == DIAGNOSTICS:
             msg = reader.decode(m)
             for st in msg.status:
+                if str(st.name) == 'arm_sim: plant':
+                    sim_diag = {kv.key: kv.value for kv in st.values}
                 if not str(st.name).startswith('torque_controller'):
                     continue
                 for kv in st.values:
@@ -290,6 +311,7 @@ def load_bag(path: str | os.PathLike) -> BagData:
     if first is None:
         raise AnalysisError(f'{path}: the bag holds no messages')
     data = BagData(str(path), custom, int(first), int(last), topic_counts=counts, modes=modes,
+                   sim_diagnostics=sim_diag,
                    log_lag_ms=np.asarray(lags, dtype=np.float64) * 1e-6)
     if js.t:
         data.joint_states = js.build()
@@ -299,7 +321,25 @@ def load_bag(path: str | os.PathLike) -> BagData:
     data.fields = {c: _scalar(a) for c, a in f_acc.items() if a}
     data.currents = {c: _scalar(a) for c, a in c_acc.items() if a}
     data.states = {c: a.build() for c, a in states.items() if a.t}
+    if any(st_acc.values()):
+        _to_stamp_time(data, {j: _scalar(a) for j, a in st_acc.items() if a})
     return data
+
+
+def _to_stamp_time(data: BagData, stamped: dict) -> None:
+    """Simulated time (module doc): stamped messages at their header stamps, the stamped
+    setpoints as the desired torque."""
+    data.time_base = 'stamp'
+    data.setpoints = stamped
+    for nm in [data.joint_states, data.truth, *data.states.values()]:
+        if nm is None:
+            continue
+        o = np.argsort(nm.stamp_ns, kind='stable')
+        nm.t_ns, nm.stamp_ns = nm.stamp_ns[o], nm.stamp_ns[o]
+        nm.position, nm.velocity, nm.effort = nm.position[o], nm.velocity[o], nm.effort[o]
+    for sc in data.fields.values():
+        o = np.argsort(sc.stamp_ns, kind='stable')
+        sc.t_ns, sc.value, sc.stamp_ns = sc.stamp_ns[o], sc.value[o], sc.stamp_ns[o]
 
 
 # ----------------------------------------------------------------------------------- alignment
@@ -470,6 +510,7 @@ class BagAnalysis:
                            'n_samples': jt.n_samples} for j, jt in self.joints.items()},
             'clutches': {c: dict(v) for c, v in self.clutches.items()},
             'recording': self.data.recording_timing(),
+            'time_base': self.data.time_base,
         }
 
 

@@ -53,11 +53,31 @@ def pid_key(scenario_name: str, deployment: str) -> str:
     return f'ros:{scenario_name}' if check(deployment) == 'ros' else scenario_name
 
 
+GAIN_SETS = ('paper', 'realtime')
+
+
+def realtime_adaptive_gains(controller_config=None) -> dict:
+    """The adaptive gains of the realtime gain set (controller.yaml ``arm.realtime_gains``):
+    robust to the host's timing over ROS on wall clocks; the paper set is ``arm.adaptive``."""
+    from ..config import config_path, load_section
+    sec = load_section(controller_config or config_path('controller.yaml')).section('arm') \
+        .section('realtime_gains')
+    return {k: sec.nonneg(k) for k in ADAPTIVE_GAIN_KEYS if sec.has(k)}
+
+
+def pid_key_for(pid_scenario: str, gain_set: str) -> str:
+    """pid_gains.yaml key of the PID gains the node starts with: ``pid_scenario`` as given if it
+    names a deployment (``ros:...``), else the gain set's entry for that scenario."""
+    if ':' in pid_scenario:
+        return pid_scenario
+    if gain_set not in GAIN_SETS:
+        raise ValueError(f'gain_set: must be one of {GAIN_SETS}, got {gain_set!r}')
+    return f'ros:{pid_scenario}' if gain_set == 'realtime' else pid_scenario
+
+
 def ros_adaptive_overrides() -> dict:
-    """The adaptive gains torque_controller.yaml sets (>= 0; -1 = controller.yaml's)."""
-    from ..nodes_config import node_defaults
-    p = node_defaults('torque_controller')
-    return {k: float(p[k]) for k in ADAPTIVE_GAIN_KEYS if float(p[k]) >= 0}
+    """The realtime gain set (what the ROS deployment's twin runs)."""
+    return realtime_adaptive_gains()
 
 
 def controller_params_for(cp, deployment: str):

@@ -1,29 +1,36 @@
 """arm_sim: the simulated 2-DOF MR-clutch arm as ROS 2 hardware (thin shell over model.ArmPlant).
 
-Publishes at ``rate_hz`` (1 kHz):
+Publishes, every step (1 kHz of simulated time):
   /mr_arm/clutch/<clutch>/field   sensor_msgs/MagneticField  Hall reading, T (z = gap axis)
   /joint_states                   sensor_msgs/JointState     joint1, joint2: position rad, velocity
                                                              rad/s, effort = load cell N*m;
                                                              motor: position, velocity (effort NaN)
   /mr_arm/ground_truth/effort     sensor_msgs/JointState     simulation ground truth (evaluation only):
                                                              true joint and clutch torques, N*m
-  /diagnostics                    diagnostic_msgs/DiagnosticArray, 1 Hz
+  /clock                          rosgraph_msgs/Clock        simulated time (``timing: lockstep``)
+  /diagnostics                    diagnostic_msgs/DiagnosticArray, 1 Hz (wall clock)
 Subscribes:
   /mr_arm/clutch/<clutch>/current_command  std_msgs/Float64  coil current, A. Non-finite: refused and
-      counted; outside the amplifier's range: clipped and counted; none for ``command_timeout_s``:
-      that coil goes to 0 A (as a hardware interface's command timeout would).
+      counted; outside the amplifier's range: clipped and counted.
+
+``timing``: ``realtime`` steps on the wall clock (hardware-like; a clutch with no command for
+``command_timeout_s`` gets 0 A). ``lockstep`` owns the simulated clock and waits for every
+clutch's answer to each step before integrating it (timing/lockstep.py); a joint whose answers do
+not come within ``lockstep_timeout_s`` (wall clock) steps on with all its clutches at 0 A, with
+ERROR on /diagnostics until its commands return.
 """
 from __future__ import annotations
 
 import dataclasses
 import math
 import time
-from collections import deque
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState, MagneticField
 from std_msgs.msg import Float64
 from builtin_interfaces.msg import Time as TimeMsg
@@ -32,16 +39,14 @@ from mr_actuator_ros import cdr
 from mr_actuator_ros.config import ConfigError
 from mr_actuator_ros.model import CLUTCHES, ArmPlant, load_plant_params
 from mr_actuator_ros.nodes.common import declare_from_yaml, run, status
+from mr_actuator_ros.timing import CatchUp, CommandLatch, StepBarrier, burst_stamps_ns, step_stamp_ns
 
 SENSOR_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-# Publishers keep 1 s of samples at 1 kHz: a reliable reader that missed samples (a recorder
-# whose receivers stalled, its transport buffer overflowing) gets them repaired from this
-# history. Measured with test_record_sigint_counts_and_decoding (3000 samples per topic, a
-# second participant joining mid-run): depth 10 lost 230 for good; 100 lost ~145 per topic in
-# 1 run of 3 (a ~0.25 s stall of reception when the participant joins, with the receivers at
-# SCHED_FIFO too); 500 lost 32 in 1 of 7; 1000 lost none in 6.
+# 1 s of samples at 1 kHz: a reliable reader that stalled gets them repaired (docs/measurements.md)
 PUB_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 TRUTH_NAMES = ['joint1', 'joint2'] + [f'{c}_clutch' for c in CLUTCHES]
+JOINT_OF_CLUTCH = [0, 0, 1]            # joint1_pos, joint1_neg -> joint 1; joint2 -> joint 2
+TIMINGS = ('realtime', 'lockstep')
 
 
 class ArmSim(Node):
@@ -50,20 +55,27 @@ class ArmSim(Node):
         p = declare_from_yaml(self, 'arm_sim.yaml')
         if p['mode'] not in ('blocked', 'free'):
             raise ConfigError(f"arm_sim: parameter mode: must be 'blocked' or 'free', got {p['mode']!r}")
-        if not p['rate_hz'] > 0 or not p['command_timeout_s'] > 0:
-            raise ConfigError('arm_sim: rate_hz and command_timeout_s must be > 0')
+        if p['timing'] not in TIMINGS:
+            raise ConfigError(f"arm_sim: parameter timing: must be one of {TIMINGS}, got {p['timing']!r}")
+        for key in ('rate_hz', 'command_timeout_s', 'lockstep_timeout_s'):
+            if not (math.isfinite(p[key]) and p[key] > 0):
+                raise ConfigError(f'arm_sim: parameter {key}: must be > 0, got {p[key]}')
+        for key in ('real_time_factor', 'end_time_s'):
+            if not (math.isfinite(p[key]) and p[key] >= 0):
+                raise ConfigError(f'arm_sim: parameter {key}: must be >= 0, got {p[key]}')
         params = load_plant_params(p['plant_config'] or None)
         arm = params.arm
         if p['motor_speed_rad_s'] != 0.0:
             arm = dataclasses.replace(arm, motor_speed_rad_s=float(p['motor_speed_rad_s']))
         self.dt_s = 1.0 / float(p['rate_hz'])
+        self.dt_ns = round(self.dt_s * 1e9)
         if abs(self.dt_s - arm.dt_s) > 1e-12:
             arm = dataclasses.replace(arm, dt_s=self.dt_s)
         self.plant = ArmPlant(arm, n=1, seed=int(p['seed']), mode=p['mode'])
         self.limits_a = np.array([c.current_limit_a for c in arm.clutches])
         self.timeout_s = float(p['command_timeout_s'])
-        self.max_catch_up = max(1, int(p['max_catch_up_steps']))
         self.publish_truth = bool(p['publish_ground_truth'])
+        self.lockstep = p['timing'] == 'lockstep'
 
         n = len(CLUTCHES)
         self.command_a = np.zeros((1, n))
@@ -72,19 +84,15 @@ class ArmSim(Node):
         self.clipped = [0] * n
         self.timeouts = [0] * n
         self.timed_out = [True] * n
-        self.overruns = 0
-        self.steps = 0
-        self.pending = [deque(maxlen=8) for _ in CLUTCHES]   # (receive time s, command A)
-        self.phase_c, self.phase_s = 1.0, 0.0
 
         self.field_pubs = [self.create_publisher(MagneticField, f'/mr_arm/clutch/{c}/field',
                                                  PUB_QOS) for c in CLUTCHES]
         self.js_pub = self.create_publisher(JointState, '/joint_states', PUB_QOS)
         self.truth_pub = self.create_publisher(JointState, '/mr_arm/ground_truth/effort', PUB_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        for k, c in enumerate(CLUTCHES):
-            self.create_subscription(Float64, f'/mr_arm/clutch/{c}/current_command',
-                                     self._command_cb(k), SENSOR_QOS, raw=True)
+        self.cmd_subs = [self.create_subscription(Float64, f'/mr_arm/clutch/{c}/current_command',
+                                                  self._command_cb(k), SENSOR_QOS, raw=True)
+                         for k, c in enumerate(CLUTCHES)]
 
         self.field_msgs = []
         sigma = self.plant.hall_noise_std_t()
@@ -96,15 +104,34 @@ class ArmSim(Node):
             self.field_msgs.append(m)
         self.js = JointState(name=['joint1', 'joint2', 'motor'])
         self.truth = JointState(name=TRUTH_NAMES)
-
         self.stamp = TimeMsg()
         self.t0_wall = time.monotonic()
-        self.last_stamp_ns = 0                 # the last sample's stamp, ns (system clock)
-        self.create_timer(self.dt_s, self._tick)
-        self.create_timer(1.0, self._diagnostics)
-        self.get_logger().info(f"arm_sim: mode={p['mode']} rate={p['rate_hz']:g} Hz "
-                               f'motor={arm.motor_speed_rad_s:g} rad/s seed={p["seed"]}')
+        self.last_stamp_ns = 0                 # the last sample's stamp, ns
+        wall = Clock(clock_type=ClockType.STEADY_TIME)
+        if self.lockstep:
+            self.clock_pub = self.create_publisher(ClockMsg, '/clock', 10)
+            self.clock_msg = ClockMsg()
+            self.barrier = StepBarrier(JOINT_OF_CLUTCH, float(p['lockstep_timeout_s']))
+            self.rtf = float(p['real_time_factor'])
+            self.end_step = round(float(p['end_time_s']) / self.dt_s) if p['end_time_s'] > 0 else None
+            self.wait_subs = int(p['wait_for_subscribers'])
+            self.k = -1                        # the step whose samples are out (-1: not started)
+            self.finished = False
+            self.ready_since = None
+            self.passive = CatchUp(self.dt_s, max_steps=10)   # stepping while no joint answers
+            self._start_timer = self.create_timer(0.02, self._lockstep_start, clock=wall)
+            self.create_timer(0.01, self._lockstep_watchdog, clock=wall)
+        else:
+            self.catch_up = CatchUp(self.dt_s, max_steps=int(p['max_catch_up_steps']),
+                                    t0_s=self.t0_wall)
+            self.latch = CommandLatch(n, self.dt_s, self.t0_wall)
+            self.create_timer(self.dt_s, self._tick)
+        self.create_timer(1.0, self._diagnostics, clock=wall)
+        self.get_logger().info(f"arm_sim: mode={p['mode']} timing={p['timing']} "
+                               f"rate={p['rate_hz']:g} Hz motor={arm.motor_speed_rad_s:g} rad/s "
+                               f"seed={p['seed']}")
 
+    # ------------------------------------------------------------------ commands
     def _command_cb(self, k: int):
         limit = self.limits_a[k]
         clutch = CLUTCHES[k]
@@ -115,34 +142,89 @@ class ArmSim(Node):
                 self.refused[k] += 1
                 self.get_logger().warn(f'{clutch}: refused non-finite current command {value}',
                                        throttle_duration_sec=1.0)
-                return
-            if abs(value) > limit:
+                if not self.lockstep:
+                    return
+                value = 0.0          # lockstep: the step is answered, with the safe current
+            elif abs(value) > limit:
                 self.clipped[k] += 1
                 value = math.copysign(limit, value)
             now = time.monotonic()
-            self.pending[k].append((now, value))
             self.last_command_s[k] = now
             self.timed_out[k] = False
-            # arrival phase within the step period, averaged on the unit circle
-            ph = 2.0 * math.pi * ((now - self.t0_wall) % self.dt_s) / self.dt_s
-            self.phase_c += 0.01 * (math.cos(ph) - self.phase_c)
-            self.phase_s += 0.01 * (math.sin(ph) - self.phase_s)
+            if self.lockstep:
+                if self.k >= 0 and not self.finished:
+                    if self.barrier.receive(k, value) and self.barrier.ready():
+                        self._advance()
+            else:
+                self.latch.receive(k, value, now)
         return cb
 
-    def _latch_commands(self, now: float):
-        """Take, per clutch, the newest command that arrived before the latch point: half a
-        period away from where commands usually arrive. Commands of a free-running controller
-        then act from a consistent step (no random 0/1-sample slips, which would inject
-        torque noise into the 88 Hz load-cell mode); where the answers arrive in the period
-        decides whether that is the same step or the next, for the whole run."""
-        arrival = math.atan2(self.phase_s, self.phase_c) / (2.0 * math.pi) * self.dt_s
-        latch_phase = (arrival + 0.5 * self.dt_s) % self.dt_s
-        now_phase = (now - self.t0_wall) % self.dt_s
-        latch = now - ((now_phase - latch_phase) % self.dt_s)
-        for k, q in enumerate(self.pending):
-            while q and q[0][0] <= latch:
-                self.command_a[0, k] = q.popleft()[1]
+    # ------------------------------------------------------------------ lockstep
+    def _lockstep_start(self):
+        """Step 0 goes out once every sample topic has ``wait_for_subscribers`` subscribers and
+        every command topic a publisher, steadily for 0.3 s (both ends of each match settled)."""
+        ok = all(pub.get_subscription_count() >= self.wait_subs
+                 for pub in self.field_pubs + [self.js_pub]) and \
+            all(sub.get_publisher_count() >= 1 for sub in self.cmd_subs)
+        now = time.monotonic()
+        if not ok:
+            self.ready_since = None
+            return
+        if self.ready_since is None:
+            self.ready_since = now
+            return
+        if now - self.ready_since < 0.3:
+            return
+        self._start_timer.cancel()
+        self.wall_start = now
+        self.get_logger().info('arm_sim: lockstep started (t = 0)')
+        self.k = 0
+        self._publish_step()
 
+    def _publish_step(self):
+        stamp_ns = step_stamp_ns(self.k, self.dt_ns)
+        self._publish(stamp_ns)
+        self.clock_msg.clock = self.stamp
+        self.clock_pub.publish(self.clock_msg)
+        for j in self.barrier.begin(self.k, time.monotonic()):
+            self.get_logger().info(f'joint{j + 1}: commands are back, lockstep re-armed')
+
+    def _advance(self):
+        """Apply the answers to step k over [t_k, t_k+1), integrate, publish step k+1."""
+        self.command_a[0, :] = self.barrier.commands()
+        self.plant.step(self.command_a)
+        self.k += 1
+        if self.end_step is not None and self.k >= self.end_step:
+            self.finished = True
+            self.get_logger().info(f'arm_sim: end_time_s reached at step {self.k}: '
+                                   'simulation stopped')
+            return
+        if self.rtf > 0:
+            ahead = self.wall_start + self.k * self.dt_s / self.rtf - time.monotonic()
+            if ahead > 0:
+                time.sleep(ahead)
+        self._publish_step()
+
+    def _lockstep_watchdog(self):
+        if self.k < 0 or self.finished:
+            return
+        for j in self.barrier.check_timeout(time.monotonic()):
+            self.get_logger().error(f'joint{j + 1}: no current command for '
+                                    f'{self.barrier.timeout_s:g} s (lockstep_timeout_s): its '
+                                    'clutches at 0 A, the simulation steps on')
+        if self.barrier.ready():
+            if all(self.barrier.faulted):
+                # nobody answers: step on at the wall clock's pace, a passive arm
+                for _ in range(self.passive.due(time.monotonic())):
+                    if self.finished:
+                        break
+                    self._advance()
+            else:
+                self._advance()
+        else:
+            self.passive.t0_s, self.passive.done = None, 0
+
+    # ------------------------------------------------------------------ realtime
     def _tick(self):
         now = time.monotonic()
         for k in range(len(CLUTCHES)):
@@ -151,31 +233,18 @@ class ArmSim(Node):
                 self.timeouts[k] += 1
                 self.get_logger().warn(f'{CLUTCHES[k]}: no current command for '
                                        f'{self.timeout_s:g} s, coil current set to 0 A')
-        self._latch_commands(now)
+        self.latch.latch(now, self.command_a[0])
         for k in range(len(CLUTCHES)):
             if self.timed_out[k]:
                 self.command_a[0, k] = 0.0
-        # Stay on wall-clock time: take the steps that are due (the arm does not wait for us).
-        due = int((now - self.t0_wall) / self.dt_s) - self.steps
-        if due > self.max_catch_up:
-            self.overruns += 1
-            self.steps += due - self.max_catch_up
-            due = self.max_catch_up
-        # Every step is one sample of the sensors, published with the step's own time: a late
-        # callback delivers the samples it owes as a burst, as a late driver would, and the
-        # streams (and bags) keep their 1 kHz content.
-        due = max(1, due)
-        now_ns = time.time_ns()
-        dt_ns = round(self.dt_s * 1e9)
-        for i in range(due):
+        # every due step is one sample, stamped with its own time: a late callback delivers a burst
+        due = self.catch_up.due(now)
+        for stamp_ns in burst_stamps_ns(time.time_ns(), due, self.dt_ns, self.last_stamp_ns):
             self.plant.step(self.command_a)
-            self.steps += 1
-            # the sample's time on the system clock: the steps of a burst spread back over the
-            # periods they stand for, never before the previous sample (strictly increasing)
-            stamp_ns = max(now_ns - (due - 1 - i) * dt_ns, self.last_stamp_ns + 1000)
             self.last_stamp_ns = stamp_ns
             self._publish(stamp_ns)
 
+    # ------------------------------------------------------------------ publishing
     def _publish(self, stamp_ns: int):
         stamp = self.stamp
         stamp.sec, stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
@@ -200,19 +269,42 @@ class ArmSim(Node):
                 [float(x) for x in t.clutch_torque_nm[0]]
             self.truth_pub.publish(self.truth)
 
+    # ------------------------------------------------------------------ diagnostics
     def _diagnostics(self):
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
-        sim_rt = self.steps * self.dt_s / max(time.monotonic() - self.t0_wall, 1e-9)
-        level = DiagnosticStatus.WARN if self.overruns else DiagnosticStatus.OK
-        arr.status.append(status('arm_sim: plant', 'arm_sim', level,
-                                 'overruns' if self.overruns else 'OK',
-                                 {'steps': self.steps, 'real_time_factor': sim_rt,
-                                  'overruns': self.overruns,
-                                  'scheduling': getattr(self, 'scheduling', 'SCHED_OTHER')}))
+        wall = max(time.monotonic() - self.t0_wall, 1e-9)
+        values = {'scheduling': getattr(self, 'scheduling', 'SCHED_OTHER')}
+        if self.lockstep:
+            b = self.barrier
+            steps = max(self.k, 0)
+            started = getattr(self, 'wall_start', None)
+            values.update({'timing': 'lockstep', 'steps': steps, 'sim_time_s': steps * self.dt_s,
+                           'real_time_factor': (steps * self.dt_s / max(time.monotonic() - started, 1e-9)
+                                                if started is not None else 0.0),
+                           'lockstep_faults': b.faults, 'lockstep_fault_steps': b.fault_steps,
+                           'commands_ignored': b.ignored, 'extra_commands': b.extra,
+                           'finished': self.finished})
+            if b.any_faulted:
+                level = DiagnosticStatus.ERROR
+                text = 'lockstep timeout: ' + ', '.join(
+                    f'joint{j + 1}' for j, f in enumerate(b.faulted) if f) + ' at 0 A'
+            elif self.k < 0:
+                level, text = DiagnosticStatus.OK, 'waiting for subscribers and the controller'
+            else:
+                level, text = DiagnosticStatus.OK, 'finished' if self.finished else 'OK'
+        else:
+            c = self.catch_up
+            values.update({'timing': 'realtime', 'steps': c.done, 'real_time_factor': c.done * self.dt_s / wall,
+                           'overruns': c.overruns})
+            level = DiagnosticStatus.WARN if c.overruns else DiagnosticStatus.OK
+            text = 'overruns' if c.overruns else 'OK'
+        arr.status.append(status('arm_sim: plant', 'arm_sim', level, text, values))
         for k, c in enumerate(CLUTCHES):
-            lvl = DiagnosticStatus.WARN if (self.timed_out[k] or self.refused[k]) else DiagnosticStatus.OK
-            msg = 'command timeout: coil at 0 A' if self.timed_out[k] else 'OK'
+            timed_out = (self.barrier.faulted[JOINT_OF_CLUTCH[k]] if self.lockstep
+                         else self.timed_out[k])
+            lvl = DiagnosticStatus.WARN if (timed_out or self.refused[k]) else DiagnosticStatus.OK
+            msg = 'command timeout: coil at 0 A' if timed_out else 'OK'
             arr.status.append(status(f'arm_sim: clutch {c}', c, lvl, msg,
                                      {'command_a': float(self.command_a[0, k]),
                                       'refused_non_finite': self.refused[k],

@@ -47,7 +47,8 @@ Each matching topic gets a raw subscription (``raw=True``: the CDR bytes as they
 deserialized) whose reliability/durability are adapted to what its publishers offer, as
 rosbag2 does (:func:`mr_actuator_ros.bag.qos.adapt_request_to_offers`); the offered profiles
 are stored in the bag. The callback only stamps and enqueues; a writer thread does all disk
-I/O. Times: log_time = message_info ``received_timestamp`` (the DDS reception time, system
+I/O. Times (``use_sim_time`` true: log_time = the simulated clock at the take, as
+``ros2 bag record --use-sim-time``; otherwise): log_time = message_info ``received_timestamp`` (the DDS reception time, system
 clock: the receive time rosbag2 logs, unaffected by how late the sample is taken; ``time.time_ns()``
 at the take where the info is missing), publish_time = message_info ``source_timestamp``, sequence = message_info
 ``publication_sequence_number``.
@@ -68,6 +69,7 @@ from typing import Any
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -159,8 +161,9 @@ class BagRecorder(Node):
         self._last = {'dropped': 0, 'lost': 0}
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.discover()
-        self.create_timer(disc_s, self.discover)
-        self.create_timer(1.0, self.publish_diagnostics)
+        wall = Clock(clock_type=ClockType.STEADY_TIME)     # also with use_sim_time
+        self.create_timer(disc_s, self.discover, clock=wall)
+        self.create_timer(1.0, self.publish_diagnostics, clock=wall)
         self.get_logger().info(
             f'recording {self.selectors} into {self.output} (compression {compression}, '
             f'chunks <= {chunk_s} s, executor {self.executor_kind})')
@@ -217,6 +220,15 @@ class BagRecorder(Node):
     def _callback(self, name: str) -> Any:
         put = self.bag.put
         now = time.time_ns
+        if self.get_parameter('use_sim_time').value:
+            # simulated time, as `ros2 bag record --use-sim-time`: log time = the node's ROS clock
+            # (/clock) at the take; the publish time is a wall-clock stamp, so it is not kept
+            clock = self.get_clock()
+
+            def cb(data: bytes, info: dict | None = None) -> None:
+                t = clock.now().nanoseconds
+                put(name, t, data, t, (info or {}).get('publication_sequence_number') or 0)
+            return cb
         if self.executor_kind == 'events':
             def cb(data: bytes) -> None:
                 t = now()
@@ -342,11 +354,13 @@ def main(args: list[str] | None = None) -> int:
         if node.executor_kind == 'poll':
             period = node.poll_period_s
             next_spin = 0.0
+            # with use_sim_time /clock is taken every poll: the log times follow it closely
+            spin_s = 0.0 if node.get_parameter('use_sim_time').value else 0.01
             while rclpy.ok():
                 t = time.monotonic()
                 node.poll_once()
-                if t >= next_spin:         # timers (discovery, diagnostics); the callbacks
-                    next_spin = t + 0.01   # it may run are the same as poll_once's
+                if t >= next_spin:         # timers (discovery, diagnostics), /clock; the
+                    next_spin = t + spin_s # callbacks it may run are the same as poll_once's
                     executor.spin_once(timeout_sec=0.0)
                 left = period - (time.monotonic() - t)
                 if left > 0:

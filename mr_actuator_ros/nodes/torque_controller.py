@@ -14,6 +14,15 @@ Publishes:
   /diagnostics                              per loop: rate, period jitter, field age, saturation
 Service: ~/reset_adaptation (std_srvs/Trigger): adapted parameters back to their priors.
 
+Timing. With ``use_sim_time`` false (realtime) a 1 kHz wall-clock timer ticks the loops. With
+``use_sim_time`` true (arm_sim ``timing: lockstep``) the loops run on simulated time: one control
+sample per simulation step, taken as soon as that step's samples are all in, and the setpoint of
+that step where a stamped stream gives one (``/mr_arm/<joint>/torque_setpoint_stamped``,
+sensor_msgs/JointState, effort = N*m at the header's stamp); a Float64 setpoint applies from the
+next step. This is what a sim-time timer does, without the race between ``/clock`` and the
+samples on other topics (timing/lockstep.py). A wall-clock watchdog (``sim_watchdog_timeout_s``)
+gives ERROR and 0 A when the simulation stops answering.
+
 One timer serves the three loops in a fixed order (joint1_pos, joint1_neg, joint2): the loops
 share one batched kernel call, one sample of every sensor, and a third of the timer callbacks of
 a timer-per-loop layout (README: measured figures).
@@ -26,8 +35,10 @@ import time
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import SetParametersResult
+from builtin_interfaces.msg import Time as TimeMsg
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState, MagneticField
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
@@ -37,11 +48,16 @@ from mr_actuator_ros.config import ConfigError
 from mr_actuator_ros.control import load_controller_params, load_pid_gains
 from mr_actuator_ros.control.arm_loop import MODES, ArmTorqueLoop
 from mr_actuator_ros.control.setpoint_stream import SetpointStream
+from mr_actuator_ros.experiments.deployment import GAIN_SETS, pid_key_for, realtime_adaptive_gains
 from mr_actuator_ros.loop_stats import LoopStats
 from mr_actuator_ros.model import CLUTCHES, load_plant_params
 from mr_actuator_ros.nodes.common import declare_from_yaml, run, status
+from mr_actuator_ros.timing import CatchUp, SampleSetBarrier, StaleHold
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+# stamped setpoints are published ahead of the simulation; a late subscriber gets them too
+STAMPED_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 PUB_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)  # as arm_sim's: 1 s of repair
 ADAPTIVE_GAINS = ('a_per_s', 'nu', 'kappa')
 PID_GAINS = ('kp_a_per_nm', 'ki_a_per_nm_s', 'kd_a_s_per_nm')
@@ -57,28 +73,36 @@ class TorqueController(Node):
         for key in ('control_rate_hz', 'field_timeout_s'):
             if not (math.isfinite(p[key]) and p[key] > 0):
                 raise ConfigError(f'torque_controller: {key} must be > 0, got {p[key]}')
+        self.sim_time = bool(self.get_parameter('use_sim_time').value)
+        if p['gain_set'] == '':
+            p['gain_set'] = 'paper' if self.sim_time else 'realtime'
+        if p['gain_set'] not in GAIN_SETS:
+            raise ConfigError(f"torque_controller: gain_set must be one of {GAIN_SETS} or '', "
+                              f"got {p['gain_set']!r}")
+        if not (math.isfinite(p['sim_watchdog_timeout_s']) and p['sim_watchdog_timeout_s'] > 0):
+            raise ConfigError('torque_controller: sim_watchdog_timeout_s must be > 0, got '
+                              f"{p['sim_watchdog_timeout_s']}")
         self.dt_s = 1.0 / p['control_rate_hz']
         self.arm = load_plant_params(p['plant_config'] or None).arm
         self.ctrl = load_controller_params(p['controller_config'] or None, plant='arm')
         self.loop = self._make_loop(p['mode'])
+        self._warm_up()
         self.field_timeout_s = float(p['field_timeout_s'])
         self.setpoint_timeout_s = float(p['setpoint_timeout_s'])
         self.divider = max(1, int(p['state_publish_divider']))
 
         nc = len(CLUTCHES)
         self.field_t = np.zeros((1, nc))
-        self.field_rx_s = [-math.inf] * nc
         self.field_stamp_s = [-math.inf] * nc   # the sample's header stamp (system clock), s
         self.slip = np.zeros((1, nc))
         self.load_cell = np.zeros((1, 2))
         self.setpoint = np.zeros((1, 2))       # the last control sample's joint setpoints, N*m
         self.setpoint_now = np.zeros((1, 2))   # the stream sampled at this callback, N*m
-        self.max_catch_up = max(1, int(p['max_catch_up_steps']))
-        self.t_start = None                    # monotonic time of control sample 0, s
+        # realtime: samples due on the wall clock (sample 0 at the first tick), stale-field hold
+        self.catch_up = CatchUp(self.dt_s, max_steps=int(p['max_catch_up_steps']), lead=1)
+        self.stale_hold = StaleHold(nc, self.field_timeout_s)
         self.samples = 0                       # control samples taken (callbacks + catch-up)
         self.caught_up = 0                     # samples taken late, in a later callback
-        self.overruns = 0                      # callbacks that found > max_catch_up samples due
-        self.dropped_samples = 0               # samples given up on in those
         self._last_diag = (time.monotonic(), 0)
         self.setpoint_rx_s = [-math.inf, -math.inf]
         self.stream = SetpointStream(2)   # jitter-free resampling of setpoint streams at the ticks
@@ -89,17 +113,16 @@ class TorqueController(Node):
         self.lc_stream = SetpointStream(2, step_nm=1e3, max_extrapolation_s=1.0 / p['control_rate_hz'])
         self.refused_setpoints = 0
         self.js_index = None
-        self.stale = [True] * nc
         self.hold = np.zeros((1, nc), dtype=bool)
         self.ticks = 0
         self.stats = [LoopStats() for _ in CLUTCHES]
 
-        for k, c in enumerate(CLUTCHES):
-            self.create_subscription(MagneticField, f'/mr_arm/clutch/{c}/field', self._field_cb(k), QOS, raw=True)
-        self.create_subscription(JointState, '/joint_states', self._js_cb, QOS, raw=True)
-        for j, joint in enumerate(('joint1', 'joint2')):
-            self.create_subscription(Float64, f'/mr_arm/{joint}/torque_setpoint',
-                                     self._setpoint_cb(j), QOS, raw=True)
+        # lockstep (use_sim_time): the sample-set barrier; sources 0-2 the fields, 3 /joint_states
+        self.barrier = SampleSetBarrier(nc + 1, 2)
+        self.held_nm = [0.0, 0.0]               # Float64 setpoints, applied from the next step
+        self.last_sample_s = None               # wall time of the newest sample (watchdog), s
+        self.watchdog_tripped = False
+        self.watchdog_s = float(p['sim_watchdog_timeout_s'])
         self.cmd_pubs = [self.create_publisher(Float64, f'/mr_arm/clutch/{c}/current_command',
                                                PUB_QOS) for c in CLUTCHES]
         self.state_pubs = [self.create_publisher(JointState, f'/mr_arm/clutch/{c}/controller_state',
@@ -112,27 +135,45 @@ class TorqueController(Node):
         self.state_msgs = [JointState(name=list(self.state_names)) for _ in CLUTCHES]
         self.create_service(Trigger, '~/reset_adaptation', self._reset_cb)
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        self._warm_up()
-        self.create_timer(self.dt_s, self._tick)
-        self.create_timer(1.0, self._diagnostics)
-        self.get_logger().info(f"torque_controller: mode={p['mode']} at {p['control_rate_hz']:g} Hz")
+        # subscriptions last: a simulator waiting for this node starts once the loops are warm
+        for k, c in enumerate(CLUTCHES):
+            self.create_subscription(MagneticField, f'/mr_arm/clutch/{c}/field', self._field_cb(k), QOS, raw=True)
+        self.create_subscription(JointState, '/joint_states', self._js_cb, QOS, raw=True)
+        for j, joint in enumerate(('joint1', 'joint2')):
+            self.create_subscription(Float64, f'/mr_arm/{joint}/torque_setpoint',
+                                     self._setpoint_cb(j), QOS, raw=True)
+            if self.sim_time:
+                self.create_subscription(JointState, f'/mr_arm/{joint}/torque_setpoint_stamped',
+                                         self._stamped_setpoint_cb(j), STAMPED_QOS, raw=True)
+        wall = Clock(clock_type=ClockType.STEADY_TIME)
+        if self.sim_time:
+            self.create_timer(0.1, self._watchdog, clock=wall)
+        else:
+            self.create_timer(self.dt_s, self._tick)
+        self.create_timer(1.0, self._diagnostics, clock=wall)
+        self.get_logger().info(f"torque_controller: mode={p['mode']} gains={p['gain_set']} "
+                               f"{'on simulated time (lockstep)' if self.sim_time else 'at ' + format(p['control_rate_hz'], 'g') + ' Hz'}")
 
     # ------------------------------------------------------------------ construction, parameters
     def _make_loop(self, mode: str) -> ArmTorqueLoop:
         gains = None
         if mode == 'pid':
-            gains = load_pid_gains(self.p['pid_scenario'], self.p['pid_gains_file'] or None)
+            gains = load_pid_gains(pid_key_for(self.p['pid_scenario'], self.p['gain_set']),
+                                   self.p['pid_gains_file'] or None)
         loop = ArmTorqueLoop(mode, self.arm, self.ctrl, self.dt_s, n=1, pid_gains=gains)
-        overrides = {k: self.p[k] for k in ADAPTIVE_GAINS + PID_GAINS if self.p[k] >= 0}
+        overrides = realtime_adaptive_gains(self.p['controller_config'] or None) \
+            if self.p['gain_set'] == 'realtime' else {}
+        overrides.update({k: self.p[k] for k in ADAPTIVE_GAINS + PID_GAINS if self.p[k] >= 0})
         loop.set_gains(**{k: v for k, v in overrides.items()
                           if k in (ADAPTIVE_GAINS if mode == 'adaptive' else PID_GAINS)})
         return loop
 
     def _warm_up(self):
-        """Compile the numba kernels before the first tick (a cold first call takes ~1 s),
-        then start from a clean state."""
-        self.loop.step(self.setpoint, self.field_t, self.slip, self.load_cell, hold=self.hold)
-        self.loop.reset()
+        """Compile the numba kernels before the first tick (a cold first call takes ~1 s), then
+        start from a fresh loop (exactly the state the offline runner starts from)."""
+        z = np.zeros((1, len(CLUTCHES)))
+        self.loop.step(np.zeros((1, 2)), z, z, np.zeros((1, 2)), hold=z.astype(bool))
+        self.loop = self._make_loop(self.loop.mode)
 
     def _on_set_parameters(self, params) -> SetParametersResult:
         changes = {}
@@ -150,7 +191,8 @@ class TorqueController(Node):
                 if value not in MODES:
                     return SetParametersResult(successful=False,
                                                reason=f'mode: must be one of {MODES}, got {value!r}')
-            elif name in ('control_rate_hz', 'plant_config', 'controller_config', 'thread_priority'):
+            elif name in ('control_rate_hz', 'plant_config', 'controller_config', 'thread_priority',
+                          'gain_set', 'sim_watchdog_timeout_s', 'use_sim_time'):
                 return SetParametersResult(successful=False,
                                            reason=f'{name}: set at start-up only (restart the node)')
         for prm in params:
@@ -178,8 +220,11 @@ class TorqueController(Node):
             stamp, _, _, z = cdr.magnetic_field(raw)
             if math.isfinite(z):
                 self.field_t[0, k] = z
-                self.field_rx_s[k] = time.monotonic()
+                self.stale_hold.receive(k, time.monotonic())
                 self.field_stamp_s[k] = stamp
+                if self.sim_time:
+                    self.barrier.sample(k, cdr.stamp_ns(raw))
+                    self._lockstep_tick()
         return cb
 
     def _js_cb(self, raw: bytes):
@@ -199,7 +244,14 @@ class TorqueController(Node):
         self.slip[0, 0] = wm - q1
         self.slip[0, 1] = wm + q1
         self.slip[0, 2] = wm - q2
-        if len(eff) > max(i1, i2):
+        if self.sim_time:
+            if len(eff) > max(i1, i2):
+                self.load_cell[0, 0] = eff[i1]
+                self.load_cell[0, 1] = eff[i2]
+            self.last_sample_s = time.monotonic()
+            self.barrier.sample(len(CLUTCHES), cdr.stamp_ns(raw))
+            self._lockstep_tick()
+        elif len(eff) > max(i1, i2):
             self.lc_stream.receive(0, eff[i1], stamp)
             self.lc_stream.receive(1, eff[i2], stamp)
 
@@ -216,7 +268,64 @@ class TorqueController(Node):
             now = time.monotonic()
             self.stream.receive(j, value, now)
             self.setpoint_rx_s[j] = now
+            self.held_nm[j] = value
         return cb
+
+    def _stamped_setpoint_cb(self, j: int):
+        joint = ('joint1', 'joint2')[j]
+
+        def cb(raw: bytes):
+            _, names, _, _, eff = cdr.joint_state(raw)
+            value = eff[names.index(joint)] if joint in names and len(eff) == len(names) else \
+                (eff[0] if len(eff) == 1 else math.nan)
+            if not math.isfinite(value):
+                self.refused_setpoints += 1
+                self.get_logger().error(f'{joint}: refused stamped setpoint without a finite '
+                                        f'effort for {joint}: {names} {eff}',
+                                        throttle_duration_sec=1.0)
+                return
+            self.barrier.setpoint(j, cdr.stamp_ns(raw), value)
+            self._lockstep_tick()
+        return cb
+
+    # ------------------------------------------------------------------ lockstep (simulated time)
+    def _lockstep_tick(self):
+        """One control sample once the step's samples (and stamped setpoints) are all in."""
+        s = self.barrier.due()
+        if s is None:
+            return
+        if self.watchdog_tripped:
+            self.watchdog_tripped = False
+            self.get_logger().info('simulation answering again: loops resumed')
+        self.setpoint[0, :] = self.barrier.take(s, self.held_nm)
+        current = self.loop.step(self.setpoint, self.field_t, self.slip, self.load_cell)
+        msg = self.cmd_msg
+        for k, pub in enumerate(self.cmd_pubs):
+            msg.data = float(current[0, k])
+            pub.publish(msg)
+        self.samples += 1
+        self.ticks += 1
+        now = time.monotonic()
+        sat = self.loop.saturated
+        for k, st in enumerate(self.stats):
+            st.tick(now, 0.0, bool(sat[0, k]))
+        if self.ticks % self.divider == 0:
+            self._publish_state(current, s)
+
+    def _watchdog(self):
+        """Wall-clock watchdog of the lockstep loop: no sample for ``sim_watchdog_timeout_s``
+        (the simulation died or stopped) -> ERROR and 0 A on every clutch, every 0.1 s."""
+        if self.last_sample_s is None or \
+                time.monotonic() - self.last_sample_s <= self.watchdog_s:
+            return
+        if not self.watchdog_tripped:
+            self.watchdog_tripped = True
+            self.get_logger().error(f'no samples from the simulation for {self.watchdog_s:g} s '
+                                    '(sim_watchdog_timeout_s): commanding 0 A')
+        msg = self.cmd_msg
+        msg.data = 0.0
+        for pub in self.cmd_pubs:
+            pub.publish(msg)
 
     # ------------------------------------------------------------------ the 1 kHz tick
     def _tick(self):
@@ -232,29 +341,19 @@ class TorqueController(Node):
         adaptation's time base -- torque spikes that ring the load-cell mount's 88 Hz mode.
         """
         now = time.monotonic()
-        if self.t_start is None:
-            self.t_start = now
-        due = int((now - self.t_start) / self.dt_s) + 1 - self.samples
-        if due > self.max_catch_up:
-            self.overruns += 1
-            self.dropped_samples += due - self.max_catch_up
-            self.samples += due - self.max_catch_up
-            due = self.max_catch_up
-        due = max(due, 1)
+        due = self.catch_up.due(now)
         for j in (0, 1):
             if self.setpoint_timeout_s > 0 and now - self.setpoint_rx_s[j] > self.setpoint_timeout_s:
                 self.stream.reset(j, 0.0)
             self.setpoint_now[0, j] = self.stream.sample(j, now)
         hold = self.hold
-        for k in range(len(CLUTCHES)):
-            stale = now - self.field_rx_s[k] > self.field_timeout_s
-            if stale and not self.stale[k]:
-                self.get_logger().error(f'{CLUTCHES[k]}: field data stale (> '
-                                        f'{self.field_timeout_s:g} s): commanding 0 A')
-            elif self.stale[k] and not stale:
-                self.get_logger().info(f'{CLUTCHES[k]}: field data fresh again')
-            self.stale[k] = stale
-            hold[0, k] = stale
+        went, back = self.stale_hold.update(now)
+        for k in went:
+            self.get_logger().error(f'{CLUTCHES[k]}: field data stale (> '
+                                    f'{self.stale_hold.timeout_s:g} s): commanding 0 A')
+        for k in back:
+            self.get_logger().info(f'{CLUTCHES[k]}: field data fresh again')
+        hold[0, :] = self.stale_hold.stale
         wall = time.time()
         if self.loop.mode == 'pid':
             self.load_cell[0, 0] = self.lc_stream.sample(0, wall)
@@ -267,7 +366,7 @@ class TorqueController(Node):
                 self.setpoint[:] = prev + (self.setpoint_now - prev) * (i / due)
             current = self.loop.step(self.setpoint, self.field_t, self.slip, self.load_cell,
                                      hold=hold)
-        self.samples += due
+        self.samples = self.catch_up.done
         self.caught_up += due - 1
         msg = self.cmd_msg
         for k, pub in enumerate(self.cmd_pubs):
@@ -282,8 +381,12 @@ class TorqueController(Node):
         if self.ticks % self.divider == 0:
             self._publish_state(current)
 
-    def _publish_state(self, current):
-        stamp = self.get_clock().now().to_msg()
+    def _publish_state(self, current, stamp_ns: int | None = None):
+        if stamp_ns is None:
+            stamp = self.get_clock().now().to_msg()
+        else:
+            sec, nsec = divmod(stamp_ns, 1_000_000_000)
+            stamp = TimeMsg(sec=sec, nanosec=nsec)
         loop = self.loop
         des, est = loop.clutch_des_nm[0], loop.estimate_nm[0]
         v_hat, alpha = loop.parameters
@@ -308,21 +411,26 @@ class TorqueController(Node):
         self._last_diag = (now, self.samples)
         for k, c in enumerate(CLUTCHES):
             s = self.stats[k].summary()
-            if self.stale[k]:
+            if self.sim_time and self.watchdog_tripped:
+                level, text = DiagnosticStatus.ERROR, 'simulation stopped answering: commanding 0 A'
+            elif self.sim_time and self.last_sample_s is None:
+                level, text = DiagnosticStatus.OK, 'waiting for the simulation'
+            elif self.stale_hold.stale[k] and not self.sim_time:
                 level, text = DiagnosticStatus.ERROR, 'field data stale: commanding 0 A'
             elif s.get('saturated_fraction', 0.0) > 0.5:
                 level, text = DiagnosticStatus.WARN, 'current saturated'
             else:
                 level, text = DiagnosticStatus.OK, 'OK'
-            values = {'mode': self.loop.mode}
+            values = {'mode': self.loop.mode, 'gain_set': self.p['gain_set'],
+                      'timing': 'lockstep' if self.sim_time else 'realtime'}
             values.update({key.replace('age_', 'field_age_'): v for key, v in s.items()})
             values['refused_setpoints'] = self.refused_setpoints
             values['scheduling'] = getattr(self, 'scheduling', 'SCHED_OTHER')
             values['control_samples'] = self.samples
             values['sample_rate_hz'] = sample_rate
             values['caught_up_samples'] = self.caught_up
-            values['overruns'] = self.overruns
-            values['dropped_samples'] = self.dropped_samples
+            values['overruns'] = self.catch_up.overruns
+            values['dropped_samples'] = self.catch_up.skipped
             arr.status.append(status(f'torque_controller: loop {c}', c, level, text, values))
         self.diag_pub.publish(arr)
 

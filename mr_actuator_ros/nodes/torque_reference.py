@@ -1,10 +1,15 @@
 """torque_reference: publish one of the core's reference trajectories as a joint torque setpoint.
 
-Publishes std_msgs/Float64 (N*m) on ``/mr_arm/<joint>/torque_setpoint`` at ``rate_hz`` (from a
-thread paced on absolute times), the value
-of the trajectory at the wall-clock time of each sample (t = 0 once ``wait_for_subscribers``
-subscribers are matched: the controller, and a recorder if it should see the start). The
-trajectories are those of
+Realtime (``use_sim_time`` false): std_msgs/Float64 (N*m) on ``/mr_arm/<joint>/torque_setpoint``
+at ``rate_hz`` from a thread paced on absolute times, the trajectory's value at the wall-clock time
+of each sample (t = 0 once ``wait_for_subscribers`` subscribers are matched).
+
+Simulated time (``use_sim_time`` true, arm_sim ``timing: lockstep``): the setpoint is part of the
+step. Each sample goes out stamped with the simulated time it applies at, on
+``/mr_arm/<joint>/torque_setpoint_stamped`` (sensor_msgs/JointState: name = [joint], effort =
+[N*m]), ``lead_steps`` steps ahead of ``/clock`` (transient-local, so a late subscriber gets them
+too): the controller takes, at step k, the setpoint stamped t_k, whatever the processes' timing.
+t = simulated time (t = 0 at the simulation's step 0). The trajectories are those of
 ``mr_actuator_ros.control.trajectories`` (the offline experiments use the same objects).
 """
 from __future__ import annotations
@@ -12,8 +17,10 @@ from __future__ import annotations
 import threading
 import time
 
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from mr_actuator_ros.config import ConfigError, Section
@@ -46,26 +53,71 @@ class TorqueReference(Node):
             raise ConfigError(f"torque_reference: joint must be joint1 or joint2, got {p['joint']!r}")
         if not p['rate_hz'] > 0:
             raise ConfigError('torque_reference: rate_hz must be > 0')
+        if not int(p['lead_steps']) >= 1:
+            raise ConfigError(f"torque_reference: lead_steps must be >= 1, got {p['lead_steps']}")
+        self.joint = p['joint']
         self.trajectory = trajectory_from_parameters(p)
         self.duration_s = float(p['duration_s'])
         self.wait = int(p['wait_for_subscribers'])
-        topic = f"/mr_arm/{p['joint']}/torque_setpoint"
-        self.pub = self.create_publisher(
-            Float64, topic, QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))  # 1 s of repair, as arm_sim
-        self.msg = Float64()
         self.t0 = None
         self.samples = 0
         self.period_s = 1.0 / float(p['rate_hz'])
-        # The stream is published from a thread of its own on absolute times: an executor timer
-        # that starts late drops the period, and gaps are what the controller's prefilter has to
-        # bridge (measured in bags of 10 s runs beside the other nodes: under an executor timer
-        # 218 gaps > 1.5 ms, 21 > 3 ms, max 18 ms; from this thread 83-110, 2-9, max 4-5 ms).
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._stream, name='torque_reference', daemon=True)
-        self._thread.start()
-        self.get_logger().info(f'torque_reference: {self.trajectory} on {topic} at '
-                               f"{p['rate_hz']:g} Hz")
+        self.sim_time = bool(self.get_parameter('use_sim_time').value)
+        if self.sim_time:
+            topic = f"/mr_arm/{p['joint']}/torque_setpoint_stamped"
+            self.pub = self.create_publisher(JointState, topic, QoSProfile(
+                depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                durability=DurabilityPolicy.TRANSIENT_LOCAL))
+            self.msg = JointState(name=[p['joint']])
+            self.period_ns = round(self.period_s * 1e9)
+            self.lead = int(p['lead_steps'])
+            self.next_k = 0                   # the next step to publish a setpoint for
+            self.create_timer(self.period_s, self._sim_stream)   # fires as /clock advances
+            self._start = self.create_timer(0.01, self._sim_start,
+                                            clock=Clock(clock_type=ClockType.STEADY_TIME))
+        else:
+            topic = f"/mr_arm/{p['joint']}/torque_setpoint"
+            self.pub = self.create_publisher(
+                Float64, topic, QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+            self.msg = Float64()
+            # a thread on absolute times: an executor timer that starts late drops the period
+            # (gaps the controller's prefilter has to bridge; docs/measurements.md)
+            self._stop = threading.Event()
+            self._thread = threading.Thread(target=self._stream, name='torque_reference',
+                                            daemon=True)
+            self._thread.start()
+        self.get_logger().info(f'torque_reference: {self.trajectory} on {topic} '
+                               f"({'simulated time' if self.sim_time else format(p['rate_hz'], 'g') + ' Hz'})")
 
+    def _value(self, t: float) -> float:
+        if self.duration_s > 0 and t > self.duration_s:
+            t = self.duration_s
+        return float(self.trajectory(t)[0])
+
+    # ------------------------------------------------------------------ simulated time
+    def _sim_start(self):
+        if self.pub.get_subscription_count() >= self.wait:
+            self._start.cancel()
+            self.t0 = 0.0
+            self.get_logger().info('torque_reference: stamped stream started')
+            self._sim_stream()
+
+    def _sim_stream(self):
+        """Publish the setpoints of every step up to ``lead_steps`` past the clock."""
+        if self.t0 is None:
+            return
+        k_now = self.get_clock().now().nanoseconds // self.period_ns
+        msg = self.msg
+        stamp = msg.header.stamp
+        while self.next_k <= k_now + self.lead:
+            k = self.next_k
+            stamp.sec, stamp.nanosec = divmod(k * self.period_ns, 1_000_000_000)
+            msg.effort = [self._value(k * self.period_s)]
+            self.pub.publish(msg)
+            self.next_k += 1
+            self.samples += 1
+
+    # ------------------------------------------------------------------ realtime
     def _stream(self):
         t_next = time.monotonic()
         while not self._stop.is_set():
@@ -74,10 +126,7 @@ class TorqueReference(Node):
                 self.t0 = now
                 self.get_logger().info('torque_reference: trajectory started (t = 0)')
             if self.t0 is not None:
-                t = now - self.t0
-                if self.duration_s > 0 and t > self.duration_s:
-                    t = self.duration_s
-                self.msg.data = float(self.trajectory(t)[0])
+                self.msg.data = self._value(now - self.t0)
                 self.pub.publish(self.msg)
                 self.samples += 1
             t_next += self.period_s
@@ -88,8 +137,9 @@ class TorqueReference(Node):
                 t_next = time.monotonic()        # fell behind: skip the lost periods, no burst
 
     def close(self):
-        self._stop.set()
-        self._thread.join(1.0)
+        if not self.sim_time:
+            self._stop.set()
+            self._thread.join(1.0)
 
 
 def main(args=None) -> int:

@@ -6,8 +6,13 @@
     mr_arm experiment --offline --sweep-fluid-error 0,0.02,0.04,0.08,0.12 --scenario NAME
                       [--lanes 4] [--out DIR]      (writes DIR/sweep.json and DIR/sweep.png)
 
+    mr_arm experiment --scenario NAME --controller {adaptive,pid} --out DIR
+                      [--timing {lockstep,realtime}] [--real-time-factor F]
+
 --offline runs the closed loop of plant and controller in this process (no ROS), deterministic
-for a seed. The over-ROS path (same command without --offline) is not available yet.
+for a seed. Without --offline the scenario runs over ROS, the installed executables as separate
+processes: in lockstep (simulated time, the paper's platform; the default) or on wall clocks
+(--timing realtime).
 """
 from __future__ import annotations
 
@@ -34,6 +39,13 @@ def build_parser() -> argparse.ArgumentParser:
                         'controller.yaml gains; the default), ros = the ROS deployment (one '
                         'sample of delay, torque_controller.yaml gains, ros: PID gains; the '
                         'offline twin of an over-ROS run)')
+    p.add_argument('--timing', choices=('lockstep', 'realtime'), default='lockstep',
+                   help='over ROS: lockstep = simulated time, arm_sim waits for every step\'s '
+                        'commands (the paper\'s platform and gains; deterministic; the default); '
+                        'realtime = wall clocks (the realtime gain set; depends on the host)')
+    p.add_argument('--real-time-factor', type=float, default=0.0,
+                   help='over ROS in lockstep: 0 = as fast as the loop goes, 1 = no faster '
+                        'than the wall clock')
     p.add_argument('--scenario', help='scenario of config/scenarios.yaml')
     p.add_argument('--controller', choices=('adaptive', 'pid'), default='adaptive')
     p.add_argument('--duration', type=float, default=None, help='override the scenario duration (s)')
@@ -212,13 +224,15 @@ def run_ros(args) -> int:
         print('mr_arm experiment: over ROS needs --scenario NAME and --out DIR '
               '(or --offline for the in-process run)', file=sys.stderr)
         return 2
-    if args.deployment == 'paper':
-        print('mr_arm experiment: an over-ROS run is the ros deployment', file=sys.stderr)
+    if args.deployment is not None:
+        print('mr_arm experiment: --deployment is for --offline (over ROS: --timing lockstep '
+              'is the paper deployment, --timing realtime the ros one)', file=sys.stderr)
         return 2
     from .ros_experiment import run_over_ros
     try:
         summary = run_over_ros(args.scenario, args.controller, args.duration, args.out,
-                               seed=args.seed)
+                               seed=args.seed, timing=args.timing,
+                               real_time_factor=args.real_time_factor)
     except (ConfigError, ValueError, FileExistsError, RuntimeError, TimeoutError) as exc:
         print(f'mr_arm experiment: {exc}', file=sys.stderr)
         return 2

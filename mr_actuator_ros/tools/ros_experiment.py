@@ -23,14 +23,35 @@ CONNECT_TIMEOUT_S = 60.0
 
 
 class _GraphProbe:
-    """An rclpy node on the run's domain that only looks at the graph (no subscriptions)."""
+    """An rclpy node on the run's domain that looks at the graph and, in lockstep, at /clock
+    (best effort, depth 1: it reads the newest simulated time when asked, nothing more)."""
 
-    def __init__(self, domain_id: int):
+    def __init__(self, domain_id: int, clock: bool = False):
         import rclpy
         from rclpy.node import Node
         self.ctx = rclpy.Context()
         self.ctx.init(domain_id=domain_id)
         self.node = Node('mr_arm_experiment', context=self.ctx)
+        self.sim_ns = -1
+        self.executor = None
+        if clock:
+            from rclpy.executors import SingleThreadedExecutor
+            from rclpy.qos import QoSProfile, ReliabilityPolicy
+            from rosgraph_msgs.msg import Clock
+            from mr_actuator_ros import cdr
+
+            def cb(raw: bytes):
+                self.sim_ns = cdr.stamp_ns(raw)   # Clock: one builtin_interfaces/Time
+            self.node.create_subscription(Clock, '/clock', cb, QoSProfile(
+                depth=1, reliability=ReliabilityPolicy.BEST_EFFORT), raw=True)
+            self.executor = SingleThreadedExecutor(context=self.ctx)
+            self.executor.add_node(self.node)
+
+    def sim_time_ns(self) -> int:
+        """The newest /clock seen, int ns (-1 before the first)."""
+        if self.executor is not None:
+            self.executor.spin_once(timeout_sec=0.0)
+        return self.sim_ns
 
     def subscribers(self, topic: str) -> int:
         return self.node.count_subscribers(topic)
@@ -39,6 +60,8 @@ class _GraphProbe:
         return self.node.count_publishers(topic)
 
     def close(self):
+        if self.executor is not None:
+            self.executor.shutdown()
         self.node.destroy_node()
         self.ctx.shutdown()
 
@@ -56,15 +79,27 @@ def _wait(predicate, timeout_s: float, what: str, procs: ProcessSet):
     raise TimeoutError(f'timed out after {timeout_s:g} s waiting for {what}')
 
 
+TIMINGS = ('lockstep', 'realtime')
+# a lockstep run slower than this many wall seconds per simulated second (plus start-up) is
+# reported as stuck rather than waited for
+LOCKSTEP_MAX_WALL_PER_SIM = 20.0
+
+
 def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, out_dir,
                  seed: int = 0, record: bool = True, compression: str = 'none',
-                 controller_params: dict | None = None) -> dict:
+                 controller_params: dict | None = None, timing: str = 'lockstep',
+                 real_time_factor: float = 0.0) -> dict:
     """Run one scenario over ROS; returns the summary dict (also written to summary.json).
-    ``controller_params``: extra torque_controller parameters (e.g. gains to try)."""
+    ``timing``: ``lockstep`` (simulated time: arm_sim owns /clock and waits for the
+    controller's answer to every step; the paper's platform and gains, deterministic) or
+    ``realtime`` (wall clocks; the realtime gain set). ``controller_params``: extra
+    torque_controller parameters (e.g. gains to try)."""
     scenario = get_scenario(scenario_name)
     if scenario.plant != 'arm':
         raise ValueError(f'scenario {scenario_name!r} runs on the {scenario.plant} plant; over ROS '
                          'only the 2-DOF arm (arm_sim) is simulated: use --offline')
+    if timing not in TIMINGS:
+        raise ValueError(f'timing: must be one of {TIMINGS}, got {timing!r}')
     if not record:
         raise ValueError('over ROS the summary is computed from the recorded bag: record must be on')
     duration = float(duration_s or scenario.duration_s)
@@ -77,34 +112,27 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
         raise FileExistsError(f'{bag}: exists; bags are never overwritten (choose another --out)')
     out.mkdir(parents=True, exist_ok=True)
     started = time.time()
+    lockstep = timing == 'lockstep'
+    custom = [f'scenario={scenario_name}', f'controller={controller}', f'seed={seed}',
+              f'duration_s={duration:g}', f'settle_s={scenario.settle_s:g}', f'timing={timing}']
+    j2 = scenario.joint2_reference
+    # the controller holds joint 2 at 0 N*m without a setpoint; anything else is streamed
+    joint2_streamed = not (isinstance(j2, Constant) and j2.value_nm == 0.0)
     with ProcessSet(log_dir=out / 'logs') as procs:
-        probe = _GraphProbe(procs.domain_id)
+        probe = _GraphProbe(procs.domain_id, clock=lockstep)
         try:
-            procs.start('arm_sim', params={'seed': seed, 'mode': 'blocked'})
-            procs.start('torque_controller', params={'mode': controller,
-                                                     'pid_scenario': f'ros:{scenario_name}',
-                                                     **(controller_params or {})})
-            procs.start('bag_recorder', params={
-                'output': str(bag), 'compression': compression,
-                'custom_data': [f'scenario={scenario_name}', f'controller={controller}',
-                                f'seed={seed}', f'duration_s={duration:g}',
-                                f'settle_s={scenario.settle_s:g}']})
-            _wait(lambda: probe.subscribers('/joint_states') >= 2 and all(
-                probe.subscribers(f'/mr_arm/clutch/{c}/controller_state') >= 1 for c in CLUTCHES),
-                CONNECT_TIMEOUT_S, 'arm_sim, torque_controller and bag_recorder to connect', procs)
-            procs.start('torque_reference', params={'scenario': scenario_name,
-                                                    'duration_s': duration,
-                                                    'wait_for_subscribers': 2})
-            j2 = scenario.joint2_reference
-            if not (isinstance(j2, Constant) and j2.value_nm == 0.0):
-                # the controller holds joint 2 at 0 N*m without a setpoint; anything else is streamed
-                procs.start('torque_reference', key='torque_reference_joint2',
-                            params={'scenario': scenario_name, 'joint': 'joint2',
-                                    'duration_s': duration, 'wait_for_subscribers': 2},
-                            node_name='torque_reference_joint2')
-            _wait(lambda: probe.publishers('/mr_arm/joint1/torque_setpoint') >= 1,
-                  CONNECT_TIMEOUT_S, 'torque_reference', procs)
-            time.sleep(duration + 0.5)
+            if lockstep:
+                _start_lockstep(procs, probe, scenario, controller, duration, seed, compression,
+                                controller_params, custom, bag, joint2_streamed, real_time_factor)
+                end_ns = (round(duration * scenario.rate_hz) - 1) * round(1e9 / scenario.rate_hz)
+                limit = CONNECT_TIMEOUT_S + LOCKSTEP_MAX_WALL_PER_SIM * duration
+                _wait(lambda: probe.sim_time_ns() >= end_ns, limit,
+                      f'the lockstep simulation to reach t = {duration:g} s', procs)
+                time.sleep(1.5)       # the recorder takes the last steps, a last /diagnostics
+            else:
+                _start_realtime(procs, probe, scenario, controller, duration, seed, compression,
+                                controller_params, custom, bag, joint2_streamed)
+                time.sleep(duration + 0.5)
             codes = {}
             for key in [k for k in procs.procs if k.startswith('torque_reference')] + \
                     ['bag_recorder', 'torque_controller', 'arm_sim']:
@@ -120,7 +148,14 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
     analysis.update(current_figures(result, scenario))
     summary = summary_from_analysis(analysis, scenario, controller)
     summary['over_ros'] = True
+    summary['timing'] = timing
     summary['recording'] = analysis['recording']
+    summary['lockstep'] = lockstep_figures(result.data) if lockstep else None
+    if lockstep and summary['lockstep']['lockstep_faults']:
+        import sys
+        print(f"mr_arm experiment: warning: {summary['lockstep']['lockstep_faults']} lockstep "
+              f"fault(s): a joint went without commands for lockstep_timeout_s; see "
+              f"{out / 'logs'}", file=sys.stderr)
     if analysis['recording']['timing_ok'] is False:
         import sys
         print(f"mr_arm experiment: warning: the recorder lagged (log-time p99 "
@@ -130,6 +165,69 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
     summary['bag'] = str(bag)
     (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
     return summary
+
+
+def _start_lockstep(procs, probe, scenario, controller, duration, seed, compression,
+                    controller_params, custom, bag, joint2_streamed, rtf):
+    """Controller, recorder and references first (all on simulated time); arm_sim last, which
+    sends step 0 once the controller and the recorder subscribe to every sample topic."""
+    sim = {'use_sim_time': True}
+    procs.start('torque_controller', params={**sim, 'mode': controller,
+                                             'pid_scenario': scenario.name,
+                                             **(controller_params or {})})
+    procs.start('bag_recorder', params={**sim, 'output': str(bag), 'compression': compression,
+                                        'custom_data': custom})
+    joints = ['joint1'] + (['joint2'] if joint2_streamed else [])
+    for joint in joints:
+        key = 'torque_reference' if joint == 'joint1' else 'torque_reference_joint2'
+        procs.start('torque_reference', key=key, node_name=key,
+                    params={**sim, 'scenario': scenario.name, 'joint': joint,
+                            'duration_s': duration, 'wait_for_subscribers': 2})
+    _wait(lambda: all(probe.subscribers(f'/mr_arm/{j}/torque_setpoint_stamped') >= 2
+                      for j in joints) and
+          all(probe.subscribers(f'/mr_arm/clutch/{c}/controller_state') >= 1 for c in CLUTCHES),
+          CONNECT_TIMEOUT_S, 'torque_controller, bag_recorder and torque_reference to connect',
+          procs)
+    procs.start('arm_sim', params={'seed': seed, 'mode': 'blocked', 'timing': 'lockstep',
+                                   'end_time_s': duration, 'wait_for_subscribers': 2,
+                                   'real_time_factor': float(rtf)})
+
+
+def _start_realtime(procs, probe, scenario, controller, duration, seed, compression,
+                    controller_params, custom, bag, joint2_streamed):
+    procs.start('arm_sim', params={'seed': seed, 'mode': 'blocked'})
+    procs.start('torque_controller', params={'mode': controller,
+                                             'pid_scenario': f'ros:{scenario.name}',
+                                             **(controller_params or {})})
+    procs.start('bag_recorder', params={'output': str(bag), 'compression': compression,
+                                        'custom_data': custom})
+    _wait(lambda: probe.subscribers('/joint_states') >= 2 and all(
+        probe.subscribers(f'/mr_arm/clutch/{c}/controller_state') >= 1 for c in CLUTCHES),
+        CONNECT_TIMEOUT_S, 'arm_sim, torque_controller and bag_recorder to connect', procs)
+    procs.start('torque_reference', params={'scenario': scenario.name, 'duration_s': duration,
+                                            'wait_for_subscribers': 2})
+    if joint2_streamed:
+        procs.start('torque_reference', key='torque_reference_joint2',
+                    params={'scenario': scenario.name, 'joint': 'joint2',
+                            'duration_s': duration, 'wait_for_subscribers': 2},
+                    node_name='torque_reference_joint2')
+    _wait(lambda: probe.publishers('/mr_arm/joint1/torque_setpoint') >= 1,
+          CONNECT_TIMEOUT_S, 'torque_reference', procs)
+
+
+def lockstep_figures(data) -> dict:
+    """arm_sim's lockstep counters from the bag's last /diagnostics report of it."""
+    last = data.sim_diagnostics or {}
+    keys = ('steps', 'real_time_factor', 'lockstep_faults', 'lockstep_fault_steps',
+            'commands_ignored', 'extra_commands')
+    out = {}
+    for k in keys:
+        v = last.get(k)
+        try:
+            out[k] = float(v) if k == 'real_time_factor' else int(v)
+        except (TypeError, ValueError):
+            out[k] = None
+    return out
 
 
 def current_figures(result, scenario) -> dict:
