@@ -21,6 +21,6 @@ torque_reference:
     value_nm: 0.0            # N*m (constant)
     rate_hz: 1000.0          # publish rate, Hz (the controller's 1 kHz: followed sample by sample)
     duration_s: 0.0          # s of trajectory, then the end value is held; 0 = run until stopped
-    lead_steps: 10           # use_sim_time: stamped setpoints go out this many steps ahead of /clock (-), so the controller never waits for them
+    lead_steps: 20           # use_sim_time: stamped setpoints go out up to this many steps ahead of /clock, in batches of half of it (-), so the controller never waits for them
     wait_for_subscribers: 1  # start the trajectory's clock (t = 0) once the setpoint has this many subscribers (0 = at once)
     thread_priority: 0      # SCHED_FIFO priority of all the node's threads, 1..99 (0 = time-shared, the default here: on this 2-core VM SCHED_FIFO measured worse, README); on a real-time kernel use 40, as ros2_control's thread_priority; refused without CAP_SYS_NICE -> time-shared + warning

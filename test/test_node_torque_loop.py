@@ -1,6 +1,8 @@
-"""The installed arm_sim and torque_controller as separate processes over DDS: a joint-1 sinusoid
-published by the test is tracked, /diagnostics reports each loop OK, and killing the simulator
-makes the controller report ERROR and command 0 A within its field timeout."""
+"""The installed arm_sim and torque_controller as separate processes over DDS in realtime mode
+(wall clocks): a joint-1 sinusoid published by the test moves the joint, /diagnostics reports each
+loop OK, and killing the simulator makes the controller report ERROR and command 0 A within its
+field timeout. Realtime results depend on the host's timing, so this test asserts contract and
+safety properties only; tracking accuracy is judged in lockstep (test_lockstep_ros.py)."""
 import math
 import os
 import signal
@@ -15,7 +17,6 @@ from std_msgs.msg import Float64
 from mr_actuator_ros import cdr
 from mr_actuator_ros.analysis.metrics import TRACKING_BAND_HZ, band_rms
 from mr_actuator_ros.model import CLUTCHES
-from mr_actuator_ros.tools.experiment import run_deployed
 
 pytestmark = needs_install
 
@@ -23,15 +24,6 @@ AMPLITUDE_NM = 6.0          # as scenario 2dof_sine_1hz
 FREQ_HZ = 1.0
 SETTLE_S = 4.0              # as the scenario's settle window
 MEASURE_S = 4.0
-# The bound: the offline twin of this loop (`mr_arm experiment --offline --deployment ros`,
-# 2dof_sine_1hz, adaptive, the same gains), run here, plus a margin, on the error below 20 Hz
-# (metrics.band_rms: how the 1 Hz reference is followed). Margin 0.07 N*m: what 2.6 ms more lag
-# than the twin's costs at 1 Hz, 6 N*m (6 * 2 pi * 1 Hz * 2.6 ms / sqrt 2); a 10 ms lag would be
-# 0.27 N*m, no control at all ~4.2 N*m. Above 20 Hz the error is the load-cell mount's 88 Hz mode
-# ringing, which the host's timing jitter excites (measured here 0.02-0.5 N*m from run to run):
-# reported, and bounded only against divergence (the 700/300 gains, diverging, gave 3-5 N*m).
-BAND_MARGIN_NM = 0.07
-DIVERGED_NM = 1.0
 FIELD_TIMEOUT_S = 0.1        # torque_controller.yaml's default
 
 
@@ -91,14 +83,11 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
     desired = AMPLITUDE_NM * np.sin(2 * math.pi * FREQ_HZ * (t_js[keep] - t0))
     rmse = float(np.sqrt(np.mean((eff[keep] - desired) ** 2)))
     low, high = band_rms(t_js[keep], eff[keep] - desired, TRACKING_BAND_HZ)
-    twin = run_deployed('2dof_sine_1hz', 'adaptive', 'ros', seed=1).summary()
     assert keep.sum() > 0.5 * MEASURE_S * 1000
-    print(f"over-ROS RMSE {rmse:.3f} N*m: below / above {TRACKING_BAND_HZ:g} Hz {low:.3f} / "
-          f"{high:.3f}; offline twin {twin['rmse_nm']:.3f}: {twin['rmse_below_band_nm']:.3f} / "
-          f"{twin['rmse_above_band_nm']:.3f}")
-    assert low < twin['rmse_below_band_nm'] + BAND_MARGIN_NM, (low, twin)
-    assert rmse < DIVERGED_NM, rmse
-    assert np.ptp(eff[keep]) > 1.6 * AMPLITUDE_NM, 'the joint torque really swings'
+    print(f"realtime over-ROS RMSE {rmse:.3f} N*m: below / above {TRACKING_BAND_HZ:g} Hz "
+          f"{low:.3f} / {high:.3f} (host-dependent: reported, not judged)")
+    # the loop is closed and drives the joint (whatever the host's timing does to accuracy)
+    assert np.ptp(eff[keep]) > AMPLITUDE_NM, 'the joint torque swings with the setpoint'
     assert procs.stop('setpoint_streamer') == 0
 
     probe.spin_for(1.2)
@@ -131,7 +120,9 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
     killed_wall = time.time()
     procs.stop('arm_sim', sig=signal.SIGKILL)
     n_cmd = {c: len(v) for c, v in cmds.items()}
-    probe.spin_for(0.5)
+    # the controller keeps publishing at its rate; a probe slowed by the host gets there later
+    assert probe.spin_until(lambda: all(len(cmds[c]) - n_cmd[c] > 300 for c in CLUTCHES), 20.0), \
+        {c: len(cmds[c]) - n_cmd[c] for c in CLUTCHES}
     _drain(probe, cmds)
     for c in CLUTCHES:
         v_cmd = np.array([cdr.float64(raw) for raw in cmds[c][n_cmd[c]:]])

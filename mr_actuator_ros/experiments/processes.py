@@ -91,9 +91,11 @@ class ProcessSet:
         self._logs = []
 
     def start(self, exe: str, *args: str, params: dict | None = None, key: str | None = None,
-              python_module: str | None = None, node_name: str | None = None) -> subprocess.Popen:
+              python_module: str | None = None, node_name: str | None = None,
+              nice: int = 0) -> subprocess.Popen:
         """Start an installed executable (or ``python -m module`` when given) with ROS args;
-        ``node_name`` remaps the node's name (its parameters then sit under that name)."""
+        ``node_name`` remaps the node's name (its parameters then sit under that name);
+        ``nice`` > 0 lowers its CPU priority (a process off the loop's critical path)."""
         key = key or exe
         if key in self.procs and self.alive(key):
             raise ValueError(f'{key}: already running in this set')
@@ -106,7 +108,8 @@ class ProcessSet:
         else:
             out = subprocess.DEVNULL
         proc = subprocess.Popen(cmd, env=self.env, stdout=out, stderr=subprocess.STDOUT,
-                                stdin=subprocess.DEVNULL, start_new_session=True)
+                                stdin=subprocess.DEVNULL, start_new_session=True,
+                                preexec_fn=(lambda: os.nice(nice)) if nice > 0 else None)
         self.procs[key] = proc
         return proc
 

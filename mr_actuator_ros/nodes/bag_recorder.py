@@ -354,13 +354,11 @@ def main(args: list[str] | None = None) -> int:
         if node.executor_kind == 'poll':
             period = node.poll_period_s
             next_spin = 0.0
-            # with use_sim_time /clock is taken every poll: the log times follow it closely
-            spin_s = 0.0 if node.get_parameter('use_sim_time').value else 0.01
             while rclpy.ok():
                 t = time.monotonic()
                 node.poll_once()
                 if t >= next_spin:         # timers (discovery, diagnostics), /clock; the
-                    next_spin = t + spin_s # callbacks it may run are the same as poll_once's
+                    next_spin = t + 0.01   # callbacks it may run are the same as poll_once's
                     executor.spin_once(timeout_sec=0.0)
                 left = period - (time.monotonic() - t)
                 if left > 0:

@@ -103,10 +103,12 @@ class TorqueReference(Node):
             self._sim_stream()
 
     def _sim_stream(self):
-        """Publish the setpoints of every step up to ``lead_steps`` past the clock."""
+        """Keep the stream ``lead_steps`` ahead of the clock, in batches of half of it."""
         if self.t0 is None:
             return
         k_now = self.get_clock().now().nanoseconds // self.period_ns
+        if self.next_k > k_now + self.lead // 2:
+            return
         msg = self.msg
         stamp = msg.header.stamp
         while self.next_k <= k_now + self.lead:

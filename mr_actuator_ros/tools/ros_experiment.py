@@ -80,6 +80,7 @@ def _wait(predicate, timeout_s: float, what: str, procs: ProcessSet):
 
 
 TIMINGS = ('lockstep', 'realtime')
+OFF_PATH_NICE = 10
 # a lockstep run slower than this many wall seconds per simulated second (plus start-up) is
 # reported as stuck rather than waited for
 LOCKSTEP_MAX_WALL_PER_SIM = 20.0
@@ -175,14 +176,17 @@ def _start_lockstep(procs, probe, scenario, controller, duration, seed, compress
     procs.start('torque_controller', params={**sim, 'mode': controller,
                                              'pid_scenario': scenario.name,
                                              **(controller_params or {})})
+    # the recorder (1 s of publisher history) and the references (lead_steps ahead) are off the
+    # step's critical path: niced, they do not preempt the simulator and the controller
     procs.start('bag_recorder', params={**sim, 'output': str(bag), 'compression': compression,
-                                        'custom_data': custom})
+                                        'custom_data': custom}, nice=OFF_PATH_NICE)
     joints = ['joint1'] + (['joint2'] if joint2_streamed else [])
     for joint in joints:
         key = 'torque_reference' if joint == 'joint1' else 'torque_reference_joint2'
         procs.start('torque_reference', key=key, node_name=key,
                     params={**sim, 'scenario': scenario.name, 'joint': joint,
-                            'duration_s': duration, 'wait_for_subscribers': 2})
+                            'duration_s': duration, 'wait_for_subscribers': 2},
+                    nice=OFF_PATH_NICE)
     _wait(lambda: all(probe.subscribers(f'/mr_arm/{j}/torque_setpoint_stamped') >= 2
                       for j in joints) and
           all(probe.subscribers(f'/mr_arm/clutch/{c}/controller_state') >= 1 for c in CLUTCHES),

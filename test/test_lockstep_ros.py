@@ -1,0 +1,152 @@
+"""Lockstep simulated time over ROS: the installed executables as separate processes give the
+offline runner's paper-platform result exactly, whatever else the machine is doing, and the
+lockstep faults (a dead controller, a dead simulator) end passive and reported."""
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rosutil import needs_install
+from std_msgs.msg import Float64
+
+from mr_actuator_ros import cdr
+from mr_actuator_ros.bag.reader import BagReader
+from mr_actuator_ros.model import CLUTCHES
+from mr_actuator_ros.tools.experiment import run_deployed
+from mr_actuator_ros.tools.ros_experiment import run_over_ros
+
+pytestmark = needs_install
+
+SCENARIO = '2dof_sine_5hz'
+DURATION_S = 5.0          # the scenario's 4 s settle window + 1 s (5 periods) measured
+EXACT_NM = 1e-6           # issue 8: the bag's RMSE equals the offline runner's within 1e-6 N*m
+BURN_S = 120.0            # the CPU burners end by themselves after this long at the latest
+
+
+def _burners():
+    """One busy-loop child per core at normal priority, bounded in time."""
+    code = f'import time\nend = time.monotonic() + {BURN_S}\nwhile time.monotonic() < end: pass\n'
+    return [subprocess.Popen([sys.executable, '-c', code], start_new_session=True)
+            for _ in range(os.cpu_count() or 2)]
+
+
+def _end(procs):
+    for p in procs:
+        if p.poll() is None:
+            os.kill(p.pid, signal.SIGKILL)
+        p.wait()
+
+
+@pytest.mark.parametrize('controller', ['adaptive', 'pid'])
+def test_lockstep_equals_offline_quiet_and_under_load(tmp_path, controller):
+    offline = run_deployed(SCENARIO, controller, 'paper', seed=0, duration_s=DURATION_S).summary()
+    quiet = run_over_ros(SCENARIO, controller, DURATION_S, tmp_path / 'quiet', timing='lockstep')
+    burners = _burners()
+    try:
+        loaded = run_over_ros(SCENARIO, controller, DURATION_S, tmp_path / 'loaded',
+                              timing='lockstep')
+        assert all(p.poll() is None for p in burners), 'the burners ran through the whole run'
+    finally:
+        _end(burners)
+    print(f"{controller}: offline {offline['rmse_nm']!r}, lockstep {quiet['rmse_nm']!r} (quiet), "
+          f"{loaded['rmse_nm']!r} (2 CPU burners); speed {quiet['lockstep']['real_time_factor']} / "
+          f"{loaded['lockstep']['real_time_factor']} x real time")
+    for run in (quiet, loaded):
+        assert run['lockstep']['lockstep_faults'] == 0, run['lockstep']
+        assert run['lockstep']['extra_commands'] == 0, run['lockstep']
+        assert run['lockstep']['steps'] == round(DURATION_S * 1000), run['lockstep']
+        assert abs(run['rmse_nm'] - offline['rmse_nm']) < EXACT_NM, (run['rmse_nm'], offline)
+        assert abs(run['rmse_true_nm'] - offline['rmse_true_nm']) < EXACT_NM
+    assert quiet['rmse_nm'] == loaded['rmse_nm'], 'two lockstep runs give the same RMSE'
+    # a real result, not a trivial one: the loop tracks the 6 N*m sine
+    assert 0.01 < quiet['rmse_nm'] < 0.5
+
+
+def _status(diags, name):
+    for arr in reversed(diags):
+        for st in arr.status:
+            if st.name == name:
+                return st
+    return None
+
+
+def _values(st) -> dict:
+    return {kv.key: kv.value for kv in st.values}
+
+
+def _start_lockstep(procs, probe, tmp_path, timeout_s):
+    procs.start('torque_controller', params={'use_sim_time': True,
+                                             'sim_watchdog_timeout_s': timeout_s})
+    procs.start('bag_recorder', params={'use_sim_time': True, 'output': str(tmp_path / 'bag')})
+    procs.start('arm_sim', params={'timing': 'lockstep', 'lockstep_timeout_s': timeout_s,
+                                   'wait_for_subscribers': 2})
+    sp = probe.publisher(Float64, '/mr_arm/joint1/torque_setpoint')
+    assert probe.spin_until(lambda: sp.get_subscription_count() >= 1, 30.0)
+    sp.publish(Float64(data=3.0))          # a Float64 setpoint: applies from the next step
+
+
+def _sim_steps(diags) -> int:
+    st = _status(diags, 'arm_sim: plant')
+    return int(_values(st)['steps']) if st is not None else -1
+
+
+def test_lockstep_killed_controller_leaves_the_arm_passive_and_the_bag_whole(ros, tmp_path):
+    procs, probe = ros
+    diags = probe.collect(DiagnosticArray, '/diagnostics', 100)
+    _start_lockstep(procs, probe, tmp_path, timeout_s=1.0)
+    assert probe.spin_until(lambda: _sim_steps(diags) > 500, 60.0), 'lockstep did not start'
+    st = _status(diags, 'arm_sim: plant')
+    assert st.level == DiagnosticStatus.OK and _values(st)['lockstep_faults'] == '0', st
+    procs.stop('torque_controller', sig=signal.SIGKILL)
+    killed = time.monotonic()
+
+    def faulted():
+        s = _status(diags[-1:], 'arm_sim: plant')
+        return s is not None and s.level == DiagnosticStatus.ERROR
+    assert probe.spin_until(faulted, 10.0), 'arm_sim reports the lockstep fault'
+    assert time.monotonic() - killed > 1.0 - 0.05, 'not before lockstep_timeout_s'
+    n0 = _sim_steps(diags)
+    probe.spin_for(2.2)
+    st = _status(diags, 'arm_sim: plant')
+    v = _values(st)
+    assert st.level == DiagnosticStatus.ERROR and int(v['lockstep_faults']) == 2, v  # both joints
+    assert int(v['steps']) > n0, 'the simulation steps on'
+    assert int(v['lockstep_fault_steps']) > 0
+    for c in CLUTCHES:
+        cs = _values(_status(diags, f'arm_sim: clutch {c}'))
+        assert float(cs['command_a']) == 0.0, (c, cs)
+    assert procs.stop('bag_recorder') == 0
+    bag = BagReader(tmp_path / 'bag')             # the bag is whole: summary and messages
+    topics = {m.topic for m in bag.messages()}
+    assert '/joint_states' in topics and '/mr_arm/clutch/joint1_pos/current_command' in topics
+    from mcap.reader import make_reader            # an independent reader agrees
+    mcaps = sorted((tmp_path / 'bag').glob('*.mcap'))
+    with open(mcaps[0], 'rb') as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None and summary.statistics.message_count > 1000
+    assert procs.stop('arm_sim') == 0
+
+
+def test_lockstep_killed_simulator_trips_the_controller_watchdog(ros, tmp_path):
+    procs, probe = ros
+    diags = probe.collect(DiagnosticArray, '/diagnostics', 100)
+    _start_lockstep(procs, probe, tmp_path, timeout_s=1.0)
+    assert probe.spin_until(lambda: _sim_steps(diags) > 500, 60.0), 'lockstep did not start'
+    cmds = {c: probe.collect(Float64, f'/mr_arm/clutch/{c}/current_command', 1000, raw=True)
+            for c in CLUTCHES}
+    procs.stop('arm_sim', sig=signal.SIGKILL)
+    probe.spin_for(0.5)
+    n = {c: len(v) for c, v in cmds.items()}
+
+    def error():
+        st = [_status(diags[-1:], f'torque_controller: loop {c}') for c in CLUTCHES]
+        return all(s is not None and s.level == DiagnosticStatus.ERROR for s in st)
+    assert probe.spin_until(error, 10.0), 'the controller reports the dead simulation'
+    assert probe.spin_until(lambda: all(len(cmds[c]) - n[c] >= 5 for c in CLUTCHES), 10.0)
+    for c in CLUTCHES:
+        assert [cdr.float64(r) for r in cmds[c][n[c]:]][-5:] == [0.0] * 5, c
+    assert procs.stop('torque_controller') == 0
+    assert procs.stop('bag_recorder') == 0
