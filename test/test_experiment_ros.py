@@ -1,9 +1,11 @@
 """The main job over ROS: `run_over_ros` starts the installed arm_sim, torque_controller,
 torque_reference and bag_recorder as separate processes (a ROS domain of their own, localhost),
-records a running arm, and computes the summary from the bag. The bag is then checked the way a
-user would: with `rosbags` (an independent reader) and `mcap_ros2`'s decoder — every topic, type
-and count matches what the recorder reported, every message decodes — and the RMSE recomputed
-from it in a few lines with `rosbags` equals the summary's within 1e-9."""
+records a running arm in lockstep (the default), and computes the summary from the bag, which
+equals the offline paper-platform run. The bag is then checked the way a user would: with
+`rosbags` (an independent reader) and `mcap_ros2`'s decoder — every topic, type and count
+matches what the recorder reported, every message decodes — and the RMSE recomputed from it in a
+few lines with `rosbags` equals the summary's within 1e-9. A realtime run (wall clocks) is
+checked for its contract only: its figures depend on the host."""
 import json
 
 import numpy as np
@@ -24,7 +26,7 @@ TS = get_typestore(Stores.ROS2_JAZZY)
 CONTRACT_TOPICS = {
     '/joint_states': 'sensor_msgs/msg/JointState',
     '/mr_arm/ground_truth/effort': 'sensor_msgs/msg/JointState',
-    '/mr_arm/joint1/torque_setpoint': 'std_msgs/msg/Float64',
+    '/mr_arm/joint1/torque_setpoint_stamped': 'sensor_msgs/msg/JointState',
     '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
     **{f'/mr_arm/clutch/{c}/field': 'sensor_msgs/msg/MagneticField' for c in CLUTCHES},
     **{f'/mr_arm/clutch/{c}/current_command': 'std_msgs/msg/Float64' for c in CLUTCHES},
@@ -47,16 +49,13 @@ def test_summary_keys_and_tracking(run):
                 'settle_s', 'max_abs_current_a', 'saturated_fraction'):
         assert key in s, key
     assert s['scenario'] == '2dof_sine_1hz' and s['controller'] == 'adaptive'
-    # Tracking, not just running, judged as test_node_torque_loop judges it: below 20 Hz (how
-    # the 1 Hz reference is followed) within the offline twin + 0.07 N*m (2.6 ms of extra lag);
-    # the total, which adds the load-cell mount's ringing that the host's timing jitter excites
-    # (0.02-0.5 N*m from run to run here), only against divergence (untracked: ~4.2 N*m).
-    twin = run_deployed('2dof_sine_1hz', 'adaptive', 'ros').summary()
-    print(f"over ROS {s['rmse_nm']:.3f} ({s['rmse_below_band_nm']:.3f} / "
-          f"{s['rmse_above_band_nm']:.3f}); twin {twin['rmse_below_band_nm']:.3f}")
-    assert 0 < s['rmse_below_band_nm'] < twin['rmse_below_band_nm'] + 0.07, (s, twin)
-    assert 0 < s['rmse_nm'] < 1.0, s
+    assert s['timing'] == 'lockstep' and s['lockstep']['ok'] is True, s['lockstep']
+    # the bag reproduces the offline run on the paper's platform (same seed, same gains)
+    twin = run_deployed('2dof_sine_1hz', 'adaptive', 'paper', duration_s=6.5).summary()
+    assert abs(s['rmse_nm'] - twin['rmse_nm']) < 1e-6, (s['rmse_nm'], twin['rmse_nm'])
+    assert abs(s['rmse_true_nm'] - twin['rmse_true_nm']) < 1e-6
     assert 0 < s['max_abs_current_a'] <= 3.0
+    assert 0 < s['rmse_nm'] < 0.3, s
 
 
 def test_bag_opens_in_independent_readers(run):
@@ -92,26 +91,41 @@ def test_bag_opens_in_independent_readers(run):
 
 
 def test_rmse_from_bag_by_hand_with_rosbags(run):
-    """The stated rule (bag_analysis): log times; desired = setpoints interpolated linearly at
-    each /joint_states sample; window from the first setpoint + settle to the last setpoint."""
+    """The stated rule (bag_analysis) for a lockstep bag: header stamps (one simulated clock);
+    desired = the stamped setpoints interpolated at each /joint_states stamp (here they fall on
+    the same stamps); window from the first setpoint + settle to the last setpoint."""
     out, s = run
     sp, js = [], []
     with AnyReader([out / 'bag'], default_typestore=TS) as ar:
         conns = [c for c in ar.connections
-                 if c.topic in ('/joint_states', '/mr_arm/joint1/torque_setpoint')]
-        for c, t, raw in ar.messages(connections=conns):
+                 if c.topic in ('/joint_states', '/mr_arm/joint1/torque_setpoint_stamped')]
+        for c, _, raw in ar.messages(connections=conns):
             m = ar.deserialize(raw, c.msgtype)
-            if c.topic == '/joint_states':
-                js.append((t, m.effort[list(m.name).index('joint1')]))
-            else:
-                sp.append((t, m.data))
+            t = m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec
+            value = m.effort[list(m.name).index('joint1')]
+            (js if c.topic == '/joint_states' else sp).append((t, value))
     sp.sort()
     js.sort()
     t_sp = np.array([t for t, _ in sp])
     v_sp = np.array([v for _, v in sp])
     t_js = np.array([t for t, _ in js])
     lc = np.array([v for _, v in js])
+    assert np.all(np.diff(t_js) == 1_000_000) and t_js[0] == 0, 'one sample per 1 ms step'
     win = (t_js >= t_sp[0] + round(s['settle_s'] * 1e9)) & (t_js <= t_sp[-1])
     desired = np.interp((t_js[win] - t_sp[0]).astype(float), (t_sp - t_sp[0]).astype(float), v_sp)
     rmse = float(np.sqrt(np.mean((desired - lc[win]) ** 2)))
     assert abs(rmse - s['rmse_nm']) < 1e-9
+
+
+def test_realtime_run_keeps_its_contract(tmp_path):
+    """Wall clocks: the run completes, every process stops cleanly, the bag holds the realtime
+    topics; the accuracy is the host's, reported but not judged."""
+    s = run_over_ros('2dof_sine_5hz', 'pid', 5.0, tmp_path, timing='realtime')
+    assert s['timing'] == 'realtime' and s['lockstep'] is None
+    assert s['max_abs_current_a'] is None or 0 <= s['max_abs_current_a'] <= 3.0
+    print(f"realtime RMSE {s['rmse_nm']} N*m (host-dependent: reported, not judged)")
+    with AnyReader([tmp_path / 'bag'], default_typestore=TS) as ar:
+        counts = {c.topic: c.msgcount for c in ar.connections}
+    assert counts.get('/mr_arm/joint1/torque_setpoint', 0) > 1000
+    assert '/clock' not in counts and '/mr_arm/joint1/torque_setpoint_stamped' not in counts
+    assert counts['/joint_states'] > 0.5 * 1000 * 5.0

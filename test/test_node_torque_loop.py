@@ -43,7 +43,8 @@ def _drain(probe, collections, quiet_s=0.2, timeout_s=5.0):
 def _values(st) -> dict:
     """A DiagnosticStatus's numeric key/values."""
     assert st is not None, 'no controller diagnostics yet'
-    return {kv.key: float(kv.value) for kv in st.values if kv.key not in ('mode', 'scheduling')}
+    return {kv.key: float(kv.value) for kv in st.values
+            if kv.key not in ('mode', 'scheduling', 'gain_set', 'timing')}
 
 
 def _latest_status(diags, name):
@@ -97,6 +98,7 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
         values = {kv.key: kv.value for kv in st.values}
         # thread_priority 0 (config default): time-shared, and the diagnostics say so
         assert values.pop('scheduling') == 'SCHED_OTHER (thread_priority 0)', st
+        assert values.pop('timing') == 'realtime' and values.pop('gain_set') == 'realtime', st
         values = {k: float(v) for k, v in values.items() if k != 'mode'}
         # The callback (= command) rate is what the host gives: 605-997 Hz on this VM from one
         # minute to the next (README); below 500 Hz the timer would be starving, not jittering.

@@ -4,8 +4,9 @@
 2. the paper's table offline (both controllers, all scenarios, plots; the paper's delay-free
    platform);
 3. the two 2-DOF scenarios with both controllers over ROS (separate processes on a domain of
-   their own), each recorded as a rosbag2 MCAP bag, beside the same run offline in the ROS
-   deployment's loop (one sample of actuation delay, the node's gains);
+   their own), each recorded as a rosbag2 MCAP bag, beside the same run offline: in lockstep
+   (``--timing lockstep``, the default) the paper deployment, which the bag must reproduce
+   exactly; with ``--timing realtime`` the ROS deployment's twin (wall clocks, realtime gains);
 4. ``mr_arm analyze`` on those bags: the comparison table beside the paper, plots.
 
 Everything goes below ``--out``/<timestamp>/ (bags are never overwritten), with a ``latest``
@@ -28,6 +29,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--duration', type=float, default=None,
                     help='override each over-ROS run duration, s (default: the scenario\'s)')
     ap.add_argument('--skip-ros', action='store_true', help='offline parts only')
+    ap.add_argument('--timing', choices=('lockstep', 'realtime'), default='lockstep',
+                    help='over ROS: lockstep (simulated time, deterministic; the default) or '
+                         'realtime (wall clocks: results depend on the host)')
     args = ap.parse_args(argv)
 
     from mr_actuator_ros.tools import analyze, characterize, experiment
@@ -61,21 +65,23 @@ def main(argv: list[str] | None = None) -> int:
         for controller in ('adaptive', 'pid'):
             out = run / 'ros' / f'{scenario}_{controller}'
             print(f'-- {scenario} {controller} -> {out}', flush=True)
-            s = run_over_ros(scenario, controller, args.duration, out)
-            off = experiment.run_deployed(scenario, controller, 'ros',
+            s = run_over_ros(scenario, controller, args.duration, out, timing=args.timing)
+            deployment = 'paper' if args.timing == 'lockstep' else 'ros'
+            off = experiment.run_deployed(scenario, controller, deployment,
                                           duration_s=args.duration).summary()['rmse_nm']
-            s['offline_ros_deployment_rmse_nm'] = off
+            s['offline_twin_rmse_nm'] = off
+            s['offline_twin_deployment'] = deployment
             summaries.append(s)
             bags.append(s['bag'])
             print(f'   RMSE over ROS {s["rmse_nm"]:.4f} N*m; offline, same loop {off:.4f} '
                   f'({s["rmse_nm"] / off - 1:+.0%}); wall {s["wall_s"]:.0f} s', flush=True)
     (run / 'ros' / 'summaries.json').write_text(json.dumps(summaries, indent=2) + '\n')
     print(f'\n{"scenario":<15} {"over ROS: adaptive":>18} {"PID":>8} {"ratio":>6} | '
-          f'{"offline (ros loop): adaptive":>28} {"PID":>8} {"ratio":>6}')
+          f'{"offline twin: adaptive":>28} {"PID":>8} {"ratio":>6}   ({args.timing})')
     by = {(s['scenario'], s['controller']): s for s in summaries}
     for scenario in ROS_SCENARIOS:
         a, p = by[(scenario, 'adaptive')], by[(scenario, 'pid')]
-        oa, op = a['offline_ros_deployment_rmse_nm'], p['offline_ros_deployment_rmse_nm']
+        oa, op = a['offline_twin_rmse_nm'], p['offline_twin_rmse_nm']
         print(f'{scenario:<15} {a["rmse_nm"]:18.4f} {p["rmse_nm"]:8.4f} '
               f'{a["rmse_nm"] / p["rmse_nm"]:6.2f} | {oa:28.4f} {op:8.4f} {oa / op:6.2f}')
 

@@ -133,7 +133,7 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
             else:
                 _start_realtime(procs, probe, scenario, controller, duration, seed, compression,
                                 controller_params, custom, bag, joint2_streamed)
-                time.sleep(duration + 0.5)
+                time.sleep(duration + 1.0)
             codes = {}
             for key in [k for k in procs.procs if k.startswith('torque_reference')] + \
                     ['bag_recorder', 'torque_controller', 'arm_sim']:
@@ -215,7 +215,9 @@ def _start_realtime(procs, probe, scenario, controller, duration, seed, compress
                     params={'scenario': scenario.name, 'joint': 'joint2',
                             'duration_s': duration, 'wait_for_subscribers': 2},
                     node_name='torque_reference_joint2')
-    _wait(lambda: probe.publishers('/mr_arm/joint1/torque_setpoint') >= 1,
+    # the reference starts its trajectory (t = 0) once the controller and the recorder match
+    _wait(lambda: probe.publishers('/mr_arm/joint1/torque_setpoint') >= 1 and
+          probe.subscribers('/mr_arm/joint1/torque_setpoint') >= 2,
           CONNECT_TIMEOUT_S, 'torque_reference', procs)
 
 
@@ -231,6 +233,8 @@ def lockstep_figures(data) -> dict:
             out[k] = float(v) if k == 'real_time_factor' else int(v)
         except (TypeError, ValueError):
             out[k] = None
+    out['ok'] = out['lockstep_faults'] == 0 and out['extra_commands'] == 0 \
+        if out['lockstep_faults'] is not None else None
     return out
 
 

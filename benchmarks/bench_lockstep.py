@@ -1,0 +1,93 @@
+"""Benchmark: lockstep simulated time over ROS. Simulated seconds per wall second with arm_sim,
+torque_controller, torque_reference and bag_recorder all running (as ``mr_arm experiment``
+starts them), each node's CPU time per simulated step, and, in the same run, the floor: a bare
+lockstep ping-pong of the same topics (benchmarks/lockstep_floor.py).
+
+    python benchmarks/bench_lockstep.py [--duration 10] [--scenario 2dof_sine_5hz]
+        [--controller adaptive|pid] [--json out.json]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), '..'))
+
+from mr_actuator_ros.experiments.processes import ProcessSet  # noqa: E402
+from mr_actuator_ros.experiments.scenarios import get_scenario  # noqa: E402
+
+CLK = os.sysconf('SC_CLK_TCK')
+
+
+def cpu_seconds(pid: int) -> float:
+    with open(f'/proc/{pid}/stat') as f:
+        fields = f.read().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / CLK          # utime + stime
+
+
+def floor(steps: int) -> float:
+    here = os.path.dirname(os.path.abspath(__file__))
+    with ProcessSet(env={'PYTHONPATH': here + os.pathsep + os.environ.get('PYTHONPATH', '')},
+                    log_dir=tempfile.mkdtemp(prefix='floor_')) as procs:
+        procs.start('floor_ctl', '--role', 'ctl', python_module='lockstep_floor')
+        procs.start('floor_sim', '--role', 'sim', '--steps', str(steps), python_module='lockstep_floor')
+        log = procs.log_dir / 'floor_sim.log'
+        end = time.monotonic() + 120
+        while time.monotonic() < end and 'steps_per_s' not in log.read_text():
+            time.sleep(0.2)
+        return float(log.read_text().split('steps_per_s ', 1)[1].split()[0]) * 1e-3
+
+
+def full(scenario_name: str, controller: str, duration: float) -> dict:
+    from mr_actuator_ros.tools.ros_experiment import _GraphProbe, _start_lockstep, _wait
+    sc = get_scenario(scenario_name)
+    out = Path(tempfile.mkdtemp(prefix='bench_lockstep_'))
+    with ProcessSet(log_dir=out / 'logs') as procs:
+        probe = _GraphProbe(procs.domain_id, clock=True)
+        try:
+            _start_lockstep(procs, probe, sc, controller, duration, 0, 'none', None,
+                            [f'scenario={scenario_name}'], out / 'bag', False, 0.0)
+            _wait(lambda: probe.sim_time_ns() >= 0, 120, 'step 0', procs)
+            cpu0 = {k: cpu_seconds(p.pid) for k, p in procs.procs.items()}
+            t0, s0 = time.monotonic(), probe.sim_time_ns()
+            end_ns = (round(duration * 1000) - 1) * 1_000_000
+            _wait(lambda: probe.sim_time_ns() >= end_ns, 30 + 20 * duration, 'the end', procs)
+            wall = time.monotonic() - t0
+            steps = (probe.sim_time_ns() - s0) / 1e6
+            cpu = {k: cpu_seconds(p.pid) - cpu0[k] for k, p in procs.procs.items()}
+        finally:
+            probe.close()
+    return {'sim_s_per_wall_s': steps * 1e-3 / wall, 'steps': steps, 'wall_s': wall,
+            'cpu_us_per_step': {k: 1e6 * v / steps for k, v in cpu.items()},
+            'cpu_percent_of_core': {k: 100 * v / wall for k, v in cpu.items()}}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    ap.add_argument('--duration', type=float, default=10.0, help='simulated seconds')
+    ap.add_argument('--scenario', default='2dof_sine_5hz')
+    ap.add_argument('--controller', default='adaptive', choices=('adaptive', 'pid'))
+    ap.add_argument('--json', help='write the figures to this file')
+    a = ap.parse_args(argv)
+    fl = floor(5000)
+    r = full(a.scenario, a.controller, a.duration)
+    r['floor_sim_s_per_wall_s'] = fl
+    r['ratio_to_floor'] = r['sim_s_per_wall_s'] / fl
+    r['date'] = time.strftime('%Y-%m-%d %H:%M')
+    print(f"lockstep, 4 nodes ({a.scenario}, {a.controller}): {r['sim_s_per_wall_s']:.3f} x real "
+          f"time; floor (bare ping-pong, same run) {fl:.3f} x; ratio {r['ratio_to_floor']:.2f}")
+    for k in r['cpu_us_per_step']:
+        print(f"  {k:<20} {r['cpu_us_per_step'][k]:7.0f} us CPU per step "
+              f"({r['cpu_percent_of_core'][k]:5.1f} % of a core)")
+    if a.json:
+        Path(a.json).write_text(json.dumps(r, indent=2) + '\n')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
