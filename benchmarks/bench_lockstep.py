@@ -18,16 +18,9 @@ from pathlib import Path
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), '..'))
 
+from bench_ros_loop import cpu_seconds  # noqa: E402
 from mr_actuator_ros.experiments.processes import ProcessSet  # noqa: E402
 from mr_actuator_ros.experiments.scenarios import get_scenario  # noqa: E402
-
-CLK = os.sysconf('SC_CLK_TCK')
-
-
-def cpu_seconds(pid: int) -> float:
-    with open(f'/proc/{pid}/stat') as f:
-        fields = f.read().rsplit(')', 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / CLK          # utime + stime
 
 
 def floor(steps: int) -> float:

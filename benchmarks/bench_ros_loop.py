@@ -6,8 +6,13 @@ from the controller's own LoopStats as reported on /diagnostics), and each proce
 (of one core, from /proc/<pid>/stat over the measured window). Targets (issue 4): >= 995 Hz per
 loop, p99 period <= 1.5 ms, controller <= 40 % of one core.
 
+``--floor`` first runs, in the same invocation and for the same window, the bare node set of
+benchmarks/ros_floor.py (the package's topics, types, QoS, message counts and executor, no
+work) and reports each real node's CPU as a ratio to its floor node, and the controller's
+command rate against the floor controller's timer rate (issue 9's gates).
+
     python benchmarks/bench_ros_loop.py [--duration 30] [--scenario 2dof_sine_5hz]
-        [--controller adaptive|pid] [--record] [--json out.json]
+        [--controller adaptive|pid] [--record] [--floor] [--json out.json]
 """
 from __future__ import annotations
 
@@ -30,6 +35,33 @@ def cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / CLK          # utime + stime
 
 
+FLOOR_ROLES = {'arm_sim': 'sim', 'torque_controller': 'ctl', 'torque_reference': 'ref'}
+
+
+def run_floor(duration: float, warmup: float) -> dict:
+    """CPU share of one core of each floor node over ``duration`` s, and its tick rate."""
+    import tempfile
+    here = os.path.dirname(os.path.abspath(__file__))
+    with ProcessSet(env={'PYTHONPATH': here + os.pathsep + os.environ.get('PYTHONPATH', '')},
+                    log_dir=tempfile.mkdtemp(prefix='bench_floor_')) as procs:
+        for name, role in FLOOR_ROLES.items():
+            procs.start(f'floor_{role}', '--role', role, key=name, python_module='ros_floor')
+        time.sleep(warmup + 2.0)
+        cpu0 = {k: cpu_seconds(p.pid) for k, p in procs.procs.items()}
+        t0 = time.monotonic()
+        time.sleep(duration)
+        wall = time.monotonic() - t0
+        cpu = {k: (cpu_seconds(p.pid) - cpu0[k]) / wall for k, p in procs.procs.items()}
+        for k in list(procs.procs):
+            procs.stop(k)
+        rates = {}
+        for k in procs.procs:
+            text = (procs.log_dir / f'{k}.log').read_text()
+            rates[k] = float(text.split('ticks_per_s ', 1)[1].split()[0]) if 'ticks_per_s' in text \
+                else float('nan')
+    return {'cpu_share_of_one_core': cpu, 'ticks_per_s': rates}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     ap.add_argument('--duration', type=float, default=30.0, help='measured window, s')
@@ -37,6 +69,8 @@ def main(argv=None) -> int:
     ap.add_argument('--scenario', default='2dof_sine_5hz')
     ap.add_argument('--controller', default='adaptive', choices=('adaptive', 'pid'))
     ap.add_argument('--record', action='store_true', help='also run bag_recorder')
+    ap.add_argument('--floor', action='store_true',
+                    help='first run the bare floor node set (ros_floor.py) for the same window')
     ap.add_argument('--json', help='write the figures to this file')
     ap.add_argument('--renice', type=int, default=0,
                     help='nice value for every thread of arm_sim and torque_controller (root)')
@@ -51,6 +85,7 @@ def main(argv=None) -> int:
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
 
+    floor = run_floor(args.duration, args.warmup) if args.floor else None
     tmp = tempfile.mkdtemp(prefix='bench_ros_')
     with ProcessSet(log_dir=os.path.join(tmp, 'logs')) as procs:
         ctx = rclpy.Context()
@@ -123,6 +158,17 @@ def main(argv=None) -> int:
               f"{1e3 * fig['period_p99_s']:7.3f} {1e3 * fig['period_max_s']:7.2f} "
               f"{1e3 * fig['field_age_p50_s']:10.3f} {1e3 * fig['field_age_p99_s']:10.3f}")
     print('CPU share of one core: ' + ', '.join(f'{k} {100 * v:.1f} %' for k, v in cpu.items()))
+    if floor is not None:
+        fc = floor['cpu_share_of_one_core']
+        result['floor'] = floor
+        result['ratio_to_floor'] = {k: cpu[k] / fc[k] for k in fc if k in cpu}
+        timer = floor['ticks_per_s']['torque_controller']
+        result['commands_vs_floor_timer'] = {c: f['rate_hz'] / timer for c, f in result['loops'].items()}
+        print('floor (same run, bare nodes): ' + ', '.join(f'{k} {100 * v:.1f} %' for k, v in fc.items())
+              + f"; floor controller timer {timer:.1f} Hz")
+        print('ratio to floor: ' + ', '.join(f'{k} {v:.2f}x' for k, v in result['ratio_to_floor'].items())
+              + '; commands vs floor timer: ' + ', '.join(
+                  f'{c} {v:.4f}' for c, v in result['commands_vs_floor_timer'].items()))
     if args.json:
         with open(args.json, 'w') as f:
             json.dump(result, f, indent=2)

@@ -86,6 +86,15 @@ class RosProbe:
         self.ctx.shutdown()
 
 
+def latest_status(diags, name):
+    """The newest DiagnosticStatus called ``name`` in a list of DiagnosticArray, or None."""
+    for arr in reversed(diags):
+        for st in arr.status:
+            if st.name == name:
+                return st
+    return None
+
+
 @pytest.fixture
 def ros(tmp_path):
     """(ProcessSet, RosProbe) on a fresh domain; everything ended afterwards."""

@@ -9,7 +9,7 @@ import time
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rosutil import needs_install
+from rosutil import latest_status, needs_install
 from std_msgs.msg import Float64
 
 from mr_actuator_ros import cdr
@@ -65,14 +65,6 @@ def test_lockstep_equals_offline_quiet_and_under_load(tmp_path, controller):
     assert 0.01 < quiet['rmse_nm'] < 0.5
 
 
-def _status(diags, name):
-    for arr in reversed(diags):
-        for st in arr.status:
-            if st.name == name:
-                return st
-    return None
-
-
 def _values(st) -> dict:
     return {kv.key: kv.value for kv in st.values}
 
@@ -89,7 +81,7 @@ def _start_lockstep(procs, probe, tmp_path, timeout_s):
 
 
 def _sim_steps(diags) -> int:
-    st = _status(diags, 'arm_sim: plant')
+    st = latest_status(diags, 'arm_sim: plant')
     return int(_values(st)['steps']) if st is not None else -1
 
 
@@ -98,25 +90,25 @@ def test_lockstep_killed_controller_leaves_the_arm_passive_and_the_bag_whole(ros
     diags = probe.collect(DiagnosticArray, '/diagnostics', 100)
     _start_lockstep(procs, probe, tmp_path, timeout_s=1.0)
     assert probe.spin_until(lambda: _sim_steps(diags) > 500, 60.0), 'lockstep did not start'
-    st = _status(diags, 'arm_sim: plant')
+    st = latest_status(diags, 'arm_sim: plant')
     assert st.level == DiagnosticStatus.OK and _values(st)['lockstep_faults'] == '0', st
     procs.stop('torque_controller', sig=signal.SIGKILL)
     killed = time.monotonic()
 
     def faulted():
-        s = _status(diags[-1:], 'arm_sim: plant')
+        s = latest_status(diags[-1:], 'arm_sim: plant')
         return s is not None and s.level == DiagnosticStatus.ERROR
     assert probe.spin_until(faulted, 10.0), 'arm_sim reports the lockstep fault'
     assert time.monotonic() - killed > 1.0 - 0.05, 'not before lockstep_timeout_s'
     n0 = _sim_steps(diags)
     probe.spin_for(2.2)
-    st = _status(diags, 'arm_sim: plant')
+    st = latest_status(diags, 'arm_sim: plant')
     v = _values(st)
     assert st.level == DiagnosticStatus.ERROR and int(v['lockstep_faults']) == 2, v  # both joints
     assert int(v['steps']) > n0, 'the simulation steps on'
     assert int(v['lockstep_fault_steps']) > 0
     for c in CLUTCHES:
-        cs = _values(_status(diags, f'arm_sim: clutch {c}'))
+        cs = _values(latest_status(diags, f'arm_sim: clutch {c}'))
         assert float(cs['command_a']) == 0.0, (c, cs)
     assert procs.stop('bag_recorder') == 0
     bag = BagReader(tmp_path / 'bag')             # the bag is whole: summary and messages
@@ -142,7 +134,7 @@ def test_lockstep_killed_simulator_trips_the_controller_watchdog(ros, tmp_path):
     n = {c: len(v) for c, v in cmds.items()}
 
     def error():
-        st = [_status(diags[-1:], f'torque_controller: loop {c}') for c in CLUTCHES]
+        st = [latest_status(diags[-1:], f'torque_controller: loop {c}') for c in CLUTCHES]
         return all(s is not None and s.level == DiagnosticStatus.ERROR for s in st)
     assert probe.spin_until(error, 10.0), 'the controller reports the dead simulation'
     assert probe.spin_until(lambda: all(len(cmds[c]) - n[c] >= 5 for c in CLUTCHES), 10.0)

@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rosutil import needs_install
+from rosutil import latest_status, needs_install
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
@@ -47,14 +47,6 @@ def _values(st) -> dict:
             if kv.key not in ('mode', 'scheduling', 'gain_set', 'timing')}
 
 
-def _latest_status(diags, name):
-    for arr in reversed(diags):
-        for st in arr.status:
-            if st.name == name:
-                return st
-    return None
-
-
 def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
     procs, probe = ros
     js = probe.collect(JointState, '/joint_states', 1000, raw=True)
@@ -75,7 +67,7 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
     t0 = float(log.read_text().split('t0 ', 1)[1].split()[0])
     n_js0 = len(js)
     probe.spin_for(SETTLE_S)
-    at_start = {c: _values(_latest_status(diags, f'torque_controller: loop {c}')) for c in CLUTCHES}
+    at_start = {c: _values(latest_status(diags, f'torque_controller: loop {c}')) for c in CLUTCHES}
     probe.spin_for(MEASURE_S)
     parsed = [cdr.joint_state(raw) for raw in js[n_js0:]]
     t_js = np.array([p[0] for p in parsed])
@@ -93,7 +85,7 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
 
     probe.spin_for(1.2)
     for c in CLUTCHES:
-        st = _latest_status(diags, f'torque_controller: loop {c}')
+        st = latest_status(diags, f'torque_controller: loop {c}')
         assert st is not None and st.level == DiagnosticStatus.OK, st
         values = {kv.key: kv.value for kv in st.values}
         # thread_priority 0 (config default): time-shared, and the diagnostics say so
@@ -136,6 +128,6 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
         i_cmd = late[0][1].index('current_command')
         assert all(p[2][i_cmd] == 0.0 for p in late), (c, [p[2][i_cmd] for p in late][:5])
     assert probe.spin_until(lambda: all(
-        (s := _latest_status(diags[-1:], f'torque_controller: loop {c}')) is not None
+        (s := latest_status(diags[-1:], f'torque_controller: loop {c}')) is not None
         and s.level == DiagnosticStatus.ERROR for c in CLUTCHES), 3.0)
     assert procs.stop('torque_controller') == 0
