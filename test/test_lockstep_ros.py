@@ -92,6 +92,16 @@ def test_lockstep_killed_controller_leaves_the_arm_passive_and_the_bag_whole(ros
     assert probe.spin_until(lambda: _sim_steps(diags) > 500, 60.0), 'lockstep did not start'
     st = latest_status(diags, 'arm_sim: plant')
     assert st.level == DiagnosticStatus.OK and _values(st)['lockstep_faults'] == '0', st
+
+    def recording_commands():
+        rec = next((s for arr in reversed(diags) for s in arr.status
+                    if s.name.startswith('bag_recorder')), None)
+        v = _values(rec) if rec is not None else {}
+        return all(v.get(f'/mr_arm/clutch/{c}/current_command', 'received=0 ').split()[0]
+                   != 'received=0' for c in CLUTCHES)
+    # the recorder matches the controller's publishers in its own time (seconds on a loaded
+    # machine): the commands are in the bag before the kill
+    assert probe.spin_until(recording_commands, 30.0), 'the recorder records the commands'
     procs.stop('torque_controller', sig=signal.SIGKILL)
     killed = time.monotonic()
 
