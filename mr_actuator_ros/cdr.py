@@ -1,9 +1,11 @@
-"""Reading the few fields the 1 kHz nodes need straight from serialized CDR bytes.
+"""Reading and writing the few fields the 1 kHz nodes need straight in serialized CDR bytes.
 
-The controller and simulator subscribe with ``raw=True`` (rclpy hands the callback ``bytes``):
-at 1 kHz per topic, building a Python message object per sample costs more than the control law.
-These helpers decode XCDR1 little/big-endian layouts of the ROS 2 messages used (pure Python,
-no rclpy); test/test_cdr.py checks them against rclpy's own serializer.
+The controller and simulator subscribe with ``raw=True`` (rclpy hands the callback ``bytes``)
+and publish ``bytes`` (rclpy's ``publish`` takes them as the serialized message): at 1 kHz per
+topic, building and converting a Python message object per sample costs more than the control
+law. These helpers decode XCDR1 little/big-endian layouts of the ROS 2 messages used, and patch a
+message serialized once (:class:`Template`: its stamp and fixed-length double fields) (pure
+Python, no rclpy); test/test_cdr.py checks both against rclpy's own serializer.
 """
 from __future__ import annotations
 
@@ -28,6 +30,70 @@ def _align(off: int, n: int) -> int:
     # CDR alignment is relative to the start of the payload (after the 4-byte encapsulation).
     rel = off - 4
     return off + (-rel) % n
+
+
+_CDR_LE = b'\x00\x01\x00\x00'
+_F64_LE = struct.Struct('<d')
+
+
+def float64_bytes(value: float) -> bytes:
+    """std_msgs/Float64 serialized (CDR little-endian)."""
+    return _CDR_LE + _F64_LE.pack(value)
+
+
+def magnetic_field_offsets(buf: bytes) -> dict:
+    """{'z': offset of magnetic_field.z} in a serialized MagneticField (for :class:`Template`)."""
+    _, off = _skip_header(buf, _endian(buf))
+    return {'z': (_align(off, 8) + 16, 1)}
+
+
+def joint_state_offsets(buf: bytes) -> dict:
+    """{'position'|'velocity'|'effort': (offset of element 0, length)} in a serialized
+    JointState (for :class:`Template`)."""
+    e = _endian(buf)
+    _, off = _skip_header(buf, e)
+    off = _align(off, 4)
+    (count,) = struct.unpack_from(e + 'I', buf, off)
+    off += 4
+    for _ in range(count):
+        off = _align(off, 4)
+        (slen,) = struct.unpack_from(e + 'I', buf, off)
+        off += 4 + slen
+    out = {}
+    for field in ('position', 'velocity', 'effort'):
+        off = _align(off, 4)
+        (n,) = struct.unpack_from(e + 'I', buf, off)
+        off += 4
+        if n:
+            off = _align(off, 8)
+        out[field] = (off, n)
+        off += 8 * n
+    return out
+
+
+class Template:
+    """A message serialized once (``buf``: its bytes, e.g. from rclpy's ``serialize_message``),
+    published again with a new header stamp and new values of fixed-length double fields
+    (``fields``: name -> (offset, length), from the ``*_offsets`` helpers). ``fill`` patches in
+    place and returns the bytes to publish."""
+
+    def __init__(self, buf: bytes, fields: dict):
+        self.buf = bytearray(buf)
+        e = _endian(buf)
+        self._stamp = struct.Struct(e + 'iI')
+        self._fields = {name: (off, struct.Struct(e + f'{n}d'))
+                        for name, (off, n) in fields.items()}
+
+    def fill(self, stamp_ns: int, **values) -> bytes:
+        sec, nsec = divmod(stamp_ns, 1_000_000_000)
+        self._stamp.pack_into(self.buf, 4, sec, nsec)
+        for name, v in values.items():
+            off, st = self._fields[name]
+            if st.size == 8:
+                st.pack_into(self.buf, off, v)
+            else:
+                st.pack_into(self.buf, off, *v)
+        return bytes(self.buf)
 
 
 def stamp_ns(buf: bytes) -> int:

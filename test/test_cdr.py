@@ -36,3 +36,47 @@ def test_joint_state(names):
     stamp, n, p, v, e = cdr.joint_state(serialization.serialize_message(m))
     assert stamp == 7 and n == names
     assert list(p) == list(m.position) and list(v) == list(m.velocity) and list(e) == list(m.effort)
+
+
+# -- the writers: a template serialized once and patched must equal rclpy's own serialization
+STAMPS_NS = [0, 1_000_000, 1_797_313_280_570_560_377, 2_147_483_647_999_999_999]
+
+
+@pytest.mark.parametrize('frame', ['', 'joint1_pos_hall', 'xyz12'])
+def test_magnetic_field_template_equals_rclpy(frame):
+    m = MagneticField()
+    m.header.frame_id = frame
+    m.magnetic_field_covariance = [0.0] * 8 + [2.5e-9]
+    tpl = cdr.Template(serialization.serialize_message(m),
+                       cdr.magnetic_field_offsets(serialization.serialize_message(m)))
+    for stamp_ns, z in zip(STAMPS_NS, [0.0, 0.734, -1e-300, math.nan]):
+        m.header.stamp.sec, m.header.stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
+        m.magnetic_field.z = z
+        assert tpl.fill(stamp_ns, z=z) == serialization.serialize_message(m), (frame, stamp_ns)
+
+
+@pytest.mark.parametrize('names,fields', [
+    (['joint1', 'joint2', 'motor'], ('position', 'velocity', 'effort')),
+    (['joint1', 'joint2', 'joint1_pos_clutch', 'joint1_neg_clutch', 'joint2_clutch'], ('effort',)),
+    (['torque_desired', 'torque_estimate', 'error', 'current_command', 'v_hat', 'alpha_0',
+      'alpha_1'], ('position',)),
+])
+def test_joint_state_template_equals_rclpy(names, fields):
+    m = JointState(name=names)
+    for f in fields:
+        setattr(m, f, [0.0] * len(names))
+    tpl = cdr.Template(serialization.serialize_message(m),
+                       cdr.joint_state_offsets(serialization.serialize_message(m)))
+    for i, stamp_ns in enumerate(STAMPS_NS):
+        m.header.stamp.sec, m.header.stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
+        values = {f: [(-1.0) ** k * (k + i) * 0.37 for k in range(len(names))] for f in fields}
+        if 'effort' in fields and i == 1:
+            values['effort'][-1] = math.nan
+        for f, v in values.items():
+            setattr(m, f, v)
+        assert tpl.fill(stamp_ns, **values) == serialization.serialize_message(m), (names, i)
+
+
+def test_float64_bytes_equals_rclpy():
+    for v in (0.0, -3.25, 1e308, math.inf):
+        assert cdr.float64_bytes(v) == serialization.serialize_message(Float64(data=v))

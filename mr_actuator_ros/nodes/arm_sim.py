@@ -30,10 +30,10 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState, MagneticField
 from std_msgs.msg import Float64
-from builtin_interfaces.msg import Time as TimeMsg
 
 from mr_actuator_ros import cdr
 from mr_actuator_ros.config import ConfigError
@@ -47,6 +47,11 @@ PUB_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 TRUTH_NAMES = ['joint1', 'joint2'] + [f'{c}_clutch' for c in CLUTCHES]
 JOINT_OF_CLUTCH = [0, 0, 1]            # joint1_pos, joint1_neg -> joint 1; joint2 -> joint 2
 TIMINGS = ('realtime', 'lockstep')
+
+
+def _template(msg, offsets) -> cdr.Template:
+    raw = serialize_message(msg)
+    return cdr.Template(raw, offsets(raw))
 
 
 class ArmSim(Node):
@@ -94,23 +99,27 @@ class ArmSim(Node):
                                                   self._command_cb(k), SENSOR_QOS, raw=True)
                          for k, c in enumerate(CLUTCHES)]
 
-        self.field_msgs = []
+        # every message is serialized once and then patched in place (cdr.Template): no Python
+        # message object is built or converted per sample
+        self.field_tpl = []
         sigma = self.plant.hall_noise_std_t()
         for k, c in enumerate(CLUTCHES):
             m = MagneticField()
             m.header.frame_id = f'{c}_hall'
             m.magnetic_field_covariance = [0.0] * 9
             m.magnetic_field_covariance[8] = float(sigma[k]) ** 2  # z: the sensed (gap) axis
-            self.field_msgs.append(m)
-        self.js = JointState(name=['joint1', 'joint2', 'motor'])
-        self.truth = JointState(name=TRUTH_NAMES)
-        self.stamp = TimeMsg()
+            self.field_tpl.append(_template(m, cdr.magnetic_field_offsets))
+        self.js_tpl = _template(JointState(name=['joint1', 'joint2', 'motor'], position=[0.0] * 3,
+                                           velocity=[0.0] * 3, effort=[0.0] * 3),
+                                cdr.joint_state_offsets)
+        self.truth_tpl = _template(JointState(name=TRUTH_NAMES, effort=[0.0] * len(TRUTH_NAMES)),
+                                   cdr.joint_state_offsets)
         self.t0_wall = time.monotonic()
         self.last_stamp_ns = 0                 # the last sample's stamp, ns
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         if self.lockstep:
             self.clock_pub = self.create_publisher(ClockMsg, '/clock', 10)
-            self.clock_msg = ClockMsg()
+            self.clock_tpl = _template(ClockMsg(), lambda _: {})   # Clock: one Time, at offset 4
             self.barrier = StepBarrier(JOINT_OF_CLUTCH, float(p['lockstep_timeout_s']))
             self.rtf = float(p['real_time_factor'])
             self.end_step = round(float(p['end_time_s']) / self.dt_s) if p['end_time_s'] > 0 else None
@@ -184,8 +193,7 @@ class ArmSim(Node):
     def _publish_step(self):
         stamp_ns = step_stamp_ns(self.k, self.dt_ns)
         self._publish(stamp_ns)
-        self.clock_msg.clock = self.stamp
-        self.clock_pub.publish(self.clock_msg)
+        self.clock_pub.publish(self.clock_tpl.fill(stamp_ns))
         for j in self.barrier.begin(self.k, time.monotonic()):
             self.get_logger().info(f'joint{j + 1}: commands are back, lockstep re-armed')
 
@@ -246,28 +254,19 @@ class ArmSim(Node):
 
     # ------------------------------------------------------------------ publishing
     def _publish(self, stamp_ns: int):
-        stamp = self.stamp
-        stamp.sec, stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
         m = self.plant.measure()
+        z = m.field_t[0].tolist()
         for k, pub in enumerate(self.field_pubs):
-            msg = self.field_msgs[k]
-            msg.header.stamp = stamp
-            msg.magnetic_field.z = float(m.field_t[0, k])
-            pub.publish(msg)
-        js = self.js
-        js.header.stamp = stamp
-        js.position = [float(m.joint_pos_rad[0, 0]), float(m.joint_pos_rad[0, 1]),
-                       float(m.motor_pos_rad[0])]
-        js.velocity = [float(m.joint_vel_rad_s[0, 0]), float(m.joint_vel_rad_s[0, 1]),
-                       float(m.motor_vel_rad_s[0])]
-        js.effort = [float(m.load_cell_nm[0, 0]), float(m.load_cell_nm[0, 1]), math.nan]
-        self.js_pub.publish(js)
+            pub.publish(self.field_tpl[k].fill(stamp_ns, z=z[k]))
+        q, qd = m.joint_pos_rad[0].tolist(), m.joint_vel_rad_s[0].tolist()
+        lc = m.load_cell_nm[0].tolist()
+        self.js_pub.publish(self.js_tpl.fill(
+            stamp_ns, position=(q[0], q[1], float(m.motor_pos_rad[0])),
+            velocity=(qd[0], qd[1], float(m.motor_vel_rad_s[0])), effort=(lc[0], lc[1], math.nan)))
         if self.publish_truth:
             t = self.plant.truth()
-            self.truth.header.stamp = stamp
-            self.truth.effort = [float(t.joint_torque_nm[0, 0]), float(t.joint_torque_nm[0, 1])] + \
-                [float(x) for x in t.clutch_torque_nm[0]]
-            self.truth_pub.publish(self.truth)
+            self.truth_pub.publish(self.truth_tpl.fill(
+                stamp_ns, effort=t.joint_torque_nm[0].tolist() + t.clutch_torque_nm[0].tolist()))
 
     # ------------------------------------------------------------------ diagnostics
     def _diagnostics(self):

@@ -35,10 +35,10 @@ import time
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import SetParametersResult
-from builtin_interfaces.msg import Time as TimeMsg
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState, MagneticField
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
@@ -128,11 +128,12 @@ class TorqueController(Node):
         self.state_pubs = [self.create_publisher(JointState, f'/mr_arm/clutch/{c}/controller_state',
                                                  PUB_QOS) for c in CLUTCHES]
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.cmd_msg = Float64()
         m = self.ctrl.adaptive.m
         self.state_names = (['torque_desired', 'torque_estimate', 'error', 'current_command',
                              'v_hat'] + [f'alpha_{i}' for i in range(m + 1)])
-        self.state_msgs = [JointState(name=list(self.state_names)) for _ in CLUTCHES]
+        raw = serialize_message(JointState(name=list(self.state_names),
+                                           position=[0.0] * len(self.state_names)))
+        self.state_tpl = [cdr.Template(raw, cdr.joint_state_offsets(raw)) for _ in CLUTCHES]
         self.create_service(Trigger, '~/reset_adaptation', self._reset_cb)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         # subscriptions last: a simulator waiting for this node starts once the loops are warm
@@ -299,10 +300,8 @@ class TorqueController(Node):
             self.get_logger().info('simulation answering again: loops resumed')
         self.setpoint[0, :] = self.barrier.take(s, self.held_nm)
         current = self.loop.step(self.setpoint, self.field_t, self.slip, self.load_cell)
-        msg = self.cmd_msg
-        for k, pub in enumerate(self.cmd_pubs):
-            msg.data = float(current[0, k])
-            pub.publish(msg)
+        for k, value in enumerate(current[0].tolist()):
+            self.cmd_pubs[k].publish(cdr.float64_bytes(value))
         self.samples += 1
         self.ticks += 1
         now = time.monotonic()
@@ -322,10 +321,9 @@ class TorqueController(Node):
             self.watchdog_tripped = True
             self.get_logger().error(f'no samples from the simulation for {self.watchdog_s:g} s '
                                     '(sim_watchdog_timeout_s): commanding 0 A')
-        msg = self.cmd_msg
-        msg.data = 0.0
+        zero = cdr.float64_bytes(0.0)
         for pub in self.cmd_pubs:
-            pub.publish(msg)
+            pub.publish(zero)
 
     # ------------------------------------------------------------------ the 1 kHz tick
     def _tick(self):
@@ -368,10 +366,8 @@ class TorqueController(Node):
                                      hold=hold)
         self.samples = self.catch_up.done
         self.caught_up += due - 1
-        msg = self.cmd_msg
-        for k, pub in enumerate(self.cmd_pubs):
-            msg.data = float(current[0, k])
-            pub.publish(msg)
+        for k, value in enumerate(current[0].tolist()):
+            self.cmd_pubs[k].publish(cdr.float64_bytes(value))
         self.ticks += 1
         sat = self.loop.saturated
         for k, st in enumerate(self.stats):
@@ -383,21 +379,16 @@ class TorqueController(Node):
 
     def _publish_state(self, current, stamp_ns: int | None = None):
         if stamp_ns is None:
-            stamp = self.get_clock().now().to_msg()
-        else:
-            sec, nsec = divmod(stamp_ns, 1_000_000_000)
-            stamp = TimeMsg(sec=sec, nanosec=nsec)
+            stamp_ns = self.get_clock().now().nanoseconds
         loop = self.loop
-        des, est = loop.clutch_des_nm[0], loop.estimate_nm[0]
+        des, est = loop.clutch_des_nm[0].tolist(), loop.estimate_nm[0].tolist()
         v_hat, alpha = loop.parameters
+        v_hat, cur = v_hat[0].tolist(), current[0].tolist()
         m1 = len(self.state_names) - 5
         for k, pub in enumerate(self.state_pubs):
-            msg = self.state_msgs[k]
-            msg.header.stamp = stamp
-            a = list(alpha[0, k]) if alpha.shape[-1] else [math.nan] * m1
-            msg.position = [float(des[k]), float(est[k]), float(des[k] - est[k]),
-                            float(current[0, k]), float(v_hat[0, k])] + [float(x) for x in a]
-            pub.publish(msg)
+            a = alpha[0, k].tolist() if alpha.shape[-1] else [math.nan] * m1
+            pub.publish(self.state_tpl[k].fill(
+                stamp_ns, position=[des[k], est[k], des[k] - est[k], cur[k], v_hat[k]] + a))
 
     # ------------------------------------------------------------------ diagnostics
     def _diagnostics(self):

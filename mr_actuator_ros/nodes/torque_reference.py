@@ -20,9 +20,11 @@ import time
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
+from mr_actuator_ros import cdr
 from mr_actuator_ros.config import ConfigError, Section
 from mr_actuator_ros.control import trajectories
 from mr_actuator_ros.nodes.common import declare_from_yaml, run
@@ -68,7 +70,8 @@ class TorqueReference(Node):
             self.pub = self.create_publisher(JointState, topic, QoSProfile(
                 depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                 durability=DurabilityPolicy.TRANSIENT_LOCAL))
-            self.msg = JointState(name=[p['joint']])
+            raw = serialize_message(JointState(name=[p['joint']], effort=[0.0]))
+            self.tpl = cdr.Template(raw, cdr.joint_state_offsets(raw))
             self.period_ns = round(self.period_s * 1e9)
             self.lead = int(p['lead_steps'])
             self.next_k = 0                   # the next step to publish a setpoint for
@@ -79,7 +82,6 @@ class TorqueReference(Node):
             topic = f"/mr_arm/{p['joint']}/torque_setpoint"
             self.pub = self.create_publisher(
                 Float64, topic, QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
-            self.msg = Float64()
             # a thread on absolute times: an executor timer that starts late drops the period
             # (gaps the controller's prefilter has to bridge; docs/measurements.md)
             self._stop = threading.Event()
@@ -109,13 +111,9 @@ class TorqueReference(Node):
         k_now = self.get_clock().now().nanoseconds // self.period_ns
         if self.next_k > k_now + self.lead // 2:
             return
-        msg = self.msg
-        stamp = msg.header.stamp
         while self.next_k <= k_now + self.lead:
             k = self.next_k
-            stamp.sec, stamp.nanosec = divmod(k * self.period_ns, 1_000_000_000)
-            msg.effort = [self._value(k * self.period_s)]
-            self.pub.publish(msg)
+            self.pub.publish(self.tpl.fill(k * self.period_ns, effort=(self._value(k * self.period_s),)))
             self.next_k += 1
             self.samples += 1
 
@@ -128,8 +126,7 @@ class TorqueReference(Node):
                 self.t0 = now
                 self.get_logger().info('torque_reference: trajectory started (t = 0)')
             if self.t0 is not None:
-                self.msg.data = self._value(now - self.t0)
-                self.pub.publish(self.msg)
+                self.pub.publish(cdr.float64_bytes(self._value(now - self.t0)))
                 self.samples += 1
             t_next += self.period_s
             wait = t_next - time.monotonic()
