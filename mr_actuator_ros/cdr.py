@@ -75,7 +75,7 @@ class Template:
     """A message serialized once (``buf``: its bytes, e.g. from rclpy's ``serialize_message``),
     published again with a new header stamp and new values of fixed-length double fields
     (``fields``: name -> (offset, length), from the ``*_offsets`` helpers). ``fill`` patches in
-    place and returns the bytes to publish."""
+    place and returns the bytes to publish; a value is a float or a sequence of floats."""
 
     def __init__(self, buf: bytes, fields: dict):
         self.buf = bytearray(buf)
@@ -89,7 +89,7 @@ class Template:
         self._stamp.pack_into(self.buf, 4, sec, nsec)
         for name, v in values.items():
             off, st = self._fields[name]
-            if st.size == 8:
+            if isinstance(v, float):
                 st.pack_into(self.buf, off, v)
             else:
                 st.pack_into(self.buf, off, *v)

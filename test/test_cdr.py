@@ -60,6 +60,7 @@ def test_magnetic_field_template_equals_rclpy(frame):
     (['joint1', 'joint2', 'joint1_pos_clutch', 'joint1_neg_clutch', 'joint2_clutch'], ('effort',)),
     (['torque_desired', 'torque_estimate', 'error', 'current_command', 'v_hat', 'alpha_0',
       'alpha_1'], ('position',)),
+    (['joint1'], ('effort',)),          # torque_reference's stamped setpoint
 ])
 def test_joint_state_template_equals_rclpy(names, fields):
     m = JointState(name=names)
@@ -74,7 +75,8 @@ def test_joint_state_template_equals_rclpy(names, fields):
             values['effort'][-1] = math.nan
         for f, v in values.items():
             setattr(m, f, v)
-        assert tpl.fill(stamp_ns, **values) == serialization.serialize_message(m), (names, i)
+        as_given = {f: (v[0] if len(v) == 1 and i % 2 else tuple(v)) for f, v in values.items()}
+        assert tpl.fill(stamp_ns, **as_given) == serialization.serialize_message(m), (names, i)
 
 
 def test_float64_bytes_equals_rclpy():
