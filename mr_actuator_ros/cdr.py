@@ -41,44 +41,67 @@ def float64_bytes(value: float) -> bytes:
     return _CDR_LE + _F64_LE.pack(value)
 
 
-def magnetic_field_offsets(buf: bytes) -> dict:
-    """{'z': offset of magnetic_field.z} in a serialized MagneticField (for :class:`Template`)."""
-    _, off = _skip_header(buf, _endian(buf))
-    return {'z': (_align(off, 8) + 16, 1)}
+def _pad(off: int, n: int, pads: list) -> int:
+    """_align, recording the padding bytes skipped (start, end) in ``pads``."""
+    end = _align(off, n)
+    if end > off:
+        pads.append((off, end))
+    return end
 
 
-def joint_state_offsets(buf: bytes) -> dict:
-    """{'position'|'velocity'|'effort': (offset of element 0, length)} in a serialized
-    JointState (for :class:`Template`)."""
+def magnetic_field_layout(buf: bytes) -> tuple[dict, int, list]:
+    """Layout of a serialized MagneticField: ({'z': (offset, 1)}, size, padding ranges)."""
     e = _endian(buf)
     _, off = _skip_header(buf, e)
-    off = _align(off, 4)
+    pads = []
+    off = _pad(off, 8, pads)
+    return {'z': (off + 16, 1)}, off + 24 + 72, pads
+
+
+def joint_state_layout(buf: bytes) -> tuple[dict, int, list]:
+    """Layout of a serialized JointState: ({'position'|'velocity'|'effort': (offset of element
+    0, length)}, size, padding ranges)."""
+    e = _endian(buf)
+    _, off = _skip_header(buf, e)
+    pads = []
+    off = _pad(off, 4, pads)
     (count,) = struct.unpack_from(e + 'I', buf, off)
     off += 4
     for _ in range(count):
-        off = _align(off, 4)
+        off = _pad(off, 4, pads)
         (slen,) = struct.unpack_from(e + 'I', buf, off)
         off += 4 + slen
     out = {}
     for field in ('position', 'velocity', 'effort'):
-        off = _align(off, 4)
+        off = _pad(off, 4, pads)
         (n,) = struct.unpack_from(e + 'I', buf, off)
         off += 4
         if n:
-            off = _align(off, 8)
+            off = _pad(off, 8, pads)
         out[field] = (off, n)
         off += 8 * n
-    return out
+    return out, off, pads
+
+
+def header_only_layout(buf: bytes) -> tuple[dict, int, list]:
+    """Layout of a message that is one builtin_interfaces/Time (rosgraph_msgs/Clock)."""
+    return {}, 12, []
 
 
 class Template:
     """A message serialized once (``buf``: its bytes, e.g. from rclpy's ``serialize_message``),
-    published again with a new header stamp and new values of fixed-length double fields
-    (``fields``: name -> (offset, length), from the ``*_offsets`` helpers). ``fill`` patches in
-    place and returns the bytes to publish; a value is a float or a sequence of floats."""
+    published again with a new header stamp and new values of fixed-length double fields.
+    ``layout`` = (fields: name -> (offset, length), size, padding ranges), from the ``*_layout``
+    helpers: the template is cut to ``size`` and its padding zeroed (rclpy's serializer leaves
+    whatever was in its buffer there, and can hand back trailing bytes past the message).
+    ``fill`` patches in place and returns the bytes to publish; a value is a float or a
+    sequence of floats."""
 
-    def __init__(self, buf: bytes, fields: dict):
-        self.buf = bytearray(buf)
+    def __init__(self, buf: bytes, layout: tuple):
+        fields, size, pads = layout
+        self.buf = bytearray(buf[:size])
+        for start, end in pads:
+            self.buf[start:end] = bytes(end - start)
         e = _endian(buf)
         self._stamp = struct.Struct(e + 'iI')
         self._fields = {name: (off, struct.Struct(e + f'{n}d'))

@@ -39,20 +39,41 @@ def test_joint_state(names):
 
 
 # -- the writers: a template serialized once and patched must equal rclpy's own serialization
+# (cut to the message's size and with zeroed padding: rclpy leaves stale bytes in both), must
+# deserialize in rclpy to the values written, and must be accepted by an independent reader
 STAMPS_NS = [0, 1_000_000, 1_797_313_280_570_560_377, 2_147_483_647_999_999_999]
+TS = pytest.importorskip('rosbags.typesys').get_typestore(
+    pytest.importorskip('rosbags.typesys').Stores.ROS2_JAZZY)
 
 
-@pytest.mark.parametrize('frame', ['', 'joint1_pos_hall', 'xyz12'])
+def _canonical(raw: bytes, layout) -> bytes:
+    _, size, pads = layout(raw)
+    out = bytearray(raw[:size])
+    for start, end in pads:
+        out[start:end] = bytes(end - start)
+    return bytes(out)
+
+
+def _same(a, b):
+    return a == b or (isinstance(a, float) and math.isnan(a) and math.isnan(b))
+
+
+@pytest.mark.parametrize('frame', ['', 'joint1_pos_hall', 'xyz12', 'joint2_hall'])
 def test_magnetic_field_template_equals_rclpy(frame):
     m = MagneticField()
     m.header.frame_id = frame
     m.magnetic_field_covariance = [0.0] * 8 + [2.5e-9]
-    tpl = cdr.Template(serialization.serialize_message(m),
-                       cdr.magnetic_field_offsets(serialization.serialize_message(m)))
+    raw = serialization.serialize_message(m)
+    tpl = cdr.Template(raw, cdr.magnetic_field_layout(raw))
     for stamp_ns, z in zip(STAMPS_NS, [0.0, 0.734, -1e-300, math.nan]):
         m.header.stamp.sec, m.header.stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
         m.magnetic_field.z = z
-        assert tpl.fill(stamp_ns, z=z) == serialization.serialize_message(m), (frame, stamp_ns)
+        out = tpl.fill(stamp_ns, z=z)
+        assert out == _canonical(serialization.serialize_message(m), cdr.magnetic_field_layout)
+        back = serialization.deserialize_message(out, MagneticField)
+        assert back.header == m.header and _same(back.magnetic_field.z, z)
+        assert list(back.magnetic_field_covariance) == list(m.magnetic_field_covariance)
+        assert TS.deserialize_cdr(out, 'sensor_msgs/msg/MagneticField').header.frame_id == frame
 
 
 @pytest.mark.parametrize('names,fields', [
@@ -66,8 +87,8 @@ def test_joint_state_template_equals_rclpy(names, fields):
     m = JointState(name=names)
     for f in fields:
         setattr(m, f, [0.0] * len(names))
-    tpl = cdr.Template(serialization.serialize_message(m),
-                       cdr.joint_state_offsets(serialization.serialize_message(m)))
+    raw = serialization.serialize_message(m)
+    tpl = cdr.Template(raw, cdr.joint_state_layout(raw))
     for i, stamp_ns in enumerate(STAMPS_NS):
         m.header.stamp.sec, m.header.stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
         values = {f: [(-1.0) ** k * (k + i) * 0.37 for k in range(len(names))] for f in fields}
@@ -76,7 +97,25 @@ def test_joint_state_template_equals_rclpy(names, fields):
         for f, v in values.items():
             setattr(m, f, v)
         as_given = {f: (v[0] if len(v) == 1 and i % 2 else tuple(v)) for f, v in values.items()}
-        assert tpl.fill(stamp_ns, **as_given) == serialization.serialize_message(m), (names, i)
+        out = tpl.fill(stamp_ns, **as_given)
+        assert out == _canonical(serialization.serialize_message(m), cdr.joint_state_layout)
+        back = serialization.deserialize_message(out, JointState)
+        assert back.header == m.header and list(back.name) == names
+        for f in ('position', 'velocity', 'effort'):
+            assert all(map(_same, getattr(back, f), getattr(m, f))), f
+        theirs = TS.deserialize_cdr(out, 'sensor_msgs/msg/JointState')
+        assert list(theirs.name) == names and len(theirs.effort) == len(m.effort)
+
+
+def test_clock_template_equals_rclpy():
+    from rosgraph_msgs.msg import Clock
+    tpl = cdr.Template(serialization.serialize_message(Clock()), cdr.header_only_layout(b''))
+    for stamp_ns in STAMPS_NS:
+        c = Clock()
+        c.clock.sec, c.clock.nanosec = divmod(stamp_ns, 1_000_000_000)
+        out = tpl.fill(stamp_ns)
+        assert out == serialization.serialize_message(c)[:12]
+        assert serialization.deserialize_message(out, Clock).clock == c.clock
 
 
 def test_float64_bytes_equals_rclpy():

@@ -1,6 +1,7 @@
 """Lockstep simulated time over ROS: the installed executables as separate processes give the
 offline runner's paper-platform result exactly, whatever else the machine is doing, and the
 lockstep faults (a dead controller, a dead simulator) end passive and reported."""
+import json
 import os
 import signal
 import subprocess
@@ -8,6 +9,7 @@ import sys
 import time
 
 import pytest
+import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rosutil import latest_status, needs_install
 from std_msgs.msg import Float64
@@ -54,7 +56,11 @@ def test_lockstep_equals_offline_quiet_and_under_load(tmp_path, controller):
     print(f"{controller}: offline {offline['rmse_nm']!r}, lockstep {quiet['rmse_nm']!r} (quiet), "
           f"{loaded['rmse_nm']!r} (2 CPU burners); speed {quiet['lockstep']['real_time_factor']} / "
           f"{loaded['lockstep']['real_time_factor']} x real time")
-    for run in (quiet, loaded):
+    for run, name in ((quiet, 'quiet'), (loaded, 'loaded')):
+        meta = yaml.safe_load((tmp_path / name / 'bag' / 'metadata.yaml').read_text())
+        custom = meta['rosbag2_bagfile_information']['custom_data']
+        for key in ('recorder_dropped', 'recorder_lost_upstream'):
+            assert sum(json.loads(custom[key]).values()) == 0, (name, key, custom[key])
         assert run['lockstep']['lockstep_faults'] == 0, run['lockstep']
         assert run['lockstep']['extra_commands'] == 0, run['lockstep']
         assert run['lockstep']['steps'] == round(DURATION_S * 1000), run['lockstep']

@@ -108,18 +108,18 @@ class ArmSim(Node):
             m.header.frame_id = f'{c}_hall'
             m.magnetic_field_covariance = [0.0] * 9
             m.magnetic_field_covariance[8] = float(sigma[k]) ** 2  # z: the sensed (gap) axis
-            self.field_tpl.append(_template(m, cdr.magnetic_field_offsets))
+            self.field_tpl.append(_template(m, cdr.magnetic_field_layout))
         self.js_tpl = _template(JointState(name=['joint1', 'joint2', 'motor'], position=[0.0] * 3,
                                            velocity=[0.0] * 3, effort=[0.0] * 3),
-                                cdr.joint_state_offsets)
+                                cdr.joint_state_layout)
         self.truth_tpl = _template(JointState(name=TRUTH_NAMES, effort=[0.0] * len(TRUTH_NAMES)),
-                                   cdr.joint_state_offsets)
+                                   cdr.joint_state_layout)
         self.t0_wall = time.monotonic()
         self.last_stamp_ns = 0                 # the last sample's stamp, ns
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         if self.lockstep:
             self.clock_pub = self.create_publisher(ClockMsg, '/clock', 10)
-            self.clock_tpl = _template(ClockMsg(), lambda _: {})   # Clock: one Time, at offset 4
+            self.clock_tpl = _template(ClockMsg(), cdr.header_only_layout)
             self.barrier = StepBarrier(JOINT_OF_CLUTCH, float(p['lockstep_timeout_s']))
             self.rtf = float(p['real_time_factor'])
             self.end_step = round(float(p['end_time_s']) / self.dt_s) if p['end_time_s'] > 0 else None

@@ -224,10 +224,16 @@ class BagRecorder(Node):
             # simulated time, as `ros2 bag record --use-sim-time`: log time = the node's ROS clock
             # (/clock) at the take; the publish time is a wall-clock stamp, so it is not kept
             clock = self.get_clock()
-
-            def cb(data: bytes, info: dict | None = None) -> None:
-                t = clock.now().nanoseconds
-                put(name, t, data, t, (info or {}).get('publication_sequence_number') or 0)
+            if self.executor_kind == 'events':       # no message info under this executor
+                def cb(data: bytes) -> None:
+                    t = clock.now().nanoseconds
+                    put(name, t, data, t, 0)
+            else:
+                # both arguments required: rclpy's executor hands the message info only to a
+                # callback that takes two (a default-valued one got none, and sequence 0)
+                def cb(data: bytes, info: dict) -> None:
+                    t = clock.now().nanoseconds
+                    put(name, t, data, t, info['publication_sequence_number'] or 0)
             return cb
         if self.executor_kind == 'events':
             def cb(data: bytes) -> None:

@@ -133,7 +133,7 @@ class TorqueController(Node):
                              'v_hat'] + [f'alpha_{i}' for i in range(m + 1)])
         raw = serialize_message(JointState(name=list(self.state_names),
                                            position=[0.0] * len(self.state_names)))
-        self.state_tpl = [cdr.Template(raw, cdr.joint_state_offsets(raw)) for _ in CLUTCHES]
+        self.state_tpl = [cdr.Template(raw, cdr.joint_state_layout(raw)) for _ in CLUTCHES]
         self.create_service(Trigger, '~/reset_adaptation', self._reset_cb)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         # subscriptions last: a simulator waiting for this node starts once the loops are warm

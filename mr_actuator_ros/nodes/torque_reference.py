@@ -71,7 +71,7 @@ class TorqueReference(Node):
                 depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                 durability=DurabilityPolicy.TRANSIENT_LOCAL))
             raw = serialize_message(JointState(name=[p['joint']], effort=[0.0]))
-            self.tpl = cdr.Template(raw, cdr.joint_state_offsets(raw))
+            self.tpl = cdr.Template(raw, cdr.joint_state_layout(raw))
             self.period_ns = round(self.period_s * 1e9)
             self.lead = int(p['lead_steps'])
             self.next_k = 0                   # the next step to publish a setpoint for
