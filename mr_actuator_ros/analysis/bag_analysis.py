@@ -188,10 +188,78 @@ class BagData:
 
 
 # ------------------------------------------------------------------------------------- loading
+def _columns(raws: list, layout):
+    """Decode messages of one fixed layout at once: (stamps int64 ns (N,), {field: (N, n)
+    float64}) where every message has the first one's length and the same bytes outside its
+    stamp and double fields (names, frame, lengths, padding); None otherwise (the caller then
+    parses message by message)."""
+    first = raws[0]
+    if len(first) < 12 or not first[1] & 1:             # little-endian CDR only
+        return None
+    try:
+        fields, size, _ = layout(first)
+    except (struct.error, IndexError):
+        return None
+    n_msg, width = len(raws), len(first)
+    if size != width or any(len(r) != width for r in raws):
+        return None
+    buf = np.frombuffer(b''.join(raws), dtype=np.uint8).reshape(n_msg, width)
+    fixed = np.ones(width, dtype=bool)
+    fixed[4:12] = False
+    for off, n in fields.values():
+        fixed[off:off + 8 * n] = False
+    if not (buf[:, fixed] == buf[0, fixed]).all():
+        return None
+    stamps = buf[:, 4:8].copy().view('<i4')[:, 0].astype(np.int64) * 1_000_000_000 + \
+        buf[:, 8:12].copy().view('<u4')[:, 0]
+    cols = {name: buf[:, off:off + 8 * n].copy().view('<f8').reshape(n_msg, n)
+            for name, (off, n) in fields.items()}
+    return stamps, cols
+
+
 class _NamedAcc:
     def __init__(self):
         self.t, self.rows, self.names, self.stamps = [], [], [], []
         self.index = {}
+        self.raw_t, self.raw = [], []      # messages kept as bytes for the columnar decode
+
+    def add_raw(self, t_ns, data):
+        self.raw_t.append(t_ns)
+        self.raw.append(data)
+
+    def decode_raw(self, decode):
+        """The kept messages as columns when they share one layout, else one by one
+        (``decode``: the bag's decoder, for what the CDR readers cannot parse)."""
+        if not self.raw:
+            return None
+        cols = _columns(self.raw, cdr.joint_state_layout)
+        if cols is not None and not self.t:
+            names = cdr.joint_state(self.raw[0])[1]
+            stamps, c = cols
+            k = len(names)
+            arrs = []
+            for field in ('position', 'velocity', 'effort'):
+                a = np.full((len(self.raw), k), np.nan)
+                m = min(k, c[field].shape[1])
+                a[:, :m] = c[field][:, :m]
+                arrs.append(a)
+            t = np.asarray(self.raw_t, dtype=np.int64)
+            order = np.argsort(t, kind='stable')
+            self.raw, self.raw_t = [], []
+            return Named(t[order], tuple(names), *(a[order] for a in arrs),
+                         stamp_ns=stamps[order])
+        for t, data in zip(self.raw_t, self.raw):
+            try:
+                _, names, pos, vel, eff = cdr.joint_state(data)
+                stamp = _stamp_ns(data)
+            except (struct.error, UnicodeDecodeError, IndexError):
+                msg = decode(data)
+                names, pos, vel, eff = (list(msg.name), list(msg.position),
+                                        list(msg.velocity), list(msg.effort))
+                stamp = _msg_stamp_ns(msg)
+            self.add(t, stamp, names, pos, vel, eff)
+        self.raw, self.raw_t = [], []
+        return None
 
     def add(self, t_ns, stamp_ns, names, pos, vel, eff):
         for n in names:
@@ -226,6 +294,44 @@ def _scalar(acc) -> Scalar:
     return Scalar(t[order], v[order], st)
 
 
+def _float64_series(items: list, reader) -> Scalar:
+    """Float64 messages [(log time, BagMessage)] as a Scalar (columnar where all are plain
+    12-byte little-endian CDR, else one by one)."""
+    t = np.asarray([x[0] for x in items], dtype=np.int64)
+    raws = [x[1].data for x in items]
+    if all(len(r) == 12 and r[1] & 1 for r in raws):
+        v = np.frombuffer(b''.join(raws), dtype=np.uint8).reshape(-1, 12)[:, 4:].copy() \
+            .view('<f8')[:, 0]
+    else:
+        v = np.empty(len(raws))
+        for i, (r, (_, m)) in enumerate(zip(raws, items)):
+            try:
+                v[i] = cdr.float64(r)
+            except struct.error:
+                v[i] = float(reader.decode(m).data)
+    order = np.argsort(t, kind='stable')
+    return Scalar(t[order], v[order])
+
+
+def _field_series(items: list, reader) -> Scalar:
+    """MagneticField messages [(log time, BagMessage)] as a Scalar of z with stamps."""
+    t = np.asarray([x[0] for x in items], dtype=np.int64)
+    cols = _columns([x[1].data for x in items], cdr.magnetic_field_layout)
+    if cols is not None:
+        stamps, c = cols
+        z = c['z'][:, 0]
+    else:
+        z, stamps = np.empty(len(items)), np.empty(len(items), dtype=np.int64)
+        for i, (_, m) in enumerate(items):
+            try:
+                z[i], stamps[i] = cdr.magnetic_field(m.data)[3], _stamp_ns(m.data)
+            except struct.error:
+                msg = reader.decode(m)
+                z[i], stamps[i] = float(msg.magnetic_field.z), _msg_stamp_ns(msg)
+    order = np.argsort(t, kind='stable')
+    return Scalar(t[order], z[order], stamps[order])
+
+
 def _stamp_ns(buf: bytes) -> int:
     """Header stamp (ns) of a CDR message that starts with std_msgs/Header."""
     sec, nsec = struct.unpack_from(('<' if buf[1] & 1 else '>') + 'iI', buf, 4)
@@ -253,14 +359,17 @@ def load_bag(path: str | os.PathLike) -> BagData:
     sta = {state_topic(c): c for c in CLUTCHES}
     js, truth = _NamedAcc(), _NamedAcc()
     states = {c: _NamedAcc() for c in CLUTCHES}
-    sp_acc = {j: [] for j in JOINTS}
-    f_acc = {c: [] for c in CLUTCHES}
-    c_acc = {c: [] for c in CLUTCHES}
     modes = []
     sim_diag = None
     lags = []
     first, last, counts = None, None, {}
-    for m in reader.messages():
+    sim_diag_t = None
+    decode_msg = {}                 # a message per JointState topic: its type for the decoder
+    f_raw = {c: [] for c in CLUTCHES}
+    sp_raw = {j: [] for j in JOINTS}
+    c_raw = {c: [] for c in CLUTCHES}
+    # file order (each series is sorted by time below): no heap merge of the chunks
+    for m in reader.messages(log_time_order=False):
         t = m.log_time_ns
         if m.publish_time_ns and m.publish_time_ns != t:
             lags.append(t - m.publish_time_ns)
@@ -269,40 +378,23 @@ def load_bag(path: str | os.PathLike) -> BagData:
         counts[m.topic] = counts.get(m.topic, 0) + 1
         topic = m.topic
         if topic == JOINT_STATES or topic == TRUTH or topic in sta:
-            try:
-                _, names, pos, vel, eff = cdr.joint_state(m.data)
-                stamp = _stamp_ns(m.data)
-            except (struct.error, UnicodeDecodeError, IndexError):
-                msg = reader.decode(m)
-                names, pos, vel, eff = (list(msg.name), list(msg.position),
-                                        list(msg.velocity), list(msg.effort))
-                stamp = _msg_stamp_ns(msg)
             acc = js if topic == JOINT_STATES else truth if topic == TRUTH else states[sta[topic]]
-            acc.add(t, stamp, names, pos, vel, eff)
+            acc.add_raw(t, m.data)
+            decode_msg.setdefault(topic, m)
         elif topic in stamped:
             _, names, _, _, eff = cdr.joint_state(m.data)
             j = stamped[topic]
             if j in names and len(eff) == len(names):
                 st_acc[j].append((_stamp_ns(m.data), eff[names.index(j)]))
         elif topic in fld:
-            try:
-                z = cdr.magnetic_field(m.data)[3]
-                stamp = _stamp_ns(m.data)
-            except struct.error:
-                msg = reader.decode(m)
-                z, stamp = float(msg.magnetic_field.z), _msg_stamp_ns(msg)
-            f_acc[fld[topic]].append((t, z, stamp))
+            f_raw[fld[topic]].append((t, m))
         elif topic in setp or topic in cur:
-            try:
-                v = cdr.float64(m.data)
-            except struct.error:
-                v = float(reader.decode(m).data)
-            (sp_acc[setp[topic]] if topic in setp else c_acc[cur[topic]]).append((t, v))
+            (sp_raw[setp[topic]] if topic in setp else c_raw[cur[topic]]).append((t, m))
         elif topic == DIAGNOSTICS:
             msg = reader.decode(m)
             for st in msg.status:
-                if str(st.name) == 'arm_sim: plant':
-                    sim_diag = {kv.key: kv.value for kv in st.values}
+                if str(st.name) == 'arm_sim: plant' and (sim_diag_t is None or t >= sim_diag_t):
+                    sim_diag, sim_diag_t = {kv.key: kv.value for kv in st.values}, t
                 if not str(st.name).startswith('torque_controller'):
                     continue
                 for kv in st.values:
@@ -313,14 +405,15 @@ def load_bag(path: str | os.PathLike) -> BagData:
     data = BagData(str(path), custom, int(first), int(last), topic_counts=counts, modes=modes,
                    sim_diagnostics=sim_diag,
                    log_lag_ms=np.asarray(lags, dtype=np.float64) * 1e-6)
-    if js.t:
-        data.joint_states = js.build()
-    if truth.t:
-        data.truth = truth.build()
-    data.setpoints = {j: _scalar(a) for j, a in sp_acc.items() if a}
-    data.fields = {c: _scalar(a) for c, a in f_acc.items() if a}
-    data.currents = {c: _scalar(a) for c, a in c_acc.items() if a}
-    data.states = {c: a.build() for c, a in states.items() if a.t}
+    def built(acc, topic):
+        named = acc.decode_raw(lambda raw: reader.decode(decode_msg[topic]._replace(data=raw)))
+        return named if named is not None else (acc.build() if acc.t else None)
+    data.joint_states = built(js, JOINT_STATES)
+    data.truth = built(truth, TRUTH)
+    data.setpoints = {j: _float64_series(a, reader) for j, a in sp_raw.items() if a}
+    data.fields = {c: _field_series(a, reader) for c, a in f_raw.items() if a}
+    data.currents = {c: _float64_series(a, reader) for c, a in c_raw.items() if a}
+    data.states = {c: n for c, a in states.items() if (n := built(a, state_topic(c))) is not None}
     if any(st_acc.values()):
         _to_stamp_time(data, {j: _scalar(a) for j, a in st_acc.items() if a})
     return data

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import os
 import sqlite3
+import struct
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Iterator, NamedTuple
@@ -54,6 +55,65 @@ class TopicInfo:
 
 class BagError(ValueError):
     """The path is not a readable bag; the message says why."""
+
+
+_CHUNK = struct.Struct('<QQQI')       # message_start_time, message_end_time, uncompressed_size, crc
+_MESSAGE = struct.Struct('<HIQQ')     # channel_id, sequence, log_time, publish_time
+_U32 = struct.Struct('<I')
+_U64 = struct.Struct('<Q')
+OP_MESSAGE = 0x05
+
+
+def _chunks_in_file_order(f: Path, want, start_ns, end_ns, types):
+    """The messages of a complete MCAP file, chunk by chunk in file order, parsed straight from
+    the chunk records its summary indexes (the ``mcap`` library's reader parses each record
+    through Python stream objects: several times slower). None where the file has no chunk
+    index or a compression this does not read: the caller uses the library then."""
+    from mcap.reader import make_reader
+    with open(f, 'rb') as fh:
+        summary = make_reader(fh).get_summary()
+    if summary is None or not summary.chunk_indexes or \
+            any(ci.compression not in ('', 'zstd') for ci in summary.chunk_indexes):
+        return None
+    channels = {}
+    for cid, ch in summary.channels.items():
+        if want is None or ch.topic in want:
+            schema = summary.schemas.get(ch.schema_id)
+            channels[cid] = (ch.topic, schema.name if schema else types.get(ch.topic, ''))
+    lo = -1 if start_ns is None else start_ns
+    hi = 1 << 64 if end_ns is None else end_ns
+    chunks = sorted(summary.chunk_indexes, key=lambda ci: ci.chunk_start_offset)
+
+    def gen():
+        import zstandard
+        unzstd = zstandard.ZstdDecompressor()
+        with open(f, 'rb') as fh:
+            for ci in chunks:
+                if ci.message_end_time < lo or ci.message_start_time >= hi:
+                    continue
+                fh.seek(ci.chunk_start_offset)
+                rec = fh.read(ci.chunk_length)
+                body = memoryview(rec)[9:]                  # opcode, record length
+                _, _, usize, _ = _CHUNK.unpack_from(body, 0)
+                (clen,) = _U32.unpack_from(body, 28)
+                off = 32 + clen
+                (rlen,) = _U64.unpack_from(body, off)
+                records = body[off + 8:off + 8 + rlen]
+                if ci.compression == 'zstd':
+                    records = memoryview(unzstd.decompress(records, max_output_size=usize))
+                off, n = 0, len(records)
+                while off < n:
+                    op = records[off]
+                    (length,) = _U64.unpack_from(records, off + 1)
+                    off += 9
+                    if op == OP_MESSAGE:
+                        cid, seq, lt, pt = _MESSAGE.unpack_from(records, off)
+                        meta = channels.get(cid)
+                        if meta is not None and lo <= lt < hi:
+                            yield BagMessage(meta[0], meta[1], lt, pt,
+                                             bytes(records[off + 22:off + length]), seq)
+                    off += length
+    return gen()
 
 
 class BagReader:
@@ -193,26 +253,34 @@ class BagReader:
 
     # -- messages --------------------------------------------------------------------------
     def messages(self, topics: Iterable[str] | None = None, start_ns: int | None = None,
-                 end_ns: int | None = None) -> Iterator[BagMessage]:
-        """Messages (optionally of ``topics``, with ``start_ns <= log_time < end_ns``)."""
+                 end_ns: int | None = None, log_time_order: bool = True) -> Iterator[BagMessage]:
+        """Messages (optionally of ``topics``, with ``start_ns <= log_time < end_ns``), in log
+        time order, or with ``log_time_order=False`` in the order they lie in each file (much
+        cheaper: mcap's reader then merges no chunks through a heap)."""
         want = None if topics is None else set(topics)
         types = {n: t.type for n, t in self.topics.items()}
         for f in self.files:
             if self.storage == 'sqlite3':
                 yield from self._sqlite_messages(f, want, start_ns, end_ns)
             elif is_complete_mcap(f):
-                yield from self._mcap_messages(f, want, start_ns, end_ns, types)
+                yield from self._mcap_messages(f, want, start_ns, end_ns, types, log_time_order)
             else:
                 yield from self._scanned_messages(f, want, start_ns, end_ns)
 
     def _mcap_messages(self, f: Path, want: set | None, start_ns: int | None,
-                       end_ns: int | None, types: dict) -> Iterator[BagMessage]:
+                       end_ns: int | None, types: dict,
+                       log_time_order: bool = True) -> Iterator[BagMessage]:
         from mcap.reader import make_reader
+        if not log_time_order:
+            fast = _chunks_in_file_order(f, want, start_ns, end_ns, types)
+            if fast is not None:
+                yield from fast
+                return
         with open(f, 'rb') as fh:
             reader = make_reader(fh)
             for schema, channel, m in reader.iter_messages(
                     topics=None if want is None else list(want), start_time=start_ns,
-                    end_time=end_ns, log_time_order=True):
+                    end_time=end_ns, log_time_order=log_time_order):
                 yield BagMessage(channel.topic, schema.name if schema else
                                  types.get(channel.topic, ''), m.log_time, m.publish_time,
                                  m.data, m.sequence)

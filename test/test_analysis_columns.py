@@ -1,0 +1,102 @@
+"""The bag analysis decodes a topic's messages as columns when they share one layout, and one by
+one otherwise: both give the same arrays (values, names, stamps, order), whatever the padding
+bytes, the names or the lengths of the messages."""
+import math
+
+import numpy as np
+import pytest
+
+from mr_actuator_ros import cdr
+from mr_actuator_ros.analysis.bag_analysis import _NamedAcc, _columns, _field_series, \
+    _float64_series
+from mr_actuator_ros.bag.reader import BagMessage
+
+serialization = pytest.importorskip('rclpy.serialization')
+from sensor_msgs.msg import JointState, MagneticField  # noqa: E402
+from std_msgs.msg import Float64  # noqa: E402
+
+
+def _canonical(raw, layout):
+    _, size, pads = layout(raw)
+    out = bytearray(raw[:size])
+    for a, b in pads:
+        out[a:b] = bytes(b - a)
+    return bytes(out)
+
+
+def _js(k, names=('joint1', 'joint2', 'motor'), n_eff=None):
+    m = JointState(name=list(names))
+    m.header.stamp.sec, m.header.stamp.nanosec = 100 + k // 1000, (k % 1000) * 1_000_000
+    n = len(names)
+    m.position = [0.1 * k + i for i in range(n)]
+    m.velocity = [-0.2 * k - i for i in range(n)]
+    m.effort = [math.nan if i == 2 else 0.3 * k * (i + 1) for i in range(n if n_eff is None else n_eff)]
+    return _canonical(serialization.serialize_message(m), cdr.joint_state_layout)
+
+
+def _by_rows(raws, times):
+    acc = _NamedAcc()
+    for t, raw in zip(times, raws):
+        _, names, pos, vel, eff = cdr.joint_state(raw)
+        acc.add(t, cdr.stamp_ns(raw), names, pos, vel, eff)
+    return acc.build()
+
+
+def _decoded(raws, times):
+    acc = _NamedAcc()
+    for t, raw in zip(times, raws):
+        acc.add_raw(t, raw)
+    named = acc.decode_raw(lambda raw: pytest.fail('no decoder needed'))
+    return named if named is not None else acc.build()
+
+
+def _same(a, b):
+    assert a.names == b.names
+    for f in ('t_ns', 'stamp_ns', 'position', 'velocity', 'effort'):
+        np.testing.assert_array_equal(getattr(a, f), getattr(b, f), err_msg=f)
+
+
+def test_one_layout_decodes_as_columns_like_row_by_row():
+    raws = [_js(k) for k in range(50)]
+    times = [1000 + 7 * ((k * 13) % 50) for k in range(50)]          # not in log-time order
+    assert _columns(raws, cdr.joint_state_layout) is not None
+    _same(_decoded(raws, times), _by_rows(raws, times))
+
+
+@pytest.mark.parametrize('change', ['padding', 'names', 'lengths'])
+def test_mixed_layouts_fall_back_to_row_by_row(change):
+    raws = [_js(k) for k in range(30)]
+    if change == 'padding':          # another writer's stale padding bytes in one message
+        _, _, pads = cdr.joint_state_layout(raws[7])
+        assert pads
+        buf = bytearray(raws[7])
+        for a, b in pads:
+            buf[a:b] = b'\xaa' * (b - a)
+        raws[7] = bytes(buf)
+    elif change == 'names':
+        raws[7] = _js(7, names=('joint2', 'joint1', 'motor'))
+        raws[8] = _js(8, names=('joint1', 'joint2', 'spare'))
+    else:
+        raws[7] = _js(7, n_eff=0)
+    times = list(range(30))
+    assert _columns(raws, cdr.joint_state_layout) is None
+    _same(_decoded(raws, times), _by_rows(raws, times))
+
+
+def test_field_and_float64_series():
+    fields, floats = [], []
+    for k in range(20):
+        m = MagneticField()
+        m.header.frame_id = 'joint1_pos_hall'
+        m.header.stamp.sec, m.header.stamp.nanosec = 5, k
+        m.magnetic_field.z = 0.01 * k
+        raw = _canonical(serialization.serialize_message(m), cdr.magnetic_field_layout)
+        fields.append((100 - k, BagMessage('/f', 'sensor_msgs/msg/MagneticField', 100 - k, 0, raw)))
+        raw = serialization.serialize_message(Float64(data=-1.5 * k))
+        floats.append((100 - k, BagMessage('/c', 'std_msgs/msg/Float64', 100 - k, 0, raw)))
+    f = _field_series(fields, reader=None)
+    np.testing.assert_array_equal(f.t_ns, np.arange(81, 101))
+    np.testing.assert_array_equal(f.value, [0.01 * k for k in range(19, -1, -1)])
+    np.testing.assert_array_equal(f.stamp_ns, [5_000_000_000 + k for k in range(19, -1, -1)])
+    c = _float64_series(floats, reader=None)
+    np.testing.assert_array_equal(c.value, [-1.5 * k for k in range(19, -1, -1)])
