@@ -299,3 +299,15 @@ def test_replay_polynomial_refit(bags, tmp_path):
 
 def test_replay_refuses_bad_scale(bags):
     assert replay.main([str(bags['adaptive']), '--fluid-scale', '-1']) == 2
+
+
+def test_decoding_in_segments_changes_nothing(bags, monkeypatch):
+    """The loader decodes into columns every FLUSH_MESSAGES messages: a small segment size
+    (segments merged, names united) gives the same analysis as one segment."""
+    from mr_actuator_ros.analysis import bag_analysis
+    for which in ('adaptive', 'pid'):
+        whole = bag_analysis.analyze_bag(bags[which]).to_json()
+        monkeypatch.setattr(bag_analysis, 'FLUSH_MESSAGES', 37)
+        pieces = bag_analysis.analyze_bag(bags[which]).to_json()
+        monkeypatch.undo()
+        assert pieces == whole

@@ -100,3 +100,18 @@ def test_field_and_float64_series():
     np.testing.assert_array_equal(f.stamp_ns, [5_000_000_000 + k for k in range(19, -1, -1)])
     c = _float64_series(floats, reader=None)
     np.testing.assert_array_equal(c.value, [-1.5 * k for k in range(19, -1, -1)])
+
+
+def test_segments_with_other_names_merge_like_row_by_row():
+    first = [_js(k) for k in range(10)]
+    second = [_js(k, names=('joint1', 'spare')) for k in range(10, 20)]
+    times = [100 - k for k in range(20)]
+    acc = _NamedAcc()
+    for t, raw in zip(times[:10], first):
+        acc.add_raw(t, raw)
+    acc.flush(lambda raw: pytest.fail('no decoder needed'))
+    for t, raw in zip(times[10:], second):
+        acc.add_raw(t, raw)
+    merged = acc.result(lambda raw: pytest.fail('no decoder needed'))
+    assert len(acc.segments) == 2
+    _same(merged, _by_rows(first + second, times))

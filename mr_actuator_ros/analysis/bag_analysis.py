@@ -217,15 +217,50 @@ def _columns(raws: list, layout):
     return stamps, cols
 
 
+def _merge_named(parts: list) -> 'Named':
+    """One Named from segments (names united in order of appearance, NaN where a segment lacks
+    a name), sorted by time (stable)."""
+    if len(parts) == 1:
+        return parts[0]
+    names = []
+    for p in parts:
+        names += [n for n in p.names if n not in names]
+    total = sum(p.t_ns.size for p in parts)
+    arrs = [np.full((total, len(names)), np.nan) for _ in range(3)]
+    row = 0
+    for p in parts:
+        cols = [names.index(n) for n in p.names]
+        for a, src in zip(arrs, (p.position, p.velocity, p.effort)):
+            a[row:row + p.t_ns.size, cols] = src
+        row += p.t_ns.size
+    t = np.concatenate([p.t_ns for p in parts])
+    st = np.concatenate([p.stamp_ns for p in parts])
+    order = np.argsort(t, kind='stable')
+    return Named(t[order], tuple(names), *(a[order] for a in arrs), stamp_ns=st[order])
+
+
 class _NamedAcc:
     def __init__(self):
         self.t, self.rows, self.names, self.stamps = [], [], [], []
         self.index = {}
         self.raw_t, self.raw = [], []      # messages kept as bytes for the columnar decode
+        self.segments = []                 # decoded column segments (Named)
 
     def add_raw(self, t_ns, data):
         self.raw_t.append(t_ns)
         self.raw.append(data)
+
+    def flush(self, decode):
+        """Decode what is kept as bytes into a column segment (memory bounded by the signals,
+        not by the messages read)."""
+        named = self.decode_raw(decode)
+        if named is not None:
+            self.segments.append(named)
+
+    def result(self, decode) -> 'Named | None':
+        self.flush(decode)
+        parts = list(self.segments) + ([self.build()] if self.t else [])
+        return _merge_named(parts) if parts else None
 
     def decode_raw(self, decode):
         """The kept messages as columns when they share one layout, else one by one
@@ -291,6 +326,21 @@ def _scalar(acc) -> Scalar:
     st = None
     if acc and len(acc[0]) > 2:
         st = np.asarray([a[2] for a in acc], dtype=np.int64)[order]
+    return Scalar(t[order], v[order], st)
+
+
+FLUSH_MESSAGES = 100_000      # messages read between two decodes into columns
+
+
+def _concat_scalars(parts: list) -> Scalar:
+    if len(parts) == 1:
+        return parts[0]
+    t = np.concatenate([p.t_ns for p in parts])
+    v = np.concatenate([p.value for p in parts])
+    order = np.argsort(t, kind='stable')
+    st = None
+    if all(p.stamp_ns is not None for p in parts):
+        st = np.concatenate([p.stamp_ns for p in parts])[order]
     return Scalar(t[order], v[order], st)
 
 
@@ -368,8 +418,30 @@ def load_bag(path: str | os.PathLike) -> BagData:
     f_raw = {c: [] for c in CLUTCHES}
     sp_raw = {j: [] for j in JOINTS}
     c_raw = {c: [] for c in CLUTCHES}
+    f_seg = {c: [] for c in CLUTCHES}
+    sp_seg = {j: [] for j in JOINTS}
+    c_seg = {c: [] for c in CLUTCHES}
+
+    def decoder(topic):
+        return lambda raw: reader.decode(decode_msg[topic]._replace(data=raw))
+
+    def flush():
+        """Kept bytes -> column segments, every FLUSH_MESSAGES messages and at the end."""
+        for acc, topic in [(js, JOINT_STATES), (truth, TRUTH)] + \
+                [(states[c], state_topic(c)) for c in CLUTCHES]:
+            acc.flush(decoder(topic))
+        for raw, seg, series in ((f_raw, f_seg, _field_series), (sp_raw, sp_seg, _float64_series),
+                                 (c_raw, c_seg, _float64_series)):
+            for key, items in raw.items():
+                if items:
+                    seg[key].append(series(items, reader))
+                    raw[key] = []
+    n_read = 0
     # file order (each series is sorted by time below): no heap merge of the chunks
     for m in reader.messages(log_time_order=False):
+        n_read += 1
+        if n_read % FLUSH_MESSAGES == 0:
+            flush()
         t = m.log_time_ns
         if m.publish_time_ns and m.publish_time_ns != t:
             lags.append(t - m.publish_time_ns)
@@ -405,15 +477,14 @@ def load_bag(path: str | os.PathLike) -> BagData:
     data = BagData(str(path), custom, int(first), int(last), topic_counts=counts, modes=modes,
                    sim_diagnostics=sim_diag,
                    log_lag_ms=np.asarray(lags, dtype=np.float64) * 1e-6)
-    def built(acc, topic):
-        named = acc.decode_raw(lambda raw: reader.decode(decode_msg[topic]._replace(data=raw)))
-        return named if named is not None else (acc.build() if acc.t else None)
-    data.joint_states = built(js, JOINT_STATES)
-    data.truth = built(truth, TRUTH)
-    data.setpoints = {j: _float64_series(a, reader) for j, a in sp_raw.items() if a}
-    data.fields = {c: _field_series(a, reader) for c, a in f_raw.items() if a}
-    data.currents = {c: _float64_series(a, reader) for c, a in c_raw.items() if a}
-    data.states = {c: n for c, a in states.items() if (n := built(a, state_topic(c))) is not None}
+    flush()
+    data.joint_states = js.result(decoder(JOINT_STATES))
+    data.truth = truth.result(decoder(TRUTH))
+    data.setpoints = {j: _concat_scalars(a) for j, a in sp_seg.items() if a}
+    data.fields = {c: _concat_scalars(a) for c, a in f_seg.items() if a}
+    data.currents = {c: _concat_scalars(a) for c, a in c_seg.items() if a}
+    data.states = {c: n for c, a in states.items()
+                   if (n := a.result(decoder(state_topic(c)))) is not None}
     if any(st_acc.values()):
         _to_stamp_time(data, {j: _scalar(a) for j, a in st_acc.items() if a})
     return data
