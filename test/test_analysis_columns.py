@@ -9,7 +9,6 @@ import pytest
 from mr_actuator_ros import cdr
 from mr_actuator_ros.analysis.bag_analysis import _NamedAcc, _columns, _field_series, \
     _float64_series
-from mr_actuator_ros.bag.reader import BagMessage
 
 serialization = pytest.importorskip('rclpy.serialization')
 from sensor_msgs.msg import JointState, MagneticField  # noqa: E402
@@ -91,14 +90,15 @@ def test_field_and_float64_series():
         m.header.stamp.sec, m.header.stamp.nanosec = 5, k
         m.magnetic_field.z = 0.01 * k
         raw = _canonical(serialization.serialize_message(m), cdr.magnetic_field_layout)
-        fields.append((100 - k, BagMessage('/f', 'sensor_msgs/msg/MagneticField', 100 - k, 0, raw)))
-        raw = serialization.serialize_message(Float64(data=-1.5 * k))
-        floats.append((100 - k, BagMessage('/c', 'std_msgs/msg/Float64', 100 - k, 0, raw)))
-    f = _field_series(fields, reader=None)
+        fields.append(raw)
+        floats.append(serialization.serialize_message(Float64(data=-1.5 * k)))
+    times = [100 - k for k in range(20)]
+    nodecode = lambda raw: pytest.fail('no decoder needed')  # noqa: E731
+    f = _field_series(times, fields, nodecode)
     np.testing.assert_array_equal(f.t_ns, np.arange(81, 101))
     np.testing.assert_array_equal(f.value, [0.01 * k for k in range(19, -1, -1)])
     np.testing.assert_array_equal(f.stamp_ns, [5_000_000_000 + k for k in range(19, -1, -1)])
-    c = _float64_series(floats, reader=None)
+    c = _float64_series(times, floats, nodecode)
     np.testing.assert_array_equal(c.value, [-1.5 * k for k in range(19, -1, -1)])
 
 
@@ -110,8 +110,8 @@ def test_segments_with_other_names_merge_like_row_by_row():
     for t, raw in zip(times[:10], first):
         acc.add_raw(t, raw)
     acc.flush(lambda raw: pytest.fail('no decoder needed'))
+    assert len(acc.segments) == 1
     for t, raw in zip(times[10:], second):
         acc.add_raw(t, raw)
     merged = acc.result(lambda raw: pytest.fail('no decoder needed'))
-    assert len(acc.segments) == 2
     _same(merged, _by_rows(first + second, times))

@@ -55,7 +55,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import cdr
-from ..bag.reader import BagError, BagReader  # noqa: F401 (BagError re-exported)
+from ..bag.reader import BagError, BagMessage, BagReader  # noqa: F401 (BagError re-exported)
 from ..model import CLUTCHES, JOINTS
 from .metrics import TRACKING_BAND_HZ, band_rms
 
@@ -217,26 +217,42 @@ def _columns(raws: list, layout):
     return stamps, cols
 
 
+def _sorted_by(t: np.ndarray, *arrays):
+    """(t, arrays) in time order (stable); no copy when already in order (a bag read in file
+    order nearly always is)."""
+    if t.size < 2 or bool(np.all(t[1:] >= t[:-1])):
+        return (t, *arrays)
+    order = np.argsort(t, kind='stable')
+    return (t[order], *(None if a is None else a[order] for a in arrays))
+
+
 def _merge_named(parts: list) -> 'Named':
     """One Named from segments (names united in order of appearance, NaN where a segment lacks
-    a name), sorted by time (stable)."""
-    if len(parts) == 1:
-        return parts[0]
+    a name), sorted by time; each segment is released once copied (the peak stays near the
+    result's size)."""
     names = []
     for p in parts:
         names += [n for n in p.names if n not in names]
     total = sum(p.t_ns.size for p in parts)
     arrs = [np.full((total, len(names)), np.nan) for _ in range(3)]
+    t = np.empty(total, dtype=np.int64)
+    st = np.empty(total, dtype=np.int64)
     row = 0
-    for p in parts:
-        cols = [names.index(n) for n in p.names]
+    while parts:
+        p = parts.pop(0)
+        n = p.t_ns.size
+        cols = [names.index(x) for x in p.names]
+        same = cols == list(range(len(names)))
         for a, src in zip(arrs, (p.position, p.velocity, p.effort)):
-            a[row:row + p.t_ns.size, cols] = src
-        row += p.t_ns.size
-    t = np.concatenate([p.t_ns for p in parts])
-    st = np.concatenate([p.stamp_ns for p in parts])
-    order = np.argsort(t, kind='stable')
-    return Named(t[order], tuple(names), *(a[order] for a in arrs), stamp_ns=st[order])
+            if same:
+                a[row:row + n] = src
+            else:
+                a[row:row + n, cols] = src
+        t[row:row + n], st[row:row + n] = p.t_ns, p.stamp_ns
+        row += n
+        del p
+    t, st, *arrs = _sorted_by(t, st, *arrs)
+    return Named(t, tuple(names), *arrs, stamp_ns=st)
 
 
 class _NamedAcc:
@@ -259,7 +275,9 @@ class _NamedAcc:
 
     def result(self, decode) -> 'Named | None':
         self.flush(decode)
-        parts = list(self.segments) + ([self.build()] if self.t else [])
+        parts, self.segments = self.segments, []
+        if self.t:
+            parts.append(self.build())
         return _merge_named(parts) if parts else None
 
     def decode_raw(self, decode):
@@ -333,53 +351,50 @@ FLUSH_MESSAGES = 100_000      # messages read between two decodes into columns
 
 
 def _concat_scalars(parts: list) -> Scalar:
-    if len(parts) == 1:
-        return parts[0]
     t = np.concatenate([p.t_ns for p in parts])
     v = np.concatenate([p.value for p in parts])
-    order = np.argsort(t, kind='stable')
-    st = None
-    if all(p.stamp_ns is not None for p in parts):
-        st = np.concatenate([p.stamp_ns for p in parts])[order]
-    return Scalar(t[order], v[order], st)
+    st = np.concatenate([p.stamp_ns for p in parts]) \
+        if all(p.stamp_ns is not None for p in parts) else None
+    parts.clear()
+    t, v, st = _sorted_by(t, v, st)
+    return Scalar(t, v, st)
 
 
-def _float64_series(items: list, reader) -> Scalar:
-    """Float64 messages [(log time, BagMessage)] as a Scalar (columnar where all are plain
-    12-byte little-endian CDR, else one by one)."""
-    t = np.asarray([x[0] for x in items], dtype=np.int64)
-    raws = [x[1].data for x in items]
+def _float64_series(t_ns: list, raws: list, decode) -> Scalar:
+    """Float64 messages (log times, CDR bytes) as a Scalar: columnar where all are plain 12-byte
+    little-endian CDR, else one by one (``decode``: the bag's decoder for the rest)."""
+    t = np.asarray(t_ns, dtype=np.int64)
     if all(len(r) == 12 and r[1] & 1 for r in raws):
         v = np.frombuffer(b''.join(raws), dtype=np.uint8).reshape(-1, 12)[:, 4:].copy() \
             .view('<f8')[:, 0]
     else:
         v = np.empty(len(raws))
-        for i, (r, (_, m)) in enumerate(zip(raws, items)):
+        for i, r in enumerate(raws):
             try:
                 v[i] = cdr.float64(r)
             except struct.error:
-                v[i] = float(reader.decode(m).data)
-    order = np.argsort(t, kind='stable')
-    return Scalar(t[order], v[order])
+                v[i] = float(decode(r).data)
+    t, v = _sorted_by(t, v)
+    return Scalar(t, v)
 
 
-def _field_series(items: list, reader) -> Scalar:
-    """MagneticField messages [(log time, BagMessage)] as a Scalar of z with stamps."""
-    t = np.asarray([x[0] for x in items], dtype=np.int64)
-    cols = _columns([x[1].data for x in items], cdr.magnetic_field_layout)
+def _field_series(t_ns: list, raws: list, decode) -> Scalar:
+    """MagneticField messages (log times, CDR bytes) as a Scalar of z with stamps."""
+    t = np.asarray(t_ns, dtype=np.int64)
+    cols = _columns(raws, cdr.magnetic_field_layout)
     if cols is not None:
         stamps, c = cols
         z = c['z'][:, 0]
     else:
-        z, stamps = np.empty(len(items)), np.empty(len(items), dtype=np.int64)
-        for i, (_, m) in enumerate(items):
+        z, stamps = np.empty(len(raws)), np.empty(len(raws), dtype=np.int64)
+        for i, r in enumerate(raws):
             try:
-                z[i], stamps[i] = cdr.magnetic_field(m.data)[3], _stamp_ns(m.data)
+                z[i], stamps[i] = cdr.magnetic_field(r)[3], _stamp_ns(r)
             except struct.error:
-                msg = reader.decode(m)
+                msg = decode(r)
                 z[i], stamps[i] = float(msg.magnetic_field.z), _msg_stamp_ns(msg)
-    order = np.argsort(t, kind='stable')
-    return Scalar(t[order], z[order], stamps[order])
+    t, z, stamps = _sorted_by(t, z, stamps)
+    return Scalar(t, z, stamps)
 
 
 def _stamp_ns(buf: bytes) -> int:
@@ -403,67 +418,66 @@ def load_bag(path: str | os.PathLike) -> BagData:
     custom = dict((reader.metadata or {}).get('custom_data') or {})
     setp = {setpoint_topic(j): j for j in JOINTS}
     stamped = {stamped_setpoint_topic(j): j for j in JOINTS}
-    st_acc = {j: [] for j in JOINTS}
     fld = {field_topic(c): c for c in CLUTCHES}
     cur = {current_topic(c): c for c in CLUTCHES}
     sta = {state_topic(c): c for c in CLUTCHES}
     js, truth = _NamedAcc(), _NamedAcc()
     states = {c: _NamedAcc() for c in CLUTCHES}
+    stamped_acc = {j: _NamedAcc() for j in JOINTS}
+    named = {JOINT_STATES: js, TRUTH: truth, **{state_topic(c): states[c] for c in CLUTCHES},
+             **{stamped_setpoint_topic(j): stamped_acc[j] for j in JOINTS}}
+    # scalar topics: topic -> [log times, CDR bytes, column segments, decode into a Scalar]
+    scalars = {**{field_topic(c): [[], [], [], _field_series] for c in CLUTCHES},
+               **{setpoint_topic(j): [[], [], [], _float64_series] for j in JOINTS},
+               **{current_topic(c): [[], [], [], _float64_series] for c in CLUTCHES}}
     modes = []
     sim_diag = None
+    sim_diag_t = None
     lags = []
     first, last, counts = None, None, {}
-    sim_diag_t = None
-    decode_msg = {}                 # a message per JointState topic: its type for the decoder
-    f_raw = {c: [] for c in CLUTCHES}
-    sp_raw = {j: [] for j in JOINTS}
-    c_raw = {c: [] for c in CLUTCHES}
-    f_seg = {c: [] for c in CLUTCHES}
-    sp_seg = {j: [] for j in JOINTS}
-    c_seg = {c: [] for c in CLUTCHES}
+    sample = {}                     # a message per topic: its type for the bag's decoder
 
     def decoder(topic):
-        return lambda raw: reader.decode(decode_msg[topic]._replace(data=raw))
+        return lambda raw: reader.decode(BagMessage(*sample[topic][:4], raw))
 
     def flush():
         """Kept bytes -> column segments, every FLUSH_MESSAGES messages and at the end."""
-        for acc, topic in [(js, JOINT_STATES), (truth, TRUTH)] + \
-                [(states[c], state_topic(c)) for c in CLUTCHES]:
+        for topic, acc in named.items():
             acc.flush(decoder(topic))
-        for raw, seg, series in ((f_raw, f_seg, _field_series), (sp_raw, sp_seg, _float64_series),
-                                 (c_raw, c_seg, _float64_series)):
-            for key, items in raw.items():
-                if items:
-                    seg[key].append(series(items, reader))
-                    raw[key] = []
+        for topic, (ts, raws, seg, series) in scalars.items():
+            if raws:
+                seg.append(series(ts, raws, decoder(topic)))
+                ts.clear()
+                raws.clear()
     n_read = 0
     # file order (each series is sorted by time below): no heap merge of the chunks
-    for m in reader.messages(log_time_order=False):
+    for msg_tuple in reader.raw_messages():
+        topic, _, t, pub, data, _ = msg_tuple
         n_read += 1
         if n_read % FLUSH_MESSAGES == 0:
             flush()
-        t = m.log_time_ns
-        if m.publish_time_ns and m.publish_time_ns != t:
-            lags.append(t - m.publish_time_ns)
-        first = t if first is None or t < first else first
-        last = t if last is None or t > last else last
-        counts[m.topic] = counts.get(m.topic, 0) + 1
-        topic = m.topic
-        if topic == JOINT_STATES or topic == TRUTH or topic in sta:
-            acc = js if topic == JOINT_STATES else truth if topic == TRUTH else states[sta[topic]]
-            acc.add_raw(t, m.data)
-            decode_msg.setdefault(topic, m)
-        elif topic in stamped:
-            _, names, _, _, eff = cdr.joint_state(m.data)
-            j = stamped[topic]
-            if j in names and len(eff) == len(names):
-                st_acc[j].append((_stamp_ns(m.data), eff[names.index(j)]))
-        elif topic in fld:
-            f_raw[fld[topic]].append((t, m))
-        elif topic in setp or topic in cur:
-            (sp_raw[setp[topic]] if topic in setp else c_raw[cur[topic]]).append((t, m))
+        if pub and pub != t:
+            lags.append(t - pub)
+        if first is None:
+            first = last = t
+        elif t < first:
+            first = t
+        elif t > last:
+            last = t
+        if topic not in counts:
+            counts[topic] = 0
+            sample[topic] = msg_tuple
+        counts[topic] += 1
+        acc = named.get(topic)
+        if acc is not None:
+            acc.add_raw(t, data)
+            continue
+        sc = scalars.get(topic)
+        if sc is not None:
+            sc[0].append(t)
+            sc[1].append(data)
         elif topic == DIAGNOSTICS:
-            msg = reader.decode(m)
+            msg = reader.decode(BagMessage(*msg_tuple))
             for st in msg.status:
                 if str(st.name) == 'arm_sim: plant' and (sim_diag_t is None or t >= sim_diag_t):
                     sim_diag, sim_diag_t = {kv.key: kv.value for kv in st.values}, t
@@ -480,13 +494,22 @@ def load_bag(path: str | os.PathLike) -> BagData:
     flush()
     data.joint_states = js.result(decoder(JOINT_STATES))
     data.truth = truth.result(decoder(TRUTH))
-    data.setpoints = {j: _concat_scalars(a) for j, a in sp_seg.items() if a}
-    data.fields = {c: _concat_scalars(a) for c, a in f_seg.items() if a}
-    data.currents = {c: _concat_scalars(a) for c, a in c_seg.items() if a}
+    concat = {topic: _concat_scalars(sc[2]) for topic, sc in scalars.items() if sc[2]}
+    data.setpoints = {j: concat[setpoint_topic(j)] for j in JOINTS if setpoint_topic(j) in concat}
+    data.fields = {c: concat[field_topic(c)] for c in CLUTCHES if field_topic(c) in concat}
+    data.currents = {c: concat[current_topic(c)] for c in CLUTCHES if current_topic(c) in concat}
     data.states = {c: n for c, a in states.items()
                    if (n := a.result(decoder(state_topic(c)))) is not None}
-    if any(st_acc.values()):
-        _to_stamp_time(data, {j: _scalar(a) for j, a in st_acc.items() if a})
+    stamped = {}
+    for j, acc in stamped_acc.items():
+        sp = acc.result(decoder(stamped_setpoint_topic(j)))
+        if sp is not None and j in sp.names:
+            v = sp.col(j, 'effort')
+            ok = np.isfinite(v)
+            t, v = _sorted_by(sp.stamp_ns[ok], v[ok])
+            stamped[j] = Scalar(t, v)
+    if stamped:
+        _to_stamp_time(data, stamped)
     return data
 
 

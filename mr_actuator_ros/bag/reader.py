@@ -64,11 +64,12 @@ _U64 = struct.Struct('<Q')
 OP_MESSAGE = 0x05
 
 
-def _chunks_in_file_order(f: Path, want, start_ns, end_ns, types):
+def _chunks_in_file_order(f: Path, want, start_ns, end_ns, types, make=None):
     """The messages of a complete MCAP file, chunk by chunk in file order, parsed straight from
     the chunk records its summary indexes (the ``mcap`` library's reader parses each record
     through Python stream objects: several times slower). None where the file has no chunk
-    index or a compression this does not read: the caller uses the library then."""
+    index or a compression this does not read: the caller uses the library then. ``make``:
+    ``tuple`` for plain tuples instead of :class:`BagMessage`."""
     from mcap.reader import make_reader
     with open(f, 'rb') as fh:
         summary = make_reader(fh).get_summary()
@@ -83,6 +84,8 @@ def _chunks_in_file_order(f: Path, want, start_ns, end_ns, types):
     lo = -1 if start_ns is None else start_ns
     hi = 1 << 64 if end_ns is None else end_ns
     chunks = sorted(summary.chunk_indexes, key=lambda ci: ci.chunk_start_offset)
+
+    build = BagMessage if make is None else (lambda *fields: fields)
 
     def gen():
         import zstandard
@@ -110,8 +113,8 @@ def _chunks_in_file_order(f: Path, want, start_ns, end_ns, types):
                         cid, seq, lt, pt = _MESSAGE.unpack_from(records, off)
                         meta = channels.get(cid)
                         if meta is not None and lo <= lt < hi:
-                            yield BagMessage(meta[0], meta[1], lt, pt,
-                                             bytes(records[off + 22:off + length]), seq)
+                            yield build(meta[0], meta[1], lt, pt,
+                                        bytes(records[off + 22:off + length]), seq)
                     off += length
     return gen()
 
@@ -266,6 +269,21 @@ class BagReader:
                 yield from self._mcap_messages(f, want, start_ns, end_ns, types, log_time_order)
             else:
                 yield from self._scanned_messages(f, want, start_ns, end_ns)
+
+    def raw_messages(self, topics: Iterable[str] | None = None) -> Iterator[tuple]:
+        """All messages as plain tuples ``(topic, type, log_time_ns, publish_time_ns, data,
+        sequence)`` (the fields of :class:`BagMessage`), in the order they lie in each file:
+        the cheapest way through a whole bag."""
+        want = None if topics is None else set(topics)
+        types = {n: t.type for n, t in self.topics.items()}
+        for f in self.files:
+            fast = _chunks_in_file_order(f, want, None, None, types, tuple) \
+                if self.storage != 'sqlite3' and is_complete_mcap(f) else None
+            if fast is not None:
+                yield from fast
+            else:
+                yield from self.messages(topics=want, log_time_order=False)
+                return
 
     def _mcap_messages(self, f: Path, want: set | None, start_ns: int | None,
                        end_ns: int | None, types: dict,
