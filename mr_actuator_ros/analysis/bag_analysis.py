@@ -234,7 +234,8 @@ def _merge_named(parts: list) -> 'Named':
     for p in parts:
         names += [n for n in p.names if n not in names]
     total = sum(p.t_ns.size for p in parts)
-    arrs = [np.full((total, len(names)), np.nan) for _ in range(3)]
+    # np.empty: pages are touched only as each segment is copied in and released
+    arrs = [np.empty((total, len(names))) for _ in range(3)]
     t = np.empty(total, dtype=np.int64)
     st = np.empty(total, dtype=np.int64)
     row = 0
@@ -247,6 +248,7 @@ def _merge_named(parts: list) -> 'Named':
             if same:
                 a[row:row + n] = src
             else:
+                a[row:row + n] = np.nan
                 a[row:row + n, cols] = src
         t[row:row + n], st[row:row + n] = p.t_ns, p.stamp_ns
         row += n
@@ -521,12 +523,12 @@ def _to_stamp_time(data: BagData, stamped: dict) -> None:
     for nm in [data.joint_states, data.truth, *data.states.values()]:
         if nm is None:
             continue
-        o = np.argsort(nm.stamp_ns, kind='stable')
-        nm.t_ns, nm.stamp_ns = nm.stamp_ns[o], nm.stamp_ns[o]
-        nm.position, nm.velocity, nm.effort = nm.position[o], nm.velocity[o], nm.effort[o]
+        nm.stamp_ns, nm.position, nm.velocity, nm.effort = _sorted_by(
+            nm.stamp_ns, nm.position, nm.velocity, nm.effort)
+        nm.t_ns = nm.stamp_ns
     for sc in data.fields.values():
-        o = np.argsort(sc.stamp_ns, kind='stable')
-        sc.t_ns, sc.value, sc.stamp_ns = sc.stamp_ns[o], sc.value[o], sc.stamp_ns[o]
+        sc.stamp_ns, sc.value = _sorted_by(sc.stamp_ns, sc.value)
+        sc.t_ns = sc.stamp_ns
 
 
 # ----------------------------------------------------------------------------------- alignment
