@@ -55,7 +55,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import cdr
-from ..bag.reader import BagError, BagReader  # noqa: F401 (BagError re-exported)
+from ..bag.reader import BagError, BagMessage, BagReader  # noqa: F401 (BagError re-exported)
 from ..model import CLUTCHES, JOINTS
 from .metrics import TRACKING_BAND_HZ, band_rms
 
@@ -188,10 +188,133 @@ class BagData:
 
 
 # ------------------------------------------------------------------------------------- loading
+def _columns(raws: list, layout):
+    """Decode messages of one fixed layout at once: (stamps int64 ns (N,), {field: (N, n)
+    float64}) where every message has the first one's length and the same bytes outside its
+    stamp and double fields (names, frame, lengths, padding); None otherwise (the caller then
+    parses message by message)."""
+    first = raws[0]
+    if len(first) < 12 or not first[1] & 1:             # little-endian CDR only
+        return None
+    try:
+        fields, size, _ = layout(first)
+    except (struct.error, IndexError):
+        return None
+    n_msg, width = len(raws), len(first)
+    if size != width or any(len(r) != width for r in raws):
+        return None
+    buf = np.frombuffer(b''.join(raws), dtype=np.uint8).reshape(n_msg, width)
+    fixed = np.ones(width, dtype=bool)
+    fixed[4:12] = False
+    for off, n in fields.values():
+        fixed[off:off + 8 * n] = False
+    if not (buf[:, fixed] == buf[0, fixed]).all():
+        return None
+    stamps = buf[:, 4:8].copy().view('<i4')[:, 0].astype(np.int64) * 1_000_000_000 + \
+        buf[:, 8:12].copy().view('<u4')[:, 0]
+    cols = {name: buf[:, off:off + 8 * n].copy().view('<f8').reshape(n_msg, n)
+            for name, (off, n) in fields.items()}
+    return stamps, cols
+
+
+def _sorted_by(t: np.ndarray, *arrays):
+    """(t, arrays) in time order (stable); no copy when already in order (a bag read in file
+    order nearly always is)."""
+    if t.size < 2 or bool(np.all(t[1:] >= t[:-1])):
+        return (t, *arrays)
+    order = np.argsort(t, kind='stable')
+    return (t[order], *(None if a is None else a[order] for a in arrays))
+
+
+def _merge_named(parts: list) -> 'Named':
+    """One Named from segments (names united in order of appearance, NaN where a segment lacks
+    a name), sorted by time; each segment is released once copied (the peak stays near the
+    result's size)."""
+    names = []
+    for p in parts:
+        names += [n for n in p.names if n not in names]
+    total = sum(p.t_ns.size for p in parts)
+    # np.empty: pages are touched only as each segment is copied in and released
+    arrs = [np.empty((total, len(names))) for _ in range(3)]
+    t = np.empty(total, dtype=np.int64)
+    st = np.empty(total, dtype=np.int64)
+    row = 0
+    while parts:
+        p = parts.pop(0)
+        n = p.t_ns.size
+        cols = [names.index(x) for x in p.names]
+        same = cols == list(range(len(names)))
+        for a, src in zip(arrs, (p.position, p.velocity, p.effort)):
+            if same:
+                a[row:row + n] = src
+            else:
+                a[row:row + n] = np.nan
+                a[row:row + n, cols] = src
+        t[row:row + n], st[row:row + n] = p.t_ns, p.stamp_ns
+        row += n
+        del p
+    t, st, *arrs = _sorted_by(t, st, *arrs)
+    return Named(t, tuple(names), *arrs, stamp_ns=st)
+
+
 class _NamedAcc:
     def __init__(self):
         self.t, self.rows, self.names, self.stamps = [], [], [], []
         self.index = {}
+        self.raw_t, self.raw = [], []      # messages kept as bytes for the columnar decode
+        self.segments = []                 # decoded column segments (Named)
+
+    def add_raw(self, t_ns, data):
+        self.raw_t.append(t_ns)
+        self.raw.append(data)
+
+    def flush(self, decode):
+        """Decode what is kept as bytes into a column segment (memory bounded by the signals,
+        not by the messages read)."""
+        named = self.decode_raw(decode)
+        if named is not None:
+            self.segments.append(named)
+
+    def result(self, decode) -> 'Named | None':
+        self.flush(decode)
+        parts, self.segments = self.segments, []
+        if self.t:
+            parts.append(self.build())
+        return _merge_named(parts) if parts else None
+
+    def decode_raw(self, decode):
+        """The kept messages as columns when they share one layout, else one by one
+        (``decode``: the bag's decoder, for what the CDR readers cannot parse)."""
+        if not self.raw:
+            return None
+        cols = _columns(self.raw, cdr.joint_state_layout)
+        if cols is not None and not self.t:
+            names = cdr.joint_state(self.raw[0])[1]
+            stamps, c = cols
+            k = len(names)
+            arrs = []
+            for field in ('position', 'velocity', 'effort'):
+                a = np.full((len(self.raw), k), np.nan)
+                m = min(k, c[field].shape[1])
+                a[:, :m] = c[field][:, :m]
+                arrs.append(a)
+            t = np.asarray(self.raw_t, dtype=np.int64)
+            order = np.argsort(t, kind='stable')
+            self.raw, self.raw_t = [], []
+            return Named(t[order], tuple(names), *(a[order] for a in arrs),
+                         stamp_ns=stamps[order])
+        for t, data in zip(self.raw_t, self.raw):
+            try:
+                _, names, pos, vel, eff = cdr.joint_state(data)
+                stamp = _stamp_ns(data)
+            except (struct.error, UnicodeDecodeError, IndexError):
+                msg = decode(data)
+                names, pos, vel, eff = (list(msg.name), list(msg.position),
+                                        list(msg.velocity), list(msg.effort))
+                stamp = _msg_stamp_ns(msg)
+            self.add(t, stamp, names, pos, vel, eff)
+        self.raw, self.raw_t = [], []
+        return None
 
     def add(self, t_ns, stamp_ns, names, pos, vel, eff):
         for n in names:
@@ -226,6 +349,56 @@ def _scalar(acc) -> Scalar:
     return Scalar(t[order], v[order], st)
 
 
+FLUSH_MESSAGES = 100_000      # messages read between two decodes into columns
+
+
+def _concat_scalars(parts: list) -> Scalar:
+    t = np.concatenate([p.t_ns for p in parts])
+    v = np.concatenate([p.value for p in parts])
+    st = np.concatenate([p.stamp_ns for p in parts]) \
+        if all(p.stamp_ns is not None for p in parts) else None
+    parts.clear()
+    t, v, st = _sorted_by(t, v, st)
+    return Scalar(t, v, st)
+
+
+def _float64_series(t_ns: list, raws: list, decode) -> Scalar:
+    """Float64 messages (log times, CDR bytes) as a Scalar: columnar where all are plain 12-byte
+    little-endian CDR, else one by one (``decode``: the bag's decoder for the rest)."""
+    t = np.asarray(t_ns, dtype=np.int64)
+    if all(len(r) == 12 and r[1] & 1 for r in raws):
+        v = np.frombuffer(b''.join(raws), dtype=np.uint8).reshape(-1, 12)[:, 4:].copy() \
+            .view('<f8')[:, 0]
+    else:
+        v = np.empty(len(raws))
+        for i, r in enumerate(raws):
+            try:
+                v[i] = cdr.float64(r)
+            except struct.error:
+                v[i] = float(decode(r).data)
+    t, v = _sorted_by(t, v)
+    return Scalar(t, v)
+
+
+def _field_series(t_ns: list, raws: list, decode) -> Scalar:
+    """MagneticField messages (log times, CDR bytes) as a Scalar of z with stamps."""
+    t = np.asarray(t_ns, dtype=np.int64)
+    cols = _columns(raws, cdr.magnetic_field_layout)
+    if cols is not None:
+        stamps, c = cols
+        z = c['z'][:, 0]
+    else:
+        z, stamps = np.empty(len(raws)), np.empty(len(raws), dtype=np.int64)
+        for i, r in enumerate(raws):
+            try:
+                z[i], stamps[i] = cdr.magnetic_field(r)[3], _stamp_ns(r)
+            except struct.error:
+                msg = decode(r)
+                z[i], stamps[i] = float(msg.magnetic_field.z), _msg_stamp_ns(msg)
+    t, z, stamps = _sorted_by(t, z, stamps)
+    return Scalar(t, z, stamps)
+
+
 def _stamp_ns(buf: bytes) -> int:
     """Header stamp (ns) of a CDR message that starts with std_msgs/Header."""
     sec, nsec = struct.unpack_from(('<' if buf[1] & 1 else '>') + 'iI', buf, 4)
@@ -247,62 +420,69 @@ def load_bag(path: str | os.PathLike) -> BagData:
     custom = dict((reader.metadata or {}).get('custom_data') or {})
     setp = {setpoint_topic(j): j for j in JOINTS}
     stamped = {stamped_setpoint_topic(j): j for j in JOINTS}
-    st_acc = {j: [] for j in JOINTS}
     fld = {field_topic(c): c for c in CLUTCHES}
     cur = {current_topic(c): c for c in CLUTCHES}
     sta = {state_topic(c): c for c in CLUTCHES}
     js, truth = _NamedAcc(), _NamedAcc()
     states = {c: _NamedAcc() for c in CLUTCHES}
-    sp_acc = {j: [] for j in JOINTS}
-    f_acc = {c: [] for c in CLUTCHES}
-    c_acc = {c: [] for c in CLUTCHES}
+    stamped_acc = {j: _NamedAcc() for j in JOINTS}
+    named = {JOINT_STATES: js, TRUTH: truth, **{state_topic(c): states[c] for c in CLUTCHES},
+             **{stamped_setpoint_topic(j): stamped_acc[j] for j in JOINTS}}
+    # scalar topics: topic -> [log times, CDR bytes, column segments, decode into a Scalar]
+    scalars = {**{field_topic(c): [[], [], [], _field_series] for c in CLUTCHES},
+               **{setpoint_topic(j): [[], [], [], _float64_series] for j in JOINTS},
+               **{current_topic(c): [[], [], [], _float64_series] for c in CLUTCHES}}
     modes = []
     sim_diag = None
+    sim_diag_t = None
     lags = []
     first, last, counts = None, None, {}
-    for m in reader.messages():
-        t = m.log_time_ns
-        if m.publish_time_ns and m.publish_time_ns != t:
-            lags.append(t - m.publish_time_ns)
-        first = t if first is None or t < first else first
-        last = t if last is None or t > last else last
-        counts[m.topic] = counts.get(m.topic, 0) + 1
-        topic = m.topic
-        if topic == JOINT_STATES or topic == TRUTH or topic in sta:
-            try:
-                _, names, pos, vel, eff = cdr.joint_state(m.data)
-                stamp = _stamp_ns(m.data)
-            except (struct.error, UnicodeDecodeError, IndexError):
-                msg = reader.decode(m)
-                names, pos, vel, eff = (list(msg.name), list(msg.position),
-                                        list(msg.velocity), list(msg.effort))
-                stamp = _msg_stamp_ns(msg)
-            acc = js if topic == JOINT_STATES else truth if topic == TRUTH else states[sta[topic]]
-            acc.add(t, stamp, names, pos, vel, eff)
-        elif topic in stamped:
-            _, names, _, _, eff = cdr.joint_state(m.data)
-            j = stamped[topic]
-            if j in names and len(eff) == len(names):
-                st_acc[j].append((_stamp_ns(m.data), eff[names.index(j)]))
-        elif topic in fld:
-            try:
-                z = cdr.magnetic_field(m.data)[3]
-                stamp = _stamp_ns(m.data)
-            except struct.error:
-                msg = reader.decode(m)
-                z, stamp = float(msg.magnetic_field.z), _msg_stamp_ns(msg)
-            f_acc[fld[topic]].append((t, z, stamp))
-        elif topic in setp or topic in cur:
-            try:
-                v = cdr.float64(m.data)
-            except struct.error:
-                v = float(reader.decode(m).data)
-            (sp_acc[setp[topic]] if topic in setp else c_acc[cur[topic]]).append((t, v))
+    sample = {}                     # a message per topic: its type for the bag's decoder
+
+    def decoder(topic):
+        return lambda raw: reader.decode(BagMessage(*sample[topic][:4], raw))
+
+    def flush():
+        """Kept bytes -> column segments, every FLUSH_MESSAGES messages and at the end."""
+        for topic, acc in named.items():
+            acc.flush(decoder(topic))
+        for topic, (ts, raws, seg, series) in scalars.items():
+            if raws:
+                seg.append(series(ts, raws, decoder(topic)))
+                ts.clear()
+                raws.clear()
+    n_read = 0
+    # file order (each series is sorted by time below): no heap merge of the chunks
+    for msg_tuple in reader.raw_messages():
+        topic, _, t, pub, data, _ = msg_tuple
+        n_read += 1
+        if n_read % FLUSH_MESSAGES == 0:
+            flush()
+        if pub and pub != t:
+            lags.append(t - pub)
+        if first is None:
+            first = last = t
+        elif t < first:
+            first = t
+        elif t > last:
+            last = t
+        if topic not in counts:
+            counts[topic] = 0
+            sample[topic] = msg_tuple
+        counts[topic] += 1
+        acc = named.get(topic)
+        if acc is not None:
+            acc.add_raw(t, data)
+            continue
+        sc = scalars.get(topic)
+        if sc is not None:
+            sc[0].append(t)
+            sc[1].append(data)
         elif topic == DIAGNOSTICS:
-            msg = reader.decode(m)
+            msg = reader.decode(BagMessage(*msg_tuple))
             for st in msg.status:
-                if str(st.name) == 'arm_sim: plant':
-                    sim_diag = {kv.key: kv.value for kv in st.values}
+                if str(st.name) == 'arm_sim: plant' and (sim_diag_t is None or t >= sim_diag_t):
+                    sim_diag, sim_diag_t = {kv.key: kv.value for kv in st.values}, t
                 if not str(st.name).startswith('torque_controller'):
                     continue
                 for kv in st.values:
@@ -313,16 +493,25 @@ def load_bag(path: str | os.PathLike) -> BagData:
     data = BagData(str(path), custom, int(first), int(last), topic_counts=counts, modes=modes,
                    sim_diagnostics=sim_diag,
                    log_lag_ms=np.asarray(lags, dtype=np.float64) * 1e-6)
-    if js.t:
-        data.joint_states = js.build()
-    if truth.t:
-        data.truth = truth.build()
-    data.setpoints = {j: _scalar(a) for j, a in sp_acc.items() if a}
-    data.fields = {c: _scalar(a) for c, a in f_acc.items() if a}
-    data.currents = {c: _scalar(a) for c, a in c_acc.items() if a}
-    data.states = {c: a.build() for c, a in states.items() if a.t}
-    if any(st_acc.values()):
-        _to_stamp_time(data, {j: _scalar(a) for j, a in st_acc.items() if a})
+    flush()
+    data.joint_states = js.result(decoder(JOINT_STATES))
+    data.truth = truth.result(decoder(TRUTH))
+    concat = {topic: _concat_scalars(sc[2]) for topic, sc in scalars.items() if sc[2]}
+    data.setpoints = {j: concat[setpoint_topic(j)] for j in JOINTS if setpoint_topic(j) in concat}
+    data.fields = {c: concat[field_topic(c)] for c in CLUTCHES if field_topic(c) in concat}
+    data.currents = {c: concat[current_topic(c)] for c in CLUTCHES if current_topic(c) in concat}
+    data.states = {c: n for c, a in states.items()
+                   if (n := a.result(decoder(state_topic(c)))) is not None}
+    stamped = {}
+    for j, acc in stamped_acc.items():
+        sp = acc.result(decoder(stamped_setpoint_topic(j)))
+        if sp is not None and j in sp.names:
+            v = sp.col(j, 'effort')
+            ok = np.isfinite(v)
+            t, v = _sorted_by(sp.stamp_ns[ok], v[ok])
+            stamped[j] = Scalar(t, v)
+    if stamped:
+        _to_stamp_time(data, stamped)
     return data
 
 
@@ -334,12 +523,12 @@ def _to_stamp_time(data: BagData, stamped: dict) -> None:
     for nm in [data.joint_states, data.truth, *data.states.values()]:
         if nm is None:
             continue
-        o = np.argsort(nm.stamp_ns, kind='stable')
-        nm.t_ns, nm.stamp_ns = nm.stamp_ns[o], nm.stamp_ns[o]
-        nm.position, nm.velocity, nm.effort = nm.position[o], nm.velocity[o], nm.effort[o]
+        nm.stamp_ns, nm.position, nm.velocity, nm.effort = _sorted_by(
+            nm.stamp_ns, nm.position, nm.velocity, nm.effort)
+        nm.t_ns = nm.stamp_ns
     for sc in data.fields.values():
-        o = np.argsort(sc.stamp_ns, kind='stable')
-        sc.t_ns, sc.value, sc.stamp_ns = sc.stamp_ns[o], sc.value[o], sc.stamp_ns[o]
+        sc.stamp_ns, sc.value = _sorted_by(sc.stamp_ns, sc.value)
+        sc.t_ns = sc.stamp_ns
 
 
 # ----------------------------------------------------------------------------------- alignment
