@@ -115,3 +115,24 @@ def test_segments_with_other_names_merge_like_row_by_row():
         acc.add_raw(t, raw)
     merged = acc.result(lambda raw: pytest.fail('no decoder needed'))
     _same(merged, _by_rows(first + second, times))
+
+
+def test_raw_messages_equal_messages_on_a_split_bag_cut_short(tmp_path):
+    """The bulk reader gives every message once, as messages() does, file by file: complete
+    files through their chunk index, a file cut short (a killed recorder) by scanning."""
+    from mr_actuator_ros.bag.reader import BagReader
+    from mr_actuator_ros.bag.writer import BagWriter
+    w = BagWriter(tmp_path / 'bag', max_bag_size_bytes=20_000, chunk_duration_s=0.01)
+    w.add_topic('/mr_arm/clutch/joint1_pos/current_command', 'std_msgs/msg/Float64')
+    for k in range(3000):
+        w.write('/mr_arm/clutch/joint1_pos/current_command', 1_000_000 * k,
+                serialization.serialize_message(Float64(data=float(k))), 1_000_000 * k, k + 1)
+    w.close()
+    files = sorted((tmp_path / 'bag').glob('*.mcap'))
+    assert len(files) >= 3
+    last = files[-1]
+    last.write_bytes(last.read_bytes()[:len(last.read_bytes()) * 2 // 3])   # cut short
+    r = BagReader(tmp_path / 'bag')
+    raw = [(m[0], m[2], m[4]) for m in r.raw_messages()]
+    ref = [(m.topic, m.log_time_ns, m.data) for m in r.messages()]
+    assert sorted(raw) == sorted(ref) and len(set(raw)) == len(raw) and len(raw) > 2000

@@ -339,16 +339,6 @@ class _NamedAcc:
                      stamp_ns=np.asarray(self.stamps, dtype=np.int64)[order])
 
 
-def _scalar(acc) -> Scalar:
-    t = np.asarray([a[0] for a in acc], dtype=np.int64)
-    v = np.asarray([a[1] for a in acc], dtype=float)
-    order = np.argsort(t, kind='stable')
-    st = None
-    if acc and len(acc[0]) > 2:
-        st = np.asarray([a[2] for a in acc], dtype=np.int64)[order]
-    return Scalar(t[order], v[order], st)
-
-
 FLUSH_MESSAGES = 100_000      # messages read between two decodes into columns
 
 

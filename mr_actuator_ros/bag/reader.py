@@ -277,13 +277,14 @@ class BagReader:
         want = None if topics is None else set(topics)
         types = {n: t.type for n, t in self.topics.items()}
         for f in self.files:
-            fast = _chunks_in_file_order(f, want, None, None, types, tuple) \
-                if self.storage != 'sqlite3' and is_complete_mcap(f) else None
-            if fast is not None:
-                yield from fast
+            if self.storage == 'sqlite3':
+                yield from self._sqlite_messages(f, want, None, None)
+            elif is_complete_mcap(f):
+                fast = _chunks_in_file_order(f, want, None, None, types, tuple)
+                yield from (fast if fast is not None else
+                            self._mcap_messages(f, want, None, None, types, log_time_order=False))
             else:
-                yield from self.messages(topics=want, log_time_order=False)
-                return
+                yield from self._scanned_messages(f, want, None, None)
 
     def _mcap_messages(self, f: Path, want: set | None, start_ns: int | None,
                        end_ns: int | None, types: dict,

@@ -134,3 +134,23 @@ class ArmTorqueLoop:
             c = self.controller
             return c.v_hat.reshape(self.n, 3), c.alpha.reshape(self.n, 3, -1)
         return np.zeros((self.n, 3)), np.zeros((self.n, 3, 0))
+
+
+def warm_up(arm, ctrl, dt_s: float, pid_gains: PidGains, steps: int = 120) -> None:
+    """Compile every numba kernel a run can reach, in both modes, before a node's first tick: a
+    cold first call of a kernel takes seconds (numba's cache is empty after a fresh build), which
+    would stall a 1 kHz loop or trip a lockstep timeout. Drives throwaway loops through a rest, a
+    step (the prefilter's transition), a sine, saturation and a held (stale) lane."""
+    z = np.zeros((1, 3))
+    for mode in MODES:
+        loop = ArmTorqueLoop(mode, arm, ctrl, dt_s, n=1, pid_gains=pid_gains)
+        for k in range(steps):
+            t = k * dt_s
+            sp = 0.0 if k < 10 else (4.0 if k < 60 else 3.0 + 20.0 * np.sin(2e3 * t))
+            setpoint = np.array([[sp, 0.5 * sp]])
+            field = np.full((1, 3), 0.05 + 0.002 * k)
+            hold = z.astype(bool)
+            if 90 <= k < 100:
+                hold = np.array([[False, True, False]])
+            loop.step(setpoint, field, np.full((1, 3), 20.0), setpoint.copy(), hold=hold)
+        loop.reset()

@@ -76,6 +76,11 @@ class ArmSim(Node):
         self.dt_ns = round(self.dt_s * 1e9)
         if abs(self.dt_s - arm.dt_s) > 1e-12:
             arm = dataclasses.replace(arm, dt_s=self.dt_s)
+        # compile the plant's kernels on a throwaway copy: a cold first step takes seconds
+        warm = ArmPlant(arm, n=1, seed=int(p['seed']), mode=p['mode'])
+        for _ in range(3):
+            warm.step(np.full((1, len(CLUTCHES)), 1.0))
+            warm.measure(), warm.truth()
         self.plant = ArmPlant(arm, n=1, seed=int(p['seed']), mode=p['mode'])
         self.limits_a = np.array([c.current_limit_a for c in arm.clutches])
         self.timeout_s = float(p['command_timeout_s'])

@@ -46,7 +46,7 @@ from std_srvs.srv import Trigger
 from mr_actuator_ros import cdr
 from mr_actuator_ros.config import ConfigError
 from mr_actuator_ros.control import load_controller_params, load_pid_gains
-from mr_actuator_ros.control.arm_loop import MODES, ArmTorqueLoop
+from mr_actuator_ros.control.arm_loop import MODES, ArmTorqueLoop, warm_up
 from mr_actuator_ros.control.setpoint_stream import SetpointStream
 from mr_actuator_ros.experiments.deployment import GAIN_SETS, pid_key_for, realtime_adaptive_gains
 from mr_actuator_ros.loop_stats import LoopStats
@@ -170,10 +170,11 @@ class TorqueController(Node):
         return loop
 
     def _warm_up(self):
-        """Compile the numba kernels before the first tick (a cold first call takes ~1 s), then
-        start from a fresh loop (exactly the state the offline runner starts from)."""
-        z = np.zeros((1, len(CLUTCHES)))
-        self.loop.step(np.zeros((1, 2)), z, z, np.zeros((1, 2)), hold=z.astype(bool))
+        """Compile every kernel either mode can reach before the first tick (arm_loop.warm_up),
+        then start from a fresh loop (exactly the state the offline runner starts from)."""
+        gains = load_pid_gains(pid_key_for(self.p['pid_scenario'], self.p['gain_set']),
+                               self.p['pid_gains_file'] or None)
+        warm_up(self.arm, self.ctrl, self.dt_s, gains)
         self.loop = self._make_loop(self.loop.mode)
 
     def _on_set_parameters(self, params) -> SetParametersResult:
