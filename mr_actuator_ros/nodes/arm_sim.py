@@ -221,7 +221,14 @@ class ArmSim(Node):
     def _lockstep_watchdog(self):
         if self.k < 0 or self.finished:
             return
-        for j in self.barrier.check_timeout(time.monotonic()):
+        now = time.monotonic()
+        late = now - getattr(self, '_watchdog_s', now)
+        self._watchdog_s = now
+        if late > 0.5:
+            # this process itself did not run (stalled, descheduled): the commands that came
+            # meanwhile are still queued, so judge at the next check, after them
+            return
+        for j in self.barrier.check_timeout(now):
             self.get_logger().error(f'joint{j + 1}: no current command for '
                                     f'{self.barrier.timeout_s:g} s (lockstep_timeout_s): its '
                                     'clutches at 0 A, the simulation steps on')

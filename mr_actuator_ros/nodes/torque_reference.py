@@ -7,7 +7,7 @@ of each sample (t = 0 once ``wait_for_subscribers`` subscribers are matched).
 Simulated time (``use_sim_time`` true, arm_sim ``timing: lockstep``): the setpoint is part of the
 step. Each sample goes out stamped with the simulated time it applies at, on
 ``/mr_arm/<joint>/torque_setpoint_stamped`` (sensor_msgs/JointState: name = [joint], effort =
-[N*m]), ``lead_steps`` steps ahead of ``/clock`` (transient-local, so a late subscriber gets them
+[N*m]), ``lead_steps`` steps ahead of ``/clock`` as its messages say (transient-local, so a late subscriber gets them
 too): the controller takes, at step k, the setpoint stamped t_k, whatever the processes' timing.
 t = simulated time (t = 0 at the simulation's step 0). The trajectories are those of
 ``mr_actuator_ros.control.trajectories`` (the offline experiments use the same objects).
@@ -21,6 +21,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
+from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
@@ -75,7 +76,11 @@ class TorqueReference(Node):
             self.period_ns = round(self.period_s * 1e9)
             self.lead = int(p['lead_steps'])
             self.next_k = 0                   # the next step to publish a setpoint for
-            self.create_timer(self.period_s, self._sim_stream)   # fires as /clock advances
+            # driven by /clock itself (each step's time, reliable): a sim-time timer was seen
+            # not to fire at times, which stalled the lockstep until its timeout
+            self.create_subscription(ClockMsg, '/clock', self._on_clock, QoSProfile(
+                depth=10, reliability=ReliabilityPolicy.RELIABLE), raw=True)
+            self.sim_now_ns = 0
             self._start = self.create_timer(0.01, self._sim_start,
                                             clock=Clock(clock_type=ClockType.STEADY_TIME))
         else:
@@ -104,11 +109,15 @@ class TorqueReference(Node):
             self.get_logger().info('torque_reference: stamped stream started')
             self._sim_stream()
 
+    def _on_clock(self, raw: bytes):
+        self.sim_now_ns = cdr.stamp_ns(raw)
+        self._sim_stream()
+
     def _sim_stream(self):
         """Keep the stream ``lead_steps`` ahead of the clock, in batches of half of it."""
         if self.t0 is None:
             return
-        k_now = self.get_clock().now().nanoseconds // self.period_ns
+        k_now = self.sim_now_ns // self.period_ns
         if self.next_k > k_now + self.lead // 2:
             return
         while self.next_k <= k_now + self.lead:
