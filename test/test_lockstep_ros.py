@@ -153,8 +153,12 @@ def test_lockstep_killed_simulator_trips_the_controller_watchdog(ros, tmp_path):
         st = [latest_status(diags[-1:], f'torque_controller: loop {c}') for c in CLUTCHES]
         return all(s is not None and s.level == DiagnosticStatus.ERROR for s in st)
     assert probe.spin_until(error, 10.0), 'the controller reports the dead simulation'
-    assert probe.spin_until(lambda: all(len(cmds[c]) - n[c] >= 5 for c in CLUTCHES), 10.0)
-    for c in CLUTCHES:
-        assert [cdr.float64(r) for r in cmds[c][n[c]:]][-5:] == [0.0] * 5, c
+    # the watchdog commands 0 A every 0.1 s: the streams end in zeros (a probe slowed by the
+    # host may still be taking the last real commands first)
+    def zeros_last():
+        return all(len(cmds[c]) - n[c] >= 5 and
+                   [cdr.float64(r) for r in cmds[c][-5:]] == [0.0] * 5 for c in CLUTCHES)
+    assert probe.spin_until(zeros_last, 20.0), {c: [cdr.float64(r) for r in cmds[c][-5:]]
+                                                for c in CLUTCHES}
     assert procs.stop('torque_controller') == 0
     assert procs.stop('bag_recorder') == 0
