@@ -260,38 +260,32 @@ class BagReader:
         """Messages (optionally of ``topics``, with ``start_ns <= log_time < end_ns``), in log
         time order, or with ``log_time_order=False`` in the order they lie in each file (much
         cheaper: mcap's reader then merges no chunks through a heap)."""
+        return self._messages(topics, start_ns, end_ns, log_time_order, None)
+
+    def raw_messages(self, topics: Iterable[str] | None = None) -> Iterator[tuple]:
+        """All messages as plain tuples ``(topic, type, log_time_ns, publish_time_ns, data,
+        sequence)`` (the fields of :class:`BagMessage`), in the order they lie in each file:
+        the cheapest way through a whole bag."""
+        return self._messages(topics, None, None, False, tuple)
+
+    def _messages(self, topics, start_ns, end_ns, log_time_order: bool, make):
         want = None if topics is None else set(topics)
         types = {n: t.type for n, t in self.topics.items()}
         for f in self.files:
             if self.storage == 'sqlite3':
                 yield from self._sqlite_messages(f, want, start_ns, end_ns)
             elif is_complete_mcap(f):
-                yield from self._mcap_messages(f, want, start_ns, end_ns, types, log_time_order)
+                yield from self._mcap_messages(f, want, start_ns, end_ns, types, log_time_order,
+                                               make)
             else:
                 yield from self._scanned_messages(f, want, start_ns, end_ns)
 
-    def raw_messages(self, topics: Iterable[str] | None = None) -> Iterator[tuple]:
-        """All messages as plain tuples ``(topic, type, log_time_ns, publish_time_ns, data,
-        sequence)`` (the fields of :class:`BagMessage`), in the order they lie in each file:
-        the cheapest way through a whole bag."""
-        want = None if topics is None else set(topics)
-        types = {n: t.type for n, t in self.topics.items()}
-        for f in self.files:
-            if self.storage == 'sqlite3':
-                yield from self._sqlite_messages(f, want, None, None)
-            elif is_complete_mcap(f):
-                fast = _chunks_in_file_order(f, want, None, None, types, tuple)
-                yield from (fast if fast is not None else
-                            self._mcap_messages(f, want, None, None, types, log_time_order=False))
-            else:
-                yield from self._scanned_messages(f, want, None, None)
-
     def _mcap_messages(self, f: Path, want: set | None, start_ns: int | None,
                        end_ns: int | None, types: dict,
-                       log_time_order: bool = True) -> Iterator[BagMessage]:
+                       log_time_order: bool = True, make=None) -> Iterator[BagMessage]:
         from mcap.reader import make_reader
         if not log_time_order:
-            fast = _chunks_in_file_order(f, want, start_ns, end_ns, types)
+            fast = _chunks_in_file_order(f, want, start_ns, end_ns, types, make)
             if fast is not None:
                 yield from fast
                 return

@@ -75,15 +75,10 @@ def pid_key_for(pid_scenario: str, gain_set: str) -> str:
     return f'ros:{pid_scenario}' if gain_set == 'realtime' else pid_scenario
 
 
-def ros_adaptive_overrides() -> dict:
-    """The realtime gain set (what the ROS deployment's twin runs)."""
-    return realtime_adaptive_gains()
-
-
 def controller_params_for(cp, deployment: str):
     """ControllerParams with the deployment's adaptive gains."""
     if check(deployment) == 'ros' and cp.plant == 'arm':
-        over = ros_adaptive_overrides()
+        over = realtime_adaptive_gains()
         if over:
             return dataclasses.replace(cp, adaptive=dataclasses.replace(cp.adaptive, **over))
     return cp

@@ -301,8 +301,7 @@ class TorqueController(Node):
             self.get_logger().info('simulation answering again: loops resumed')
         self.setpoint[0, :] = self.barrier.take(s, self.held_nm)
         current = self.loop.step(self.setpoint, self.field_t, self.slip, self.load_cell)
-        for k, value in enumerate(current[0].tolist()):
-            self.cmd_pubs[k].publish(cdr.float64_bytes(value))
+        self._publish_commands(current)
         self.samples += 1
         self.ticks += 1
         now = time.monotonic()
@@ -311,6 +310,10 @@ class TorqueController(Node):
             st.tick(now, 0.0, bool(sat[0, k]))
         if self.ticks % self.divider == 0:
             self._publish_state(current, s)
+
+    def _publish_commands(self, current):
+        for k, value in enumerate(current[0].tolist()):
+            self.cmd_pubs[k].publish(cdr.float64_bytes(value))
 
     def _watchdog(self):
         """Wall-clock watchdog of the lockstep loop: no sample for ``sim_watchdog_timeout_s``
@@ -367,8 +370,7 @@ class TorqueController(Node):
                                      hold=hold)
         self.samples = self.catch_up.done
         self.caught_up += due - 1
-        for k, value in enumerate(current[0].tolist()):
-            self.cmd_pubs[k].publish(cdr.float64_bytes(value))
+        self._publish_commands(current)
         self.ticks += 1
         sat = self.loop.saturated
         for k, st in enumerate(self.stats):
