@@ -64,6 +64,7 @@ def test_lockstep_equals_offline_quiet_and_under_load(tmp_path, controller):
         assert run['lockstep']['lockstep_faults'] == 0, run['lockstep']
         assert run['lockstep']['extra_commands'] == 0, run['lockstep']
         assert run['lockstep']['steps'] == round(DURATION_S * 1000), run['lockstep']
+        assert run['lockstep']['recorded_steps'] >= run['lockstep']['steps'], run['lockstep']
         assert abs(run['rmse_nm'] - offline['rmse_nm']) < EXACT_NM, (run['rmse_nm'], offline)
         assert abs(run['rmse_true_nm'] - offline['rmse_true_nm']) < EXACT_NM
     assert quiet['rmse_nm'] == loaded['rmse_nm'], 'two lockstep runs give the same RMSE'

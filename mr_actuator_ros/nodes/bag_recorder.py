@@ -57,13 +57,16 @@ at the take where the info is missing), publish_time = message_info ``source_tim
 It publishes ``/diagnostics`` at 1 Hz (received, written, dropped, lost upstream, queue depth)
 and logs a warning whenever it drops messages, sees a gap in a single publisher's sequence
 numbers (messages lost before it could take them) or its queue grows beyond ~2 s of data.
-SIGINT/SIGTERM: the queue is drained and the bag closed whole; per-topic counts are logged.
+SIGINT/SIGTERM: every message the middleware holds is taken, the queue drained and the bag closed
+whole; per-topic counts are logged.
 """
 from __future__ import annotations
 
 import importlib
 import os
+import signal
 import sys
+import threading
 import time
 from datetime import datetime
 from typing import Any
@@ -348,7 +351,12 @@ def w_count(b: ThreadedBagWriter, name: str) -> int:
 
 
 def main(args: list[str] | None = None) -> int:
-    rclpy.init(args=args)
+    # SIGINT/SIGTERM only set a flag: the context stays up for a last take of everything the
+    # middleware already holds (a lagging recorder would otherwise lose the run's last messages)
+    rclpy.init(args=args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
     try:
         node = BagRecorder()
     except (ValueError, FileExistsError) as exc:
@@ -373,7 +381,7 @@ def main(args: list[str] | None = None) -> int:
         if node.executor_kind == 'poll':
             period = node.poll_period_s
             next_spin = 0.0
-            while rclpy.ok():
+            while not stop.is_set() and rclpy.ok():
                 t = time.monotonic()
                 node.poll_once()
                 if t >= next_spin:         # timers (discovery, diagnostics), /clock; the
@@ -383,8 +391,10 @@ def main(args: list[str] | None = None) -> int:
                 if left > 0:
                     time.sleep(left)
         else:
-            while rclpy.ok():
+            while not stop.is_set() and rclpy.ok():
                 executor.spin_once(timeout_sec=0.1)
+        while rclpy.ok() and node.poll_once():     # the drain: until the readers are empty
+            pass
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except Exception:  # noqa: BLE001

@@ -14,6 +14,8 @@ import json
 import time
 from pathlib import Path
 
+import numpy as np
+
 from mr_actuator_ros.experiments.processes import ProcessSet
 from mr_actuator_ros.control.trajectories import Constant
 from mr_actuator_ros.experiments.scenarios import get_scenario
@@ -246,7 +248,11 @@ def lockstep_figures(data) -> dict:
             out[k] = float(v) if k == 'real_time_factor' else int(v)
         except (TypeError, ValueError):
             out[k] = None
+    js = data.joint_states
+    # joint_states samples in the bag, one per step: the recorder missed none, head or tail
+    out['recorded_steps'] = int(np.unique(js.stamp_ns).size) if js is not None else 0
     out['ok'] = out['lockstep_faults'] == 0 and out['extra_commands'] == 0 \
+        and out['recorded_steps'] >= (out['steps'] or 0) \
         if out['lockstep_faults'] is not None else None
     return out
 
