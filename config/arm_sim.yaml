@@ -1,20 +1,89 @@
-# arm_sim: the simulated hardware of the paper's 2-DOF antagonistic MR-clutch arm.
-# ROS 2 params-file format: `ros2 run mr_actuator_ros arm_sim --ros-args --params-file <copy>`.
-# The physics (clutches, fluid, hysteresis, sensors) lives in plant.yaml, with units and sources.
+# arm_sim's parameters: the simulated hardware of the paper's 2-DOF antagonistic MR-clutch arm.
+# One declaration each (type, default, unit, range, read-only, description; the format is in
+# mr_actuator_ros/parameters.py); read_only defaults to true: start-up only. The physics
+# (clutches, fluid, hysteresis, sensors) lives in plant.yaml, with units and sources.
+# config/arm_params.yaml is the params file generated from this.
 arm_sim:
-  ros__parameters:
-    plant_config: ''            # path of the plant parameter YAML; '' = the shipped config/plant.yaml
-    mode: blocked               # blocked: outputs held against load cells (paper sec. V) | free: arm moves
-    motor_speed_rad_s: 0.0      # clutch input (motor) speed, rad/s; 0.0 = plant.yaml's value
-    seed: 0                     # seed of the sensor noise (-); the plant is deterministic for a seed
-    timing: realtime            # realtime: steps on the wall clock, as hardware | lockstep: owns /clock (simulated time) and waits for every clutch's command of each step (README "Simulated time")
-    real_time_factor: 0.0       # lockstep: 0 = as fast as the loop goes; 1 = no faster than the wall clock (-)
-    lockstep_timeout_s: 2.0     # lockstep: s (wall clock) without a joint's commands of a step -> that joint's clutches at 0 A, ERROR, the simulation steps on
-    wait_for_subscribers: 1     # lockstep: step 0 goes out once every sample topic has this many subscribers (the controller; 2 with a recorder) (-)
-    wait_for_clock_subscribers: 0  # lockstep: ... and /clock this many (every node on simulated time: controller, recorder, each torque_reference) (-)
-    end_time_s: 0.0             # lockstep: stop stepping at this simulated time, s; 0 = run on
-    rate_hz: 1000.0             # step and publish rate, Hz (the paper's 2-DOF experiment: 1 kHz)
-    command_timeout_s: 0.1      # realtime: s without a current command on a clutch -> its coil current set to 0 A (above the host's 20-50 ms stalls, as torque_controller's field_timeout_s)
-    max_catch_up_steps: 5       # realtime: steps the plant may take in one tick to stay on wall-clock time (-)
-    publish_ground_truth: true  # publish /mr_arm/ground_truth/effort (simulation-only truth)
-    thread_priority: 0      # SCHED_FIFO priority of all the node's threads, 1..99 (0 = time-shared, the default here: on this 2-core VM SCHED_FIFO measured worse, README); on a real-time kernel use 60, as ros2_control's thread_priority; refused without CAP_SYS_NICE -> time-shared + warning
+  plant_config:
+    type: string
+    default: ''
+    description: path of the plant parameter YAML; '' = the shipped config/plant.yaml
+  mode:
+    type: string
+    default: blocked
+    choices: [blocked, free]
+    description: blocked, the outputs held against load cells (paper sec. V); free, the arm moves
+  motor_speed_rad_s:
+    type: double
+    default: null
+    unit: rad/s
+    range: [-1000.0, 1000.0]
+    read_only: false
+    description: clutch input (motor) speed; default plant.yaml's arm.motor_speed_rad_s
+  seed:
+    type: integer
+    default: 0
+    range: [0, null]
+    description: seed of the sensor noise; the plant is deterministic for a seed
+  timing:
+    type: string
+    default: realtime
+    choices: [realtime, lockstep]
+    description: realtime steps on the wall clock, as hardware; lockstep owns /clock (simulated time) and waits for every clutch's command of each step (README "Simulated time")
+  real_time_factor:
+    type: double
+    default: 0.0
+    range: [0.0, 100.0]
+    description: lockstep, 0 = as fast as the loop goes; 1 = no faster than the wall clock
+  lockstep_timeout_s:
+    type: double
+    default: 2.0
+    unit: s
+    gt: 0.0
+    range: [null, 3600.0]
+    description: lockstep, wall-clock time without a joint's commands of a step before that joint's clutches go to 0 A (ERROR) and the simulation steps on
+  wait_for_subscribers:
+    type: integer
+    default: 1
+    range: [0, 100]
+    description: lockstep, step 0 goes out once every sample topic has this many subscribers (the controller; 2 with a recorder)
+  wait_for_clock_subscribers:
+    type: integer
+    default: 0
+    range: [0, 100]
+    description: lockstep, ... and /clock this many (every node on simulated time, controller, recorder, each torque_reference)
+  end_time_s:
+    type: double
+    default: 0.0
+    unit: s
+    range: [0.0, 1.0e6]
+    description: lockstep, stop stepping at this simulated time; 0 = run on
+  rate_hz:
+    type: double
+    default: 1000.0
+    unit: Hz
+    range: [1.0, 10000.0]
+    description: step and publish rate (the paper's 2-DOF experiment, 1 kHz)
+  command_timeout_s:
+    type: double
+    default: 0.1
+    unit: s
+    gt: 0.0
+    range: [null, 10.0]
+    read_only: false
+    description: realtime, time without a current command on any clutch of a joint before every clutch of that joint goes to 0 A
+  max_catch_up_steps:
+    type: integer
+    default: 5
+    range: [1, 1000]
+    description: realtime, steps the plant may take in one tick to stay on wall-clock time
+  publish_ground_truth:
+    type: bool
+    default: true
+    read_only: false
+    description: publish /mr_arm/ground_truth/effort (simulation-only truth)
+  thread_priority:
+    type: integer
+    default: 0
+    range: [0, 99]
+    description: SCHED_FIFO priority of all the node's threads, 1..99; 0 = time-shared (the default; SCHED_FIFO measured worse on this 2-core VM, README); on a real-time kernel 60, as ros2_control; refused without CAP_SYS_NICE (time-shared, a warning)

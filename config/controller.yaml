@@ -47,6 +47,11 @@ arm:                                 # the three clutches of the 2-DOF arm (join
     joint1_floor_nm: 1.0             # N*m ; minimum torque of each joint-1 clutch (chosen here: above the ~0.75 N*m remanent torque of plant.yaml's JA loop)
     joint1_bias_nm: 0.5              # N*m ; smoothing bias b: each carries floor + b at zero joint torque (chosen here)
     joint2_floor_nm: 1.5             # N*m ; minimum joint-2 clutch torque (chosen here, as joint 1)
+  supervisor:                        # safety limits of the loops (control/supervisor.py); a trip: 0 A on every clutch until ~/rearm
+    capacity_margin: 0.25            # - ; trip when a load cell or an estimate exceeds 1.25 x its capacity (chosen here: normal runs peak at 0.45 x, docs/measurements.md "Supervisor")
+    oscillation_band_hz: 20.0        # Hz ; error content above this is oscillation, not tracking (chosen here: the references end at 5 Hz)
+    oscillation_window_s: 0.05       # s ; averaging time of the band's mean square (chosen here)
+    oscillation_rms_nm: 3.0          # N*m ; trip above this band RMS (chosen here: normal runs peak at 0.66 N*m, unstable gains reach it in 10-90 ms; docs/measurements.md "Supervisor")
 
 bench:                               # the 75 N*m clutch of the 1-DOF bench controlled at 1 kHz (scenario 1dof_multisine)
   adaptive:

@@ -1,28 +1,127 @@
-# torque_controller: one torque loop per MR clutch at control_rate_hz (ROS 2 params-file format).
-# The controllers' structure and priors are in controller.yaml; geometry and the datasheet fluid
-# curve (all the controller knows of the clutch) in plant.yaml; tuned PID gains in pid_gains.yaml.
+# torque_controller's parameters: one declaration each (type, default, unit, range, read-only,
+# description; the format is in mr_actuator_ros/parameters.py). read_only defaults to true:
+# start-up only. The controllers' structure and priors are in controller.yaml; geometry and the
+# datasheet fluid curve (all the controller knows of the clutch) in plant.yaml; tuned PID gains in
+# pid_gains.yaml. config/arm_params.yaml is the params file generated from this.
 torque_controller:
-  ros__parameters:
-    mode: adaptive              # adaptive (paper sec. IV, no torque sensor) | pid (load-cell feedback)
-    control_rate_hz: 1000.0     # Hz: the paper's 2-DOF experiment ran its loops at 1 kHz
-    max_catch_up_steps: 1       # realtime: control samples a late timer callback may take (-): 1 = none (one sample on the newest data); >1 = the missed ones first, setpoint interpolated, sensors held (measured worse: docs/measurements.md)
-    field_timeout_s: 0.1        # realtime: s, a field sample older than this is stale -> that loop commands 0 A, ERROR (above the host's 20-50 ms stalls: docs/measurements.md)
-    setpoint_timeout_s: 0.0     # s: no setpoint for this long -> joint setpoint back to 0 N*m; 0 = hold the last
-    plant_config: ''            # plant.yaml path ('' = shipped): clutch geometry p1, p2 and the datasheet fluid curve
-    controller_config: ''       # controller.yaml path ('' = shipped)
-    pid_gains_file: ''          # pid_gains.yaml path ('' = shipped; written by `mr_arm tune-pid`)
-    calibration_file: ''        # calibration YAML of `mr_arm calibrate --plant arm` ('' = none: the datasheet curve and raw Hall readings); start-up only
-    pid_scenario: 2dof_sine_1hz # the scenario whose tuned PID gains (pid_gains.yaml) the PID starts with; a key with ':' (ros:...) is taken as it is
-    gain_set: ''                # paper (the paper's platform: lockstep, offline) | realtime (robust to wall-clock jitter) | '' = paper with use_sim_time, else realtime
-    sim_watchdog_timeout_s: 2.0 # use_sim_time: s (wall clock) without samples from the simulation -> ERROR and 0 A on every clutch
-    state_publish_divider: 10   # publish controller_state every N control ticks (-): 10 = 100 Hz (1 = every tick costs ~5 % of a core more; README)
-    # Gains settable at run time (`ros2 param set`); a negative gain or a NaN is refused.
-    # -1.0 = the gain set's value (controller.yaml: arm.adaptive for paper, arm.realtime_gains
-    # for realtime; pid_gains.yaml: <pid_scenario> for paper, ros:<pid_scenario> for realtime).
-    a_per_s: -1.0               # 1/s, eq. 12 error gain a
-    nu: -1.0                    # eq. 15 adaptation gain nu (units in controller.yaml)
-    kappa: -1.0                 # eq. 16 adaptation gain kappa (units in controller.yaml)
-    kp_a_per_nm: -1.0           # A/(N*m), PID proportional gain
-    ki_a_per_nm_s: -1.0         # A/(N*m*s), PID integral gain
-    kd_a_s_per_nm: -1.0         # A*s/(N*m), PID derivative gain
-    thread_priority: 0      # SCHED_FIFO priority of all the node's threads, 1..99 (0 = time-shared, the default here: on this 2-core VM SCHED_FIFO measured worse, README); on a real-time kernel use 50, as ros2_control's thread_priority; refused without CAP_SYS_NICE -> time-shared + warning
+  mode:
+    type: string
+    default: adaptive
+    choices: [adaptive, pid]
+    read_only: false
+    description: adaptive (paper sec. IV, no torque sensor) or pid (load-cell feedback); switching restarts the loops from their priors
+  control_rate_hz:
+    type: double
+    default: 1000.0
+    unit: Hz
+    range: [1.0, 10000.0]
+    description: control sample rate; the paper's 2-DOF experiment ran its loops at 1 kHz
+  max_catch_up_steps:
+    type: integer
+    default: 1
+    range: [1, 100]
+    description: realtime, control samples a late timer callback may take; 1 = one sample on the newest data, more = the missed ones first (measured worse, docs/measurements.md)
+  field_timeout_s:
+    type: double
+    default: 0.1
+    unit: s
+    gt: 0.0
+    range: [null, 10.0]
+    read_only: false
+    description: realtime, a field sample older than this is stale; every clutch of its joint then commands 0 A, ERROR on /diagnostics
+  setpoint_timeout_s:
+    type: double
+    default: 0.0
+    unit: s
+    range: [0.0, 3600.0]
+    read_only: false
+    description: no setpoint for this long sends the joint setpoint back to 0 N*m; 0 = hold the last
+  state_publish_divider:
+    type: integer
+    default: 10
+    range: [1, 1000]
+    read_only: false
+    description: publish controller_state every N control samples (10 = 100 Hz at 1 kHz)
+  plant_config:
+    type: string
+    default: ''
+    description: plant.yaml path ('' = shipped); clutch geometry p1, p2 and the datasheet fluid curve
+  controller_config:
+    type: string
+    default: ''
+    description: controller.yaml path ('' = shipped)
+  pid_gains_file:
+    type: string
+    default: ''
+    description: pid_gains.yaml path ('' = shipped; written by `mr_arm tune-pid`)
+  calibration_file:
+    type: string
+    default: ''
+    description: calibration YAML of `mr_arm calibrate --plant arm` ('' = none, the datasheet curve and raw Hall readings)
+  pid_scenario:
+    type: string
+    default: 2dof_sine_1hz
+    description: the scenario whose tuned PID gains (pid_gains.yaml) the PID gains default to; a key with ':' (ros:...) is taken as it is
+  gain_set:
+    type: string
+    default: ''
+    choices: ['', paper, realtime]
+    description: the gains' defaults; paper (the paper's platform, lockstep and offline), realtime (robust to wall-clock jitter), '' = paper with use_sim_time, else realtime
+  sim_watchdog_timeout_s:
+    type: double
+    default: 2.0
+    unit: s
+    gt: 0.0
+    range: [null, 3600.0]
+    description: use_sim_time, wall-clock time without samples from the simulation before ERROR and 0 A on every clutch
+  supervisor:
+    type: bool
+    default: true
+    read_only: false
+    description: trip every loop to 0 A (ERROR, re-armed by ~/rearm or ~/reset_adaptation) on a load cell or estimate beyond the joint's capacity or a sustained oscillation (control/supervisor.py)
+  a_per_s:
+    type: double
+    default: null
+    unit: 1/s
+    gt: 0.0
+    range: [null, 1.0e5]
+    read_only: false
+    description: eq. 12 error gain a; default the gain set's (controller.yaml arm.adaptive for paper, arm.realtime_gains for realtime)
+  nu:
+    type: double
+    default: null
+    range: [0.0, 1.0e3]
+    read_only: false
+    description: eq. 15 adaptation gain nu (units in controller.yaml); default the gain set's, as a_per_s
+  kappa:
+    type: double
+    default: null
+    range: [0.0, 1.0e7]
+    read_only: false
+    description: eq. 16 adaptation gain kappa (units in controller.yaml); default the gain set's, as a_per_s
+  kp_a_per_nm:
+    type: double
+    default: null
+    unit: A/(N*m)
+    range: [0.0, 100.0]
+    read_only: false
+    description: PID proportional gain; default pid_gains.yaml's <pid_scenario> (paper) or ros:<pid_scenario> (realtime)
+  ki_a_per_nm_s:
+    type: double
+    default: null
+    unit: A/(N*m*s)
+    range: [0.0, 1.0e5]
+    read_only: false
+    description: PID integral gain; default as kp_a_per_nm
+  kd_a_s_per_nm:
+    type: double
+    default: null
+    unit: A*s/(N*m)
+    range: [0.0, 1.0]
+    read_only: false
+    description: PID derivative gain; default as kp_a_per_nm
+  thread_priority:
+    type: integer
+    default: 0
+    range: [0, 99]
+    description: SCHED_FIFO priority of all the node's threads, 1..99; 0 = time-shared (the default; SCHED_FIFO measured worse on this 2-core VM, README); on a real-time kernel 50, as ros2_control; refused without CAP_SYS_NICE (time-shared, a warning)

@@ -51,7 +51,7 @@ def test_calibration_reported_and_fixed_at_start(ros, tmp_path):
     fut = client.set_parameters([Parameter('calibration_file', value=str(tmp_path / 'x.yaml'))])
     assert probe.spin_until(fut.done, 20.0)
     result = fut.result().results[0]
-    assert not result.successful and 'start-up only' in result.reason
+    assert not result.successful and 'read-only' in result.reason
     fut = client.get_parameters(['calibration_file'])
     assert probe.spin_until(fut.done, 20.0)
     assert fut.result().values[0].string_value == str(good)

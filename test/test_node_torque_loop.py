@@ -43,8 +43,13 @@ def _drain(probe, collections, quiet_s=0.2, timeout_s=5.0):
 def _values(st) -> dict:
     """A DiagnosticStatus's numeric key/values."""
     assert st is not None, 'no controller diagnostics yet'
-    return {kv.key: float(kv.value) for kv in st.values
-            if kv.key not in ('mode', 'scheduling', 'gain_set', 'timing', 'calibration')}
+    out = {}
+    for kv in st.values:
+        try:
+            out[kv.key] = float(kv.value)
+        except ValueError:          # mode, scheduling, gain_set, timing, calibration, ...
+            pass
+    return out
 
 
 def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
@@ -97,6 +102,7 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
         assert values.pop('scheduling') == 'SCHED_OTHER (thread_priority 0)', st
         assert values.pop('timing') == 'realtime' and values.pop('gain_set') == 'realtime', st
         assert values.pop('calibration') == 'none (datasheet curve)', st
+        assert values.pop('supervisor') == 'on' and values.pop('supervisor_tripped') == 'False'
         values = {k: float(v) for k, v in values.items() if k != 'mode'}
         # The callback (= command) rate is what the host gives: 605-997 Hz on this VM from one
         # minute to the next (README); below 500 Hz the timer would be starving, not jittering.

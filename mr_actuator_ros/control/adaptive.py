@@ -307,6 +307,12 @@ class AdaptiveController:
             self._cfg[slot] = float(value)
 
     @property
+    def gains(self) -> dict:
+        """The eq. 12, 15, 16 gains in effect: a_per_s (1/s), nu, kappa."""
+        return {'a_per_s': float(self._cfg[_C_A]), 'nu': float(self._cfg[_C_NU]),
+                'kappa': float(self._cfg[_C_KAPPA])}
+
+    @property
     def probing(self) -> np.ndarray:
         """(n,) bool: still in the sgn(theta) step probe (theta_sign = 'step')."""
         return self._probe_left > 0

@@ -16,6 +16,7 @@ from .adaptive import AdaptiveController
 from .allocator import JointTorqueAllocator
 from .pid import PidController, PidGains
 from .prefilter import SetpointPrefilter
+from .supervisor import Supervisor
 
 MODES = ('adaptive', 'pid')
 
@@ -64,6 +65,9 @@ class ArmTorqueLoop:
                                          pid_gains.kd_a_s_per_nm)))
             self.controller = PidController(gains, p1, p2, fluid, self.dt_s, limit, n=lanes,
                                             settings=ctrl.pid)
+        # safety limits (controller.yaml arm.supervisor): a tripped arm holds all its clutches
+        self.supervisor = Supervisor(ctrl.supervisor, [c.capacity_datasheet_nm for c in clutches],
+                                     self.dt_s, self.n) if ctrl.supervisor is not None else None
         self.joint_des_nm = np.zeros((self.n, 2))
         self.joint_des_dot_nm_s = np.zeros((self.n, 2))
         self.clutch_des_nm = np.zeros((self.n, 3))
@@ -71,8 +75,19 @@ class ArmTorqueLoop:
 
     def reset(self):
         """Adapted parameters back to their priors (adaptive), integrators cleared (PID); the
-        prefilter restarts from the next setpoint sample."""
+        prefilter restarts from the next setpoint sample; the supervisor re-armed."""
         self.controller.reset()
+        self.prefilter.reset()
+        if self.supervisor is not None:
+            self.supervisor.rearm()
+
+    def rearm(self) -> None:
+        """After a supervisor trip: the loops restart from rest (integrators cleared, the
+        prefilter from the next setpoint) with the adapted parameters kept."""
+        if self.supervisor is not None:
+            self.supervisor.rearm()
+        if self.mode == 'pid':
+            self.controller.reset()
         self.prefilter.reset()
 
     def set_gains(self, **gains):
@@ -80,12 +95,18 @@ class ArmTorqueLoop:
         ki_a_per_nm_s, kd_a_s_per_nm (PID); the controllers refuse a NaN or a negative gain."""
         self.controller.set_gains(**gains)
 
+    @property
+    def gains(self) -> dict:
+        """The gains the running controller uses, {name: value} (the names of set_gains)."""
+        return self.controller.gains
+
     def step(self, setpoint_nm, field_t, slip_rad_s, load_cell_nm=None, hold=None) -> np.ndarray:
         """One sample. setpoint_nm (n,2) joint torques; field_t, slip_rad_s (n,3); load_cell_nm
-        (n,2) (PID only); hold (n,3) bool: lanes whose sensor data is stale — they and the other
-        clutches of their joint command 0 A and do not adapt or integrate (their error is taken
-        as zero). Returns the (n,3) current
-        commands, A (a view: copy to keep)."""
+        (n,2) (the PID's feedback; the supervisor's input in both modes, skipped if None); hold
+        (n,3) bool: lanes whose sensor data is stale — they and the other clutches of their joint
+        command 0 A and do not adapt or integrate (their error is taken as zero); an arm the
+        supervisor tripped is held whole. Returns the (n,3) current commands, A (a view: copy
+        to keep)."""
         y, dy = self.prefilter.step(np.asarray(setpoint_nm, dtype=np.float64).reshape(-1))
         self.joint_des_nm[:] = y.reshape(self.n, 2)
         self.joint_des_dot_nm_s[:] = dy.reshape(self.n, 2)
@@ -99,6 +120,13 @@ class ArmTorqueLoop:
         w = np.asarray(slip_rad_s, dtype=np.float64).reshape(-1)
         td, tdd = td.reshape(-1), tdd.reshape(-1)
         held = None
+        sup = self.supervisor
+        if sup is not None and load_cell_nm is not None:
+            est = self.controller.estimate_nm.reshape(self.n, 3) if self.mode == 'adaptive' \
+                else None
+            if sup.update(self.joint_des_nm, load_cell_nm, est).any():
+                hold = np.asarray(hold if hold is not None else np.zeros((self.n, 3), bool),
+                                  dtype=bool).reshape(self.n, 3) | sup.tripped[:, None]
         if hold is not None and np.any(hold):
             # joint-level fail-safe: a stale clutch holds every clutch of its joint at 0 A (the
             # safe state of an antagonistic pair is both clutches off, not one)

@@ -13,6 +13,7 @@ from .adaptive import AdaptiveParams, RobustParams
 from .allocator import AllocatorParams
 from .pid import PidGains, PidSettings
 from .prefilter import PrefilterParams
+from .supervisor import SupervisorParams
 
 PLANTS = ('arm', 'bench')
 
@@ -24,6 +25,7 @@ class ControllerParams:
     pid: PidSettings
     prefilter: PrefilterParams
     allocator: AllocatorParams | None
+    supervisor: SupervisorParams | None = None
 
 
 def _floats(sec: Section, key: str, n: int | None = None) -> tuple:
@@ -89,6 +91,13 @@ def _allocator(sec: Section) -> AllocatorParams:
                            joint2_floor_nm=sec.nonneg('joint2_floor_nm'))
 
 
+def _supervisor(sec: Section) -> SupervisorParams:
+    return SupervisorParams(capacity_margin=sec.nonneg('capacity_margin'),
+                            oscillation_band_hz=sec.positive('oscillation_band_hz'),
+                            oscillation_window_s=sec.positive('oscillation_window_s'),
+                            oscillation_rms_nm=sec.positive('oscillation_rms_nm'))
+
+
 def load_controller_params(path=None, plant: str = 'arm', section: str | None = None) -> ControllerParams:
     """Validated controller parameters for ``plant`` ('arm' or 'bench') from controller.yaml:
     its section ``section`` (default: the plant's name; e.g. 'bench_250hz', the gains of the
@@ -109,7 +118,9 @@ def load_controller_params(path=None, plant: str = 'arm', section: str | None = 
         raise ConfigError(f'{top.source}: {section}.{exc}') from exc
     return ControllerParams(plant=plant, adaptive=adaptive, pid=_pid(sec.section('pid'), adaptive),
                             prefilter=_prefilter(sec.section('prefilter')),
-                            allocator=_allocator(sec.section('allocator')) if plant == 'arm' else None)
+                            allocator=_allocator(sec.section('allocator')) if plant == 'arm' else None,
+                            supervisor=_supervisor(sec.section('supervisor'))
+                            if plant == 'arm' and sec.has('supervisor') else None)
 
 
 def load_pid_gains(scenario: str, path=None) -> PidGains:

@@ -113,7 +113,6 @@ class PidController:
                         ('kd_a_s_per_nm', self.kd)):
             if np.any(g < 0):
                 raise ValueError(f'{name}: PID gains must be >= 0')
-        self.gains = gains
         self.b_grid, self.tau_grid, self.dtau_grid, self.rows = curve_tables(fluid, self.n)
         self.delta = s.dtau_db_floor_frac * np.max(self.dtau_grid, axis=1)[self.rows]
         self._ff_alpha = np.ascontiguousarray(np.asarray(s.ff_alpha, dtype=np.float64))
@@ -134,6 +133,12 @@ class PidController:
             if not (np.isfinite(value) and value >= 0):
                 raise ValueError(f'{name}: PID gains must be finite and >= 0, got {value}')
             arr[:] = float(value)
+
+    @property
+    def gains(self) -> dict:
+        """The gains in effect (lane 0; set_gains sets every lane alike)."""
+        return {'kp_a_per_nm': float(self.kp[0]), 'ki_a_per_nm_s': float(self.ki[0]),
+                'kd_a_s_per_nm': float(self.kd[0])}
 
     def reset(self):
         self.integral_a = np.zeros(self.n)

@@ -195,6 +195,13 @@ class _PlantBase:
                      self._mech, self.motor_speed_rad_s, 0.0, 1, self.mode == 'free',
                      self._dq, self._dqd, self._qhold, self._ad, self._bd, self._kt, self._lct)
 
+    def set_motor_speed(self, rad_s: float) -> None:
+        """The clutches' input (motor) speed from the next step on, rad/s (velocity control:
+        the motor follows at once)."""
+        if not np.isfinite(rad_s):
+            raise ValueError(f'motor speed: must be finite, got {rad_s}')
+        self.motor_speed_rad_s = float(rad_s)
+
     def set_mode(self, mode: str):
         """'blocked': hold the joints where they are, on their load cells (model/mount.py), at
         rest in static equilibrium with the present torques (d = K^-1 tau, d' = 0);

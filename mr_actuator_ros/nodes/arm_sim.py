@@ -36,9 +36,8 @@ from sensor_msgs.msg import JointState, MagneticField
 from std_msgs.msg import Float64
 
 from mr_actuator_ros import cdr
-from mr_actuator_ros.config import ConfigError
 from mr_actuator_ros.model import CLUTCHES, ArmPlant, load_plant_params
-from mr_actuator_ros.nodes.common import declare_from_yaml, run, status
+from mr_actuator_ros.nodes.common import declare_parameters, run, status
 from mr_actuator_ros.timing import CatchUp, CommandLatch, StepBarrier, burst_stamps_ns, step_stamp_ns
 
 SENSOR_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -57,24 +56,9 @@ def _template(msg, offsets) -> cdr.Template:
 class ArmSim(Node):
     def __init__(self):
         super().__init__('arm_sim')
-        p = declare_from_yaml(self, 'arm_sim.yaml')
-        if p['mode'] not in ('blocked', 'free'):
-            raise ConfigError(f"arm_sim: parameter mode: must be 'blocked' or 'free', got {p['mode']!r}")
-        if p['timing'] not in TIMINGS:
-            raise ConfigError(f"arm_sim: parameter timing: must be one of {TIMINGS}, got {p['timing']!r}")
-        for key in ('rate_hz', 'command_timeout_s', 'lockstep_timeout_s'):
-            if not (math.isfinite(p[key]) and p[key] > 0):
-                raise ConfigError(f'arm_sim: parameter {key}: must be > 0, got {p[key]}')
-        for key in ('real_time_factor', 'end_time_s'):
-            if not (math.isfinite(p[key]) and p[key] >= 0):
-                raise ConfigError(f'arm_sim: parameter {key}: must be >= 0, got {p[key]}')
-        for key in ('wait_for_subscribers', 'wait_for_clock_subscribers'):
-            if not (isinstance(p[key], int) and p[key] >= 0):
-                raise ConfigError(f'arm_sim: parameter {key}: must be an integer >= 0, got {p[key]!r}')
-        params = load_plant_params(p['plant_config'] or None)
-        arm = params.arm
-        if p['motor_speed_rad_s'] != 0.0:
-            arm = dataclasses.replace(arm, motor_speed_rad_s=float(p['motor_speed_rad_s']))
+        p = declare_parameters(self, 'arm_sim', resolve=self._plant_defaults,
+                               apply=self._apply_parameters)
+        arm = dataclasses.replace(self._arm, motor_speed_rad_s=p['motor_speed_rad_s'])
         self.dt_s = 1.0 / float(p['rate_hz'])
         self.dt_ns = round(self.dt_s * 1e9)
         if abs(self.dt_s - arm.dt_s) > 1e-12:
@@ -153,6 +137,21 @@ class ArmSim(Node):
         self.get_logger().info(f"arm_sim: mode={p['mode']} timing={p['timing']} "
                                f"rate={p['rate_hz']:g} Hz motor={arm.motor_speed_rad_s:g} rad/s "
                                f"seed={p['seed']}")
+
+    def _plant_defaults(self, p: dict) -> dict:
+        """The motor speed's default: the plant file's."""
+        self._arm = load_plant_params(p['plant_config'] or None).arm
+        return {'motor_speed_rad_s': float(self._arm.motor_speed_rad_s)}
+
+    def _apply_parameters(self, changes: dict) -> None:
+        """``ros2 param set`` of a run-time parameter (already checked): applied from the next
+        step."""
+        if 'command_timeout_s' in changes:
+            self.timeout_s = changes['command_timeout_s']
+        if 'motor_speed_rad_s' in changes:
+            self.plant.set_motor_speed(changes['motor_speed_rad_s'])
+        if 'publish_ground_truth' in changes:
+            self.publish_truth = changes['publish_ground_truth']
 
     # ------------------------------------------------------------------ commands
     def _command_cb(self, k: int):

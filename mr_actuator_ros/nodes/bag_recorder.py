@@ -74,6 +74,7 @@ from typing import Any
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -82,7 +83,6 @@ from mr_actuator_ros.bag import msgdefs
 from mr_actuator_ros.bag.qos import adapt_request_to_offers, qos_from_profile
 from mr_actuator_ros.bag.writer import BagWriter, ThreadedBagWriter
 
-DEFAULT_TOPICS = ['/mr_arm', '/joint_states', '/diagnostics']
 NODE_NAME = 'bag_recorder'
 
 
@@ -105,56 +105,34 @@ class BagRecorder(Node):
 
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
-        p = self.declare_parameter
-        output = p('output', '').value
-        self.selectors = list(p('topics', DEFAULT_TOPICS).value)
-        compression = p('compression', 'none').value
-        max_size = int(p('max_bag_size_bytes', 0).value)
-        max_dur = float(p('max_bag_duration_s', 0.0).value)
-        chunk_s = float(p('chunk_duration_s', 1.0).value)
-        disc_s = float(p('discovery_period_s', 0.5).value)
-        self.qos_depth = int(p('qos_depth', 1000).value)
-        self.executor_kind = p('executor', 'poll').value
-        self.poll_period_s = float(p('poll_period_s', 0.002).value)
-        self.thread_priority = p('thread_priority', 0).value
-        self.dds_thread_priority = p('dds_thread_priority', 0).value
-        from rclpy.parameter import Parameter
-        custom = p('custom_data', Parameter.Type.STRING_ARRAY).value or []
-        problems = []
+        from mr_actuator_ros.nodes.common import declare_parameters
+        p = declare_parameters(self, NODE_NAME)
+        output = p['output']
+        self.selectors = p['topics']
+        compression = p['compression']
+        chunk_s, disc_s = p['chunk_duration_s'], p['discovery_period_s']
+        self.qos_depth = p['qos_depth']
+        self.executor_kind = p['executor']
+        self.poll_period_s = p['poll_period_s']
+        self.thread_priority = p['thread_priority']
+        self.dds_thread_priority = p['dds_thread_priority']
         extra = {}
-        for item in custom:
+        for item in p['custom_data']:
             key, sep, value = item.partition('=')
             if not sep or not key:
-                problems.append(f'custom_data: {item!r} is not KEY=VALUE')
+                raise ValueError(f'bag_recorder: parameter custom_data: {item!r} is not KEY=VALUE')
             extra[key] = value
-        if compression not in ('none', 'zstd'):
-            problems.append(f"compression: {compression!r} is not 'none' or 'zstd'")
-        if not (0 < chunk_s <= 10):
-            problems.append(f'chunk_duration_s: {chunk_s} not in (0, 10] s')
-        if not (disc_s > 0):
-            problems.append(f'discovery_period_s: {disc_s} must be > 0 s')
-        if max_size < 0 or max_dur < 0:
-            problems.append('max_bag_size_bytes / max_bag_duration_s: must be >= 0 (0 = off)')
-        if self.qos_depth <= 0:
-            problems.append(f'qos_depth: {self.qos_depth} must be > 0')
-        if self.executor_kind not in ('poll', 'single', 'events'):
-            problems.append(f"executor: {self.executor_kind!r} is not 'poll', 'single' or "
-                            "'events'")
-        if not (0 < self.poll_period_s <= 0.1):
-            problems.append(f'poll_period_s: {self.poll_period_s} not in (0, 0.1] s')
-        if not self.selectors or any(not s.startswith('/') for s in self.selectors):
-            problems.append(f'topics: {self.selectors!r}: need absolute names/prefixes')
-        if not isinstance(self.thread_priority, int) or not 0 <= self.thread_priority <= 99:
-            problems.append(f'thread_priority: {self.thread_priority!r} not an integer 0..99')
-        if not isinstance(self.dds_thread_priority, int) or not 0 <= self.dds_thread_priority <= 99:
-            problems.append(f'dds_thread_priority: {self.dds_thread_priority!r} not an integer 0..99')
-        if problems:
-            raise ValueError('bag_recorder parameters: ' + '; '.join(problems))
+        if p['scenario']:
+            extra.setdefault('scenario', p['scenario'])
+        if any(not s.startswith('/') for s in self.selectors) or not self.selectors:
+            raise ValueError(f'bag_recorder: parameter topics: {self.selectors!r}: need absolute '
+                             'names or prefixes')
         if not output:
             output = datetime.now().strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
         self.output = os.path.abspath(output)
         writer = BagWriter(self.output, compression=compression, chunk_duration_s=chunk_s,
-                           max_bag_size_bytes=max_size, max_bag_duration_s=max_dur,
+                           max_bag_size_bytes=p['max_bag_size_bytes'],
+                           max_bag_duration_s=p['max_bag_duration_s'],
                            custom_data={'recorder': 'mr_actuator_ros bag_recorder',
                                         'topics_selected': ','.join(self.selectors), **extra})
         self.bag = ThreadedBagWriter(writer)
@@ -359,7 +337,7 @@ def main(args: list[str] | None = None) -> int:
         signal.signal(sig, lambda *_: stop.set())
     try:
         node = BagRecorder()
-    except (ValueError, FileExistsError) as exc:
+    except (ValueError, FileExistsError, ParameterException) as exc:
         print(f'bag_recorder: {exc}', file=sys.stderr)
         rclpy.try_shutdown()
         return 2

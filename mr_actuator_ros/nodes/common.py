@@ -1,40 +1,104 @@
-"""What every node of the package shares: parameter defaults from config/*.yaml, the spin loop,
-clean shutdown on SIGINT/SIGTERM, diagnostics helpers.
-
-Parameter defaults live in the shipped ``config/<node>.yaml`` in the ROS 2 params-file format
-(``<node_name>: ros__parameters: {...}``), so ``--ros-args --params-file`` with a copy of that file
-works as users expect, and the file is the single source of the defaults.
-"""
+"""What every node of the package shares: parameters declared from config/<node>.yaml, the spin
+loop, clean shutdown on SIGINT/SIGTERM, diagnostics helpers."""
 from __future__ import annotations
 
 import gc
+import math
 import signal
 import threading
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
+from rclpy.parameter import Parameter
 
 from mr_actuator_ros.config import ConfigError
-from mr_actuator_ros.nodes_config import node_defaults
+from mr_actuator_ros.parameters import ParameterValueError, declarations
 from mr_actuator_ros.realtime import fifo_threads
 
 
-def declare_from_yaml(node, filename: str, descriptions: dict | None = None) -> dict:
-    """Declare every parameter of the shipped YAML with its default; return {name: value}.
+def declare_parameters(node, stem: str, resolve=None, apply=None) -> dict:
+    """Declare the node's parameters from ``config/<stem>.yaml`` (mr_actuator_ros.parameters);
+    return {name: value}, each value checked against its declaration.
 
-    The defaults are the ``<stem>.ros__parameters`` of ``config/<stem>.yaml`` whatever the
-    node is renamed to (``-r __node:=other``). Overrides from ``--ros-args -p`` /
-    ``--params-file`` apply as usual at declaration time.
+    ``ros2 param describe`` shows each one's description, unit, range and read-only flag. A
+    parameter declared without a default takes ``resolve(values so far)[name]`` (the gains of a
+    gain set, the plant file's motor speed). ``-p x:=700`` for a double is taken as 700.0, at
+    start-up and at run time. ``ros2 param set`` goes through the declaration's check, then
+    ``apply({name: value})``, which applies the changes or raises ValueError with the reason;
+    read-only ones rclpy refuses itself. The defaults are those of ``<stem>`` whatever the node
+    is renamed to (``-r __node:=other``).
     """
-    descriptions = descriptions or {}
-    values = {}
-    for name, default in node_defaults(filename.rsplit('.', 1)[0]).items():
-        desc = ParameterDescriptor(description=descriptions.get(name, ''))
-        values[name] = node.declare_parameter(name, default, desc).value
+    decls = declarations(stem)
+    overrides = node._parameter_overrides      # rclpy has no public hook before declaration
+    for name, d in decls.items():
+        o = overrides.get(name)
+        if o is not None and d.type == 'double' and o.type_ == Parameter.Type.INTEGER:
+            overrides[name] = Parameter(name, Parameter.Type.DOUBLE, float(o.value))
+    values, resolved = {}, None
+    for name, d in decls.items():
+        default = d.default
+        if default is None:
+            if resolved is None:
+                resolved = resolve(values) if resolve is not None else {}
+            if name not in resolved:
+                raise ConfigError(f'{stem}: parameter {name} has no default and none resolved')
+            default = resolved[name]
+        value = node.declare_parameter(name, default, _descriptor(d)).value
+        try:
+            values[name] = d.check(value)
+        except ParameterValueError as exc:
+            raise ConfigError(f'{node.get_name()}: parameter {exc}') from None
+
+    def pre_set(params):
+        return [Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+                if p.name in decls and decls[p.name].type == 'double'
+                and p.type_ == Parameter.Type.INTEGER else p for p in params]
+
+    def on_set(params):
+        changes = {}
+        for p in params:
+            d = decls.get(p.name)
+            if d is None:
+                if p.name == 'use_sim_time':
+                    return SetParametersResult(
+                        successful=False, reason='use_sim_time: set at start-up only (restart the node)')
+                continue
+            try:
+                changes[p.name] = d.check(p.value)
+            except ParameterValueError as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+        if changes and apply is not None:
+            try:
+                apply(changes)
+            except (ValueError, KeyError) as exc:
+                return SetParametersResult(successful=False, reason=str(exc).strip('"'))
+        values.update(changes)
+        return SetParametersResult(successful=True)
+
+    node.add_pre_set_parameters_callback(pre_set)
+    node.add_on_set_parameters_callback(on_set)
     return values
+
+
+def _descriptor(d) -> ParameterDescriptor:
+    desc = ParameterDescriptor(description=d.description + (f' [{d.unit}]' if d.unit else ''),
+                               read_only=d.read_only, additional_constraints=d.rule())
+    lo = d.gt if d.gt is not None else d.lo
+    if d.lo is not None and d.gt is not None:
+        lo = max(d.lo, d.gt)
+    if d.type == 'double' and (lo is not None or d.hi is not None):
+        desc.floating_point_range = [FloatingPointRange(
+            from_value=-math.inf if lo is None else float(lo),
+            to_value=math.inf if d.hi is None else float(d.hi), step=0.0)]
+    elif d.type == 'integer' and (lo is not None or d.hi is not None):
+        desc.integer_range = [IntegerRange(
+            from_value=-2 ** 63 if lo is None else int(lo),
+            to_value=2 ** 63 - 1 if d.hi is None else int(d.hi), step=1)]
+    return desc
 
 
 def run(node_factory, args=None) -> int:

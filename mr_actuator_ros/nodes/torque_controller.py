@@ -34,7 +34,6 @@ import time
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -44,15 +43,15 @@ from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from mr_actuator_ros import cdr
-from mr_actuator_ros.config import ConfigError
 from mr_actuator_ros.control import load_controller_params, load_pid_gains
-from mr_actuator_ros.control.arm_loop import MODES, ArmTorqueLoop, warm_up
+from mr_actuator_ros.control.arm_loop import ArmTorqueLoop, warm_up
+from mr_actuator_ros.control.pid import PidGains
 from mr_actuator_ros.control.calibration import load_calibration
 from mr_actuator_ros.control.setpoint_stream import SetpointStream
-from mr_actuator_ros.experiments.deployment import GAIN_SETS, pid_key_for, realtime_adaptive_gains
+from mr_actuator_ros.experiments.deployment import pid_key_for, realtime_adaptive_gains
 from mr_actuator_ros.loop_stats import LoopStats
 from mr_actuator_ros.model import CLUTCHES, load_plant_params
-from mr_actuator_ros.nodes.common import declare_from_yaml, run, status
+from mr_actuator_ros.nodes.common import declare_parameters, run, status
 from mr_actuator_ros.timing import CatchUp, SampleSetBarrier, StaleHold
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -67,33 +66,17 @@ PID_GAINS = ('kp_a_per_nm', 'ki_a_per_nm_s', 'kd_a_s_per_nm')
 class TorqueController(Node):
     def __init__(self):
         super().__init__('torque_controller')
-        p = declare_from_yaml(self, 'torque_controller.yaml')
-        self.p = p
-        if p['mode'] not in MODES:
-            raise ConfigError(f"torque_controller: mode must be one of {MODES}, got {p['mode']!r}")
-        for key in ('control_rate_hz', 'field_timeout_s'):
-            if not (math.isfinite(p[key]) and p[key] > 0):
-                raise ConfigError(f'torque_controller: {key} must be > 0, got {p[key]}')
         self.sim_time = bool(self.get_parameter('use_sim_time').value)
-        if p['gain_set'] == '':
-            p['gain_set'] = 'paper' if self.sim_time else 'realtime'
-        if p['gain_set'] not in GAIN_SETS:
-            raise ConfigError(f"torque_controller: gain_set must be one of {GAIN_SETS} or '', "
-                              f"got {p['gain_set']!r}")
-        if not (math.isfinite(p['sim_watchdog_timeout_s']) and p['sim_watchdog_timeout_s'] > 0):
-            raise ConfigError('torque_controller: sim_watchdog_timeout_s must be > 0, got '
-                              f"{p['sim_watchdog_timeout_s']}")
+        p = declare_parameters(self, 'torque_controller', resolve=self._default_gains,
+                               apply=self._apply_parameters)
+        self.p = p
         self.dt_s = 1.0 / p['control_rate_hz']
-        self.arm = load_plant_params(p['plant_config'] or None).arm
-        self.ctrl = load_controller_params(p['controller_config'] or None, plant='arm')
         # `mr_arm calibrate --plant arm`: per-clutch curves and Hall zeros (ValueError if malformed)
         self.calibration = (load_calibration(p['calibration_file'], 'arm')
                             if p['calibration_file'] else None)
-        self.loop = self._make_loop(p['mode'])
         self._warm_up()
-        self.field_timeout_s = float(p['field_timeout_s'])
-        self.setpoint_timeout_s = float(p['setpoint_timeout_s'])
-        self.divider = max(1, int(p['state_publish_divider']))
+        self.setpoint_timeout_s = p['setpoint_timeout_s']
+        self.divider = p['state_publish_divider']
 
         nc = len(CLUTCHES)
         self.field_t = np.zeros((1, nc))
@@ -104,13 +87,13 @@ class TorqueController(Node):
         self.setpoint_now = np.zeros((1, 2))   # the stream sampled at this callback, N*m
         # realtime: samples due on the wall clock (sample 0 at the first tick), stale-field hold
         self.catch_up = CatchUp(self.dt_s, max_steps=int(p['max_catch_up_steps']), lead=1)
-        self.stale_hold = StaleHold(nc, self.field_timeout_s)
+        self.stale_hold = StaleHold(nc, p['field_timeout_s'])
         self.samples = 0                       # control samples taken (callbacks + catch-up)
         self.caught_up = 0                     # samples taken late, in a later callback
         self._last_diag = (time.monotonic(), 0)
         self.setpoint_rx_s = [-math.inf, -math.inf]
         self.stream = SetpointStream(2)   # jitter-free resampling of setpoint streams at the ticks
-        # The load cells (PID mode), resampled at the tick time from their samples' stamps: the
+        # The load cells (the PID's feedback, the supervisor's input), resampled at the tick time from their samples' stamps: the
         # simulator's and this timer's clocks are independent, and a tick that sees the same
         # sample twice and then two new ones turns the PID's derivative of a signal ringing at
         # the mount's 88 Hz into 0 / 2x spikes (measured: unstable over ROS at any ki with kd > 0).
@@ -139,7 +122,8 @@ class TorqueController(Node):
                                            position=[0.0] * len(self.state_names)))
         self.state_tpl = [cdr.Template(raw, cdr.joint_state_layout(raw)) for _ in CLUTCHES]
         self.create_service(Trigger, '~/reset_adaptation', self._reset_cb)
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.create_service(Trigger, '~/rearm', self._rearm_cb)
+        self.tripped_reported = False
         # subscriptions last: a simulator waiting for this node starts once the loops are warm
         for k, c in enumerate(CLUTCHES):
             self.create_subscription(MagneticField, f'/mr_arm/clutch/{c}/field', self._field_cb(k), QOS, raw=True)
@@ -160,67 +144,88 @@ class TorqueController(Node):
                                f"{'on simulated time (lockstep)' if self.sim_time else 'at ' + format(p['control_rate_hz'], 'g') + ' Hz'}")
 
     # ------------------------------------------------------------------ construction, parameters
-    def _make_loop(self, mode: str) -> ArmTorqueLoop:
-        gains = None
-        if mode == 'pid':
-            gains = load_pid_gains(pid_key_for(self.p['pid_scenario'], self.p['gain_set']),
-                                   self.p['pid_gains_file'] or None)
+    def _default_gains(self, p: dict) -> dict:
+        """The gains' defaults: the gain set's values in controller.yaml and pid_gains.yaml
+        (resolves ``gain_set`` '' too)."""
+        if p['gain_set'] == '':
+            p['gain_set'] = 'paper' if self.sim_time else 'realtime'
+        self.arm = load_plant_params(p['plant_config'] or None).arm
+        self.ctrl = load_controller_params(p['controller_config'] or None, plant='arm')
+        ad = self.ctrl.adaptive
+        gains = {'a_per_s': ad.a_per_s, 'nu': ad.nu, 'kappa': ad.kappa}
+        if p['gain_set'] == 'realtime':
+            gains.update(realtime_adaptive_gains(p['controller_config'] or None))
+        pid = load_pid_gains(pid_key_for(p['pid_scenario'], p['gain_set']),
+                             p['pid_gains_file'] or None)
+        gains.update(kp_a_per_nm=pid.kp_a_per_nm, ki_a_per_nm_s=pid.ki_a_per_nm_s,
+                     kd_a_s_per_nm=pid.kd_a_s_per_nm)
+        return {k: float(v) for k, v in gains.items()}
+
+    def _make_loop(self, mode: str, p: dict | None = None) -> ArmTorqueLoop:
+        p = self.p if p is None else p
+        gains = PidGains(p['kp_a_per_nm'], p['ki_a_per_nm_s'], p['kd_a_s_per_nm']) \
+            if mode == 'pid' else None
         loop = ArmTorqueLoop(mode, self.arm, self.ctrl, self.dt_s, n=1, pid_gains=gains,
                              calibration=self.calibration)
-        overrides = realtime_adaptive_gains(self.p['controller_config'] or None) \
-            if self.p['gain_set'] == 'realtime' else {}
-        overrides.update({k: self.p[k] for k in ADAPTIVE_GAINS + PID_GAINS if self.p[k] >= 0})
-        loop.set_gains(**{k: v for k, v in overrides.items()
-                          if k in (ADAPTIVE_GAINS if mode == 'adaptive' else PID_GAINS)})
+        loop.set_gains(**{k: p[k] for k in (ADAPTIVE_GAINS if mode == 'adaptive' else PID_GAINS)})
+        if loop.supervisor is not None:
+            loop.supervisor.enabled = p['supervisor']
         return loop
 
     def _warm_up(self):
         """Compile every kernel either mode can reach before the first tick (arm_loop.warm_up),
         then start from a fresh loop (exactly the state the offline runner starts from)."""
-        gains = load_pid_gains(pid_key_for(self.p['pid_scenario'], self.p['gain_set']),
-                               self.p['pid_gains_file'] or None)
-        warm_up(self.arm, self.ctrl, self.dt_s, gains)
-        self.loop = self._make_loop(self.loop.mode)
+        warm_up(self.arm, self.ctrl, self.dt_s,
+                PidGains(*(self.p[k] for k in PID_GAINS)))
+        self.loop = self._make_loop(self.p['mode'])
 
-    def _on_set_parameters(self, params) -> SetParametersResult:
-        changes = {}
-        for prm in params:
-            name, value = prm.name, prm.value
-            if name in ADAPTIVE_GAINS + PID_GAINS:
-                if not isinstance(value, (int, float)) or isinstance(value, bool) or \
-                        not math.isfinite(value) or value < 0:
-                    return SetParametersResult(successful=False,
-                                               reason=f'{name}: must be a finite number >= 0, got {value!r}')
-                if name == 'a_per_s' and value == 0:
-                    return SetParametersResult(successful=False, reason='a_per_s: must be > 0 (eq. 12)')
-                changes[name] = float(value)
-            elif name == 'mode':
-                if value not in MODES:
-                    return SetParametersResult(successful=False,
-                                               reason=f'mode: must be one of {MODES}, got {value!r}')
-            elif name in ('control_rate_hz', 'plant_config', 'controller_config', 'thread_priority',
-                          'calibration_file',
-                          'gain_set', 'sim_watchdog_timeout_s', 'use_sim_time'):
-                return SetParametersResult(successful=False,
-                                           reason=f'{name}: set at start-up only (restart the node)')
-        for prm in params:
-            if prm.name == 'mode' and prm.value != self.loop.mode:
-                try:
-                    self.loop = self._make_loop(prm.value)
-                except (ConfigError, ValueError) as exc:
-                    return SetParametersResult(successful=False, reason=str(exc))
-                self.get_logger().info(f'torque_controller: mode switched to {prm.value}')
-        mine = ADAPTIVE_GAINS if self.loop.mode == 'adaptive' else PID_GAINS
-        self.loop.set_gains(**{k: v for k, v in changes.items() if k in mine})
-        for prm in params:
-            self.p[prm.name] = prm.value
-        return SetParametersResult(successful=True)
+    def _apply_parameters(self, changes: dict) -> None:
+        """``ros2 param set`` (values already checked against their declarations): applied to
+        the running loops, or ValueError with the reason and nothing changed."""
+        p = {**self.p, **changes}
+        loop = self.loop
+        if p['mode'] != loop.mode:
+            if loop.supervisor is not None and loop.supervisor.tripped.any():
+                raise ValueError('mode: not switched while the supervisor is tripped '
+                                 f'({loop.supervisor.reason()}); call ~/rearm first')
+            loop = self._make_loop(p['mode'], p)      # kernels warm: no compile here
+        else:
+            mine = ADAPTIVE_GAINS if loop.mode == 'adaptive' else PID_GAINS
+            loop.set_gains(**{k: v for k, v in changes.items() if k in mine})
+        if loop is not self.loop:
+            self.loop = loop
+            self.get_logger().info(f"torque_controller: mode switched to {p['mode']}")
+        self.stale_hold.timeout_s = p['field_timeout_s']
+        self.setpoint_timeout_s = p['setpoint_timeout_s']
+        self.divider = p['state_publish_divider']
+        if loop.supervisor is not None:
+            loop.supervisor.enabled = p['supervisor']
 
     def _reset_cb(self, request, response):
         self.loop.reset()
+        self.tripped_reported = False
         response.success = True
-        response.message = f'{self.loop.mode}: parameters reset to their priors'
+        response.message = f'{self.loop.mode}: parameters reset to their priors, supervisor re-armed'
         return response
+
+    def _rearm_cb(self, request, response):
+        sup = self.loop.supervisor
+        was = sup.reason() if sup is not None else ''
+        self.loop.rearm()
+        self.tripped_reported = False
+        response.success = True
+        response.message = f're-armed (was: {was})' if was else 'not tripped: nothing to re-arm'
+        if was:
+            self.get_logger().info(f'supervisor re-armed (was: {was})')
+        return response
+
+    def _check_supervisor(self):
+        """Log a trip once, when it happens (its ERROR stays on /diagnostics until re-armed)."""
+        sup = self.loop.supervisor
+        if sup is not None and sup.tripped[0] and not self.tripped_reported:
+            self.tripped_reported = True
+            self.get_logger().error(f'supervisor tripped: {sup.reason()}: every clutch at 0 A '
+                                    'until ~/rearm or ~/reset_adaptation')
 
     # ------------------------------------------------------------------ inputs
     def _field_cb(self, k: int):
@@ -308,6 +313,7 @@ class TorqueController(Node):
         self.setpoint[0, :] = self.barrier.take(s, self.held_nm)
         current = self.loop.step(self.setpoint, self.field_t, self.slip, self.load_cell)
         self._publish_commands(current)
+        self._check_supervisor()
         self.samples += 1
         self.ticks += 1
         now = time.monotonic()
@@ -364,9 +370,9 @@ class TorqueController(Node):
             self.get_logger().info(f'{CLUTCHES[k]}: field data fresh again')
         hold[0, :] = self.stale_hold.stale
         wall = time.time()
-        if self.loop.mode == 'pid':
-            self.load_cell[0, 0] = self.lc_stream.sample(0, wall)
-            self.load_cell[0, 1] = self.lc_stream.sample(1, wall)
+        # the PID's feedback, and the supervisor's input in both modes
+        self.load_cell[0, 0] = self.lc_stream.sample(0, wall)
+        self.load_cell[0, 1] = self.lc_stream.sample(1, wall)
         prev = self.setpoint.copy() if due > 1 else None
         for i in range(1, due + 1):
             if prev is None:
@@ -378,6 +384,7 @@ class TorqueController(Node):
         self.samples = self.catch_up.done
         self.caught_up += due - 1
         self._publish_commands(current)
+        self._check_supervisor()
         self.ticks += 1
         sat = self.loop.saturated
         for k, st in enumerate(self.stats):
@@ -410,9 +417,14 @@ class TorqueController(Node):
         last_t, last_n = self._last_diag
         sample_rate = (self.samples - last_n) / (now - last_t) if now > last_t else math.nan
         self._last_diag = (now, self.samples)
+        sup = self.loop.supervisor
+        tripped = sup is not None and bool(sup.tripped[0])
         for k, c in enumerate(CLUTCHES):
             s = self.stats[k].summary()
-            if self.sim_time and self.watchdog_tripped:
+            if tripped:
+                level, text = DiagnosticStatus.ERROR, (f'supervisor tripped: {sup.reason()}: '
+                                                       '0 A until ~/rearm')
+            elif self.sim_time and self.watchdog_tripped:
                 level, text = DiagnosticStatus.ERROR, 'simulation stopped answering: commanding 0 A'
             elif self.sim_time and self.last_sample_s is None:
                 level, text = DiagnosticStatus.OK, 'waiting for the simulation'
@@ -430,6 +442,16 @@ class TorqueController(Node):
                       'timing': 'lockstep' if self.sim_time else 'realtime'}
             values.update({key.replace('age_', 'field_age_'): v for key, v in s.items()})
             values['refused_setpoints'] = self.refused_setpoints
+            # the gains the running loop uses (read back from it, not from the parameters)
+            values.update(self.loop.gains)
+            values['field_timeout_s'] = self.stale_hold.timeout_s
+            values['setpoint_timeout_s'] = self.setpoint_timeout_s
+            values['state_publish_divider'] = self.divider
+            if sup is not None:
+                values['supervisor'] = 'on' if sup.enabled else 'off'
+                values['supervisor_tripped'] = tripped
+                values['supervisor_trips'] = sup.trips
+                values['error_band_rms_nm'] = float(sup.band_rms_nm[0, (0, 0, 1)[k]])
             values['scheduling'] = getattr(self, 'scheduling', 'SCHED_OTHER')
             values['control_samples'] = self.samples
             values['sample_rate_hz'] = sample_rate

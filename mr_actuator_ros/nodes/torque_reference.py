@@ -28,7 +28,7 @@ from std_msgs.msg import Float64
 from mr_actuator_ros import cdr
 from mr_actuator_ros.config import ConfigError, Section
 from mr_actuator_ros.control import trajectories
-from mr_actuator_ros.nodes.common import declare_from_yaml, run
+from mr_actuator_ros.nodes.common import declare_parameters, run
 
 TRAJECTORY_KEYS = ('type', 'amplitude_nm', 'offset_nm', 'frequency_hz', 'phase_rad', 'f_min_hz',
                    'f_max_hz', 'n_freq', 'times_s', 'levels_nm', 't0_s', 't1_s', 'v0_nm',
@@ -51,13 +51,8 @@ def trajectory_from_parameters(p: dict):
 class TorqueReference(Node):
     def __init__(self):
         super().__init__('torque_reference')
-        p = declare_from_yaml(self, 'torque_reference.yaml')
-        if p['joint'] not in ('joint1', 'joint2'):
-            raise ConfigError(f"torque_reference: joint must be joint1 or joint2, got {p['joint']!r}")
-        if not p['rate_hz'] > 0:
-            raise ConfigError('torque_reference: rate_hz must be > 0')
-        if not int(p['lead_steps']) >= 1:
-            raise ConfigError(f"torque_reference: lead_steps must be >= 1, got {p['lead_steps']}")
+        p = declare_parameters(self, 'torque_reference', apply=self._apply_parameters)
+        self.p = p
         self.joint = p['joint']
         self.trajectory = trajectory_from_parameters(p)
         self.duration_s = float(p['duration_s'])
@@ -102,6 +97,14 @@ class TorqueReference(Node):
         if self.duration_s > 0 and t > self.duration_s:
             t = self.duration_s
         return float(self.trajectory(t)[0])
+
+    def _apply_parameters(self, changes: dict) -> None:
+        """``ros2 param set`` of the trajectory: rebuilt from the merged parameters (ValueError
+        if they do not make one), on the same time axis, from the next sample on."""
+        p = {**self.p, **changes}
+        trajectory = trajectory_from_parameters(p)
+        self.trajectory, self.duration_s = trajectory, p['duration_s']
+        self.get_logger().info(f'torque_reference: now {trajectory}')
 
     # ------------------------------------------------------------------ simulated time
     def _sim_start(self):
