@@ -20,6 +20,7 @@ from it (:func:`params_file_text`).
 """
 from __future__ import annotations
 
+import array
 import math
 from dataclasses import dataclass
 
@@ -69,6 +70,8 @@ class ParamDecl:
         t = self.type
         if t == 'double' and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
+        if t == 'double_array' and isinstance(value, array.array):    # as rclpy gives it
+            value = list(value)
         if t == 'double_array' and isinstance(value, (list, tuple)):
             value = [float(x) if isinstance(x, int) and not isinstance(x, bool) else x
                      for x in value]

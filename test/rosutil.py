@@ -51,6 +51,7 @@ class RosProbe:
         self.executor = SingleThreadedExecutor(context=self.ctx)
         self.executor.add_node(self.node)
         self.msgs: dict[str, list] = {}
+        self.subs: dict = {}
         self.times: dict[str, list] = {}
 
     def collect(self, msg_type, topic: str, depth: int = 100, raw: bool = False):
@@ -61,8 +62,12 @@ class RosProbe:
         def cb(msg):
             self.msgs[topic].append(msg)
             self.times[topic].append(time.monotonic())
-        self.node.create_subscription(msg_type, topic, cb, depth, raw=raw)
+        self.subs[topic] = self.node.create_subscription(msg_type, topic, cb, depth, raw=raw)
         return self.msgs[topic]
+
+    def uncollect(self, topic: str):
+        """Stop collecting ``topic`` (a probe taking several 1 kHz topics falls behind)."""
+        self.node.destroy_subscription(self.subs.pop(topic))
 
     def publisher(self, msg_type, topic: str):
         return self.node.create_publisher(msg_type, topic, 10)

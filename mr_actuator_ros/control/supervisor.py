@@ -34,7 +34,7 @@ REASONS = ('', 'load cell beyond capacity', 'estimate beyond capacity', 'sustain
 
 
 @njit(cache=True)
-def _supervise(des, lc, est, lc_limit, est_limit, b, a1, a2, g, rms_limit, state, ms,
+def _supervise(des, lc, est, lc_limit, est_limit, b, a1, a2, g, rms_limit, state, ms, ms_peak,
                enabled, tripped, reason, which):
     """One sample for n arms. des, lc (n,2) N*m; est (n,3) N*m (NaN: none); state (n,2,4)
     biquad memory x1 x2 y1 y2; ms (n,2) band mean square. Sets tripped/reason/which (joint or
@@ -52,6 +52,8 @@ def _supervise(des, lc, est, lc_limit, est_limit, b, a1, a2, g, rms_limit, state
             s[3] = s[2]
             s[2] = y
             ms[p, j] += (y * y - ms[p, j]) * g
+            if ms[p, j] > ms_peak[p, j]:
+                ms_peak[p, j] = ms[p, j]
         if not enabled or tripped[p]:
             continue
         for j in range(2):
@@ -96,6 +98,7 @@ class Supervisor:
         self.enabled = True
         self._state = np.zeros((self.n, 2, 4))
         self.band_ms = np.zeros((self.n, 2))
+        self.band_ms_peak = np.zeros((self.n, 2))     # since take_band_peak_nm
         self.tripped = np.zeros(self.n, dtype=np.bool_)
         self._reason = np.zeros(self.n, dtype=np.int64)
         self._which = np.zeros(self.n, dtype=np.int64)
@@ -110,7 +113,7 @@ class Supervisor:
         _supervise(np.asarray(desired_nm, dtype=np.float64), np.asarray(load_cell_nm, dtype=np.float64),
                    est, self.lc_limit_nm, self.est_limit_nm, self._b, self._a1, self._a2,
                    self._g, self.params.oscillation_rms_nm, self._state, self.band_ms,
-                   self.enabled, self.tripped, self._reason, self._which)
+                   self.band_ms_peak, self.enabled, self.tripped, self._reason, self._which)
         self.trips += int(self.tripped.sum()) - before
         return self.tripped
 
@@ -118,6 +121,12 @@ class Supervisor:
     def band_rms_nm(self) -> np.ndarray:
         """(n,2) the error's RMS in the oscillation band, N*m."""
         return np.sqrt(self.band_ms)
+
+    def take_band_peak_nm(self) -> np.ndarray:
+        """(n,2) the band RMS's peak since the last call, N*m (for a periodic report)."""
+        out = np.sqrt(self.band_ms_peak)
+        self.band_ms_peak[:] = self.band_ms
+        return out
 
     def reason(self, p: int = 0) -> str:
         """Why arm p tripped, in words ('' if it did not)."""

@@ -299,7 +299,11 @@ class ArmSim(Node):
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
         wall = max(time.monotonic() - self.t0_wall, 1e-9)
-        values = {'scheduling': getattr(self, 'scheduling', 'SCHED_OTHER')}
+        values = {'scheduling': getattr(self, 'scheduling', 'SCHED_OTHER'),
+                  # the run-time parameters as the running plant has them
+                  'motor_speed_rad_s': self.plant.motor_speed_rad_s,
+                  'command_timeout_s': self.timeout_s,
+                  'publish_ground_truth': self.publish_truth}
         if self.lockstep:
             b = self.barrier
             steps = max(self.k, 0)

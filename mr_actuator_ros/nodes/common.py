@@ -47,7 +47,14 @@ def declare_parameters(node, stem: str, resolve=None, apply=None) -> dict:
             if name not in resolved:
                 raise ConfigError(f'{stem}: parameter {name} has no default and none resolved')
             default = resolved[name]
-        value = node.declare_parameter(name, default, _descriptor(d)).value
+        if default == [] and d.type.endswith('_array'):
+            # rclpy takes an empty list for a byte array: declare the type (unset until given)
+            kind = Parameter.Type.STRING_ARRAY if d.type == 'string_array' \
+                else Parameter.Type.DOUBLE_ARRAY
+            value = node.declare_parameter(name, kind, _descriptor(d)).value
+            value = [] if value is None else value
+        else:
+            value = node.declare_parameter(name, default, _descriptor(d)).value
         try:
             values[name] = d.check(value)
         except ParameterValueError as exc:

@@ -419,6 +419,7 @@ class TorqueController(Node):
         self._last_diag = (now, self.samples)
         sup = self.loop.supervisor
         tripped = sup is not None and bool(sup.tripped[0])
+        band_peak = sup.take_band_peak_nm()[0] if sup is not None else None
         for k, c in enumerate(CLUTCHES):
             s = self.stats[k].summary()
             if tripped:
@@ -451,7 +452,8 @@ class TorqueController(Node):
                 values['supervisor'] = 'on' if sup.enabled else 'off'
                 values['supervisor_tripped'] = tripped
                 values['supervisor_trips'] = sup.trips
-                values['error_band_rms_nm'] = float(sup.band_rms_nm[0, (0, 0, 1)[k]])
+                # the tracking error's RMS in the oscillation band: peak over the last report
+                values['error_band_rms_peak_nm'] = float(band_peak[(0, 0, 1)[k]])
             values['scheduling'] = getattr(self, 'scheduling', 'SCHED_OTHER')
             values['control_samples'] = self.samples
             values['sample_rate_hz'] = sample_rate

@@ -102,6 +102,10 @@ class TorqueReference(Node):
         """``ros2 param set`` of the trajectory: rebuilt from the merged parameters (ValueError
         if they do not make one), on the same time axis, from the next sample on."""
         p = {**self.p, **changes}
+        ignored = sorted(set(changes) & set(TRAJECTORY_KEYS))
+        if p['scenario'] and ignored:
+            raise ValueError(f"{', '.join(ignored)}: no effect while scenario is "
+                             f"{p['scenario']!r} (set scenario to '' first, or in the same call)")
         trajectory = trajectory_from_parameters(p)
         self.trajectory, self.duration_s = trajectory, p['duration_s']
         self.get_logger().info(f'torque_reference: now {trajectory}')

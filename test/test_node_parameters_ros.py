@@ -1,0 +1,231 @@
+"""The nodes' parameters as a ROS user meets them, through rclpy's parameter client (what
+`ros2 param describe/get/set` use): described, range-checked, read-only where start-up only, and
+every run-time parameter taking effect on the running node. Then the loop under parameter and
+service traffic: no stale-field trip, no command timeout."""
+import math
+import re
+import time
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import ParameterType
+from rclpy.parameter import Parameter, parameter_value_to_python
+from rclpy.parameter_client import AsyncParameterClient
+from rosutil import latest_status, needs_install
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
+
+from mr_actuator_ros import cdr
+from mr_actuator_ros.parameters import declarations
+
+pytestmark = needs_install
+NODES = ('arm_sim', 'torque_controller', 'torque_reference')
+LOOP = 'torque_controller: loop joint1_pos'
+
+
+def _wait(probe, fut, timeout_s=20.0):
+    assert probe.spin_until(fut.done, timeout_s), 'no answer'
+    return fut.result()
+
+
+def _set(probe, client, **values):
+    res = _wait(probe, client.set_parameters([Parameter(k, value=v) for k, v in values.items()]))
+    return [(r.successful, r.reason) for r in res.results]
+
+
+def _diag(probe, diags, name, key, want, timeout_s=5.0):
+    """Wait for /diagnostics status ``name`` to report ``key`` == ``want`` (as text)."""
+    def ok():
+        st = latest_status(diags, name)
+        return st is not None and {kv.key: kv.value for kv in st.values}.get(key) == want
+    n = len(diags)
+    # a report newer than the set: at least one more after it (1 Hz)
+    assert probe.spin_until(lambda: len(diags) >= n + 2 and ok(), timeout_s), \
+        (key, want, latest_status(diags, name))
+
+
+def _values(probe, msgs, seconds, decode):
+    del msgs[:]
+    probe.spin_for(seconds)
+    return np.array([decode(m) for m in msgs])
+
+
+@pytest.fixture
+def arm(ros):
+    procs, probe = ros
+    diags = probe.collect(DiagnosticArray, '/diagnostics', 200)
+    js = probe.collect(JointState, '/joint_states', 5000, raw=True)
+    procs.start('arm_sim')
+    # supervisor off: on wall clocks a loaded host can ring the loop and trip it (that is its
+    # job, test_supervisor*.py); here the parameters are under test, not the loop's timing
+    procs.start('torque_controller', params={'supervisor': False})
+    procs.start('torque_reference', params={'amplitude_nm': 3.0, 'frequency_hz': 1.0})
+    clients = {n: AsyncParameterClient(probe.node, n) for n in NODES}
+    for c in clients.values():
+        assert c.wait_for_services(timeout_sec=30.0)
+    assert probe.spin_until(lambda: latest_status(diags, LOOP) is not None and len(js) > 100, 30.0)
+    return procs, probe, clients, diags, js
+
+
+def test_described_ranged_and_read_only_as_declared(arm):
+    procs, probe, clients, diags, js = arm
+    for node, client in clients.items():
+        decls = declarations(node)
+        listed = _wait(probe, client.list_parameters([], 0)).result.names
+        assert set(decls) <= set(listed), set(decls) - set(listed)
+        descs = _wait(probe, client.describe_parameters(list(decls))).descriptors
+        for d, desc in zip(decls.values(), descs):
+            assert desc.description.startswith(d.description), (node, d.name)
+            assert desc.read_only == d.read_only, (node, d.name)
+            assert desc.additional_constraints == d.rule(), (node, d.name)
+            if d.type == 'double' and (d.lo is not None or d.hi is not None or d.gt is not None):
+                r = desc.floating_point_range[0]
+                assert r.to_value == (math.inf if d.hi is None else d.hi), (node, d.name)
+        # every start-up parameter refuses a set, even to its own value, with the reason
+        current = _wait(probe, client.get_parameters(list(decls))).values
+        for d, v in zip(decls.values(), current):
+            if d.read_only:
+                value = parameter_value_to_python(v)
+                [(ok, reason)] = _set(probe, client, **{d.name: value})
+                assert not ok and 'read-only' in reason, (node, d.name, reason)
+    tc = clients['torque_controller']
+    # a gain's default is its value, shown as such (gain_set realtime: controller.yaml)
+    a, kappa = (v.double_value for v in _wait(probe, tc.get_parameters(['a_per_s', 'kappa'])).values)
+    assert (a, kappa) == (600.0, 100.0)
+    [(ok, reason)] = _set(probe, tc, a_per_s=-5.0)
+    assert not ok and 'out of range' in reason.lower() or '> 0' in reason, reason
+    [(ok, reason)] = _set(probe, tc, field_timeout_s=0.0)
+    assert not ok and 'field_timeout_s: must be > 0' in reason, reason
+    [(ok, reason)] = _set(probe, tc, mode='PID')
+    assert not ok and 'one of: adaptive, pid' in reason, reason
+    [(ok, reason)] = _set(probe, tc, kappa=math.nan)
+    assert not ok, reason
+    [(ok, reason)] = _set(probe, tc, use_sim_time=True)
+    assert not ok and 'start-up only' in reason, reason
+    # a whole number for a double is taken as that double (ros2 param set a_per_s 700)
+    assert _set(probe, tc, a_per_s=700) == [(True, '')]
+    v = _wait(probe, tc.get_parameters(['a_per_s'])).values[0]
+    assert v.type == ParameterType.PARAMETER_DOUBLE and v.double_value == 700.0
+
+
+def test_every_run_time_parameter_takes_effect(arm):
+    procs, probe, clients, diags, js = arm
+    tc, sim, ref = clients['torque_controller'], clients['arm_sim'], clients['torque_reference']
+    # torque_controller: read back from the running loop (its /diagnostics report the gains,
+    # timeouts and divider the loop objects hold, not the parameters)
+    for key, value in (('a_per_s', 650.0), ('nu', 2.0e-8), ('kappa', 80.0),
+                       ('field_timeout_s', 0.25), ('setpoint_timeout_s', 5.0)):
+        assert _set(probe, tc, **{key: value}) == [(True, '')], key
+        _diag(probe, diags, LOOP, key, f'{value:.6g}')
+    states = probe.collect(JointState, '/mr_arm/clutch/joint1_pos/controller_state', 2000, raw=True)
+    probe.spin_for(0.5)
+    rate10 = len(_values(probe, states, 2.0, lambda m: 0)) / 2.0
+    assert _set(probe, tc, state_publish_divider=4) == [(True, '')]
+    probe.spin_for(0.3)
+    rate4 = len(_values(probe, states, 2.0, lambda m: 0)) / 2.0
+    assert 1.8 < rate4 / rate10 < 3.0, (rate10, rate4)          # 100 Hz -> 250 Hz
+    probe.uncollect('/mr_arm/clutch/joint1_pos/controller_state')
+    assert _set(probe, tc, mode='pid') == [(True, '')]
+    _diag(probe, diags, LOOP, 'mode', 'pid')
+    for key, value in (('kp_a_per_nm', 1.0e-4), ('ki_a_per_nm_s', 20.0), ('kd_a_s_per_nm', 1.0e-8)):
+        assert _set(probe, tc, **{key: value}) == [(True, '')], key
+        _diag(probe, diags, LOOP, key, f'{value:.6g}')
+    assert _set(probe, tc, mode='adaptive') == [(True, '')]
+    _diag(probe, diags, LOOP, 'mode', 'adaptive')
+    _diag(probe, diags, LOOP, 'a_per_s', '650')             # the adaptive gains were kept
+    assert _set(probe, tc, supervisor=True) == [(True, '')]
+    _diag(probe, diags, LOOP, 'supervisor', 'on')
+    assert _set(probe, tc, supervisor=False) == [(True, '')]
+    _diag(probe, diags, LOOP, 'supervisor', 'off')
+
+    # arm_sim: the motor speed shows in /joint_states, the truth topic stops, the timeout reads back
+    motor = lambda raw: (lambda s: s[3][s[1].index('motor')])(cdr.joint_state(raw))  # noqa: E731
+    assert _set(probe, sim, motor_speed_rad_s=12) == [(True, '')]
+    probe.spin_for(0.3)
+    assert np.allclose(_values(probe, js, 0.3, motor), 12.0)
+    probe.uncollect('/joint_states')
+    truth = probe.collect(JointState, '/mr_arm/ground_truth/effort', 5000, raw=True)
+    probe.spin_for(0.3)
+    assert len(truth) > 50
+    assert _set(probe, sim, publish_ground_truth=False) == [(True, '')]
+    probe.spin_for(0.3)
+    assert len(_values(probe, truth, 0.5, len)) == 0
+    probe.uncollect('/mr_arm/ground_truth/effort')
+    assert _set(probe, sim, command_timeout_s=0.3) == [(True, '')]
+    _diag(probe, diags, 'arm_sim: plant', 'command_timeout_s', '0.3')
+
+    # torque_reference: each trajectory parameter changes the setpoint stream
+    sp = probe.collect(Float64, '/mr_arm/joint1/torque_setpoint', 5000, raw=True)
+
+    def stream(**values):
+        # atomically (one callback, one new trajectory), as a params file or launch would
+        res = _wait(probe, ref.set_parameters_atomically(
+            [Parameter(k, value=v) for k, v in values.items()])).result
+        assert res.successful, (values, res.reason)
+        probe.spin_for(0.4)
+        return _values(probe, sp, 0.4, cdr.float64)
+
+    assert np.allclose(stream(type='constant', value_nm=1.25), 1.25)
+    x = stream(type='sinusoid', amplitude_nm=0.5, offset_nm=2.0, frequency_hz=20.0, phase_rad=1.0)
+    assert 1.48 < x.min() < 1.6 and 2.4 < x.max() < 2.52, (x.min(), x.max())
+    assert np.allclose(stream(type='ramp', t0_s=0.0, t1_s=0.001, v0_nm=0.0, v1_nm=-1.5), -1.5)
+    assert np.allclose(stream(v0_nm=0.5, t1_s=2.0e5, t0_s=1.0e5), 0.5)       # before the ramp
+    assert np.allclose(stream(type='steps', times_s=[0.001], levels_nm=[0.0, 0.75]), 0.75)
+    x = stream(type='multisine', amplitude_nm=0.3, offset_nm=1.0, f_min_hz=10.0, f_max_hz=40.0,
+               n_freq=3)
+    assert np.all(np.abs(x - 1.0) <= 0.3 + 1e-9) and np.ptp(x) > 0.1
+    x = stream(type='sinusoid', duration_s=0.001)              # ended: its end value held
+    assert np.ptp(x) < 1e-12
+    x = stream(duration_s=0.0, scenario='2dof_sine_5hz')       # that scenario's 6 N*m sine
+    assert x.max() > 5.0 and x.min() < -5.0
+    # refused, and nothing changed: a field the scenario overrides, a trajectory that is none
+    [(ok, reason)] = _set(probe, ref, amplitude_nm=1.0)
+    assert not ok and 'no effect while scenario' in reason, reason
+    res = _wait(probe, ref.set_parameters_atomically([Parameter('scenario', value=''),
+        Parameter('type', value='steps'), Parameter('times_s', value=[1.0, 2.0]),
+        Parameter('levels_nm', value=[0.0])])).result
+    assert not res.successful and 'levels' in res.reason, res.reason
+    x = _values(probe, sp, 0.4, cdr.float64)
+    assert x.max() > 5.0
+
+
+def _log_until(path, epoch_s):
+    lines = []
+    for line in path.read_text().splitlines():
+        m = re.match(r'\[\w+\] \[(\d+\.\d+)\]', line)
+        if m is None or float(m.group(1)) <= epoch_s:
+            lines.append(line)
+    return '\n'.join(lines)
+
+
+def test_parameter_and_service_traffic_does_not_reach_the_loop(arm, tmp_path):
+    """100 parameter get/set calls, 100 service calls and a mode switch there and back during a
+    run (one client, as a ros2cli session's calls; each new ros2cli *process* adds a DDS
+    participant, whose discovery stalls every node of the machine: docs/measurements.md)."""
+    procs, probe, clients, diags, js = arm
+    tc = clients['torque_controller']
+    rearm = probe.node.create_client(Trigger, '/torque_controller/rearm')
+    assert rearm.wait_for_service(timeout_sec=10.0)
+    kappa = _wait(probe, tc.get_parameters(['kappa'])).values[0].double_value
+    for i in range(100):
+        if i == 30:
+            assert _set(probe, tc, mode='pid') == [(True, '')]
+        if i == 60:
+            assert _set(probe, tc, mode='adaptive') == [(True, '')]
+        if i % 2:
+            vals = _wait(probe, tc.get_parameters(['kappa', 'mode'])).values
+            assert vals[0].double_value == kappa
+        else:
+            assert _set(probe, tc, kappa=kappa) == [(True, '')]
+        resp = _wait(probe, rearm.call_async(Trigger.Request()))
+        assert resp.success and 'not tripped' in resp.message
+        probe.spin_for(0.02)
+    _diag(probe, diags, LOOP, 'mode', 'adaptive')
+    end = time.time()
+    ctl = _log_until(procs.log_dir / 'torque_controller.log', end)
+    sim = _log_until(procs.log_dir / 'arm_sim.log', end)
+    assert 'field data stale' not in ctl, ctl[-2000:]
+    assert 'no current command' not in sim, sim[-2000:]
+    assert ctl.count('mode switched to') == 2
