@@ -124,6 +124,7 @@ class TorqueController(Node):
         self.create_service(Trigger, '~/reset_adaptation', self._reset_cb)
         self.create_service(Trigger, '~/rearm', self._rearm_cb)
         self.tripped_reported = False
+        self.trip_stamp_s = math.nan           # time of the last trip (ROS time), s
         # subscriptions last: a simulator waiting for this node starts once the loops are warm
         for k, c in enumerate(CLUTCHES):
             self.create_subscription(MagneticField, f'/mr_arm/clutch/{c}/field', self._field_cb(k), QOS, raw=True)
@@ -219,11 +220,13 @@ class TorqueController(Node):
             self.get_logger().info(f'supervisor re-armed (was: {was})')
         return response
 
-    def _check_supervisor(self):
-        """Log a trip once, when it happens (its ERROR stays on /diagnostics until re-armed)."""
+    def _check_supervisor(self, stamp_ns: int):
+        """Log a trip once, when it happens (its ERROR stays on /diagnostics until re-armed);
+        ``stamp_ns``: the control sample's time (simulated in lockstep, else the system clock)."""
         sup = self.loop.supervisor
         if sup is not None and sup.tripped[0] and not self.tripped_reported:
             self.tripped_reported = True
+            self.trip_stamp_s = stamp_ns * 1e-9
             self.get_logger().error(f'supervisor tripped: {sup.reason()}: every clutch at 0 A '
                                     'until ~/rearm or ~/reset_adaptation')
 
@@ -313,7 +316,7 @@ class TorqueController(Node):
         self.setpoint[0, :] = self.barrier.take(s, self.held_nm)
         current = self.loop.step(self.setpoint, self.field_t, self.slip, self.load_cell)
         self._publish_commands(current)
-        self._check_supervisor()
+        self._check_supervisor(s)
         self.samples += 1
         self.ticks += 1
         now = time.monotonic()
@@ -384,7 +387,7 @@ class TorqueController(Node):
         self.samples = self.catch_up.done
         self.caught_up += due - 1
         self._publish_commands(current)
-        self._check_supervisor()
+        self._check_supervisor(time.time_ns())
         self.ticks += 1
         sat = self.loop.saturated
         for k, st in enumerate(self.stats):
@@ -452,6 +455,7 @@ class TorqueController(Node):
                 values['supervisor'] = 'on' if sup.enabled else 'off'
                 values['supervisor_tripped'] = tripped
                 values['supervisor_trips'] = sup.trips
+                values['supervisor_tripped_at_s'] = self.trip_stamp_s
                 # the tracking error's RMS in the oscillation band: peak over the last report
                 values['error_band_rms_peak_nm'] = float(band_peak[(0, 0, 1)[k]])
             values['scheduling'] = getattr(self, 'scheduling', 'SCHED_OTHER')

@@ -1,0 +1,91 @@
+"""The supervisor over ROS, as a user meets it: `ros2 param set /torque_controller kp_a_per_nm`
+too high (within its declared range) rings the lockstep loop; the controller trips, reports ERROR
+with the reason on /diagnostics, holds every clutch at 0 A until the load cell is back under the
+capacity, and resumes on ~/rearm."""
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from rosutil import latest_status, needs_install
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
+
+from mr_actuator_ros import cdr
+
+pytestmark = needs_install
+LOOP = 'torque_controller: loop joint1_pos'
+
+
+def _v(st):
+    return {kv.key: kv.value for kv in st.values}
+
+
+def test_too_high_a_gain_trips_reports_and_rearms(ros):
+    procs, probe = ros
+    diags = probe.collect(DiagnosticArray, '/diagnostics', 200)
+    js = probe.collect(JointState, '/joint_states', 100000, raw=True)
+    procs.start('torque_controller', params={'use_sim_time': True, 'mode': 'pid'})
+    procs.start('arm_sim', params={'timing': 'lockstep', 'real_time_factor': 1.0})
+    sp = probe.publisher(Float64, '/mr_arm/joint1/torque_setpoint')
+    assert probe.spin_until(lambda: sp.get_subscription_count() >= 1 and len(js) > 500, 30.0)
+    for _ in range(5):
+        sp.publish(Float64(data=3.0))
+        probe.spin_for(0.05)
+    client = AsyncParameterClient(probe.node, 'torque_controller')
+    assert client.wait_for_services(timeout_sec=10.0)
+    kp = client.get_parameters(['kp_a_per_nm'])
+    assert probe.spin_until(kp.done, 10.0)
+    kp0 = kp.result().values[0].double_value
+    probe.spin_for(1.5)
+    st = latest_status(diags, LOOP)
+    assert st.level == DiagnosticStatus.OK and _v(st)['supervisor_tripped'] == 'False', st
+
+    fut = client.set_parameters([Parameter('kp_a_per_nm', value=1.0)])
+    assert probe.spin_until(fut.done, 10.0) and fut.result().results[0].successful
+
+    def tripped():
+        s = latest_status(diags[-1:], LOOP)
+        return s is not None and s.level == DiagnosticStatus.ERROR
+    assert probe.spin_until(tripped, 10.0), latest_status(diags, LOOP)
+    st = latest_status(diags, LOOP)
+    v = _v(st)
+    assert 'supervisor tripped' in st.message and ('load cell' in st.message or
+                                                    'oscillation' in st.message), st.message
+    assert v['supervisor_trips'] == '1'
+    t_trip = float(v['supervisor_tripped_at_s'])
+    probe.spin_for(0.5)
+    # every clutch at 0 A from the trip on, and the load cell back under the capacity in 0.2 s
+    stamps = np.array([cdr.joint_state(m)[0] for m in js])
+    eff = np.array([cdr.joint_state(m)[4][:2] for m in js])
+    after = stamps > t_trip
+    assert after.sum() > 300, 'samples after the trip'
+    capacity = 15.31
+    ringing = np.abs(eff[~after][-100:, 0]).max()
+    assert ringing > 3 * 3.0, ringing                  # it was ringing: 3x the setpoint
+    over = stamps[after][np.abs(eff[after, 0]) > capacity]
+    assert over.size == 0 or over.max() - t_trip < 0.2, over.max() - t_trip
+    for c in ('joint1_pos', 'joint1_neg', 'joint2'):
+        s = _v(latest_status(diags, f'arm_sim: clutch {c}'))
+        assert float(s['command_a']) == 0.0, (c, s)
+    # a mode switch is refused while tripped (the reason says what to do)
+    fut = client.set_parameters([Parameter('mode', value='adaptive')])
+    assert probe.spin_until(fut.done, 10.0)
+    r = fut.result().results[0]
+    assert not r.successful and '~/rearm' in r.reason, r.reason
+
+    # the gain back, re-armed: OK and tracking again
+    fut = client.set_parameters([Parameter('kp_a_per_nm', value=kp0)])
+    assert probe.spin_until(fut.done, 10.0) and fut.result().results[0].successful
+    rearm = probe.node.create_client(Trigger, '/torque_controller/rearm')
+    assert rearm.wait_for_service(timeout_sec=10.0)
+    resp = rearm.call_async(Trigger.Request())
+    assert probe.spin_until(resp.done, 10.0) and resp.result().success
+    assert 're-armed (was: joint1' in resp.result().message, resp.result().message
+    n = len(js)
+    assert probe.spin_until(lambda: len(js) > n + 2000, 20.0)
+    lc = np.array([cdr.joint_state(m)[4][0] for m in js[-500:]])
+    assert abs(np.mean(lc) - 3.0) < 0.5, np.mean(lc)            # holding the 3 N*m setpoint
+    probe.spin_for(1.2)
+    st = latest_status(diags, LOOP)
+    assert st.level == DiagnosticStatus.OK and _v(st)['supervisor_trips'] == '1', st
