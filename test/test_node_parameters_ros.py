@@ -229,3 +229,7 @@ def test_parameter_and_service_traffic_does_not_reach_the_loop(arm, tmp_path):
     assert 'field data stale' not in ctl, ctl[-2000:]
     assert 'no current command' not in sim, sim[-2000:]
     assert ctl.count('mode switched to') == 2
+    # and a healthy run with the shipped defaults warns of nothing (scheduling, parameters, ...)
+    ref = _log_until(procs.log_dir / 'torque_reference.log', end)
+    for name, log in (('torque_controller', ctl), ('arm_sim', sim), ('torque_reference', ref)):
+        assert '[WARN]' not in log and '[ERROR]' not in log, (name, log[-2000:])

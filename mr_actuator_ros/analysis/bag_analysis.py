@@ -62,6 +62,7 @@ from .metrics import TRACKING_BAND_HZ, band_rms
 JOINT_STATES = '/joint_states'
 TRUTH = '/mr_arm/ground_truth/effort'
 DIAGNOSTICS = '/diagnostics'
+DIAG_ERROR = 2                       # diagnostic_msgs/DiagnosticStatus.ERROR
 STATE_NAMES_FIXED = ('torque_desired', 'torque_estimate', 'error', 'current_command', 'v_hat')
 
 
@@ -143,6 +144,8 @@ class BagData:
     log_lag_ms: np.ndarray | None = None            # log time - publish time per message, ms (float32)
     time_base: str = 'log'                          # 'log' | 'stamp' (simulated time, module doc)
     sim_diagnostics: dict | None = None             # arm_sim's last 'arm_sim: plant' key/values
+    controller_diagnostics: dict = field(default_factory=dict)  # loop name -> last key/values
+    diagnostics_errors: dict = field(default_factory=dict)      # status name -> ERROR reports
 
     def recording_timing(self) -> dict:
         """How late the recorder logged the messages (log time - the publisher's source
@@ -153,10 +156,10 @@ class BagData:
         lag = self.log_lag_ms
         if lag is None or not lag.size:
             return {'log_lag_p50_ms': None, 'log_lag_p99_ms': None, 'log_lag_max_ms': None,
-                    'timing_ok': None}
+                    'recorder_lag_ok': None}
         p99 = float(np.percentile(lag, 99))
         return {'log_lag_p50_ms': float(np.median(lag)), 'log_lag_p99_ms': p99,
-                'log_lag_max_ms': float(lag.max()), 'timing_ok': p99 <= LOG_LAG_WARN_MS}
+                'log_lag_max_ms': float(lag.max()), 'recorder_lag_ok': p99 <= LOG_LAG_WARN_MS}
 
     @property
     def duration_s(self) -> float:
@@ -485,6 +488,7 @@ def load_bag(path: str | os.PathLike) -> BagData:
                **{current_topic(c): [[], [], _Rows(expected.get(current_topic(c), 0)),
                                      _float64_series] for c in CLUTCHES}}
     modes = []
+    ctl_diag, errors = {}, {}
     sim_diag = None
     sim_diag_t = None
     lags, lag_parts = [], []        # log time - publish time, ns; then segments in ms
@@ -541,8 +545,12 @@ def load_bag(path: str | os.PathLike) -> BagData:
             for st in msg.status:
                 if str(st.name) == 'arm_sim: plant' and (sim_diag_t is None or t >= sim_diag_t):
                     sim_diag, sim_diag_t = {kv.key: kv.value for kv in st.values}, t
+                level = st.level[0] if isinstance(st.level, (bytes, bytearray)) else int(st.level)
+                if level == DIAG_ERROR:
+                    errors[str(st.name)] = errors.get(str(st.name), 0) + 1
                 if not str(st.name).startswith('torque_controller'):
                     continue
+                ctl_diag[str(st.name)] = {kv.key: kv.value for kv in st.values}
                 for kv in st.values:
                     if kv.key == 'mode':
                         modes.append(str(kv.value))
@@ -550,7 +558,8 @@ def load_bag(path: str | os.PathLike) -> BagData:
         raise AnalysisError(f'{path}: the bag holds no messages')
     flush()
     data = BagData(str(path), custom, int(first), int(last), topic_counts=counts, modes=modes,
-                   sim_diagnostics=sim_diag,
+                   sim_diagnostics=sim_diag, controller_diagnostics=ctl_diag,
+                   diagnostics_errors=errors,
                    log_lag_ms=np.concatenate(lag_parts) if lag_parts else np.empty(0))
     data.joint_states = js.result(decoder(JOINT_STATES))
     data.truth = truth.result(decoder(TRUTH))
@@ -759,7 +768,18 @@ class BagAnalysis:
             'clutches': {c: dict(v) for c, v in self.clutches.items()},
             'recording': self.data.recording_timing(),
             'time_base': self.data.time_base,
+            'flags': self.flags(),
         }
+
+    def flags(self) -> dict:
+        """analysis.run_flags over this bag (the at-limit check over the metric window)."""
+        from ..model import load_plant_params
+        from .run_flags import run_flags
+        limits = [c.current_limit_a for c in load_plant_params().arm.clutches]
+        t_end = max(int(sp.t_ns[-1]) for sp in self.data.setpoints.values())
+        t0 = self.data.t0_ns
+        return run_flags(self.data, limits,
+                         lambda t: window_mask(t, t0, self.settle_s, t_end))
 
 
 def analyze_bag(path: str | os.PathLike, settle_s: float | None = None,

@@ -6,6 +6,8 @@ speed), is driven by a bipolar sinusoidal current command ``i = i_max * sin(2*pi
 the last cycle (a closed loop: the first contains the virgin curve) is analysed:
 
 - ``remanent_field_t``: B when the coil current returns to 0 from positive saturation;
+- ``remanent_torque_nm``: the transmitted torque there (0 A: what a passive clutch still
+  carries);
 - ``coercive_current_a``: |i| where B crosses 0 (mean of the two branches);
 - ``loop_area``: area of the current-to-torque loop, A*N*m. As tau_y is even in B the bipolar
   torque loop is a butterfly; its two wings (i >= 0, i < 0) are enclosed in opposite senses, so
@@ -108,7 +110,8 @@ def loop_metrics(current_a, field_t, torque_nm) -> dict:
     for mask in (pos, ~pos):
         if mask.sum() >= 3:
             area += abs(shoelace(i[mask], tq[mask]))
-    return dict(remanent_field_t=br, coercive_current_a=hc, loop_area=area,
+    return dict(remanent_field_t=br, remanent_torque_nm=float(_at(tq, down[0])),
+                coercive_current_a=hc, loop_area=area,
                 field_loop_area=abs(shoelace(i, b)), peak_torque_nm=float(tq.max()))
 
 

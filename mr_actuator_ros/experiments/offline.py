@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..analysis.metrics import TRACKING_BAND_HZ, band_rms, rmse, settle_mask
+from ..analysis.run_flags import AT_LIMIT_S, longest_run_s
 from ..control import (AdaptiveController, PidController, PidGains, SetpointPrefilter,
                        load_controller_params, load_pid_gains)
 from ..model import ArmPlant, BenchPlant, clutch_slip, load_plant_params
@@ -91,8 +92,23 @@ class RunResult:
             'rmse_fraction_of_amplitude': r / amp if amp > 0 else None,
             'wall_s': self.wall_s,
         }
+        # the flags of a bag's analysis (analysis/run_flags.py) that an offline run can have
+        limits = self.info.get('current_limits_a')
+        at = {}
+        if limits is not None:
+            t_ns = np.round(self.t_s * 1e9).astype(np.int64)
+            for k, c in enumerate(self.info['clutch_names']):
+                a = (np.abs(self.current_a[lane, :, k]) >= 0.999 * limits[k]) & win
+                at[c] = longest_run_s(a, t_ns)
+        tripped = self.info.get('supervisor_tripped_all')
+        out['flags'] = {'clutch_at_limit_s': at,
+                        'clutch_at_limit': any(v >= AT_LIMIT_S for v in at.values()),
+                        'supervisor_trips': int(tripped[lane]) if tripped is not None else 0}
+        out['run_ok'] = not (out['flags']['clutch_at_limit'] or out['flags']['supervisor_trips'])
         out.update({k: v for k, v in self.info.items()
-                    if k not in ('max_abs_current_a_all', 'saturated_fraction_all', 'duration_s')})
+                    if k not in ('max_abs_current_a_all', 'saturated_fraction_all', 'duration_s',
+                                 'supervisor_tripped_all', 'current_limits_a',
+                                 'clutch_names')})
         return out
 
 
@@ -205,6 +221,8 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
                     vh[:, kk, :] = ctl.v_hat.reshape(n, nc)
                     al[:, kk, :, :] = ctl.alpha.reshape(n, nc, -1)
             plant.step(pending.push(i))
+        if loop.supervisor is not None:
+            info_sup = loop.supervisor.tripped.tolist()
     else:
         # the bench: one clutch, its torque is the joint torque (no allocator)
         if controller == 'adaptive':
@@ -243,6 +261,10 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
     wall = time.perf_counter() - t0
     info = {'seed': seed, 'n': n, 'steps': steps, 'log_rate_hz': sc.rate_hz / sc.log_every,
             'duration_s': steps * dt}
+    info['current_limits_a'] = [c.current_limit_a for c in clutches]
+    info['clutch_names'] = [c.name for c in clutches]
+    if sc.plant == 'arm' and loop.supervisor is not None:
+        info['supervisor_tripped_all'] = info_sup
     # from every command, not only the logged ones
     info['max_abs_current_a_all'] = np.max(np.abs(cur), axis=(1, 2)).tolist()
     info['saturated_fraction_all'] = np.mean(sat, axis=(1, 2)).tolist()

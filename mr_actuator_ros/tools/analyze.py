@@ -115,10 +115,14 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"  {c}: sensorless estimate - true: RMSE {_fmt(v['estimate_rmse_nm'])}, "
                       f"mean {_fmt(v['estimate_mean_error_nm'])} N*m")
         rec = r['recording']
-        if rec['timing_ok'] is False:
+        if rec['recorder_lag_ok'] is False:
             print(f"  warning: the recorder logged messages up to {rec['log_lag_max_ms']:.1f} ms "
                   f"late (p99 {rec['log_lag_p99_ms']:.1f} ms > {LOG_LAG_WARN_MS:g} ms): signals are "
                   "aligned on log times, so this bag's RMSE is suspect", file=sys.stderr)
+        flags = r['flags']
+        print(f"  run_ok: {str(flags['run_ok']).lower()}"
+              + ''.join(f'\n  warning: {p}' for p in flags['problems']
+                        if not p.startswith('the recorder lagged')))
     if len(results) > 1:
         print()
         print(format_comparison(rows))

@@ -68,9 +68,30 @@ class _GraphProbe:
         self.ctx.shutdown()
 
 
-def _wait(predicate, timeout_s: float, what: str, procs: ProcessSet):
+def rss_mb(pid: int) -> float | None:
+    """Resident memory of a process, MB (None once it is gone)."""
+    try:
+        with open(f'/proc/{pid}/status') as f:
+            for line in f:
+                if line.startswith('VmRSS:'):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        return None
+    return None
+
+
+def _wait(predicate, timeout_s: float, what: str, procs: ProcessSet, memory: dict | None = None):
+    """Poll ``predicate`` every 0.1 s; a process that exits is an error. ``memory``: each
+    process's resident memory is appended there once a second ({key: [MB, ...]})."""
     end = time.monotonic() + timeout_s
+    next_rss = 0.0
     while time.monotonic() < end:
+        if memory is not None and time.monotonic() >= next_rss:
+            next_rss = time.monotonic() + 1.0
+            for key, proc in procs.procs.items():
+                mb = rss_mb(proc.pid)
+                if mb is not None:
+                    memory.setdefault(key, []).append(mb)
         for key in procs.procs:
             if not procs.alive(key):
                 raise RuntimeError(f'{key} exited with code {procs.procs[key].returncode} '
@@ -128,6 +149,7 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
     j2 = scenario.joint2_reference
     # the controller holds joint 2 at 0 N*m without a setpoint; anything else is streamed
     joint2_streamed = not (isinstance(j2, Constant) and j2.value_nm == 0.0)
+    memory = {}
     with ProcessSet(log_dir=out / 'logs') as procs:
         probe = _GraphProbe(procs.domain_id, clock=lockstep)
         try:
@@ -137,12 +159,14 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
                 end_ns = (round(duration * scenario.rate_hz) - 1) * round(1e9 / scenario.rate_hz)
                 limit = CONNECT_TIMEOUT_S + LOCKSTEP_MAX_WALL_PER_SIM * duration
                 _wait(lambda: probe.sim_time_ns() >= end_ns, limit,
-                      f'the lockstep simulation to reach t = {duration:g} s', procs)
+                      f'the lockstep simulation to reach t = {duration:g} s', procs, memory)
                 time.sleep(1.5)       # the recorder takes the last steps, a last /diagnostics
             else:
                 _start_realtime(procs, probe, scenario, controller, duration, seed, compression,
                                 controller_params, custom, bag, joint2_streamed)
-                time.sleep(duration + 1.0)
+                t_end = time.monotonic() + duration + 1.0
+                _wait(lambda: time.monotonic() >= t_end, duration + 5.0,
+                      f'the {duration:g} s realtime run', procs, memory)
             codes = {}
             for key in [k for k in procs.procs if k.startswith('torque_reference')] + \
                     ['bag_recorder', 'torque_controller', 'arm_sim']:
@@ -162,16 +186,23 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
     summary['calibration'] = calibration
     summary['recording'] = analysis['recording']
     summary['lockstep'] = lockstep_figures(result.data) if lockstep else None
+    summary['flags'] = analysis['flags']
+    summary['run_ok'] = analysis['flags']['run_ok'] and \
+        (summary['lockstep'] is None or bool(summary['lockstep']['ok']))
     if lockstep and summary['lockstep']['lockstep_faults']:
         import sys
         print(f"mr_arm experiment: warning: {summary['lockstep']['lockstep_faults']} lockstep "
               f"fault(s): a joint went without commands for lockstep_timeout_s; see "
               f"{out / 'logs'}", file=sys.stderr)
-    if analysis['recording']['timing_ok'] is False:
+    if not summary['run_ok']:
         import sys
-        print(f"mr_arm experiment: warning: the recorder lagged (log-time p99 "
-              f"{analysis['recording']['log_lag_p99_ms']:.1f} ms): RMSE suspect; see "
-              f"{out / 'logs'}", file=sys.stderr)
+        for problem in analysis['flags']['problems'] or ['lockstep counters: see summary.json']:
+            print(f'mr_arm experiment: warning: {problem}; RMSE suspect (logs in '
+                  f"{out / 'logs'})", file=sys.stderr)
+    # resident memory per process, from a third of the run (start-up and warm-up done) to its end
+    summary['memory_mb'] = {k: {'at_third': v[len(v) // 3], 'at_end': v[-1],
+                                'growth': v[-1] - v[len(v) // 3]}
+                            for k, v in memory.items() if len(v) >= 3}
     summary['wall_s'] = time.time() - started
     summary['bag'] = str(bag)
     (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
