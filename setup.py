@@ -13,6 +13,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', sorted(glob('config/*.yaml') + glob('config/*.xml'))),
+        ('share/' + PACKAGE + '/launch', sorted(glob('launch/*.launch.xml'))),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

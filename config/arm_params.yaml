@@ -1,7 +1,8 @@
 # The four nodes' parameters in the ROS 2 params-file format
 # (`--ros-args --params-file`, or a launch file's params file). Generated from the
 # declarations in config/<node>.yaml by `mr_arm params --write`; a test checks it.
-arm_sim:
+# /**/<node>: the node of that name in any namespace (a namespaced arm too).
+/**/arm_sim:
   ros__parameters:
     plant_config: ''  # path of the plant parameter YAML; '' = the shipped config/plant.yaml
     mode: blocked  # one of: blocked, free; blocked, the outputs held against load cells (paper sec. V); free, the arm moves
@@ -18,7 +19,7 @@ arm_sim:
     max_catch_up_steps: 5  # >= 1 and <= 1000; realtime, steps the plant may take in one tick to stay on wall-clock time
     publish_ground_truth: true  # settable at run time; publish /mr_arm/ground_truth/effort (simulation-only truth)
     thread_priority: 0  # >= 0 and <= 99; SCHED_FIFO priority of all the node's threads, 1..99; 0 = time-shared (the default; SCHED_FIFO measured worse on this 2-core VM, README); on a real-time kernel 60, as ros2_control; refused without CAP_SYS_NICE (time-shared, a warning)
-torque_controller:
+/**/torque_controller:
   ros__parameters:
     mode: adaptive  # one of: adaptive, pid; settable at run time; adaptive (paper sec. IV, no torque sensor) or pid (load-cell feedback); switching restarts the loops from their priors
     control_rate_hz: 1000.0  # >= 1 and <= 10000 Hz; control sample rate; the paper's 2-DOF experiment ran its loops at 1 kHz
@@ -41,7 +42,7 @@ torque_controller:
     # ki_a_per_nm_s: <resolved>  # >= 0 and <= 100000 A/(N*m*s); settable at run time; PID integral gain; default as kp_a_per_nm
     # kd_a_s_per_nm: <resolved>  # >= 0 and <= 1 A*s/(N*m); settable at run time; PID derivative gain; default as kp_a_per_nm
     thread_priority: 0  # >= 0 and <= 99; SCHED_FIFO priority of all the node's threads, 1..99; 0 = time-shared (the default; SCHED_FIFO measured worse on this 2-core VM, README); on a real-time kernel 50, as ros2_control; refused without CAP_SYS_NICE (time-shared, a warning)
-torque_reference:
+/**/torque_reference:
   ros__parameters:
     joint: joint1  # one of: joint1, joint2; the setpoint topic /mr_arm/<joint>/torque_setpoint
     scenario: ''  # settable at run time; a scenario name of scenarios.yaml (its reference for joint); '' = the fields below
@@ -65,10 +66,10 @@ torque_reference:
     lead_steps: 20  # >= 2 and <= 100000; use_sim_time, stamped setpoints go out up to this many steps ahead of /clock, in batches of half of it, so the controller never waits for them
     wait_for_subscribers: 1  # >= 0 and <= 100; start the trajectory's clock (t = 0) once the setpoint topic has this many subscribers (0 = at once)
     thread_priority: 0  # >= 0 and <= 99; SCHED_FIFO priority of all the node's threads, 1..99; 0 = time-shared (the default); on a real-time kernel 40, as ros2_control; refused without CAP_SYS_NICE (time-shared, a warning)
-bag_recorder:
+/**/bag_recorder:
   ros__parameters:
     output: ''  # bag directory to create; '' = rosbag2_<date>-<time> in the working directory, as ros2 bag record
-    topics: [/mr_arm, /joint_states, /diagnostics]  # absolute topic names or prefixes to record (/a selects /a/b); topics that appear later are picked up by discovery
+    topics: [mr_arm, joint_states, diagnostics]  # topic names or prefixes to record (a selects a/b), relative ones resolved in the node's namespace; topics that appear later are picked up by discovery
     scenario: ''  # the scenario name of scenarios.yaml the run follows, written to the bag's custom_data; `mr_arm analyze` then takes its settle window
     compression: none  # one of: none, zstd; MCAP chunk compression
     max_bag_size_bytes: 0  # >= 0 B; split into a new file past this size; 0 = off

@@ -165,9 +165,10 @@ def params_file_text() -> str:
     import yaml
     lines = ['# The four nodes\' parameters in the ROS 2 params-file format',
              '# (`--ros-args --params-file`, or a launch file\'s params file). Generated from the',
-             '# declarations in config/<node>.yaml by `mr_arm params --write`; a test checks it.']
+             '# declarations in config/<node>.yaml by `mr_arm params --write`; a test checks it.',
+             '# /**/<node>: the node of that name in any namespace (a namespaced arm too).']
     for node in NODES:
-        lines += [f'{node}:', '  ros__parameters:']
+        lines += [f'/**/{node}:', '  ros__parameters:']
         for name, d in declarations(node).items():
             rule = d.rule()
             note = f'{d.unit}; ' if d.unit and not rule else ''

@@ -85,10 +85,10 @@ def test_a_malformed_declaration_names_the_key(tmp_path, monkeypatch):
 def test_params_file_and_readme_tables_match_the_declarations(capsys):
     assert params_tool.main(['--check']) == 0, capsys.readouterr().err
     data = yaml.safe_load(open(params_tool.config_path('arm_params.yaml')))
-    assert set(data) == set(NODES)
+    assert set(data) == {f'/**/{n}' for n in NODES}
     for node in NODES:
         decls = declarations(node)
-        given = data[node]['ros__parameters']
+        given = data[f'/**/{node}']['ros__parameters']
         # every declared default is in the file; the resolved ones (gains, motor speed) are not
         assert set(given) == {n for n, d in decls.items() if d.default is not None}
         for name, value in given.items():

@@ -82,12 +82,12 @@ class ArmSim(Node):
         self.timeouts = [0] * n
         self.timed_out = [True] * n
 
-        self.field_pubs = [self.create_publisher(MagneticField, f'/mr_arm/clutch/{c}/field',
+        self.field_pubs = [self.create_publisher(MagneticField, f'mr_arm/clutch/{c}/field',
                                                  PUB_QOS) for c in CLUTCHES]
-        self.js_pub = self.create_publisher(JointState, '/joint_states', PUB_QOS)
-        self.truth_pub = self.create_publisher(JointState, '/mr_arm/ground_truth/effort', PUB_QOS)
-        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.cmd_subs = [self.create_subscription(Float64, f'/mr_arm/clutch/{c}/current_command',
+        self.js_pub = self.create_publisher(JointState, 'joint_states', PUB_QOS)
+        self.truth_pub = self.create_publisher(JointState, 'mr_arm/ground_truth/effort', PUB_QOS)
+        self.diag_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
+        self.cmd_subs = [self.create_subscription(Float64, f'mr_arm/clutch/{c}/current_command',
                                                   self._command_cb(k), SENSOR_QOS, raw=True)
                          for k, c in enumerate(CLUTCHES)]
 

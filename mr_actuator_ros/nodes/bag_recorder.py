@@ -2,47 +2,13 @@
 
 Thin rclpy shell over :mod:`mr_actuator_ros.bag.writer` (the bag format lives there).
 
-Parameters (all optional):
-  output (string)            bag directory to create; '' = ``rosbag2_YYYY_MM_DD-HH_MM_SS`` in the
-                             working directory (rosbag2's default name). An existing path is
-                             refused (the node exits with an error; nothing is overwritten).
-  topics (string[])          topic names or prefixes (``/mr_arm`` matches ``/mr_arm/...``; ``/``
-                             matches everything); default ['/mr_arm', '/joint_states',
-                             '/diagnostics'].
-  compression (string)       'none' | 'zstd' (MCAP chunk compression).
-  max_bag_size_bytes (int)   split into ``<name>_<i>.mcap`` at this size (bytes); 0 = never.
-  max_bag_duration_s (double) split at this much recorded time (s); 0 = never.
-  chunk_duration_s (double)  longest a chunk stays in memory (s, 0 < x <= 10; default 1.0): the
-                             most data a SIGKILL or power cut can lose.
-  discovery_period_s (double) how often the graph is polled for new topics (s; default 0.5).
-  qos_depth (int)            KEEP_LAST depth of the subscriptions (messages; default 1000 = 1 s
-                             at 1 kHz: the DDS-side buffer while the executor is busy).
-  executor (string)          how messages are taken:
-                             'poll' (default): every ``poll_period_s`` the main thread takes
-                             all pending messages of every subscription (``take_message``, the
-                             call rclpy's executors make) and runs the SingleThreadedExecutor
-                             only for timers every 10 ms; with message info (publish_time =
-                             the publisher's source_timestamp, sequence numbers checked); the
-                             cheapest at 1 kHz x 11 topics (see benchmarks/bench_recorder.py).
-                             'single': one callback per message under the
-                             SingleThreadedExecutor (message info too; ~2.5x the CPU).
-                             'events': rclpy's experimental EventsExecutor; rclpy 7.1 hands its
-                             callbacks no message info, so publish_time = log_time.
-  custom_data (string[])     KEY=VALUE pairs stored in metadata.yaml's custom_data (e.g. the
-                             experiment runner's scenario=..., controller=...).
-  poll_period_s (double)     period of the 'poll' mode (s, 0 < x <= 0.1; default 0.002). The
-                             DDS reader history (qos_depth) holds what arrives in between.
-  thread_priority (int)      SCHED_FIFO priority of all the recorder's threads (1..99; default 0 =
-                             time-shared). With the loops under SCHED_FIFO, give the recorder a
-                             priority too (below theirs): time-shared beside a busy process it
-                             was measured here lagging 0.7 s and losing 9,708 of ~110,000
-                             messages (publisher history overrun; reported as lost). Refused
-                             without CAP_SYS_NICE: time-shared, with a warning.
-  dds_thread_priority (int)  SCHED_FIFO priority of the middleware's receiver threads only
-                             (``dds.*``; default 0 = as thread_priority). Under SCHED_FIFO they
-                             wake for every sample: +6 % of a core at 11 topics x 1 kHz. Worth it
-                             for a niced recorder beside busy processes (mr_arm experiment's
-                             lockstep runs use 60: time-shared, a loaded run lost 8 samples).
+Parameters: config/bag_recorder.yaml (type, default, unit, range, description of each; README
+tables). ``topics`` are names or prefixes (``mr_arm`` selects ``mr_arm/...``; ``/`` everything),
+resolved in the node's namespace: the default (``mr_arm``, ``joint_states``, ``diagnostics``)
+records the arm of its namespace; the ``poll`` executor takes every pending message of every
+subscription each ``poll_period_s`` in one batch (the cheapest at 1 kHz x 11 topics,
+benchmarks/bench_recorder.py); ``single`` and ``events`` are rclpy's executors (``events`` hands
+no message info, so publish_time = log_time).
 
 Each matching topic gets a raw subscription (``raw=True``: the CDR bytes as they arrive, never
 deserialized) whose reliability/durability are adapted to what its publishers offer, as
@@ -108,7 +74,9 @@ class BagRecorder(Node):
         from mr_actuator_ros.nodes.common import declare_parameters
         p = declare_parameters(self, NODE_NAME)
         output = p['output']
-        self.selectors = p['topics']
+        # relative names and prefixes resolve in the node's namespace (as a subscription's would)
+        self.selectors = [s if s == '/' else self.resolve_topic_name(s.rstrip('/'))
+                          for s in p['topics']]
         compression = p['compression']
         chunk_s, disc_s = p['chunk_duration_s'], p['discovery_period_s']
         self.qos_depth = p['qos_depth']
@@ -124,9 +92,8 @@ class BagRecorder(Node):
             extra[key] = value
         if p['scenario']:
             extra.setdefault('scenario', p['scenario'])
-        if any(not s.startswith('/') for s in self.selectors) or not self.selectors:
-            raise ValueError(f'bag_recorder: parameter topics: {self.selectors!r}: need absolute '
-                             'names or prefixes')
+        if not self.selectors:
+            raise ValueError('bag_recorder: parameter topics: empty (nothing to record)')
         if not output:
             output = datetime.now().strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
         self.output = os.path.abspath(output)
@@ -142,7 +109,7 @@ class BagRecorder(Node):
         self._skipped: set[str] = set()
         self._warned_at = 0.0
         self._last = {'dropped': 0, 'lost': 0}
-        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.diag_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
         self.discover()
         wall = Clock(clock_type=ClockType.STEADY_TIME)     # also with use_sim_time
         self.create_timer(disc_s, self.discover, clock=wall)

@@ -110,11 +110,11 @@ class TorqueController(Node):
         self.last_sample_s = None               # wall time of the newest sample (watchdog), s
         self.watchdog_tripped = False
         self.watchdog_s = float(p['sim_watchdog_timeout_s'])
-        self.cmd_pubs = [self.create_publisher(Float64, f'/mr_arm/clutch/{c}/current_command',
+        self.cmd_pubs = [self.create_publisher(Float64, f'mr_arm/clutch/{c}/current_command',
                                                PUB_QOS) for c in CLUTCHES]
-        self.state_pubs = [self.create_publisher(JointState, f'/mr_arm/clutch/{c}/controller_state',
+        self.state_pubs = [self.create_publisher(JointState, f'mr_arm/clutch/{c}/controller_state',
                                                  PUB_QOS) for c in CLUTCHES]
-        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.diag_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
         m = self.ctrl.adaptive.m
         self.state_names = (['torque_desired', 'torque_estimate', 'error', 'current_command',
                              'v_hat'] + [f'alpha_{i}' for i in range(m + 1)])
@@ -127,13 +127,13 @@ class TorqueController(Node):
         self.trip_stamp_s = math.nan           # time of the last trip (ROS time), s
         # subscriptions last: a simulator waiting for this node starts once the loops are warm
         for k, c in enumerate(CLUTCHES):
-            self.create_subscription(MagneticField, f'/mr_arm/clutch/{c}/field', self._field_cb(k), QOS, raw=True)
-        self.create_subscription(JointState, '/joint_states', self._js_cb, QOS, raw=True)
+            self.create_subscription(MagneticField, f'mr_arm/clutch/{c}/field', self._field_cb(k), QOS, raw=True)
+        self.create_subscription(JointState, 'joint_states', self._js_cb, QOS, raw=True)
         for j, joint in enumerate(('joint1', 'joint2')):
-            self.create_subscription(Float64, f'/mr_arm/{joint}/torque_setpoint',
+            self.create_subscription(Float64, f'mr_arm/{joint}/torque_setpoint',
                                      self._setpoint_cb(j), QOS, raw=True)
             if self.sim_time:
-                self.create_subscription(JointState, f'/mr_arm/{joint}/torque_setpoint_stamped',
+                self.create_subscription(JointState, f'mr_arm/{joint}/torque_setpoint_stamped',
                                          self._stamped_setpoint_cb(j), STAMPED_QOS, raw=True)
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         if self.sim_time:

@@ -62,7 +62,7 @@ class TorqueReference(Node):
         self.period_s = 1.0 / float(p['rate_hz'])
         self.sim_time = bool(self.get_parameter('use_sim_time').value)
         if self.sim_time:
-            topic = f"/mr_arm/{p['joint']}/torque_setpoint_stamped"
+            topic = f"mr_arm/{p['joint']}/torque_setpoint_stamped"
             self.pub = self.create_publisher(JointState, topic, QoSProfile(
                 depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                 durability=DurabilityPolicy.TRANSIENT_LOCAL))
@@ -81,7 +81,7 @@ class TorqueReference(Node):
             self._start = self.create_timer(0.01, self._sim_start,
                                             clock=Clock(clock_type=ClockType.STEADY_TIME))
         else:
-            topic = f"/mr_arm/{p['joint']}/torque_setpoint"
+            topic = f"mr_arm/{p['joint']}/torque_setpoint"
             self.pub = self.create_publisher(
                 Float64, topic, QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
             # a thread on absolute times: an executor timer that starts late drops the period

@@ -1,0 +1,46 @@
+<!-- The whole simulated arm: arm_sim, torque_controller, a torque_reference for joint 1 when a
+     scenario is named, and a bag_recorder with record:=true. Every name is relative: inside a
+     <push_ros_namespace> (or with __ns) the whole arm moves; /clock (lockstep) stays global.
+       ros2 launch mr_actuator_ros arm.launch.xml controller:=pid scenario:=2dof_sine_5hz record:=true -->
+<launch>
+  <arg name="controller" default="adaptive" description="torque loops: adaptive (paper sec. IV) or pid (load-cell feedback)"/>
+  <arg name="scenario" default="2dof_sine_1hz" description="reference of config/scenarios.yaml streamed on joint 1; empty: no reference (publish your own setpoints)"/>
+  <arg name="timing" default="lockstep" description="lockstep: simulated time, arm_sim waits for every step's commands (deterministic); realtime: wall clocks, as hardware"/>
+  <arg name="record" default="false" description="true: record the arm's topics with bag_recorder"/>
+  <arg name="bag" default="" description="bag directory for record:=true; empty: rosbag2_DATE-TIME in the working directory"/>
+  <arg name="plant_mode" default="blocked" description="arm_sim mode: blocked (outputs on load cells, the paper's experiments) or free (the arm moves)"/>
+  <arg name="params_file" default="$(find-pkg-share mr_actuator_ros)/config/arm_params.yaml" description="ROS 2 params file for all four nodes (the shipped defaults: config/arm_params.yaml)"/>
+
+  <!-- simulated time follows timing, and so does the controller's gain set (gain_set '') -->
+  <let name="use_sim_time" value="$(eval '\'$(var timing)\' == \'lockstep\'')"/>
+  <let name="n_rec" value="$(eval '1 if \'$(var record)\' == \'true\' else 0')"/>
+  <let name="n_ref" value="$(eval '0 if \'$(var scenario)\' == \'\' else 1')"/>
+  <!-- Fast DDS writer heartbeats every 50 ms (reliable repair at 1 kHz), unless the user set a profile -->
+  <set_env name="FASTRTPS_DEFAULT_PROFILES_FILE" value="$(env FASTRTPS_DEFAULT_PROFILES_FILE '$(find-pkg-share mr_actuator_ros)/config/fastdds_profiles.xml')"/>
+
+  <node pkg="mr_actuator_ros" exec="torque_controller" name="torque_controller" output="screen">
+    <param from="$(var params_file)"/>
+    <param name="use_sim_time" value="$(var use_sim_time)"/>
+    <param name="mode" value="$(var controller)"/>
+  </node>
+  <node pkg="mr_actuator_ros" exec="bag_recorder" name="bag_recorder" output="screen" if="$(var record)">
+    <param from="$(var params_file)"/>
+    <param name="use_sim_time" value="$(var use_sim_time)"/>
+    <param name="output" value="$(var bag)"/>
+    <param name="scenario" value="$(var scenario)"/>
+  </node>
+  <node pkg="mr_actuator_ros" exec="torque_reference" name="torque_reference" output="screen" unless="$(eval '\'$(var scenario)\' == \'\'')">
+    <param from="$(var params_file)"/>
+    <param name="use_sim_time" value="$(var use_sim_time)"/>
+    <param name="scenario" value="$(var scenario)"/>
+    <param name="joint" value="joint1"/>
+    <param name="wait_for_subscribers" value="$(eval '1 + $(var n_rec)')"/>
+  </node>
+  <node pkg="mr_actuator_ros" exec="arm_sim" name="arm_sim" output="screen">
+    <param from="$(var params_file)"/>
+    <param name="timing" value="$(var timing)"/>
+    <param name="mode" value="$(var plant_mode)"/>
+    <param name="wait_for_subscribers" value="$(eval '1 + $(var n_rec)')"/>
+    <param name="wait_for_clock_subscribers" value="$(eval '1 + $(var n_rec) + $(var n_ref)')"/>
+  </node>
+</launch>

@@ -1,0 +1,124 @@
+"""The launch files (launch/*.launch.xml) checked without the launch package (not installable
+here): only the tags a declarative XML launch needs, every node an installed executable, every
+parameter one its node declares with a value its declaration accepts (at the arguments'
+defaults), every substitution bound to an argument, every argument described, and the README's
+argument table the launch file's. The files are installed where `ros2 launch` looks."""
+import ast
+import re
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+import yaml
+from rosutil import ROOT, needs_install
+
+from mr_actuator_ros.parameters import declarations
+
+LAUNCH = Path(ROOT) / 'launch'
+FILES = sorted(LAUNCH.glob('*.launch.xml'))
+TAGS = {'launch', 'arg', 'node', 'param', 'set_env', 'group', 'push_ros_namespace', 'let'}
+SUB = re.compile(r'\$\((\w[\w-]*)\s+([^()$]*)\)')      # an innermost substitution
+
+
+def _executables() -> set:
+    text = (Path(ROOT) / 'setup.py').read_text()
+    return set(re.findall(r"'(\w+) = mr_actuator_ros\.", text))
+
+
+def _resolve(text: str, env: dict) -> str | None:
+    """$(var X) from the arguments' defaults and lets, $(eval E) of literals; None where any
+    other substitution (find-pkg-share, env) remains: that value is the launch system's."""
+    for _ in range(20):
+        m = SUB.search(text)
+        if m is None:
+            return text
+        kind, body = m.group(1), m.group(2).strip()
+        if kind == 'var':
+            value = env[body]
+        elif kind == 'eval':
+            value = str(eval(ast.literal_eval(body), {'__builtins__': {}}))  # noqa: S307
+        else:
+            return None
+        text = text[:m.start()] + value + text[m.end():]
+    return text
+
+
+@pytest.mark.parametrize('path', FILES, ids=[p.name for p in FILES])
+def test_launch_file_is_declarative_and_matches_the_nodes(path):
+    root = ET.parse(path).getroot()
+    assert root.tag == 'launch'
+    tags = {el.tag for el in root.iter()}
+    assert tags <= TAGS, tags - TAGS
+    args = {}
+    for a in root.iter('arg'):
+        assert a.get('default') is not None and a.get('description'), a.attrib
+        args[a.get('name')] = a.get('default')
+    env = dict(args)
+    for let in root.iter('let'):
+        env[let.get('name')] = _resolve(let.get('value'), env)
+    for el in root.iter():
+        for value in el.attrib.values():
+            for name in re.findall(r'\$\(var (\w+)\)', value):
+                assert name in env, f'{path.name}: $(var {name}) without an <arg>/<let>'
+    exes = _executables()
+    nodes = list(root.iter('node'))
+    assert nodes
+    for node in nodes:
+        assert node.get('pkg') == 'mr_actuator_ros' and node.get('exec') in exes, node.attrib
+        decls = declarations(node.get('exec'))
+        for prm in node.iter('param'):
+            if prm.get('from') is not None:
+                continue
+            name = prm.get('name')
+            assert name in decls or name == 'use_sim_time', f'{node.get("exec")}: {name}'
+            raw = _resolve(prm.get('value'), env)
+            if raw is None:
+                continue
+            value = yaml.safe_load(raw) if raw != '' else ''
+            if name == 'use_sim_time':
+                assert isinstance(value, bool), raw
+            else:
+                decls[name].check(value)        # ParameterValueError names the rule
+
+
+def test_every_argument_value_the_description_names_is_accepted():
+    """The choice arguments, at each value they document, give parameters the nodes accept."""
+    root = ET.parse(LAUNCH / 'arm.launch.xml').getroot()
+    args = {a.get('name'): a.get('default') for a in root.iter('arg')}
+    cases = [{'controller': 'pid'}, {'timing': 'realtime'}, {'record': 'true', 'bag': 'b'},
+             {'plant_mode': 'free'}, {'scenario': ''}, {'scenario': '2dof_sine_5hz'}]
+    for case in cases:
+        env = {**args, **case}
+        for let in root.iter('let'):
+            env[let.get('name')] = _resolve(let.get('value'), env)
+        for node in root.iter('node'):
+            decls = declarations(node.get('exec'))
+            for prm in node.iter('param'):
+                if prm.get('name') in decls:
+                    raw = _resolve(prm.get('value'), env)
+                    decls[prm.get('name')].check(yaml.safe_load(raw) if raw else '')
+
+
+def test_readme_argument_table_is_the_launch_files():
+    readme = (Path(ROOT) / 'README.md').read_text()
+    root = ET.parse(LAUNCH / 'arm.launch.xml').getroot()
+    rows = re.findall(r'^\| `(\w+)` \| `([^`]*)` \| (.+) \|$', readme.split('arm.launch.xml arguments')[1]
+                      .split('\n\n')[1], re.M)
+    table = {name: (default, desc) for name, default, desc in rows}
+    for a in root.iter('arg'):
+        assert a.get('name') in table, a.get('name')
+        default, desc = table[a.get('name')]
+        assert default == a.get('default').replace('$(find-pkg-share mr_actuator_ros)',
+                                                   '<share>'), (a.get('name'), default)
+        assert desc == a.get('description'), a.get('name')
+    assert len(table) == len(list(root.iter('arg')))
+
+
+@needs_install
+def test_installed_where_ros2_launch_looks():
+    from ament_index_python.packages import get_package_share_directory
+    share = Path(get_package_share_directory('mr_actuator_ros'))
+    for f in FILES:
+        installed = share / 'launch' / f.name
+        assert installed.exists() and installed.read_text() == f.read_text(), installed
+    assert (share / 'config' / 'arm_params.yaml').exists()
