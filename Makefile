@@ -13,7 +13,7 @@ OUT ?= out/demo
 # the installed executable, where `ros2 run mr_actuator_ros mr_arm` finds it
 MR_ARM := install/mr_actuator_ros/lib/mr_actuator_ros/mr_arm
 
-.PHONY: all venv build test demo bench clean
+.PHONY: all venv build test test-oldest demo bench clean
 
 all: build
 
@@ -42,9 +42,26 @@ demo: $(BUILD_STAMP)
 	source $(VENV)/bin/activate && source install/local_setup.bash && \
 	    $(MR_ARM) demo --out $(OUT)
 
+# The lower-bound environment (requirements-oldest.txt: Ubuntu 24.04's numpy 1.26, numba 0.58, ...)
+# and the core tests in it: plant, controllers, offline experiments, bags and analysis. The source
+# tree is imported directly (no colcon build); numba caches apart from .venv's.
+VENV_OLD := .venv-oldest
+OLD_STAMP := $(VENV_OLD)/.requirements-installed
+CORE_TESTS := $(filter-out %_ros.py test/test_realtime.py test/test_node_% test/test_launch_files.py,$(wildcard test/test_*.py))
+
+$(OLD_STAMP): requirements-oldest.txt
+	@test -x $(VENV_OLD)/bin/python || $(PYTHON) -m venv $(VENV_OLD)
+	$(VENV_OLD)/bin/python -m pip install --quiet --upgrade 'pip==25.3'
+	$(VENV_OLD)/bin/python -m pip install --quiet -r requirements-oldest.txt
+	touch $@
+
+test-oldest: $(OLD_STAMP)
+	PYTHONPATH=$(CURDIR) NUMBA_CACHE_DIR=$(CURDIR)/$(VENV_OLD)/numba-cache \
+	    $(VENV_OLD)/bin/python -m pytest -q -p no:cacheprovider -k 'not over_ros' $(CORE_TESTS)
+
 bench: $(BUILD_STAMP)
 	source $(VENV)/bin/activate && source install/local_setup.bash && \
 	    for b in benchmarks/bench_*.py; do python $$b || exit 1; done
 
 clean:
-	rm -rf build install log out
+	rm -rf build install log out $(VENV_OLD)

@@ -13,11 +13,17 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
-  <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
-  <!-- numba, mcap and zstandard have no rosdep keys: pip install them (README). -->
+  <exec_depend>ros2launch</exec_depend>
+  <exec_depend>launch_xml</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <!-- rosdep keys checked against ros/rosdistro rosdep/*.yaml for ubuntu:noble (docs/rosdep.md) -->
+  <exec_depend>python3-numpy</exec_depend>        <!-- apt python3-numpy (1.26.4 on noble) -->
+  <exec_depend>python3-yaml</exec_depend>         <!-- apt python3-yaml -->
+  <exec_depend>python3-matplotlib</exec_depend>   <!-- apt python3-matplotlib -->
+  <exec_depend>python3-numba</exec_depend>        <!-- apt python3-numba; optional at run time (mr_actuator_ros/jit.py) -->
+  <exec_depend>mcap-ros2-support</exec_depend>    <!-- pip mcap-ros2-support, which brings mcap, zstandard and lz4 -->
 
   <test_depend>python3-pytest</test_depend>
 

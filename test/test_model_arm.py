@@ -242,7 +242,8 @@ def test_free_arm_energy_balance(params):
         p.step([1.2 + 0.3 * np.sin(2 * np.pi * 2 * t), 1.0, 0.8])
         tr, m = p.truth(), p.measure()
         power.append(float(tr.joint_torque_nm[0] @ m.joint_vel_rad_s[0]))
-    work = np.trapezoid(power, dx=dt)
+    trapezoid = getattr(np, 'trapezoid', None) or np.trapz    # numpy < 2: trapz
+    work = trapezoid(power, dx=dt)
     dke = p.kinetic_energy_j()[0] - ke0
     assert dke > 0.5                                # J: the arm really moved
     assert abs(work - dke) < 0.01 * dke

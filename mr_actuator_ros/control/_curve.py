@@ -11,7 +11,7 @@ details of the plant's own helper; both read the same table.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from ..jit import njit
 
 
 def curve_table(fluid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -42,7 +42,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
+from ..jit import njit
 
 from ._curve import curve_eval, curve_tables, saturate
 from ._curve import lane as _lane

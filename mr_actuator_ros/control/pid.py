@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from ..jit import njit
 
 from ._curve import curve_eval, curve_inverse, curve_tables, saturate
 from ._curve import lane as _lane

@@ -21,7 +21,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from ..jit import njit
 
 from .clutch import CLUTCH_DIR, CLUTCH_JOINT, CLUTCHES, pack_clutch
 from .sensors import HallSensors, LoadCells

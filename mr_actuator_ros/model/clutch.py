@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from ..jit import njit
 
 CLUTCHES = ('joint1_pos', 'joint1_neg', 'joint2')
 JOINTS = ('joint1', 'joint2')

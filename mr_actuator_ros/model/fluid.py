@@ -20,7 +20,7 @@ with ``g`` the ``shape``: a factor linear in H_f between given points and consta
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from ..jit import njit
 
 MU0 = 4e-7 * np.pi  # H/m
 
