@@ -65,8 +65,14 @@ def test_too_high_a_gain_trips_reports_and_rearms(ros):
     assert ringing > 3 * 3.0, ringing                  # it was ringing: 3x the setpoint
     over = stamps[after][np.abs(eff[after, 0]) > capacity]
     assert over.size == 0 or over.max() - t_trip < 0.2, over.max() - t_trip
-    for c in ('joint1_pos', 'joint1_neg', 'joint2'):
-        s = _v(latest_status(diags, f'arm_sim: clutch {c}'))
+    # arm_sim's reports (1 Hz) from after the trip on: every clutch at 0 A
+    n_trip = len(diags)
+    clutches = ('joint1_pos', 'joint1_neg', 'joint2')
+    assert probe.spin_until(
+        lambda: all(latest_status(diags[n_trip:], f'arm_sim: clutch {c}') is not None
+                    for c in clutches), 3.0)
+    for c in clutches:
+        s = _v(latest_status(diags[n_trip:], f'arm_sim: clutch {c}'))
         assert float(s['command_a']) == 0.0, (c, s)
     # a mode switch is refused while tripped (the reason says what to do)
     fut = client.set_parameters([Parameter('mode', value='adaptive')])
