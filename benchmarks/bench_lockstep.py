@@ -20,7 +20,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), '..'))
 
 from bench_ros_loop import cpu_seconds  # noqa: E402
 from mr_actuator_ros.experiments.processes import ProcessSet  # noqa: E402
-from mr_actuator_ros.experiments.scenarios import get_scenario  # noqa: E402
+from mr_actuator_ros.scenarios import get_scenario  # noqa: E402
 
 
 def floor(steps: int) -> float:

@@ -12,10 +12,10 @@
 
 arm:                                 # the three clutches of the 2-DOF arm (joint1_pos, joint1_neg, joint2)
   adaptive:
-    a_per_s: 1500.0                  # 1/s ; eq. 12 error gain a (chosen here by a scan on 2dof_sine_1hz/5hz: the theorem's bound rho = p1*eps*delta/a needs a large a because the polynomial cannot represent the loop width; a*dt = 1.5 < 2 keeps the sampled error dynamics e_k+1 ~ (1 - a*dt)*e_k stable; 150/600/1000 gave 1.58/0.43/0.12 N*m at 5 Hz; re-checked after the outputs ring on the load cells (plant.yaml blocked mode): 1000/1250/1500/1750 give 0.115/0.080/0.071/0.069 N*m load-cell RMSE at 5 Hz, so kept; 1750 is within 3 % but closer to the a*dt = 2 limit)
-    nu: 5.0e-8                       # A*s^2/(T*N^2*m^2) ; eq. 15 gain (chosen here: 1/theta adaptation bandwidth ~10 rad/s for u_c ~ 4e3 N*m/s; 0 to 5e-5 change the RMSE < 2 %)
-    kappa: 3000.0                    # (T/s^2)/((N*m)^2/T * T^i) ; eq. 16 gain (chosen here by the same scan: fast enough for alpha to follow the loop's branch changes, sqrt(kappa)*p1*g ~ 1e3 rad/s; 5000 goes unstable at 5 Hz)
-    m: 1                             # - ; eq. 10-11 polynomial degree (chosen here: m = 3 measured worse, 0.074 vs 0.068 N*m at 5 Hz: fewer coefficients adapt faster)
+    a_per_s: 1500.0                  # 1/s ; eq. 12 error gain a (chosen here by a scan on 2dof_sine_1hz/5hz, docs/measurements.md "Arm gain scan"; a*dt = 1.5 < 2 keeps e_k+1 ~ (1 - a*dt)*e_k stable)
+    nu: 5.0e-8                       # A*s^2/(T*N^2*m^2) ; eq. 15 gain (chosen here: 1/theta adaptation bandwidth ~10 rad/s for u_c ~ 4e3 N*m/s; the scan as a_per_s)
+    kappa: 3000.0                    # (T/s^2)/((N*m)^2/T * T^i) ; eq. 16 gain (chosen here by the same scan: sqrt(kappa)*p1*g ~ 1e3 rad/s)
+    m: 1                             # - ; eq. 10-11 polynomial degree (chosen here by the same scan)
     v_hat0_a_s_t: 0.008              # A*s/T ; prior 1/theta = 1.2*50*0.08/600 (see header)
     alpha0: [0.0, 286.5]             # T/s per T^i ; prior: 0.0216/(mu0*60) = 286.5 1/s on B^1 (see header)
     theta_sign: +1                   # - ; sgn(theta) of eq. 15: +1 (current raises B), or 'step' to find it from a current step (paper footnote 2)

@@ -165,9 +165,10 @@ def write_bag(path: Path, controller: str | None, scenario: str | None = '2dof_s
     return path
 
 
-def rmse_by_hand(bag: Path, joint: str, settle_s: float) -> float:
-    """The few lines: rosbags AnyReader, the alignment rule of the module docstring."""
-    topics = {'/joint_states': [], '/mr_arm/joint1/torque_setpoint': [],
+def rmse_by_hand(bag: Path, joint: str, settle_s: float, measured: str = '/joint_states') -> float:
+    """The few lines: rosbags AnyReader, the alignment rule of the module docstring;
+    ``measured``: the load cells (/joint_states) or the ground truth's joint torques."""
+    topics = {measured: [], '/mr_arm/joint1/torque_setpoint': [],
               '/mr_arm/joint2/torque_setpoint': []}
     with AnyReader([bag], default_typestore=TS) as r:
         conns = [c for c in r.connections if c.topic in topics]
@@ -177,7 +178,7 @@ def rmse_by_hand(bag: Path, joint: str, settle_s: float) -> float:
     t_sp = np.array([t for t, _ in sp])
     v_sp = np.array([m.data for _, m in sp])
     t0 = min(min(t for t, _ in topics[f'/mr_arm/{j}/torque_setpoint']) for j in ('joint1', 'joint2'))
-    js = sorted(topics['/joint_states'], key=lambda x: x[0])
+    js = sorted(topics[measured], key=lambda x: x[0])
     t_js = np.array([t for t, _ in js])
     lc = np.array([m.effort[list(m.name).index(joint)] for _, m in js])
     win = (t_js >= t_sp[0]) & (t_js >= t0 + round(settle_s * 1e9)) & (t_js <= t_sp[-1])
@@ -204,7 +205,10 @@ def test_rmse_equals_rosbags_recomputation(bags, tmp_path, which, settle_s):
     for joint in ('joint1', 'joint2'):
         assert abs(res['joints'][joint]['rmse_nm'] - rmse_by_hand(bags[which], joint, settle_s)) \
             < 1e-9
-    # rmse_true: the truth differs from the load cell by known noise, so the value differs
+    # rmse_true: the same rule against the ground truth's joint torques
+    for joint in ('joint1', 'joint2'):
+        want = rmse_by_hand(bags[which], joint, settle_s, '/mr_arm/ground_truth/effort')
+        assert abs(res['joints'][joint]['rmse_true_nm'] - want) < 1e-9
     assert res['joints']['joint1']['rmse_true_nm'] != res['joints']['joint1']['rmse_nm']
     # controller estimate = truth + 0.1 N*m, exactly aligned by the ZOH rule
     for c in CLUTCHES:

@@ -96,16 +96,31 @@ def test_saturation_freezes_adaptation_and_recovers_without_windup():
 
 
 def test_directional_mode_keeps_only_updates_leaving_saturation():
-    p = params(saturation_adaptation='directional')
-    ctl = AdaptiveController(p, P1, P2, linear_curve(), DT, current_limit_a=0.5)
-    i_raw_before = None
-    for _ in range(500):
-        ctl.step(np.array([0.3]), np.array([20.0]), np.array([14.0]), np.array([0.0]))
-    # e > 0, saturated high: eq. 15/16 would raise the command; nothing may move it up
-    h = sum(al * 0.3 ** k for k, al in enumerate(ctl.alpha[0]))
-    assert h <= sum(al * 0.3 ** k for k, al in enumerate(p.alpha0)) + 1e-12
-    assert abs(ctl.v_hat[0]) <= p.v_hat0 + 1e-15
-    del i_raw_before
+    """Saturated high, both modes: an error that would raise the command further moves nothing;
+    an error that would bring it back inside moves alpha in 'directional' only ('freeze' keeps
+    everything)."""
+    def run(mode, demand_offset_nm, steps=200):
+        p = params(saturation_adaptation=mode)
+        ctl = AdaptiveController(p, P1, P2, linear_curve(), DT, current_limit_a=0.5)
+        b, w = np.array([0.3]), np.array([20.0])
+        ctl.step(b, w, np.array([0.0]), np.array([0.0]))
+        a0, v0 = ctl.alpha.copy(), ctl.v_hat.copy()
+        sat = True
+        for _ in range(steps):
+            # a steep demand ramp saturates the command high whatever the sign of the error
+            ctl.step(b, w, ctl.estimate_nm + demand_offset_nm, np.array([1.0e5]))
+            sat &= bool(ctl.saturated[0]) and ctl.current_a[0] == pytest.approx(0.5)
+        return sat, ctl.alpha - a0, ctl.v_hat - v0, p
+
+    for mode in ('freeze', 'directional'):
+        sat, da, dv, p = run(mode, +0.5)           # e > 0: eq. 15/16 would raise the command
+        assert sat, mode
+        h = sum(d * 0.3 ** k for k, d in enumerate(da[0]))
+        assert h <= 1e-12 and abs(dv[0]) <= 1e-15, (mode, da, dv)
+    sat, da_f, dv_f, _ = run('freeze', -0.5)       # e < 0: this update brings it back inside
+    assert sat and np.all(da_f == 0.0) and np.all(dv_f == 0.0)
+    sat, da_d, _, _ = run('directional', -0.5)
+    assert sat and sum(d * 0.3 ** k for k, d in enumerate(da_d[0])) < -1e-9, da_d
 
 
 def test_projection_sigma_and_deadzone():

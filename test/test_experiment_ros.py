@@ -19,7 +19,7 @@ from rosutil import needs_install
 
 from mr_actuator_ros.experiments.calibrate import calibrate
 from mr_actuator_ros.model import CLUTCHES
-from mr_actuator_ros.tools.experiment import run_deployed
+from mr_actuator_ros.experiments.offline import run_deployed
 from mr_actuator_ros.tools.ros_experiment import run_over_ros
 
 pytestmark = needs_install

@@ -17,7 +17,7 @@ from std_msgs.msg import Float64
 from mr_actuator_ros import cdr
 from mr_actuator_ros.bag.reader import BagReader
 from mr_actuator_ros.model import CLUTCHES
-from mr_actuator_ros.tools.experiment import run_deployed
+from mr_actuator_ros.experiments.offline import run_deployed
 from mr_actuator_ros.tools.ros_experiment import run_over_ros
 
 pytestmark = needs_install

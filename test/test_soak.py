@@ -11,7 +11,7 @@ from rosutil import needs_install
 from mr_actuator_ros.analysis.bag_analysis import load_bag
 from mr_actuator_ros.control import load_controller_params
 from mr_actuator_ros.control.arm_loop import ArmTorqueLoop
-from mr_actuator_ros.experiments.scenarios import get_scenario
+from mr_actuator_ros.scenarios import get_scenario
 from mr_actuator_ros.model import ArmPlant, CLUTCHES, clutch_slip, load_plant_params
 from mr_actuator_ros.tools.ros_experiment import rss_mb, run_over_ros
 

@@ -8,7 +8,7 @@ from mr_actuator_ros.control import load_controller_params, load_pid_gains
 from mr_actuator_ros.control.arm_loop import ArmTorqueLoop
 from mr_actuator_ros.control.supervisor import Supervisor, SupervisorParams
 from mr_actuator_ros.experiments.deployment import controller_params_for, pid_key_for
-from mr_actuator_ros.experiments.scenarios import get_scenario
+from mr_actuator_ros.scenarios import get_scenario
 from mr_actuator_ros.model import ArmPlant, clutch_slip, load_plant_params
 from mr_actuator_ros.parameters import declarations
 

@@ -1,7 +1,7 @@
 """Bag analysis: a recorded experiment as aligned numpy series, and its tracking metrics.
 
 Pure (no rclpy). Reads any rosbag2 bag :class:`mr_actuator_ros.bag.reader.BagReader` opens (ours,
-rosbag2's, ``rosbags``'), MCAP or sqlite3. Topics (CONTRACTS.md "Topics"):
+rosbag2's, ``rosbags``'), MCAP or sqlite3. Topics (README "Topics"):
 
   /joint_states                         joint1, joint2 effort = load cell (N*m); velocities rad/s
   /mr_arm/ground_truth/effort           true joint torques and clutch torques T_c (N*m)
@@ -57,6 +57,7 @@ import numpy as np
 from .. import cdr
 from ..bag.reader import BagError, BagMessage, BagReader  # noqa: F401 (BagError re-exported)
 from ..model import CLUTCHES, JOINTS
+from ..scenarios import get_scenario, load_scenarios
 from .metrics import TRACKING_BAND_HZ, band_rms
 
 JOINT_STATES = '/joint_states'
@@ -737,7 +738,6 @@ def resolve_settle_s(scenario: str | None, settle_s: float | None,
         return float(settle_s), 'option'
     if scenario is None:
         return 0.0, 'none: the bag names no scenario (pass --scenario NAME or --settle-s S)'
-    from ..experiments.scenarios import get_scenario
     return float(get_scenario(scenario, scenarios_path).settle_s), f'scenarios.yaml:{scenario}'
 
 
@@ -809,11 +809,10 @@ def scenario_frequency_hz(scenario: str | None, scenarios_path=None) -> float | 
     """Frequency of a scenario's sinusoidal joint-1 reference (None if not a sinusoid/unknown)."""
     if not scenario:
         return None
-    try:
-        from ..experiments.scenarios import get_scenario
-        return getattr(get_scenario(scenario, scenarios_path).reference, 'frequency_hz', None)
-    except Exception:  # noqa: BLE001 - an unknown scenario simply has no paper row
+    scenarios = load_scenarios(scenarios_path)          # a malformed file is an error, said so
+    if scenario not in scenarios:                       # an unknown scenario has no paper row
         return None
+    return getattr(scenarios[scenario].reference, 'frequency_hz', None)
 
 
 def comparison_rows(results: list[dict], joint: str = 'joint1', scenarios_path=None) -> list[dict]:

@@ -30,7 +30,7 @@ from ..control import (AdaptiveController, PidController, PidGains, SetpointPref
 from ..model import ArmPlant, BenchPlant, clutch_slip, load_plant_params
 from ..model.params import replace
 from ..control.arm_loop import ArmTorqueLoop
-from .scenarios import Scenario, get_scenario
+from ..scenarios import Scenario, get_scenario
 
 CONTROLLERS = ('adaptive', 'pid')
 
@@ -288,3 +288,21 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
         info['final_alpha'] = ctl.alpha.tolist()
     return RunResult(sc, controller, t, ref1, des_f, meas, true, cur, sat, cdes, ctrue, est,
                      vh, al, t_params, wall, info)
+
+
+def run_deployed(scenario: str, controller: str, deployment: str = 'paper', *, seed: int = 0,
+                 duration_s=None, pid_gains_path=None, n: int = 1, calibration=None) -> RunResult:
+    """run_closed_loop in a deployment's loop (experiments/deployment.py: the paper's platform
+    or the ROS deployment's twin), with the controllers calibrated if ``calibration``
+    (control.calibration.Calibration) is given."""
+    from . import deployment as dep
+    from ..control import load_controller_params, load_pid_gains
+    sc = dep.scenario_for(get_scenario(scenario), deployment)
+    cp = dep.controller_params_for(load_controller_params(
+        plant=sc.plant, section=sc.controller_section or None), deployment)
+    gains = (load_pid_gains(dep.pid_key(scenario, deployment), pid_gains_path)
+             if controller == 'pid' else None)
+    res = run_closed_loop(sc, controller, n=n, seed=seed, duration_s=duration_s,
+                          pid_gains=gains, controller_params=cp, calibration=calibration)
+    res.info['deployment'] = deployment
+    return res

@@ -31,7 +31,7 @@ from ..control import load_pid_gains
 from ..model import load_plant_params
 from .calibrate import field_at_torque
 from .offline import run_closed_loop
-from .scenarios import get_scenario
+from ..scenarios import get_scenario
 
 AXES = {'damping': (0.03, 0.05, 0.1, 0.2),
         'stiffness': (0.5, 0.75, 1.0, 1.5),

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..control import PidGains
 from .offline import run_closed_loop
-from .scenarios import Scenario, get_scenario
+from ..scenarios import Scenario, get_scenario
 
 # default search box (log10 bounds) per plant: kp A/(N*m), ki A/(N*m*s), kd A*s/(N*m)
 DEFAULT_BOX = {

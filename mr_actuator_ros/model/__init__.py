@@ -5,7 +5,9 @@
     from mr_actuator_ros.model import (CLUTCHES, JOINTS, load_plant_params, ArmPlant,
                                        BenchPlant, FluidCurve, clutch_slip)
 """
-from .arm import ArmPlant, Measurement, Truth, kinetic_energy_j
+from .arm import ArmPlant
+from .arm_dynamics import kinetic_energy_j
+from .plant import Measurement, Truth
 from .bench import BenchPlant
 from .clutch import CLUTCHES, JOINTS, clutch_slip
 from .fluid import FluidCurve, fluid_eval

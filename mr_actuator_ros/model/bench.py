@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .arm import _PlantBase
+from .plant import PlantBase
 
 
-class BenchPlant(_PlantBase):
+class BenchPlant(PlantBase):
     """``BenchPlant(params.bench, n=1, seed=0)``; ``step(current_cmd_a (n,1))``."""
 
     _modes = ('blocked',)

@@ -18,7 +18,7 @@ from ..jit import njit
 from .clutch import clutch_dtorque_dslip, clutch_torque
 from .fluid import fluid_tau_row
 from .hysteresis import magnetic_substep
-from .arm import arm_accel
+from .arm_dynamics import arm_accel
 
 # mech array layout (arm): see arm.pack_mech
 

@@ -39,7 +39,7 @@ def trajectory_from_parameters(p: dict):
     """The trajectory named by the node's parameters (or by its ``scenario``: that scenario's
     reference for ``joint``)."""
     if p['scenario']:
-        from mr_actuator_ros.experiments.scenarios import get_scenario
+        from mr_actuator_ros.scenarios import get_scenario
         scenario = get_scenario(p['scenario'])
         if scenario.plant != 'arm':
             raise ConfigError(f"torque_reference: scenario {p['scenario']!r} is not an arm scenario")

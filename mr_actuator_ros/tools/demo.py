@@ -61,6 +61,7 @@ def main(argv: list[str] | None = None) -> int:
     from mr_actuator_ros.control.calibration import load_calibration
     from mr_actuator_ros.tools import calibrate
     from mr_actuator_ros.tools.ros_experiment import run_over_ros
+    from mr_actuator_ros.experiments.offline import run_deployed
     cal_file = run / 'calibration_arm.yaml'
     print(f'\n== 3/4 calibrating the arm -> {cal_file}', flush=True)
     if calibrate.main(['--plant', 'arm', '--out', str(cal_file)]) != 0:
@@ -76,9 +77,8 @@ def main(argv: list[str] | None = None) -> int:
             s = run_over_ros(scenario, controller, args.duration, out, timing=args.timing,
                              calibration=str(cal_file))
             deployment = 'paper' if args.timing == 'lockstep' else 'ros'
-            off = experiment.run_deployed(scenario, controller, deployment,
-                                          duration_s=args.duration,
-                                          calibration=cal).summary()['rmse_nm']
+            off = run_deployed(scenario, controller, deployment, duration_s=args.duration,
+                               calibration=cal).summary()['rmse_nm']
             s['offline_twin_rmse_nm'] = off
             s['offline_twin_deployment'] = deployment
             summaries.append(s)

@@ -27,6 +27,8 @@ import sys
 import time
 from pathlib import Path
 
+from ..experiments.offline import run_deployed
+
 # paper section V-B (2-DOF arm, joint 1), N*m
 PAPER = {'2dof_sine_1hz': {'adaptive': 0.2243, 'pid': 0.2776},
          '2dof_sine_5hz': {'adaptive': 0.2365, 'pid': 0.2914},
@@ -136,27 +138,8 @@ def _calibration(path, scenario: str):
     if path is None:
         return None
     from ..control.calibration import load_calibration
-    from ..experiments.scenarios import get_scenario
+    from ..scenarios import get_scenario
     return load_calibration(path, get_scenario(scenario).plant)
-
-
-def run_deployed(scenario: str, controller: str, deployment: str = 'paper', *, seed: int = 0,
-                 duration_s=None, pid_gains_path=None, n: int = 1, calibration=None):
-    """run_closed_loop in a deployment's loop (experiments/deployment.py), with the
-    controllers calibrated if ``calibration`` (control.calibration.Calibration) is given."""
-    from ..control import load_controller_params, load_pid_gains
-    from ..experiments import deployment as dep
-    from ..experiments.offline import run_closed_loop
-    from ..experiments.scenarios import get_scenario
-    sc = dep.scenario_for(get_scenario(scenario), deployment)
-    cp = dep.controller_params_for(load_controller_params(
-        plant=sc.plant, section=sc.controller_section or None), deployment)
-    gains = (load_pid_gains(dep.pid_key(scenario, deployment), pid_gains_path)
-             if controller == 'pid' else None)
-    res = run_closed_loop(sc, controller, n=n, seed=seed, duration_s=duration_s,
-                          pid_gains=gains, controller_params=cp, calibration=calibration)
-    res.info['deployment'] = deployment
-    return res
 
 
 def _fmt(x, spec='.4f'):
@@ -198,7 +181,7 @@ def _paper_table(args) -> int:
     import numpy as np
 
     from ..experiments.calibrate import calibrate, evaluate
-    from ..experiments.scenarios import get_scenario
+    from ..scenarios import get_scenario
     from ..model import ArmPlant, BenchPlant, load_plant_params
     t0 = time.perf_counter()
     out = Path(args.out or 'out/paper_table')

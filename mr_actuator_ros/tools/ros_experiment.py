@@ -18,7 +18,7 @@ import numpy as np
 
 from mr_actuator_ros.experiments.processes import ProcessSet
 from mr_actuator_ros.control.trajectories import Constant
-from mr_actuator_ros.experiments.scenarios import get_scenario
+from mr_actuator_ros.scenarios import get_scenario
 from mr_actuator_ros.model import CLUTCHES
 
 CONNECT_TIMEOUT_S = 60.0

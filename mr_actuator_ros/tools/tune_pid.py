@@ -33,7 +33,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     from ..config import ConfigError, config_path
-    from ..experiments.scenarios import load_scenarios
+    from ..scenarios import load_scenarios
     from ..experiments.tuning import tune_pid, write_pid_gains
     try:
         known = load_scenarios()

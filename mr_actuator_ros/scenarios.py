@@ -1,10 +1,11 @@
-"""The paper's experiments as scenarios (config/scenarios.yaml), validated."""
+"""The paper's experiments as scenarios (config/scenarios.yaml), validated: configuration that
+the experiments and the analysis both read (the trajectories are built by control.trajectories)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..config import ConfigError, config_path, load_section
-from ..control import trajectories
+from .config import ConfigError, config_path, load_section
+from .control import trajectories
 
 PLANTS = ('arm', 'bench')
 
