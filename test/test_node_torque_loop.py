@@ -58,7 +58,10 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
     diags = probe.collect(DiagnosticArray, '/diagnostics', 50)
     sp_pub = probe.publisher(Float64, '/mr_arm/joint1/torque_setpoint')
     procs.start('arm_sim', params={'seed': 1})
-    procs.start('torque_controller', params={'mode': 'adaptive', 'field_timeout_s': FIELD_TIMEOUT_S})
+    # supervisor off: on wall clocks a starved host can ring the loop and trip it (its own tests:
+    # test_supervisor*.py); here the timing diagnostics and the fail-safe are under test
+    procs.start('torque_controller', params={'mode': 'adaptive', 'field_timeout_s': FIELD_TIMEOUT_S,
+                                             'supervisor': False})
     assert probe.spin_until(lambda: len(js) > 100 and sp_pub.get_subscription_count() > 0, 30.0), \
         'sim and controller not connected'
 
@@ -102,7 +105,7 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
         assert values.pop('scheduling') == 'SCHED_OTHER (thread_priority 0)', st
         assert values.pop('timing') == 'realtime' and values.pop('gain_set') == 'realtime', st
         assert values.pop('calibration') == 'none (datasheet curve)', st
-        assert values.pop('supervisor') == 'on' and values.pop('supervisor_tripped') == 'False'
+        assert values.pop('supervisor') == 'off' and values.pop('supervisor_tripped') == 'False'
         values = {k: float(v) for k, v in values.items() if k != 'mode'}
         # The callback (= command) rate is what the host gives: 605-997 Hz on this VM from one
         # minute to the next (README); below 500 Hz the timer would be starving, not jittering.

@@ -1,19 +1,23 @@
 """SetpointStream: the setpoint a control tick sees, from samples that arrive with jitter.
 
-A 1 kHz setpoint stream and a 1 kHz control timer run on independent clocks: a tick may find
-the same sample as the tick before (the next one is a little late) and then two new ones. Fed
-to the prefilter as they are, such slips turn the derivative dT_d/dt of eq. 12 into spikes of 0
-and 2x its value (188 N*m/s at 5 Hz, 6 N*m) at random ticks. Here each tick takes the newest
-sample extrapolated to the tick time along the stream's slope, (v2 - v1) / period, with the
-period a running mean of the arrival gaps (arrival times jitter; the publisher's period does
-not), starting at ``nominal_period_s`` and clamped to [``min_period_s``, ``max_gap_s``], at most
-``max_extrapolation_s`` ahead. Held as they are (so steps still reach the
-prefilter as steps): a jump (second difference of the last three samples above ``step_nm``:
-a smooth stream's is ~acceleration * period^2, 0.006 N*m for 6 N*m at 5 Hz; and an increment
-over three times the previous one, so a sample the publisher skipped, which doubles one
-increment, is not a jump), the samples right after it, a single sample, and samples further apart than ``max_gap_s`` (not a stream:
-``ros2 topic pub --once`` or a slow node). Pure Python, used per tick by the node; the offline
-runner's samples arrive exactly on the ticks, where it changes nothing.
+Why: a 1 kHz setpoint stream and a 1 kHz control timer run on independent clocks. A tick may
+find the same sample twice and then two new ones; fed to the prefilter as they are, these slips
+turn dT_d/dt of eq. 12 into spikes of 0 and 2x its value (188 N*m/s at 5 Hz, 6 N*m).
+
+What each tick takes: the newest sample, extrapolated to the tick time along the stream's slope
+(v2 - v1) / period, at most ``max_extrapolation_s`` ahead. The period is a running mean of the
+arrival gaps, starting at ``nominal_period_s``, clamped to [``min_period_s``, ``max_gap_s``].
+
+Held as they are, not extrapolated (so that steps reach the prefilter as steps):
+
+- a jump: the second difference of the last three samples above ``step_nm`` (a smooth stream's
+  is ~acceleration * period^2, 0.006 N*m for 6 N*m at 5 Hz), and an increment over three times
+  the previous one (a skipped sample doubles one increment and is not a jump);
+- the samples right after a jump, and a single sample;
+- samples further apart than ``max_gap_s`` (``ros2 topic pub --once``, a slow node).
+
+Pure Python, used per tick by the node. The offline runner's samples arrive exactly on the
+ticks, where it changes nothing.
 """
 from __future__ import annotations
 

@@ -12,8 +12,7 @@ bag was recorded with that config. Slip: ``model.clutch_slip`` from /joint_state
 joint2 velocities); the field of each clutch is held (ZOH) at each /joint_states sample, matched
 by header stamp (``--align stamp``, default: arm_sim gives the field, /joint_states and the ground
 truth of one tick one stamp) or by log time (``--align log``; a loaded recorder receives topics
-in batches, so log times skew across topics: on a live 2-core run the stamp match gave 0.03 N*m
-RMSE against the truth where the log-time match gave 0.62 N*m).
+in batches, so log times skew across topics: docs/measurements.md "Replay alignment").
 
 The joint estimates are compared with the recorded load cell (no arm needed):
 joint 1: T_hat_pos - T_hat_neg; joint 2: T_hat_j2 - T_spring. Reported per joint: RMSE and bias
