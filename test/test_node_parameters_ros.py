@@ -119,14 +119,21 @@ def test_every_run_time_parameter_takes_effect(arm):
                        ('field_timeout_s', 0.25), ('setpoint_timeout_s', 5.0)):
         assert _set(probe, tc, **{key: value}) == [(True, '')], key
         _diag(probe, diags, LOOP, key, f'{value:.6g}')
-    states = probe.collect(JointState, '/mr_arm/clutch/joint1_pos/controller_state', 2000, raw=True)
-    probe.spin_for(0.5)
-    rate10 = len(_values(probe, states, 2.0, lambda m: 0)) / 2.0
+    # controller_state every N ticks: counted against the commands (one per tick) of the same
+    # window, a ratio the host's timer rate does not change
+    states = probe.collect(JointState, '/mr_arm/clutch/joint1_pos/controller_state', 5000, raw=True)
+    cmds = probe.collect(Float64, '/mr_arm/clutch/joint1_pos/current_command', 20000, raw=True)
+
+    def commands_per_state():
+        probe.spin_for(0.3)
+        del states[:], cmds[:]
+        probe.spin_for(2.0)
+        return len(cmds) / max(1, len(states))
+    assert abs(commands_per_state() - 10) < 1.5
     assert _set(probe, tc, state_publish_divider=4) == [(True, '')]
-    probe.spin_for(0.3)
-    rate4 = len(_values(probe, states, 2.0, lambda m: 0)) / 2.0
-    assert 1.8 < rate4 / rate10 < 3.0, (rate10, rate4)          # 100 Hz -> 250 Hz
+    assert abs(commands_per_state() - 4) < 0.6
     probe.uncollect('/mr_arm/clutch/joint1_pos/controller_state')
+    probe.uncollect('/mr_arm/clutch/joint1_pos/current_command')
     assert _set(probe, tc, mode='pid') == [(True, '')]
     _diag(probe, diags, LOOP, 'mode', 'pid')
     for key, value in (('kp_a_per_nm', 1.0e-4), ('ki_a_per_nm_s', 20.0), ('kd_a_s_per_nm', 1.0e-8)):
@@ -142,15 +149,22 @@ def test_every_run_time_parameter_takes_effect(arm):
 
     # arm_sim: the motor speed shows in /joint_states, the truth topic stops, the timeout reads back
     motor = lambda raw: (lambda s: s[3][s[1].index('motor')])(cdr.joint_state(raw))  # noqa: E731
+    # (waits on the stream itself, not a fixed time: a probe behind a loaded host lags)
     assert _set(probe, sim, motor_speed_rad_s=12) == [(True, '')]
-    probe.spin_for(0.3)
+    assert probe.spin_until(lambda: len(js) and motor(js[-1]) == 12.0, 10.0)
     assert np.allclose(_values(probe, js, 0.3, motor), 12.0)
     probe.uncollect('/joint_states')
     truth = probe.collect(JointState, '/mr_arm/ground_truth/effort', 5000, raw=True)
     probe.spin_for(0.3)
     assert len(truth) > 50
     assert _set(probe, sim, publish_ground_truth=False) == [(True, '')]
-    probe.spin_for(0.3)
+    seen = [len(truth), time.monotonic()]
+
+    def quiet(s=0.5):
+        if len(truth) != seen[0]:
+            seen[:] = [len(truth), time.monotonic()]
+        return time.monotonic() - seen[1] > s
+    assert probe.spin_until(quiet, 10.0), 'the truth topic stops'
     assert len(_values(probe, truth, 0.5, len)) == 0
     probe.uncollect('/mr_arm/ground_truth/effort')
     assert _set(probe, sim, command_timeout_s=0.3) == [(True, '')]
