@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import re
 import subprocess
 import sys
 import tempfile
@@ -28,7 +27,7 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from std_srvs.srv import Trigger
 
-from mr_actuator_ros.experiments.processes import ProcessSet
+from mr_actuator_ros.experiments.processes import ProcessSet, log_until
 
 LOOP = 'torque_controller: loop joint1_pos'
 CLI = r'''
@@ -80,16 +79,6 @@ class Probe:
     def close(self):
         self.node.destroy_node()
         self.ctx.try_shutdown()
-
-
-def log_until(path: Path, epoch_s: float) -> str:
-    """The log's lines stamped before ``epoch_s`` (what the shutdown logs is not the run's)."""
-    out = []
-    for line in path.read_text().splitlines():
-        m = re.match(r'\[\w+\] \[(\d+\.\d+)\]', line)
-        if m is None or float(m.group(1)) <= epoch_s:
-            out.append(line)
-    return '\n'.join(out)
 
 
 def window(reports, t0: float, t1: float) -> dict:

@@ -3,7 +3,6 @@
 every run-time parameter taking effect on the running node. Then the loop under parameter and
 service traffic: no stale-field trip, no command timeout."""
 import math
-import re
 import time
 
 import numpy as np
@@ -18,6 +17,7 @@ from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from mr_actuator_ros import cdr
+from mr_actuator_ros.experiments.processes import log_until
 from mr_actuator_ros.parameters import declarations
 
 pytestmark = needs_install
@@ -205,15 +205,6 @@ def test_every_run_time_parameter_takes_effect(arm):
     assert x.max() > 5.0
 
 
-def _log_until(path, epoch_s):
-    lines = []
-    for line in path.read_text().splitlines():
-        m = re.match(r'\[\w+\] \[(\d+\.\d+)\]', line)
-        if m is None or float(m.group(1)) <= epoch_s:
-            lines.append(line)
-    return '\n'.join(lines)
-
-
 def test_parameter_and_service_traffic_does_not_reach_the_loop(arm, tmp_path):
     """100 parameter get/set calls, 100 service calls and a mode switch there and back during a
     run (one client, as a ros2cli session's calls; each new ros2cli *process* adds a DDS
@@ -238,12 +229,12 @@ def test_parameter_and_service_traffic_does_not_reach_the_loop(arm, tmp_path):
         probe.spin_for(0.02)
     _diag(probe, diags, LOOP, 'mode', 'adaptive')
     end = time.time()
-    ctl = _log_until(procs.log_dir / 'torque_controller.log', end)
-    sim = _log_until(procs.log_dir / 'arm_sim.log', end)
+    ctl = log_until(procs.log_dir / 'torque_controller.log', end)
+    sim = log_until(procs.log_dir / 'arm_sim.log', end)
     assert 'field data stale' not in ctl, ctl[-2000:]
     assert 'no current command' not in sim, sim[-2000:]
     assert ctl.count('mode switched to') == 2
     # and a healthy run with the shipped defaults warns of nothing (scheduling, parameters, ...)
-    ref = _log_until(procs.log_dir / 'torque_reference.log', end)
+    ref = log_until(procs.log_dir / 'torque_reference.log', end)
     for name, log in (('torque_controller', ctl), ('arm_sim', sim), ('torque_reference', ref)):
         assert '[WARN]' not in log and '[ERROR]' not in log, (name, log[-2000:])

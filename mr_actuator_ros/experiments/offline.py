@@ -221,8 +221,6 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
                     vh[:, kk, :] = ctl.v_hat.reshape(n, nc)
                     al[:, kk, :, :] = ctl.alpha.reshape(n, nc, -1)
             plant.step(pending.push(i))
-        if loop.supervisor is not None:
-            info_sup = loop.supervisor.tripped.tolist()
     else:
         # the bench: one clutch, its torque is the joint torque (no allocator)
         if controller == 'adaptive':
@@ -264,7 +262,7 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
     info['current_limits_a'] = [c.current_limit_a for c in clutches]
     info['clutch_names'] = [c.name for c in clutches]
     if sc.plant == 'arm' and loop.supervisor is not None:
-        info['supervisor_tripped_all'] = info_sup
+        info['supervisor_tripped_all'] = loop.supervisor.tripped.tolist()
     # from every command, not only the logged ones
     info['max_abs_current_a_all'] = np.max(np.abs(cur), axis=(1, 2)).tolist()
     info['saturated_fraction_all'] = np.mean(sat, axis=(1, 2)).tolist()

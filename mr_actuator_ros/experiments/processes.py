@@ -150,6 +150,19 @@ class ProcessSet:
         self.close()
 
 
+def log_until(path: str | os.PathLike, epoch_s: float) -> str:
+    """A process log's lines stamped (``[LEVEL] [epoch]``) no later than ``epoch_s``, and the
+    unstamped ones: what a set's shutdown logs afterwards is not the run's."""
+    import re
+    stamp = re.compile(r'\[\w+\] \[(\d+\.\d+)\]')
+    out = []
+    for line in Path(path).read_text().splitlines():
+        m = stamp.match(line)
+        if m is None or float(m.group(1)) <= epoch_s:
+            out.append(line)
+    return '\n'.join(out)
+
+
 def wait_until(predicate, timeout_s: float, poll_s: float = 0.05) -> bool:
     """Poll ``predicate()`` until true or ``timeout_s`` passes; return its last value."""
     end = time.monotonic() + timeout_s
