@@ -18,13 +18,14 @@ from mr_actuator_ros.experiments.processes import (ProcessSet, executable,  # no
                                                    pick_domain_id, ros_env)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+TEST_PYTHONPATH = os.pathsep.join([ROOT, os.path.join(ROOT, 'test'), os.environ.get('PYTHONPATH', '')])
 
 
 def isolated_env(_offset: int = 0) -> dict:
     """Environment for processes a test starts itself: a fresh random ROS domain, localhost
-    discovery, unbuffered output, the source tree importable."""
-    return ros_env(pick_domain_id(),
-                   {'PYTHONPATH': ROOT + os.pathsep + os.environ.get('PYTHONPATH', '')})
+    discovery, unbuffered output, the source tree and the tests' own scripts (``python -m``)
+    importable."""
+    return ros_env(pick_domain_id(), {'PYTHONPATH': TEST_PYTHONPATH})
 
 
 def installed() -> bool:
@@ -104,6 +105,7 @@ def latest_status(diags, name):
 def ros(tmp_path):
     """(ProcessSet, RosProbe) on a fresh domain; everything ended afterwards."""
     procs = ProcessSet(log_dir=tmp_path / 'logs')
+    procs.env['PYTHONPATH'] = TEST_PYTHONPATH
     probe = RosProbe(procs)
     try:
         yield procs, probe

@@ -1,7 +1,14 @@
-"""The joint-level fail-safe over ROS: one field topic of joint 1 silenced for 0.3 s (a relay
-in the test stops forwarding it) takes both joint-1 clutches to 0 A, and joint 1 falls to
-within 0.2 N*m of the remanent torque `mr_arm characterize` reports at zero current; joint 2
-keeps its loop."""
+"""The joint-level fail-safe over ROS: one field topic of joint 1 silenced (a relay in the test
+stops forwarding it) takes both joint-1 clutches to 0 A, and joint 1 falls to within 0.2 N*m of
+the remanent torque `mr_arm characterize` reports at zero current; joint 2 keeps its loop.
+
+The relay is a process of its own (field_relay.py). The silence is judged by the relayed
+messages' own stamps (the last one forwarded before it, the first after), not by when the test's
+thread got there: the truth samples the plant stamped inside the gap are the ones the fail-safe
+governs."""
+import signal
+import time
+
 import numpy as np
 from rosutil import needs_install
 from sensor_msgs.msg import JointState, MagneticField
@@ -14,54 +21,60 @@ from mr_actuator_ros.model import load_plant_params
 pytestmark = needs_install
 SILENT = '/mr_arm/clutch/joint1_neg/field'
 RELAY = '/relay/joint1_neg/field'
-SILENCE_S = 0.3
+SILENCE_S = 1.0
+CATCH_UP_S = 60.0     # a probe starved on a loaded host falls seconds behind the plant
+LAG_MARGIN_S = 0.3     # how late the relay may forward on a loaded host
 
 
 def test_one_silenced_field_leaves_joint1_passive(ros):
     procs, probe = ros
     remanent = max(characterize(load_plant_params(), c, freqs_hz=[1.0])[0][0]['remanent_torque_nm']
                    for c in ('joint1_pos', 'joint1_neg'))
-    relay = probe.node.create_publisher(MagneticField, RELAY, 10)
-    state = {'forward': True}
-
-    def forward(raw):
-        if state['forward']:
-            relay.publish(raw)
-    probe.node.create_subscription(MagneticField, SILENT, forward, 10, raw=True)
     truth = probe.collect(JointState, '/mr_arm/ground_truth/effort', 20000, raw=True)
     currents = probe.collect(Float64, '/mr_arm/clutch/joint1_pos/current_command', 20000, raw=True)
+    procs.start('field_relay', SILENT, RELAY, str(SILENCE_S), python_module='field_relay')
     procs.start('arm_sim')
     procs.start('torque_controller', '--ros-args', '-r', f'{SILENT}:={RELAY}',
                 params={'supervisor': False})
     sp = probe.publisher(Float64, '/mr_arm/joint1/torque_setpoint')
     sp2 = probe.publisher(Float64, '/mr_arm/joint2/torque_setpoint')
-    assert probe.spin_until(lambda: sp.get_subscription_count() >= 1 and len(truth) > 500, 30.0)
+    ctl_log = procs.log_dir / 'torque_controller.log'
+    assert probe.spin_until(lambda: sp.get_subscription_count() >= 1 and len(truth) > 500
+                            and 'joint1_neg: field data fresh' in ctl_log.read_text(), 30.0)
     for _ in range(10):
         sp.publish(Float64(data=6.0))
         sp2.publish(Float64(data=2.0))
         probe.spin_for(0.05)
-    probe.spin_for(2.0)
 
     def joints(msgs):
         rows = [cdr.joint_state(m) for m in msgs]
         return np.array([r[0] for r in rows]), np.array([r[4][:2] for r in rows])
-    t, j = joints(truth[-300:])
-    assert abs(np.mean(j[:, 0]) - 6.0) < 1.0, np.mean(j[:, 0])     # carrying 6 N*m
-    n_truth, n_cur = len(truth), len(currents)
-    state['forward'] = False
-    probe.spin_for(SILENCE_S)
-    state['forward'] = True
-    probe.spin_for(0.5)
-    t, j = joints(truth[n_truth:])
-    t = t - t[0]
-    # stale after field_timeout_s (0.1 s): from then to the end of the silence, joint 1 passive
-    passive = (t > 0.1 + 0.1) & (t < SILENCE_S)
-    assert passive.sum() > 30, passive.sum()
+
+    def joint1_after(wait_s: float) -> float:
+        """Joint 1's mean torque over the 0.3 s the plant stamped ending ``wait_s`` from now (the
+        probe, lagging on a loaded host, catches up first)."""
+        end = time.time() + wait_s
+        assert probe.spin_until(lambda: cdr.stamp_ns(truth[-1]) * 1e-9 > end, CATCH_UP_S)
+        t, j = joints(truth[-3000:])
+        return float(np.mean(j[(t > end - 0.3) & (t <= end), 0]))
+    assert abs(joint1_after(2.0) - 6.0) < 1.0                      # carrying 6 N*m
+    n_cur = len(currents)
+    procs.procs['field_relay'].send_signal(signal.SIGUSR1)
+    log = procs.log_dir / 'field_relay.log'
+    assert probe.spin_until(lambda: 'gap ' in log.read_text(), 10.0), 'the relay did not resume'
+    line = next(ln for ln in log.read_text().splitlines() if ln.startswith('gap '))
+    last_ns, resumed_ns = (int(x) for x in line.split()[1:])
+    assert probe.spin_until(lambda: cdr.stamp_ns(truth[-1]) > resumed_ns + 500_000_000, CATCH_UP_S)
+    t, j = joints(truth)
+    gap_s = (resumed_ns - last_ns) * 1e-9
+    assert gap_s > SILENCE_S - 0.05, gap_s
+    # stale field_timeout_s (0.1 s) after the last relayed sample arrived, plus the clutch's decay
+    # (0.1 s); passive until the first relayed sample after the gap
+    since = t - last_ns * 1e-9
+    passive = (since > 0.1 + 0.1 + LAG_MARGIN_S) & (since < gap_s)
+    assert passive.sum() > 100, passive.sum()
     assert np.max(np.abs(j[passive, 0])) < remanent + 0.2, (np.max(np.abs(j[passive, 0])), remanent)
     assert np.min(j[passive, 1]) > 1.0                             # joint 2 still at its 2 N*m
     i_pos = np.array([cdr.float64(m) for m in currents[n_cur:]])
-    assert (i_pos == 0.0).sum() > 30                               # the fresh clutch at 0 A too
-    # fresh again: joint 1 back at its setpoint
-    probe.spin_for(1.5)
-    t, j = joints(truth[-300:])
-    assert abs(np.mean(j[:, 0]) - 6.0) < 1.0
+    assert (i_pos == 0.0).sum() > 100                              # the fresh clutch at 0 A too
+    assert abs(joint1_after(1.5) - 6.0) < 1.0                      # fresh again: back at 6 N*m

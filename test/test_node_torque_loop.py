@@ -68,7 +68,6 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
     # Stream the sinusoid at 1 kHz from the test's own publisher process (setpoint_streamer.py:
     # absolute times, SCHED_FIFO like torque_reference), while the probe samples the load cell
     # on /joint_states. t0 on the system clock, the one arm_sim stamps its samples with.
-    procs.env['PYTHONPATH'] = os.path.dirname(__file__) + os.pathsep + procs.env.get('PYTHONPATH', '')
     procs.start('setpoint_streamer', str(AMPLITUDE_NM), str(FREQ_HZ), python_module='setpoint_streamer')
     log = procs.log_dir / 'setpoint_streamer.log'
     assert probe.spin_until(lambda: log.exists() and 't0 ' in log.read_text(), 20.0), 'streamer'
