@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mr_actuator_ros.analysis.bag_analysis import load_bag
+from mr_actuator_ros.analysis.bag_loading import load_bag
 from mr_actuator_ros.control import load_controller_params
 from mr_actuator_ros.model import CLUTCHES
 from mr_actuator_ros.tools.ros_experiment import run_over_ros

@@ -1,7 +1,7 @@
 """Bag analysis (mr_arm analyze / replay) on synthetic bags written by ``rosbags`` (independent of
 our recorder), with known signals.
 
-Alignment rule (the one mr_actuator_ros.analysis.bag_analysis documents), redone here by hand:
+Alignment rule (the one mr_actuator_ros.analysis.alignment documents), redone here by hand:
 all times are bag log times (ns); t0 = first torque-setpoint log time (either joint); desired at a
 /joint_states sample = the last setpoint with log time <= the sample's; window = samples with
 t0 + round(settle_s*1e9) <= t <= last setpoint log time of that joint; error = desired - load cell.
@@ -313,10 +313,10 @@ def test_replay_refuses_bad_scale(bags):
 def test_decoding_in_segments_changes_nothing(bags, monkeypatch):
     """The loader decodes into columns every FLUSH_MESSAGES messages: a small segment size
     (segments merged, names united) gives the same analysis as one segment."""
-    from mr_actuator_ros.analysis import bag_analysis
+    from mr_actuator_ros.analysis import bag_analysis, bag_loading
     for which in ('adaptive', 'pid'):
         whole = bag_analysis.analyze_bag(bags[which]).to_json()
-        monkeypatch.setattr(bag_analysis, 'FLUSH_MESSAGES', 37)
+        monkeypatch.setattr(bag_loading, 'FLUSH_MESSAGES', 37)
         pieces = bag_analysis.analyze_bag(bags[which]).to_json()
         monkeypatch.undo()
         assert pieces == whole

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from mr_actuator_ros import cdr
-from mr_actuator_ros.analysis.bag_analysis import _NamedAcc, _columns, _field_series, \
+from mr_actuator_ros.analysis.bag_loading import _NamedAcc, _columns, _field_series, \
     _float64_series
 
 serialization = pytest.importorskip('rclpy.serialization')

@@ -101,7 +101,7 @@ def test_bag_opens_in_independent_readers(run):
 
 
 def test_rmse_from_bag_by_hand_with_rosbags(run):
-    """The stated rule (bag_analysis) for a lockstep bag: header stamps (one simulated clock);
+    """The stated rule (analysis.bag_loading) for a lockstep bag: header stamps (one simulated clock);
     desired = the stamped setpoints interpolated at each /joint_states stamp (here they fall on
     the same stamps); window from the first setpoint + settle to the last setpoint."""
     out, s, _ = run

@@ -8,7 +8,7 @@ import numpy as np
 import yaml
 from rosutil import needs_install
 
-from mr_actuator_ros.analysis.bag_analysis import load_bag
+from mr_actuator_ros.analysis.bag_loading import load_bag
 from mr_actuator_ros.control import load_controller_params
 from mr_actuator_ros.control.arm_loop import ArmTorqueLoop
 from mr_actuator_ros.scenarios import get_scenario

@@ -31,7 +31,7 @@ def longest_run_s(at: np.ndarray, t_ns: np.ndarray) -> float:
 
 
 def run_flags(data, limits_a, window=None) -> dict:
-    """Flags of a bag (analysis.bag_analysis.BagData); ``limits_a`` the clutches' current
+    """Flags of a bag (analysis.bag_loading.BagData); ``limits_a`` the clutches' current
     limits (A, CLUTCHES order); ``window(t_ns) -> bool mask`` restricts the at-limit check to
     the metric window (default: the whole bag)."""
     at_limit = {}

@@ -10,7 +10,7 @@ the scenario, like Figs. 7-8) and ``DIR/<scenario>_<controller>_parameters.png``
 Scenario and controller come from metadata.yaml ``custom_data`` (keys ``scenario``,
 ``controller``); else ``--scenario`` / the /diagnostics ``mode``. The settle window is the
 scenario's ``settle_s`` (config/scenarios.yaml) unless ``--settle-s`` is given; the alignment rule
-is in :mod:`mr_actuator_ros.analysis.bag_analysis`.
+is in :mod:`mr_actuator_ros.analysis.alignment`.
 """
 from __future__ import annotations
 
@@ -19,15 +19,22 @@ import json
 import sys
 from pathlib import Path
 
-from mr_actuator_ros.analysis.bag_analysis import (LOG_LAG_WARN_MS, AnalysisError, BagError,
-                                                   adapted_parameters, analyze_bag, bag_label,
-                                                   comparison_rows, format_comparison)
+from mr_actuator_ros.analysis.bag_analysis import adapted_parameters, analyze_bag
+from mr_actuator_ros.analysis.bag_loading import LOG_LAG_WARN_MS, AnalysisError
+from mr_actuator_ros.analysis.paper_comparison import comparison_rows, format_comparison
+from mr_actuator_ros.bag.reader import BagError
 from mr_actuator_ros.config import ConfigError
 from mr_actuator_ros.model import CLUTCHES
 
 
 def _fmt(x, p=4):
     return f'{x:.{p}f}' if x is not None else '-'
+
+
+def bag_label(path: str) -> str:
+    """A bag's file stem (a single-file bag) or directory name."""
+    p = Path(path)
+    return p.stem if p.is_file() else p.name
 
 
 def run_labels(analyses: list) -> list[str]:

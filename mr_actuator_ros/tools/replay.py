@@ -43,8 +43,9 @@ import sys
 
 import numpy as np
 
-from mr_actuator_ros.analysis.bag_analysis import (AnalysisError, BagError, load_bag,
-                                                   window_mask, zoh)
+from mr_actuator_ros.analysis.alignment import window_mask, zoh
+from mr_actuator_ros.analysis.bag_loading import AnalysisError, load_bag
+from mr_actuator_ros.bag.reader import BagError
 from mr_actuator_ros.config import ConfigError
 from mr_actuator_ros.model import CLUTCHES, JOINTS, clutch_slip, load_plant_params
 
@@ -290,7 +291,7 @@ def main(argv: list[str] | None = None) -> int:
         data = load_bag(args.bag)
         cl = params.arm.clutches
         if args.calibration:
-            from ..analysis.bag_analysis import Scalar
+            from ..analysis.bag_loading import Scalar
             from ..control.calibration import load_calibration
             cals = load_calibration(args.calibration, 'arm').for_clutches([c.name for c in cl])
             curves = [k.curve() for k in cals]

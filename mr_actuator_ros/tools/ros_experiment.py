@@ -290,7 +290,7 @@ def lockstep_figures(data) -> dict:
 
 def current_figures(result, scenario) -> dict:
     """max |current command| and the fraction of commands at a limit, over the RMSE window."""
-    from mr_actuator_ros.analysis.bag_analysis import window_mask
+    from mr_actuator_ros.analysis.alignment import window_mask
     from mr_actuator_ros.control import load_controller_params
     from mr_actuator_ros.model import load_plant_params
     data = result.data

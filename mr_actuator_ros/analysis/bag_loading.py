@@ -1,0 +1,582 @@
+"""Loading a recorded experiment: a rosbag2 bag as numpy columns (:class:`BagData`).
+
+Pure (no rclpy). Reads any bag :class:`mr_actuator_ros.bag.reader.BagReader` opens (ours,
+rosbag2's, ``rosbags``'), MCAP or sqlite3. Topics (README "Topics"):
+
+  /joint_states                         joint1, joint2 effort = load cell (N*m); velocities rad/s
+  /mr_arm/ground_truth/effort           true joint torques and clutch torques T_c (N*m)
+  /mr_arm/<joint>/torque_setpoint       Float64 desired joint torque (N*m), unstamped
+  /mr_arm/clutch/<c>/field              MagneticField, z = B (T)
+  /mr_arm/clutch/<c>/current_command    Float64 (A)
+  /mr_arm/clutch/<c>/controller_state   JointState as a named array (torque_estimate, v_hat,
+                                        alpha_i ... in ``position``)
+  /diagnostics                          torque_controller loops report key ``mode``
+
+Time base (the alignment rule is in :mod:`.alignment`):
+
+- **simulated time** (a lockstep run: the bag has ``/mr_arm/<joint>/torque_setpoint_stamped``):
+  every stamped message is placed at its header stamp, and the desired torque is the stamped
+  setpoint stream. All those stamps come from one simulated clock, exact to the step, so the
+  bag's samples pair up exactly as the offline runner's (the Float64 topics keep their log
+  times). Otherwise:
+- every time is the bag's **log time** (receive time, int ns). The setpoints are unstamped, and the
+  header stamps of the other topics come from other clocks; log time is the one clock all share.
+  The package's recorder logs each message at its DDS reception time (message info
+  ``received_timestamp``), so log times of different topics are comparable to ~0.1 ms even when
+  the recorder takes messages in batches.
+- ``t0`` = log time of the first torque setpoint (either joint): the start of the reference.
+
+Experiment identity: ``metadata.yaml`` ``rosbag2_bagfile_information.custom_data`` keys
+``scenario`` and ``controller``; else the ``mode`` the torque_controller loops report in
+/diagnostics; else the caller's options.
+"""
+from __future__ import annotations
+
+import os
+import struct
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import cdr
+from ..bag.reader import BagMessage, BagReader
+from ..model import CLUTCHES, JOINTS
+
+JOINT_STATES = '/joint_states'
+TRUTH = '/mr_arm/ground_truth/effort'
+DIAGNOSTICS = '/diagnostics'
+DIAG_ERROR = 2                       # diagnostic_msgs/DiagnosticStatus.ERROR
+STATE_NAMES_FIXED = ('torque_desired', 'torque_estimate', 'error', 'current_command', 'v_hat')
+
+
+# The recorder's log time may trail the publisher's stamp by this much (p99, ms) before a bag's
+# figures are flagged: at 1 kHz a 5 ms misalignment of a 6 N*m, 5 Hz sine is ~0.9 N*m of error.
+LOG_LAG_WARN_MS = 5.0
+
+
+def setpoint_topic(joint: str) -> str:
+    return f'/mr_arm/{joint}/torque_setpoint'
+
+
+def stamped_setpoint_topic(joint: str) -> str:
+    return f'/mr_arm/{joint}/torque_setpoint_stamped'
+
+
+def field_topic(clutch: str) -> str:
+    return f'/mr_arm/clutch/{clutch}/field'
+
+
+def current_topic(clutch: str) -> str:
+    return f'/mr_arm/clutch/{clutch}/current_command'
+
+
+def state_topic(clutch: str) -> str:
+    return f'/mr_arm/clutch/{clutch}/controller_state'
+
+
+def truth_name(clutch: str) -> str:
+    """Name of a clutch's torque in /mr_arm/ground_truth/effort."""
+    return f'{clutch}_clutch'
+
+
+class AnalysisError(ValueError):
+    """The bag lacks what an analysis needs; the message says what."""
+
+
+@dataclass
+class Scalar:
+    """A scalar stream: log times (int64 ns), values (float64) and, for stamped messages
+    (MagneticField), the header stamps (int64 ns; None for Float64)."""
+    t_ns: np.ndarray
+    value: np.ndarray
+    stamp_ns: np.ndarray | None = None
+
+
+@dataclass
+class Named:
+    """A named-array stream (JointState): log times (N,) and per-field (N, len(names)) arrays
+    (NaN where a message lacks a name or a field)."""
+    t_ns: np.ndarray
+    names: tuple
+    position: np.ndarray
+    velocity: np.ndarray
+    effort: np.ndarray
+    stamp_ns: np.ndarray | None = None   # header stamps, int64 ns
+
+    def col(self, name: str, kind: str = 'effort') -> np.ndarray:
+        if name not in self.names:
+            raise AnalysisError(f'no {name!r} in {self.names}')
+        return getattr(self, kind)[:, self.names.index(name)]
+
+
+@dataclass
+class BagData:
+    """A recorded experiment as numpy arrays (times are log times, int64 ns since the epoch)."""
+    path: str
+    custom_data: dict
+    first_ns: int
+    last_ns: int
+    joint_states: Named | None = None
+    truth: Named | None = None
+    setpoints: dict = field(default_factory=dict)   # joint -> Scalar (N*m)
+    fields: dict = field(default_factory=dict)      # clutch -> Scalar (T)
+    currents: dict = field(default_factory=dict)    # clutch -> Scalar (A)
+    states: dict = field(default_factory=dict)      # clutch -> Named (values in .position)
+    modes: list = field(default_factory=list)       # 'mode' values seen in /diagnostics
+    topic_counts: dict = field(default_factory=dict)
+    log_lag_ms: np.ndarray | None = None            # log time - publish time per message, ms (float32)
+    time_base: str = 'log'                          # 'log' | 'stamp' (simulated time, module doc)
+    sim_diagnostics: dict | None = None             # arm_sim's last 'arm_sim: plant' key/values
+    controller_diagnostics: dict = field(default_factory=dict)  # loop name -> last key/values
+    diagnostics_errors: dict = field(default_factory=dict)      # status name -> ERROR reports
+
+    def recording_timing(self) -> dict:
+        """How late the recorder logged the messages (log time - the publisher's source
+        timestamp), ms. The analysis aligns on log times, so a recorder that lagged behind
+        (descheduled, overloaded) shifts signals against each other: a p99 above
+        LOG_LAG_WARN_MS makes the figures of that bag suspect. None where the writer stored no
+        publish times (publish time 0 or equal to the log time, as some writers do)."""
+        lag = self.log_lag_ms
+        if lag is None or not lag.size:
+            return {'log_lag_p50_ms': None, 'log_lag_p99_ms': None, 'log_lag_max_ms': None,
+                    'recorder_lag_ok': None}
+        p99 = float(np.percentile(lag, 99))
+        return {'log_lag_p50_ms': float(np.median(lag)), 'log_lag_p99_ms': p99,
+                'log_lag_max_ms': float(lag.max()), 'recorder_lag_ok': p99 <= LOG_LAG_WARN_MS}
+
+    @property
+    def duration_s(self) -> float:
+        """Log-time span of all messages in the bag, s."""
+        return (self.last_ns - self.first_ns) * 1e-9
+
+    @property
+    def t0_ns(self) -> int:
+        """Start of the reference: log time of the first torque setpoint (either joint)."""
+        firsts = [int(s.t_ns[0]) for s in self.setpoints.values() if s.t_ns.size]
+        if not firsts:
+            raise AnalysisError(f'{self.path}: no torque setpoint recorded '
+                                f'({", ".join(setpoint_topic(j) for j in JOINTS)})')
+        return min(firsts)
+
+    @property
+    def controller(self) -> str | None:
+        """custom_data 'controller', else the single /diagnostics 'mode' ('mixed' if several)."""
+        if self.custom_data.get('controller'):
+            return str(self.custom_data['controller'])
+        modes = sorted(set(self.modes))
+        if len(modes) == 1:
+            return modes[0]
+        return 'mixed:' + '+'.join(modes) if modes else None
+
+    @property
+    def scenario(self) -> str | None:
+        return str(self.custom_data['scenario']) if self.custom_data.get('scenario') else None
+
+
+# ------------------------------------------------------------------------------------- loading
+def _columns(raws: list, layout):
+    """Decode messages of one fixed layout at once: (stamps int64 ns (N,), {field: (N, n)
+    float64}) where every message has the first one's length and the same bytes outside its
+    stamp and double fields (names, frame, lengths, padding); None otherwise (the caller then
+    parses message by message)."""
+    first = raws[0]
+    if len(first) < 12 or not first[1] & 1:             # little-endian CDR only
+        return None
+    try:
+        fields, size, _ = layout(first)
+    except (struct.error, IndexError):
+        return None
+    n_msg, width = len(raws), len(first)
+    if size != width or any(len(r) != width for r in raws):
+        return None
+    buf = np.frombuffer(b''.join(raws), dtype=np.uint8).reshape(n_msg, width)
+    fixed = np.ones(width, dtype=bool)
+    fixed[4:12] = False
+    for off, n in fields.values():
+        fixed[off:off + 8 * n] = False
+    if not (buf[:, fixed] == buf[0, fixed]).all():
+        return None
+    stamps = buf[:, 4:8].copy().view('<i4')[:, 0].astype(np.int64) * 1_000_000_000 + \
+        buf[:, 8:12].copy().view('<u4')[:, 0]
+    cols = {name: buf[:, off:off + 8 * n].copy().view('<f8').reshape(n_msg, n)
+            for name, (off, n) in fields.items()}
+    return stamps, cols
+
+
+def _sorted_by(t: np.ndarray, *arrays):
+    """(t, arrays) in time order (stable); no copy when already in order (a bag read in file
+    order nearly always is)."""
+    if t.size < 2 or bool(np.all(t[1:] >= t[:-1])):
+        return (t, *arrays)
+    order = np.argsort(t, kind='stable')
+    return (t[order], *(None if a is None else a[order] for a in arrays))
+
+
+def _merge_named(parts: list) -> 'Named':
+    """One Named from segments (names united in order of appearance, NaN where a segment lacks
+    a name), sorted by time; each segment is released once copied (the peak stays near the
+    result's size)."""
+    if len(parts) == 1:                              # nothing to merge: sort in place
+        p = parts.pop()
+        t, st, pos, vel, eff = _sorted_by(p.t_ns, p.stamp_ns, p.position, p.velocity, p.effort)
+        return Named(t, tuple(p.names), pos, vel, eff, stamp_ns=st)
+    names = []
+    for p in parts:
+        names += [n for n in p.names if n not in names]
+    total = sum(p.t_ns.size for p in parts)
+    # np.empty: pages are touched only as each segment is copied in and released
+    arrs = [np.empty((total, len(names))) for _ in range(3)]
+    t = np.empty(total, dtype=np.int64)
+    st = np.empty(total, dtype=np.int64)
+    row = 0
+    while parts:
+        p = parts.pop(0)
+        n = p.t_ns.size
+        cols = [names.index(x) for x in p.names]
+        same = cols == list(range(len(names)))
+        for a, src in zip(arrs, (p.position, p.velocity, p.effort)):
+            if same:
+                a[row:row + n] = src
+            else:
+                a[row:row + n] = np.nan
+                a[row:row + n, cols] = src
+        t[row:row + n], st[row:row + n] = p.t_ns, p.stamp_ns
+        row += n
+        del p
+    t, st, *arrs = _sorted_by(t, st, *arrs)
+    return Named(t, tuple(names), *arrs, stamp_ns=st)
+
+
+class _Rows:
+    """Decoded column segments of one topic, copied into arrays allocated once for the topic's
+    message count (from the bag's summary): the segments are not all held and then merged,
+    which took twice the result's memory. A segment that does not fit (another layout, more
+    rows than counted) is kept aside in ``overflow`` for the caller's merge."""
+
+    def __init__(self, expected: int):
+        self.expected = int(expected)
+        self.arrays: list | None = None
+        self.key = None
+        self.row = 0
+        self.overflow: list = []
+
+    def add(self, key, arrays: tuple, segment) -> None:
+        n = arrays[0].shape[0]
+        if self.arrays is None and not self.overflow and n <= self.expected:
+            # np.empty: pages are touched only as rows are copied in
+            self.arrays = [np.empty((self.expected,) + a.shape[1:], a.dtype) for a in arrays]
+            self.key = key
+        fits = (self.arrays is not None and key == self.key and self.row + n <= self.expected
+                and all(a.shape[1:] == d.shape[1:] for a, d in zip(arrays, self.arrays)))
+        if not fits:
+            self.overflow.append(segment)
+            return
+        for dst, src in zip(self.arrays, arrays):
+            dst[self.row:self.row + n] = src
+        self.row += n
+
+    def filled(self) -> list | None:
+        return None if self.arrays is None else [a[:self.row] for a in self.arrays]
+
+
+class _NamedAcc:
+    def __init__(self, expected: int = 0):
+        self.t, self.rows, self.names, self.stamps = [], [], [], []
+        self.index = {}
+        self.raw_t, self.raw = [], []      # messages kept as bytes for the columnar decode
+        self.segments = _Rows(expected)    # decoded column segments
+
+    def add_raw(self, t_ns, data):
+        self.raw_t.append(t_ns)
+        self.raw.append(data)
+
+    def flush(self, decode):
+        """Decode what is kept as bytes into a column segment (memory bounded by the signals,
+        not by the messages read)."""
+        nm = self.decode_raw(decode)
+        if nm is not None:
+            self.segments.add(nm.names, (nm.t_ns, nm.stamp_ns, nm.position, nm.velocity,
+                                         nm.effort), nm)
+
+    def result(self, decode) -> 'Named | None':
+        self.flush(decode)
+        seg, self.segments = self.segments, _Rows(0)
+        parts = seg.overflow
+        filled = seg.filled()
+        if filled is not None:
+            t, st, pos, vel, eff = filled
+            parts.insert(0, Named(t, tuple(seg.key), pos, vel, eff, stamp_ns=st))
+        if self.t:
+            parts.append(self.build())
+        return _merge_named(parts) if parts else None
+
+    def decode_raw(self, decode):
+        """The kept messages as columns when they share one layout, else one by one
+        (``decode``: the bag's decoder, for what the CDR readers cannot parse)."""
+        if not self.raw:
+            return None
+        cols = _columns(self.raw, cdr.joint_state_layout)
+        if cols is not None and not self.t:
+            names = cdr.joint_state(self.raw[0])[1]
+            stamps, c = cols
+            k = len(names)
+            arrs = []
+            for field in ('position', 'velocity', 'effort'):
+                a = np.full((len(self.raw), k), np.nan)
+                m = min(k, c[field].shape[1])
+                a[:, :m] = c[field][:, :m]
+                arrs.append(a)
+            t = np.asarray(self.raw_t, dtype=np.int64)
+            order = np.argsort(t, kind='stable')
+            self.raw, self.raw_t = [], []
+            return Named(t[order], tuple(names), *(a[order] for a in arrs),
+                         stamp_ns=stamps[order])
+        for t, data in zip(self.raw_t, self.raw):
+            try:
+                _, names, pos, vel, eff = cdr.joint_state(data)
+                stamp = _stamp_ns(data)
+            except (struct.error, UnicodeDecodeError, IndexError):
+                msg = decode(data)
+                names, pos, vel, eff = (list(msg.name), list(msg.position),
+                                        list(msg.velocity), list(msg.effort))
+                stamp = _msg_stamp_ns(msg)
+            self.add(t, stamp, names, pos, vel, eff)
+        self.raw, self.raw_t = [], []
+        return None
+
+    def add(self, t_ns, stamp_ns, names, pos, vel, eff):
+        for n in names:
+            if n not in self.index:
+                self.index[n] = len(self.names)
+                self.names.append(n)
+        self.t.append(t_ns)
+        self.stamps.append(stamp_ns)
+        self.rows.append(([self.index[n] for n in names], pos, vel, eff))
+
+    def build(self) -> Named:
+        k = len(self.names)
+        arrs = [np.full((len(self.t), k), np.nan) for _ in range(3)]
+        for r, (idx, *vals) in enumerate(self.rows):
+            for a, v in zip(arrs, vals):
+                m = min(len(idx), len(v))
+                if m:
+                    a[r, idx[:m]] = v[:m]
+        order = np.argsort(np.asarray(self.t, dtype=np.int64), kind='stable')
+        return Named(np.asarray(self.t, dtype=np.int64)[order], tuple(self.names),
+                     *(a[order] for a in arrs),
+                     stamp_ns=np.asarray(self.stamps, dtype=np.int64)[order])
+
+
+FLUSH_MESSAGES = 100_000      # messages read between two decodes into columns
+
+
+def _scalar_result(rows: _Rows) -> Scalar | None:
+    """The Scalar of a topic's segments (see :class:`_Rows`), sorted by time."""
+    parts = rows.overflow
+    filled = rows.filled()
+    if filled is not None:
+        t, v, *st = filled
+        parts.insert(0, Scalar(t, v, st[0] if st else None))
+    if not parts:
+        return None
+    if len(parts) == 1:
+        p = parts.pop()
+        t, v, st = _sorted_by(p.t_ns, p.value, p.stamp_ns)
+        return Scalar(t, v, st)
+    return _concat_scalars(parts)
+
+
+def _concat_scalars(parts: list) -> Scalar:
+    t = np.concatenate([p.t_ns for p in parts])
+    v = np.concatenate([p.value for p in parts])
+    st = np.concatenate([p.stamp_ns for p in parts]) \
+        if all(p.stamp_ns is not None for p in parts) else None
+    parts.clear()
+    t, v, st = _sorted_by(t, v, st)
+    return Scalar(t, v, st)
+
+
+def _float64_series(t_ns: list, raws: list, decode) -> Scalar:
+    """Float64 messages (log times, CDR bytes) as a Scalar: columnar where all are plain 12-byte
+    little-endian CDR, else one by one (``decode``: the bag's decoder for the rest)."""
+    t = np.asarray(t_ns, dtype=np.int64)
+    if all(len(r) == 12 and r[1] & 1 for r in raws):
+        v = np.frombuffer(b''.join(raws), dtype=np.uint8).reshape(-1, 12)[:, 4:].copy() \
+            .view('<f8')[:, 0]
+    else:
+        v = np.empty(len(raws))
+        for i, r in enumerate(raws):
+            try:
+                v[i] = cdr.float64(r)
+            except struct.error:
+                v[i] = float(decode(r).data)
+    t, v = _sorted_by(t, v)
+    return Scalar(t, v)
+
+
+def _field_series(t_ns: list, raws: list, decode) -> Scalar:
+    """MagneticField messages (log times, CDR bytes) as a Scalar of z with stamps."""
+    t = np.asarray(t_ns, dtype=np.int64)
+    cols = _columns(raws, cdr.magnetic_field_layout)
+    if cols is not None:
+        stamps, c = cols
+        z = c['z'][:, 0]
+    else:
+        z, stamps = np.empty(len(raws)), np.empty(len(raws), dtype=np.int64)
+        for i, r in enumerate(raws):
+            try:
+                z[i], stamps[i] = cdr.magnetic_field(r)[3], _stamp_ns(r)
+            except struct.error:
+                msg = decode(r)
+                z[i], stamps[i] = float(msg.magnetic_field.z), _msg_stamp_ns(msg)
+    t, z, stamps = _sorted_by(t, z, stamps)
+    return Scalar(t, z, stamps)
+
+
+def _stamp_ns(buf: bytes) -> int:
+    """Header stamp (ns) of a CDR message that starts with std_msgs/Header."""
+    sec, nsec = struct.unpack_from(('<' if buf[1] & 1 else '>') + 'iI', buf, 4)
+    return sec * 1_000_000_000 + nsec
+
+
+def _msg_stamp_ns(msg) -> int:
+    return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+
+
+def load_bag(path: str | os.PathLike) -> BagData:
+    """Read the package's topics of a bag into :class:`BagData` (one pass over the messages).
+
+    JointState, MagneticField and Float64 are read from their CDR bytes with
+    :mod:`mr_actuator_ros.cdr` (checked against rclpy's serializer); a message those helpers cannot
+    parse is decoded with the bag's own schema (``BagReader.decode``). /diagnostics is decoded.
+    """
+    reader = BagReader(path)
+    custom = dict((reader.metadata or {}).get('custom_data') or {})
+    setp = {setpoint_topic(j): j for j in JOINTS}
+    stamped = {stamped_setpoint_topic(j): j for j in JOINTS}
+    fld = {field_topic(c): c for c in CLUTCHES}
+    cur = {current_topic(c): c for c in CLUTCHES}
+    sta = {state_topic(c): c for c in CLUTCHES}
+    expected = {n: t.message_count for n, t in reader.topics.items()}
+    js, truth = _NamedAcc(expected.get(JOINT_STATES, 0)), _NamedAcc(expected.get(TRUTH, 0))
+    states = {c: _NamedAcc(expected.get(state_topic(c), 0)) for c in CLUTCHES}
+    stamped_acc = {j: _NamedAcc(expected.get(stamped_setpoint_topic(j), 0)) for j in JOINTS}
+    named = {JOINT_STATES: js, TRUTH: truth, **{state_topic(c): states[c] for c in CLUTCHES},
+             **{stamped_setpoint_topic(j): stamped_acc[j] for j in JOINTS}}
+    # scalar topics: topic -> [log times, CDR bytes, column segments, decode into a Scalar]
+    scalars = {**{field_topic(c): [[], [], _Rows(expected.get(field_topic(c), 0)), _field_series]
+                  for c in CLUTCHES},
+               **{setpoint_topic(j): [[], [], _Rows(expected.get(setpoint_topic(j), 0)),
+                                      _float64_series] for j in JOINTS},
+               **{current_topic(c): [[], [], _Rows(expected.get(current_topic(c), 0)),
+                                     _float64_series] for c in CLUTCHES}}
+    modes = []
+    ctl_diag, errors = {}, {}
+    sim_diag = None
+    sim_diag_t = None
+    lags, lag_parts = [], []        # log time - publish time, ns; then segments in ms
+    first, last, counts = None, None, {}
+    sample = {}                     # a message per topic: its type for the bag's decoder
+
+    def decoder(topic):
+        return lambda raw: reader.decode(BagMessage(*sample[topic][:4], raw))
+
+    def flush():
+        """Kept bytes -> column segments, every FLUSH_MESSAGES messages and at the end."""
+        if lags:                       # a Python int per message would cost ~36 B: float32 ms
+            lag_parts.append((np.asarray(lags, dtype=np.float64) * 1e-6).astype(np.float32))
+            lags.clear()
+        for topic, acc in named.items():
+            acc.flush(decoder(topic))
+        for topic, (ts, raws, seg, series) in scalars.items():
+            if raws:
+                sc = series(ts, raws, decoder(topic))
+                cols = (sc.t_ns, sc.value) if sc.stamp_ns is None else \
+                    (sc.t_ns, sc.value, sc.stamp_ns)
+                seg.add(len(cols), cols, sc)
+                ts.clear()
+                raws.clear()
+    n_read = 0
+    # file order (each series is sorted by time below): no heap merge of the chunks
+    for msg_tuple in reader.raw_messages():
+        topic, _, t, pub, data, _ = msg_tuple
+        n_read += 1
+        if n_read % FLUSH_MESSAGES == 0:
+            flush()
+        if pub and pub != t:
+            lags.append(t - pub)
+        if first is None:
+            first = last = t
+        elif t < first:
+            first = t
+        elif t > last:
+            last = t
+        if topic not in counts:
+            counts[topic] = 0
+            sample[topic] = msg_tuple
+        counts[topic] += 1
+        acc = named.get(topic)
+        if acc is not None:
+            acc.add_raw(t, data)
+            continue
+        sc = scalars.get(topic)
+        if sc is not None:
+            sc[0].append(t)
+            sc[1].append(data)
+        elif topic == DIAGNOSTICS:
+            msg = reader.decode(BagMessage(*msg_tuple))
+            for st in msg.status:
+                if str(st.name) == 'arm_sim: plant' and (sim_diag_t is None or t >= sim_diag_t):
+                    sim_diag, sim_diag_t = {kv.key: kv.value for kv in st.values}, t
+                level = st.level[0] if isinstance(st.level, (bytes, bytearray)) else int(st.level)
+                if level == DIAG_ERROR:
+                    errors[str(st.name)] = errors.get(str(st.name), 0) + 1
+                if not str(st.name).startswith('torque_controller'):
+                    continue
+                ctl_diag[str(st.name)] = {kv.key: kv.value for kv in st.values}
+                for kv in st.values:
+                    if kv.key == 'mode':
+                        modes.append(str(kv.value))
+    if first is None:
+        raise AnalysisError(f'{path}: the bag holds no messages')
+    flush()
+    data = BagData(str(path), custom, int(first), int(last), topic_counts=counts, modes=modes,
+                   sim_diagnostics=sim_diag, controller_diagnostics=ctl_diag,
+                   diagnostics_errors=errors,
+                   log_lag_ms=np.concatenate(lag_parts) if lag_parts else np.empty(0))
+    data.joint_states = js.result(decoder(JOINT_STATES))
+    data.truth = truth.result(decoder(TRUTH))
+    concat = {topic: r for topic, sc in scalars.items()
+              if (r := _scalar_result(sc[2])) is not None}
+    data.setpoints = {j: concat[setpoint_topic(j)] for j in JOINTS if setpoint_topic(j) in concat}
+    data.fields = {c: concat[field_topic(c)] for c in CLUTCHES if field_topic(c) in concat}
+    data.currents = {c: concat[current_topic(c)] for c in CLUTCHES if current_topic(c) in concat}
+    data.states = {c: n for c, a in states.items()
+                   if (n := a.result(decoder(state_topic(c)))) is not None}
+    stamped = {}
+    for j, acc in stamped_acc.items():
+        sp = acc.result(decoder(stamped_setpoint_topic(j)))
+        if sp is not None and j in sp.names:
+            v = sp.col(j, 'effort')
+            ok = np.isfinite(v)
+            t, v = _sorted_by(sp.stamp_ns[ok], v[ok])
+            stamped[j] = Scalar(t, v)
+    if stamped:
+        _to_stamp_time(data, stamped)
+    return data
+
+
+def _to_stamp_time(data: BagData, stamped: dict) -> None:
+    """Simulated time (module doc): stamped messages at their header stamps, the stamped
+    setpoints as the desired torque."""
+    data.time_base = 'stamp'
+    data.setpoints = stamped
+    for nm in [data.joint_states, data.truth, *data.states.values()]:
+        if nm is None:
+            continue
+        nm.stamp_ns, nm.position, nm.velocity, nm.effort = _sorted_by(
+            nm.stamp_ns, nm.position, nm.velocity, nm.effort)
+        nm.t_ns = nm.stamp_ns
+    for sc in data.fields.values():
+        sc.stamp_ns, sc.value = _sorted_by(sc.stamp_ns, sc.value)
+        sc.t_ns = sc.stamp_ns
