@@ -104,7 +104,11 @@ def main(argv: list[str] | None = None) -> int:
             print(f'mr_arm analyze: {b}: {exc}', file=sys.stderr)
             return 2
     results = [a.to_json() for a in analyses]
-    rows = comparison_rows(results)
+    try:
+        rows = comparison_rows(results)
+    except ConfigError as exc:                  # a malformed scenarios.yaml: say which key
+        print(f'mr_arm analyze: {exc}', file=sys.stderr)
+        return 2
     out.mkdir(parents=True, exist_ok=True)
     (out / 'analysis.json').write_text(json.dumps({'bags': results, 'comparison': rows},
                                                   indent=2, allow_nan=False) + '\n')
