@@ -41,7 +41,7 @@ arm:                                 # the three clutches of the 2-DOF arm (join
     feedforward: true                # - ; eq. 12 with e_T = 0 at the desired field, with the priors above (same knowledge as the adaptive controller)
   prefilter:
     max_smooth_accel_nm_s2: 2.0e+4   # N*m/s^2 ; streams with |d2T/dt2| below this pass through unchanged (6 N*m at 5 Hz: 5.9e3)
-    min_step_nm: 1.0                 # N*m ; residuals below this are never steps (chosen here: over ROS a 1 kHz stream arrives in bursts when the controller's executor is busy, leaving residuals of a few tenths of a N*m even after control/setpoint_stream.py; taken for steps, they restart the quintic with offsets that add up (a 5 Hz, 6 N*m run drifted by 1-10 N*m at 0.05 and at 0.3); a step below 1 N*m passes unsmoothed: a derivative pulse of <= 1.5 N*m/ms for one sample)
+    min_step_nm: 1.0                 # N*m ; residuals below this are never steps (chosen here: over ROS a 1 kHz stream arrives in bursts, leaving residuals of a few tenths of a N*m that, taken for steps, restart the quintic with offsets that add up, docs/measurements.md; a step below 1 N*m passes unsmoothed: a derivative pulse of <= 1.5 N*m/ms for one sample)
     step_transition_s: 0.03          # s ; a step becomes a quintic transition this long (chosen here: ~4 / a)
   allocator:
     joint1_floor_nm: 1.0             # N*m ; minimum torque of each joint-1 clutch (chosen here: above the ~0.75 N*m remanent torque of plant.yaml's JA loop)
@@ -55,9 +55,9 @@ arm:                                 # the three clutches of the 2-DOF arm (join
 
 bench:                               # the 75 N*m clutch of the 1-DOF bench controlled at 1 kHz (scenario 1dof_multisine)
   adaptive:
-    a_per_s: 1000.0                  # 1/s ; eq. 12 (chosen here by a scan on 1dof_multisine at 1 kHz, calibrated: a*dt = 1.0; a = 250/500/1000/1500 with kappa 30 gave 0.139/0.095/0.085/0.086 N*m, docs/measurements.md)
+    a_per_s: 1000.0                  # 1/s ; eq. 12 (chosen here by a scan on 1dof_multisine at 1 kHz, calibrated: a*dt = 1.0; docs/measurements.md "Calibration, the true curve's shape, the bench at 1 kHz")
     nu: 1.0e-9                       # A*s^2/(T*N^2*m^2) ; eq. 15 (chosen here: u_c ~ 2e4 N*m/s on the bench)
-    kappa: 30.0                      # (T/s^2)/((N*m)^2/T * T^i) ; eq. 16 (chosen here by the same scan: 10/20/30/40/50 gave 0.127/0.093/0.085/0.084/0.087 N*m at a = 1000; 100 diverges)
+    kappa: 30.0                      # (T/s^2)/((N*m)^2/T * T^i) ; eq. 16 (chosen here by the same scan)
     m: 1                             # - ; as arm
     v_hat0_a_s_t: 0.01568            # A*s/T ; prior 1/theta = 1.2*98*0.08/600 (see header)
     alpha0: [0.0, 146.2]             # T/s per T^i ; prior 0.0216/(mu0*117.6) (see header)
@@ -85,9 +85,9 @@ bench:                               # the 75 N*m clutch of the 1-DOF bench cont
     step_transition_s: 0.06          # s ; chosen here (~4 / a)
 bench_250hz:                         # the 75 N*m clutch of the 1-DOF bench controlled at 250 Hz (scenario 1dof_multisine_250hz)
   adaptive:
-    a_per_s: 250.0                   # 1/s ; eq. 12 (chosen here by a scan on 1dof_multisine: a*dt = 1.0 at 250 Hz; 60/150/250 gave 1.26/1.15/0.93 N*m)
+    a_per_s: 250.0                   # 1/s ; eq. 12 (chosen here by a scan on 1dof_multisine_250hz: a*dt = 1.0 at 250 Hz; docs/measurements.md "Moved from comments")
     nu: 1.0e-9                       # A*s^2/(T*N^2*m^2) ; eq. 15 (chosen here: u_c ~ 2e4 N*m/s on the bench)
-    kappa: 10.0                      # (T/s^2)/((N*m)^2/T * T^i) ; eq. 16 (chosen here by the same scan; 30 and above go unstable at 250 Hz)
+    kappa: 10.0                      # (T/s^2)/((N*m)^2/T * T^i) ; eq. 16 (chosen here by the same scan)
     m: 1                             # - ; as arm
     v_hat0_a_s_t: 0.01568            # A*s/T ; prior 1/theta = 1.2*98*0.08/600 (see header)
     alpha0: [0.0, 146.2]             # T/s per T^i ; prior 0.0216/(mu0*117.6) (see header)
