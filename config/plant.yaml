@@ -17,7 +17,7 @@ fluid:
   # (model.fluid.shape_through_points). On top of that, each clutch's fluid differs by its
   # batch / calibration error (clutches.<c>.fluid_error: scale and field axis).
   true_points:
-    h_a_m: [18000.0, 46000.0, 80000.0]   # A/m ; LORD MRF-132DG data sheet points, as quoted in ../shared/notes/mr-clutch-physics.md
+    h_a_m: [18000.0, 46000.0, 80000.0]   # A/m ; LORD MRF-132DG data sheet points (its yield stress vs H curve)
     tau_pa: [4600.0, 13800.0, 23500.0]   # Pa ; yield stress at those H (same source)
   # A fluid no calibration saw, to validate one (mr_arm calibrate reports its residual on it):
   # each clutch's true fluid scaled and its field axis stretched as below.

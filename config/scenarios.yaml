@@ -1,5 +1,5 @@
 # The paper's experiments (section V) as offline/ROS scenarios. Every value: unit and source.
-# Loaded and validated by mr_actuator_ros.experiments.scenarios.load_scenarios.
+# Loaded and validated by mr_actuator_ros.scenarios.load_scenarios.
 # plant: which simulated hardware (config/plant.yaml): arm = 2-DOF arm (joint 1 torque control,
 # 1 kHz), bench = the 75 N*m 1-DOF bench (250 Hz). rate_hz must equal 1/dt_s of that plant.
 # delay_samples: the loop's actuation delay. A command computed from the samples at t_k acts
@@ -60,7 +60,7 @@
     n_freq: 10                    # - ; paper
 
 1dof_multisine_250hz:
-  # The earlier reading: the loop itself at 250 Hz (a*dt = 1 caps the adaptive gain there).
+  # The loop itself at the paper's 250 Hz (a*dt = 1 caps the adaptive gain there).
   plant: bench                    # - ; paper section V-A
   rate_hz: 250.0                  # Hz ; control = data rate (paper's 250 Hz taken as the control rate)
   controller: bench_250hz         # - ; controller.yaml section (gains for 250 Hz)
