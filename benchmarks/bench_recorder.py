@@ -1,7 +1,7 @@
 """Benchmark: bag_recorder CPU share and losses at the experiment's full load.
 
-Load (synthetic for now, the contract's topic set at 1 kHz, from two processes like the real
-arm_sim and torque_controller): 3 x /mr_arm/clutch/<c>/field (MagneticField), /joint_states,
+Load (synthetic for now, the topic set of README "Topics" at 1 kHz, from two processes like the
+real arm_sim and torque_controller): 3 x /mr_arm/clutch/<c>/field (MagneticField), /joint_states,
 /mr_arm/ground_truth/effort (JointState), 3 x /mr_arm/clutch/<c>/current_command (Float64),
 3 x /mr_arm/clutch/<c>/controller_state (JointState) = 11 topics, 11 000 messages/s.
 

@@ -1,4 +1,4 @@
-"""bag_recorder as a ROS process: records the contract's 1 kHz topics from two publisher
+"""bag_recorder as a ROS process: records the 1 kHz topics of README "Topics" from two publisher
 processes (one started later: new topics are picked up), stops cleanly on SIGINT, and its bag
 holds exactly what it received and what was published; every message decodes in rosbags and
 mcap_ros2. An output path that exists is refused.
