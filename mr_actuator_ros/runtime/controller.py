@@ -1,0 +1,238 @@
+"""What torque_controller runs, without ROS: the arm's torque loops (control.ArmTorqueLoop) fed
+by the latest samples, on either timing.
+
+- realtime (wall clock): :meth:`ControllerRuntime.tick` once per timer callback takes the samples
+  due since the last one (timing.CatchUp), holds the loops of a stale field (timing.StaleHold) and
+  resamples the setpoints and load cells at the tick (control.SetpointStream);
+- lockstep (simulated time): one control sample once a step's samples are all in
+  (timing.SampleSetBarrier), :meth:`ControllerRuntime.lockstep_sample`.
+
+Times: ``now_s`` monotonic wall time, ``wall_s`` the system clock (the samples' stamps), s.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..control.arm_loop import ArmTorqueLoop
+from ..control.setpoint_stream import SetpointStream
+from ..loop_stats import LoopStats
+from ..model import CLUTCHES
+from ..timing import CatchUp, SampleSetBarrier, StaleHold
+
+OK, WARN, ERROR = 0, 1, 2              # diagnostic_msgs/DiagnosticStatus levels
+
+
+class ControllerRuntime:
+    """``loop``: the running ArmTorqueLoop (n=1); swap it with :attr:`loop`."""
+
+    def __init__(self, loop: ArmTorqueLoop, dt_s: float, *, lockstep: bool, max_catch_up_steps: int,
+                 field_timeout_s: float, setpoint_timeout_s: float, watchdog_s: float,
+                 start_s: float):
+        nc = len(CLUTCHES)
+        self.loop = loop
+        self.lockstep = lockstep
+        self.field_t = np.zeros((1, nc))        # T
+        self.field_stamp_s = [-math.inf] * nc   # the sample's header stamp (system clock), s
+        self.slip = np.zeros((1, nc))           # rad/s
+        self.load_cell = np.zeros((1, 2))       # N*m
+        self.setpoint = np.zeros((1, 2))        # the last control sample's joint setpoints, N*m
+        self.setpoint_now = np.zeros((1, 2))    # the stream sampled at this tick, N*m
+        self.hold = np.zeros((1, nc), dtype=bool)
+        self.catch_up = CatchUp(dt_s, max_steps=max_catch_up_steps, lead=1)  # sample 0 at tick 0
+        self.stale_hold = StaleHold(nc, field_timeout_s)
+        self.setpoint_timeout_s = setpoint_timeout_s
+        self.setpoint_rx_s = [-math.inf, -math.inf]
+        self.stream = SetpointStream(2)         # jitter-free resampling of setpoints at the ticks
+        # the load cells (PID feedback, supervisor input) resampled at the tick from their stamps:
+        # a tick seeing one sample twice then two new ones spikes the PID's derivative at 88 Hz
+        self.lc_stream = SetpointStream(2, step_nm=1e3, max_extrapolation_s=dt_s)
+        self.barrier = SampleSetBarrier(nc + 1, 2)   # sources: the fields, then /joint_states
+        self.held_nm = [0.0, 0.0]               # Float64 setpoints, applied from the next step
+        self.watchdog_s = watchdog_s
+        self.last_sample_s = None               # wall time of the newest sample (watchdog), s
+        self.watchdog_tripped = False
+        self.samples = 0                        # control samples taken (callbacks + catch-up)
+        self.caught_up = 0                      # samples taken late, in a later callback
+        self.ticks = 0
+        self.refused_setpoints = 0
+        self.stats = [LoopStats() for _ in CLUTCHES]
+        self._js_index = None
+        self._last_rate = (start_s, 0)
+
+    # ------------------------------------------------------------------ inputs
+    def field(self, k: int, z_t: float, stamp_s: float, stamp_ns: int, now_s: float) -> bool:
+        """A Hall sample of clutch k; False (and ignored) if not finite."""
+        if not math.isfinite(z_t):
+            return False
+        self.field_t[0, k] = z_t
+        self.stale_hold.receive(k, now_s)
+        self.field_stamp_s[k] = stamp_s
+        if self.lockstep:
+            self.barrier.sample(k, stamp_ns)
+        return True
+
+    def joint_state(self, names: list, vel, eff, stamp_s: float, stamp_ns: int, now_s: float) -> bool:
+        """A /joint_states sample: slips from the motor and joint velocities, the load cells from
+        the efforts. False if it lacks joint1/joint2/motor."""
+        if self._js_index is None or names != self._js_index[3]:
+            try:
+                self._js_index = (names.index('joint1'), names.index('joint2'),
+                                  names.index('motor'), names)
+            except ValueError:
+                self._js_index = None
+                return False
+        i1, i2, im, _ = self._js_index
+        wm, q1, q2 = vel[im], vel[i1], vel[i2]
+        self.slip[0, 0] = wm - q1               # the clutches' slip (model.clutch.clutch_slip)
+        self.slip[0, 1] = wm + q1
+        self.slip[0, 2] = wm - q2
+        has_effort = len(eff) > max(i1, i2)
+        if self.lockstep:
+            if has_effort:
+                self.load_cell[0, 0], self.load_cell[0, 1] = eff[i1], eff[i2]
+            self.last_sample_s = now_s
+            self.barrier.sample(len(CLUTCHES), stamp_ns)
+        elif has_effort:
+            self.lc_stream.receive(0, eff[i1], stamp_s)
+            self.lc_stream.receive(1, eff[i2], stamp_s)
+        return True
+
+    def setpoint_in(self, j: int, value_nm: float, now_s: float) -> bool:
+        """A Float64 setpoint of joint j; False (refused, counted) if not finite."""
+        if not math.isfinite(value_nm):
+            self.refused_setpoints += 1
+            return False
+        self.stream.receive(j, value_nm, now_s)
+        self.setpoint_rx_s[j] = now_s
+        self.held_nm[j] = value_nm
+        return True
+
+    def stamped_setpoint(self, j: int, stamp_ns: int, value_nm: float) -> bool:
+        """A stamped setpoint (lockstep: applies at the step stamped ``stamp_ns``)."""
+        if not math.isfinite(value_nm):
+            self.refused_setpoints += 1
+            return False
+        self.barrier.setpoint(j, stamp_ns, value_nm)
+        return True
+
+    # ------------------------------------------------------------------ lockstep
+    def lockstep_sample(self, now_s: float):
+        """(currents (1, 3) A, stamp ns) once the step's samples are all in, else None."""
+        s = self.barrier.due()
+        if s is None:
+            return None
+        self.watchdog_tripped = False
+        self.setpoint[0, :] = self.barrier.take(s, self.held_nm)
+        current = self.loop.step(self.setpoint, self.field_t, self.slip, self.load_cell)
+        self.samples += 1
+        self.ticks += 1
+        sat = self.loop.saturated
+        for k, st in enumerate(self.stats):
+            st.tick(now_s, 0.0, bool(sat[0, k]))
+        return current, s
+
+    def watchdog(self, now_s: float) -> bool:
+        """Lockstep: True while no sample came for ``watchdog_s`` (the simulation stopped):
+        command 0 A."""
+        if self.last_sample_s is None or now_s - self.last_sample_s <= self.watchdog_s:
+            return False
+        self.watchdog_tripped = True
+        return True
+
+    # ------------------------------------------------------------------ realtime
+    def tick(self, now_s: float, wall_s: float):
+        """One timer callback: the control samples due since the last one; returns (currents
+        (1, 3) A of the newest, clutches gone stale, clutches fresh again).
+
+        Every elapsed period is one sample of the discrete-time loops (their dt): a late callback
+        first takes the samples it missed (the setpoint spread from the last sample's to the
+        newest, the sensors held) up to ``max_catch_up_steps``, beyond that they are dropped and
+        counted. A late tick would otherwise double dT_d/dt and halve the adaptation's time base.
+        """
+        due = self.catch_up.due(now_s)
+        for j in (0, 1):
+            if self.setpoint_timeout_s > 0 and now_s - self.setpoint_rx_s[j] > self.setpoint_timeout_s:
+                self.stream.reset(j, 0.0)
+            self.setpoint_now[0, j] = self.stream.sample(j, now_s)
+        went, back = self.stale_hold.update(now_s)
+        self.hold[0, :] = self.stale_hold.stale
+        self.load_cell[0, 0] = self.lc_stream.sample(0, wall_s)
+        self.load_cell[0, 1] = self.lc_stream.sample(1, wall_s)
+        prev = self.setpoint.copy() if due > 1 else None
+        for i in range(1, due + 1):
+            if prev is None:
+                self.setpoint[:] = self.setpoint_now
+            else:
+                self.setpoint[:] = prev + (self.setpoint_now - prev) * (i / due)
+            current = self.loop.step(self.setpoint, self.field_t, self.slip, self.load_cell,
+                                     hold=self.hold)
+        self.samples = self.catch_up.done
+        self.caught_up += due - 1
+        self.ticks += 1
+        sat = self.loop.saturated
+        for k, st in enumerate(self.stats):
+            # the sample's age from its own stamp: a backlog in the executor shows here
+            st.tick(now_s, wall_s - self.field_stamp_s[k], bool(sat[0, k]))
+        return current, went, back
+
+    # ------------------------------------------------------------------ outputs
+    def state_rows(self, current, n_alpha: int) -> list[list[float]]:
+        """Per clutch: torque_desired, torque_estimate, error (N*m), current_command (A), v_hat
+        (A*s/T), alpha_0..alpha_m (``n_alpha`` of them; NaN in PID mode)."""
+        loop = self.loop
+        des, est = loop.clutch_des_nm[0].tolist(), loop.estimate_nm[0].tolist()
+        v_hat, alpha = loop.parameters
+        v_hat, cur = v_hat[0].tolist(), current[0].tolist()
+        rows = []
+        for k in range(len(CLUTCHES)):
+            a = alpha[0, k].tolist() if alpha.shape[-1] else [math.nan] * n_alpha
+            rows.append([des[k], est[k], des[k] - est[k], cur[k], v_hat[k]] + a)
+        return rows
+
+    def diagnostics(self, now_s: float) -> list[tuple[int, str, dict]]:
+        """Per clutch (level, message, values): health, timing and the running gains."""
+        last_t, last_n = self._last_rate
+        rate = (self.samples - last_n) / (now_s - last_t) if now_s > last_t else math.nan
+        self._last_rate = (now_s, self.samples)
+        sup = self.loop.supervisor
+        tripped = sup is not None and bool(sup.tripped[0])
+        band_peak = sup.take_band_peak_nm()[0] if sup is not None else None
+        stale = self.stale_hold.stale
+        out = []
+        for k in range(len(CLUTCHES)):
+            s = self.stats[k].summary()
+            if tripped:
+                level, text = ERROR, f'supervisor tripped: {sup.reason()}: 0 A until ~/rearm'
+            elif self.lockstep and self.watchdog_tripped:
+                level, text = ERROR, 'simulation stopped answering: commanding 0 A'
+            elif self.lockstep and self.last_sample_s is None:
+                level, text = OK, 'waiting for the simulation'
+            elif not self.lockstep and stale[k]:
+                level, text = ERROR, 'field data stale: its joint at 0 A'
+            elif not self.lockstep and k < 2 and stale[1 - k]:
+                level, text = ERROR, f'at 0 A: {CLUTCHES[1 - k]} of the same joint is stale'
+            elif s.get('saturated_fraction', 0.0) > 0.5:
+                level, text = WARN, 'current saturated'
+            else:
+                level, text = OK, 'OK'
+            values = {'mode': self.loop.mode, 'timing': 'lockstep' if self.lockstep else 'realtime'}
+            values.update({key.replace('age_', 'field_age_'): v for key, v in s.items()})
+            values['refused_setpoints'] = self.refused_setpoints
+            values.update(self.loop.gains)          # read back from the running loop
+            values['field_timeout_s'] = self.stale_hold.timeout_s
+            values['setpoint_timeout_s'] = self.setpoint_timeout_s
+            if sup is not None:
+                values['supervisor'] = 'on' if sup.enabled else 'off'
+                values['supervisor_tripped'] = tripped
+                values['supervisor_trips'] = sup.trips
+                # the tracking error's RMS in the oscillation band: peak since the last report
+                values['error_band_rms_peak_nm'] = float(band_peak[(0, 0, 1)[k]])
+            values['control_samples'] = self.samples
+            values['sample_rate_hz'] = rate
+            values['caught_up_samples'] = self.caught_up
+            values['overruns'] = self.catch_up.overruns
+            values['dropped_samples'] = self.catch_up.skipped
+            out.append((level, text, values))
+        return out

@@ -1,0 +1,79 @@
+"""torque_controller's runtime without ROS: realtime ticks (catch-up, stale-field hold, setpoint
+timeout) and lockstep samples (one per step, once every input of the step is in)."""
+import math
+
+import numpy as np
+
+from mr_actuator_ros.control import load_controller_params
+from mr_actuator_ros.control.arm_loop import ArmTorqueLoop
+from mr_actuator_ros.model import CLUTCHES, load_plant_params
+from mr_actuator_ros.runtime.controller import ERROR, ControllerRuntime
+
+DT = 1e-3
+NAMES = ['joint1', 'joint2', 'motor']
+
+
+def _runtime(lockstep: bool, **kw) -> ControllerRuntime:
+    arm = load_plant_params().arm
+    loop = ArmTorqueLoop('adaptive', arm, load_controller_params(plant='arm'), DT, n=1)
+    args = dict(lockstep=lockstep, max_catch_up_steps=5, field_timeout_s=0.1,
+                setpoint_timeout_s=0.0, watchdog_s=1.0, start_s=0.0)
+    args.update(kw)
+    return ControllerRuntime(loop, DT, **args)
+
+
+def _feed(rt, now, stamp_ns, z=0.05):
+    for k in range(len(CLUTCHES)):
+        assert rt.field(k, z, stamp_ns * 1e-9, stamp_ns, now)
+    assert rt.joint_state(NAMES, [0.0, 0.0, 20.0], [0.0, 0.0, math.nan], stamp_ns * 1e-9, stamp_ns, now)
+
+
+def test_realtime_catch_up_and_stale_hold():
+    rt = _runtime(False)
+    _feed(rt, 0.0, 0)
+    rt.setpoint_in(0, 3.0, 0.0)
+    cur, went, back = rt.tick(0.0, 0.0)
+    assert back == [0, 1, 2] and went == [] and rt.samples == 1
+    assert cur[0, 0] > 0.0                              # joint 1 pulls its positive clutch
+    rt.tick(0.0045, 0.0045)                             # a late callback takes the missed samples
+    assert rt.samples == 5 and rt.caught_up == 3
+    rt.tick(0.05, 0.05)                                 # beyond max_catch_up_steps: dropped, counted
+    assert rt.catch_up.overruns == 1 and rt.catch_up.skipped > 0
+    # joint1_neg's field stops: after field_timeout_s both joint-1 clutches are held at 0 A
+    for k in (0, 2):
+        rt.field(k, 0.05, 0.2, 200_000_000, 0.2)
+    cur, went, back = rt.tick(0.2, 0.2)
+    assert went == [1] and rt.hold[0].tolist() == [False, True, False]
+    assert cur[0, 0] == 0.0 and cur[0, 1] == 0.0
+    levels = [lvl for lvl, _, _ in rt.diagnostics(0.3)]
+    assert levels[:2] == [ERROR, ERROR] and levels[2] != ERROR   # the stale one and its partner
+
+
+def test_non_finite_inputs_are_refused():
+    rt = _runtime(False)
+    assert not rt.field(0, math.nan, 0.0, 0, 0.0)
+    assert not rt.setpoint_in(1, math.inf, 0.0)
+    assert not rt.joint_state(['a', 'b'], [0, 0], [0, 0], 0.0, 0, 0.0)
+    assert rt.refused_setpoints == 1
+
+
+def test_lockstep_one_sample_per_step_when_every_input_is_in():
+    rt = _runtime(True)
+    for k in range(len(CLUTCHES)):
+        rt.field(k, 0.05, 0.0, 0, 0.0)
+        assert rt.lockstep_sample(0.0) is None          # /joint_states of step 0 still missing
+    rt.joint_state(NAMES, [0.0, 0.0, 20.0], [0.1, 0.2, math.nan], 0.0, 0, 0.0)
+    rt.stamped_setpoint(0, 0, 2.0)
+    rt.stamped_setpoint(1, 0, 1.0)
+    cur, stamp = rt.lockstep_sample(0.0)
+    assert stamp == 0 and rt.setpoint[0].tolist() == [2.0, 1.0]
+    assert rt.load_cell[0].tolist() == [0.1, 0.2]
+    assert rt.lockstep_sample(0.0) is None              # answered once
+    _feed(rt, 0.001, 1_000_000)
+    assert rt.lockstep_sample(0.001) is None            # step 1's stamped setpoints missing
+    rt.stamped_setpoint(0, 1_000_000, 2.0)
+    rt.stamped_setpoint(1, 1_000_000, 1.0)
+    assert rt.lockstep_sample(0.001)[1] == 1_000_000 and rt.samples == 2
+    assert not rt.watchdog(0.5) and rt.watchdog(1.5)   # no sample for watchdog_s: 0 A
+    assert rt.diagnostics(1.5)[0][0] == ERROR
+    assert np.isfinite(np.array(rt.state_rows(cur, 3))[:, :5]).all()
