@@ -15,7 +15,7 @@ Subscribes:
 
 ``timing``: ``realtime`` steps on the wall clock (hardware-like; a clutch with no command for
 ``command_timeout_s`` gets 0 A). ``lockstep`` owns the simulated clock and waits for every
-clutch's answer to each step before integrating it (timing/lockstep.py); a joint whose answers do
+clutch's answer to each step before integrating it (runtime/simulator.py); a joint whose answers do
 not come within ``lockstep_timeout_s`` (wall clock) steps on with all its clutches at 0 A, with
 ERROR on /diagnostics until its commands return.
 """
@@ -25,8 +25,7 @@ import dataclasses
 import math
 import time
 
-import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -36,16 +35,14 @@ from sensor_msgs.msg import JointState, MagneticField
 from std_msgs.msg import Float64
 
 from mr_actuator_ros import cdr
-from mr_actuator_ros.model import CLUTCHES, ArmPlant, load_plant_params
+from mr_actuator_ros.model import CLUTCHES, load_plant_params
 from mr_actuator_ros.nodes.common import declare_parameters, run, status
-from mr_actuator_ros.timing import CatchUp, CommandLatch, StepBarrier, burst_stamps_ns, step_stamp_ns
+from mr_actuator_ros.runtime.simulator import SimRuntime
 
 SENSOR_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 # 1 s of samples at 1 kHz: a reliable reader that stalled gets them repaired (docs/measurements.md)
 PUB_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 TRUTH_NAMES = ['joint1', 'joint2'] + [f'{c}_clutch' for c in CLUTCHES]
-JOINT_OF_CLUTCH = [0, 0, 1]            # joint1_pos, joint1_neg -> joint 1; joint2 -> joint 2
-TIMINGS = ('realtime', 'lockstep')
 
 
 def _template(msg, offsets) -> cdr.Template:
@@ -60,27 +57,17 @@ class ArmSim(Node):
                                apply=self._apply_parameters)
         arm = dataclasses.replace(self._arm, motor_speed_rad_s=p['motor_speed_rad_s'])
         self.dt_s = 1.0 / float(p['rate_hz'])
-        self.dt_ns = round(self.dt_s * 1e9)
         if abs(self.dt_s - arm.dt_s) > 1e-12:
             arm = dataclasses.replace(arm, dt_s=self.dt_s)
-        # compile the plant's kernels on a throwaway copy: a cold first step takes seconds
-        warm = ArmPlant(arm, n=1, seed=int(p['seed']), mode=p['mode'])
-        for _ in range(3):
-            warm.step(np.full((1, len(CLUTCHES)), 1.0))
-            warm.measure(), warm.truth()
-        self.plant = ArmPlant(arm, n=1, seed=int(p['seed']), mode=p['mode'])
-        self.limits_a = np.array([c.current_limit_a for c in arm.clutches])
-        self.timeout_s = float(p['command_timeout_s'])
-        self.publish_truth = bool(p['publish_ground_truth'])
         self.lockstep = p['timing'] == 'lockstep'
-
-        n = len(CLUTCHES)
-        self.command_a = np.zeros((1, n))
-        self.last_command_s = [-math.inf] * n
-        self.refused = [0] * n
-        self.clipped = [0] * n
-        self.timeouts = [0] * n
-        self.timed_out = [True] * n
+        self.publish_truth = bool(p['publish_ground_truth'])
+        self.rt = SimRuntime(
+            arm, seed=int(p['seed']), mode=p['mode'], lockstep=self.lockstep,
+            command_timeout_s=float(p['command_timeout_s']),
+            max_catch_up_steps=int(p['max_catch_up_steps']),
+            lockstep_timeout_s=float(p['lockstep_timeout_s']),
+            real_time_factor=float(p['real_time_factor']), end_time_s=float(p['end_time_s']))
+        self.plant = self.rt.plant
 
         self.field_pubs = [self.create_publisher(MagneticField, f'mr_arm/clutch/{c}/field',
                                                  PUB_QOS) for c in CLUTCHES]
@@ -106,32 +93,21 @@ class ArmSim(Node):
                                 cdr.joint_state_layout)
         self.truth_tpl = _template(JointState(name=TRUTH_NAMES, effort=[0.0] * len(TRUTH_NAMES)),
                                    cdr.joint_state_layout)
-        self.t0_wall = time.monotonic()
-        self.last_stamp_ns = 0                 # the last sample's stamp, ns
+        self.rt.start_clock(time.monotonic())
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         if self.lockstep:
             # transient-local: a reader whose match completes after step k's /clock went out
-            # (a loaded machine) still gets the newest clocks; volatile, it got none until the
-            # next step, which never came while the controller waited for its setpoints
+            # (a loaded machine) still gets the newest clocks
             self.clock_pub = self.create_publisher(ClockMsg, '/clock', QoSProfile(
                 depth=10, reliability=ReliabilityPolicy.RELIABLE,
                 durability=DurabilityPolicy.TRANSIENT_LOCAL))
             self.clock_tpl = _template(ClockMsg(), cdr.header_only_layout)
-            self.barrier = StepBarrier(JOINT_OF_CLUTCH, float(p['lockstep_timeout_s']))
-            self.rtf = float(p['real_time_factor'])
-            self.end_step = round(float(p['end_time_s']) / self.dt_s) if p['end_time_s'] > 0 else None
             self.wait_subs = int(p['wait_for_subscribers'])
             self.wait_clock_subs = int(p['wait_for_clock_subscribers'])
-            self.k = -1                        # the step whose samples are out (-1: not started)
-            self.finished = False
             self.ready_since = None
-            self.passive = CatchUp(self.dt_s, max_steps=10)   # stepping while no joint answers
             self._start_timer = self.create_timer(0.02, self._lockstep_start, clock=wall)
             self.create_timer(0.01, self._lockstep_watchdog, clock=wall)
         else:
-            self.catch_up = CatchUp(self.dt_s, max_steps=int(p['max_catch_up_steps']),
-                                    t0_s=self.t0_wall)
-            self.latch = CommandLatch(n, self.dt_s, self.t0_wall)
             self.create_timer(self.dt_s, self._tick)
         self.create_timer(1.0, self._diagnostics, clock=wall)
         self.get_logger().info(f"arm_sim: mode={p['mode']} timing={p['timing']} "
@@ -147,7 +123,7 @@ class ArmSim(Node):
         """``ros2 param set`` of a run-time parameter (already checked): applied from the next
         step."""
         if 'command_timeout_s' in changes:
-            self.timeout_s = changes['command_timeout_s']
+            self.rt.timeout_s = changes['command_timeout_s']
         if 'motor_speed_rad_s' in changes:
             self.plant.set_motor_speed(changes['motor_speed_rad_s'])
         if 'publish_ground_truth' in changes:
@@ -155,30 +131,16 @@ class ArmSim(Node):
 
     # ------------------------------------------------------------------ commands
     def _command_cb(self, k: int):
-        limit = self.limits_a[k]
         clutch = CLUTCHES[k]
 
         def cb(raw: bytes):
             value = cdr.float64(raw)
-            if not math.isfinite(value):
-                self.refused[k] += 1
+            note, ready = self.rt.command(k, value, time.monotonic())
+            if note == 'refused':
                 self.get_logger().warn(f'{clutch}: refused non-finite current command {value}',
                                        throttle_duration_sec=1.0)
-                if not self.lockstep:
-                    return
-                value = 0.0          # lockstep: the step is answered, with the safe current
-            elif abs(value) > limit:
-                self.clipped[k] += 1
-                value = math.copysign(limit, value)
-            now = time.monotonic()
-            self.last_command_s[k] = now
-            self.timed_out[k] = False
-            if self.lockstep:
-                if self.k >= 0 and not self.finished:
-                    if self.barrier.receive(k, value) and self.barrier.ready():
-                        self._advance()
-            else:
-                self.latch.receive(k, value, now)
+            if ready:
+                self._advance()
         return cb
 
     # ------------------------------------------------------------------ lockstep
@@ -194,88 +156,49 @@ class ArmSim(Node):
         now = time.monotonic()
         if not ok:
             self.ready_since = None
-            return
-        if self.ready_since is None:
+        elif self.ready_since is None:
             self.ready_since = now
-            return
-        if now - self.ready_since < 0.3:
-            return
-        self._start_timer.cancel()
-        self.wall_start = now
-        self.get_logger().info('arm_sim: lockstep started (t = 0)')
-        self.k = 0
-        self._publish_step()
+        elif now - self.ready_since >= 0.3:
+            self._start_timer.cancel()
+            self.get_logger().info('arm_sim: lockstep started (t = 0)')
+            self._publish_step()
 
     def _publish_step(self):
-        stamp_ns = step_stamp_ns(self.k, self.dt_ns)
+        stamp_ns, rearmed = self.rt.begin_step(time.monotonic())
         self._publish(stamp_ns)
         self.clock_pub.publish(self.clock_tpl.fill(stamp_ns))
-        for j in self.barrier.begin(self.k, time.monotonic()):
+        for j in rearmed:
             self.get_logger().info(f'joint{j + 1}: commands are back, lockstep re-armed')
 
     def _advance(self):
-        """Apply the answers to step k over [t_k, t_k+1), integrate, publish step k+1."""
-        self.command_a[0, :] = self.barrier.commands()
-        self.plant.step(self.command_a)
-        self.k += 1
-        if self.end_step is not None and self.k >= self.end_step:
-            self.finished = True
-            self.get_logger().info(f'arm_sim: end_time_s reached at step {self.k}: '
+        """Apply the answers to step k, integrate, publish step k+1 (paced by real_time_factor)."""
+        if not self.rt.advance():
+            self.get_logger().info(f'arm_sim: end_time_s reached at step {self.rt.k}: '
                                    'simulation stopped')
             return
-        if self.rtf > 0:
-            ahead = self.wall_start + self.k * self.dt_s / self.rtf - time.monotonic()
-            if ahead > 0:
-                time.sleep(ahead)
+        pace = self.rt.pace_s(time.monotonic())
+        if pace > 0:
+            time.sleep(pace)
         self._publish_step()
 
     def _lockstep_watchdog(self):
-        if self.k < 0 or self.finished:
-            return
-        now = time.monotonic()
-        late = now - getattr(self, '_watchdog_s', now)
-        self._watchdog_s = now
-        if late > 0.5:
-            # this process itself did not run (stalled, descheduled): the commands that came
-            # meanwhile are still queued, so judge at the next check, after them
-            return
-        for j in self.barrier.check_timeout(now):
+        faulted, steps = self.rt.check_lockstep(time.monotonic())
+        for j in faulted:
             self.get_logger().error(f'joint{j + 1}: no current command for '
-                                    f'{self.barrier.timeout_s:g} s (lockstep_timeout_s): its '
+                                    f'{self.rt.barrier.timeout_s:g} s (lockstep_timeout_s): its '
                                     'clutches at 0 A, the simulation steps on')
-        if self.barrier.ready():
-            if all(self.barrier.faulted):
-                # nobody answers: step on at the wall clock's pace, a passive arm
-                for _ in range(self.passive.due(time.monotonic())):
-                    if self.finished:
-                        break
-                    self._advance()
-            else:
-                self._advance()
-        else:
-            self.passive.t0_s, self.passive.done = None, 0
+        for _ in range(steps):
+            if self.rt.finished:
+                break
+            self._advance()
 
     # ------------------------------------------------------------------ realtime
     def _tick(self):
         now = time.monotonic()
-        for k in range(len(CLUTCHES)):
-            if not self.timed_out[k] and now - self.last_command_s[k] > self.timeout_s:
-                self.timed_out[k] = True
-                self.timeouts[k] += 1
-                self.get_logger().warn(f'{CLUTCHES[k]}: no current command for '
-                                       f'{self.timeout_s:g} s, coil current set to 0 A')
-        self.latch.latch(now, self.command_a[0])
-        # joint-level fail-safe: a clutch without commands takes every clutch of its joint to
-        # 0 A (one antagonist alone would swing the joint by its partner's whole torque)
-        off = {JOINT_OF_CLUTCH[k] for k in range(len(CLUTCHES)) if self.timed_out[k]}
-        for k in range(len(CLUTCHES)):
-            if JOINT_OF_CLUTCH[k] in off:
-                self.command_a[0, k] = 0.0
-        # every due step is one sample, stamped with its own time: a late callback delivers a burst
-        due = self.catch_up.due(now)
-        for stamp_ns in burst_stamps_ns(time.time_ns(), due, self.dt_ns, self.last_stamp_ns):
-            self.plant.step(self.command_a)
-            self.last_stamp_ns = stamp_ns
+        for k in self.rt.check_timeouts(now):
+            self.get_logger().warn(f'{CLUTCHES[k]}: no current command for '
+                                   f'{self.rt.timeout_s:g} s, coil current set to 0 A')
+        for stamp_ns in self.rt.realtime_steps(now, time.time_ns()):
             self._publish(stamp_ns)
 
     # ------------------------------------------------------------------ publishing
@@ -298,49 +221,12 @@ class ArmSim(Node):
     def _diagnostics(self):
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
-        wall = max(time.monotonic() - self.t0_wall, 1e-9)
-        values = {'scheduling': getattr(self, 'scheduling', 'SCHED_OTHER'),
-                  # the run-time parameters as the running plant has them
-                  'motor_speed_rad_s': self.plant.motor_speed_rad_s,
-                  'command_timeout_s': self.timeout_s,
-                  'publish_ground_truth': self.publish_truth}
-        if self.lockstep:
-            b = self.barrier
-            steps = max(self.k, 0)
-            started = getattr(self, 'wall_start', None)
-            values.update({'timing': 'lockstep', 'steps': steps, 'sim_time_s': steps * self.dt_s,
-                           'real_time_factor': (steps * self.dt_s / max(time.monotonic() - started, 1e-9)
-                                                if started is not None else 0.0),
-                           'lockstep_faults': b.faults, 'lockstep_fault_steps': b.fault_steps,
-                           'commands_ignored': b.ignored, 'extra_commands': b.extra,
-                           'finished': self.finished})
-            if b.any_faulted:
-                level = DiagnosticStatus.ERROR
-                text = 'lockstep timeout: ' + ', '.join(
-                    f'joint{j + 1}' for j, f in enumerate(b.faulted) if f) + ' at 0 A'
-            elif self.k < 0:
-                level, text = DiagnosticStatus.OK, 'waiting for subscribers and the controller'
-            else:
-                level, text = DiagnosticStatus.OK, 'finished' if self.finished else 'OK'
-        else:
-            c = self.catch_up
-            # WARN while overruns happen: over the last report's window, not once and forever
-            recent = c.overruns - getattr(self, '_overruns_reported', 0)
-            self._overruns_reported = c.overruns
-            values.update({'timing': 'realtime', 'steps': c.done, 'real_time_factor': c.done * self.dt_s / wall,
-                           'overruns': c.overruns, 'overruns_last_window': recent})
-            level = DiagnosticStatus.WARN if recent else DiagnosticStatus.OK
-            text = f'{recent} overruns in the last second' if recent else 'OK'
+        (level, text, values), clutches = self.rt.diagnostics(time.monotonic())
+        values.update({'scheduling': getattr(self, 'scheduling', 'SCHED_OTHER'),
+                       'publish_ground_truth': self.publish_truth})
         arr.status.append(status('arm_sim: plant', 'arm_sim', level, text, values))
-        for k, c in enumerate(CLUTCHES):
-            timed_out = (self.barrier.faulted[JOINT_OF_CLUTCH[k]] if self.lockstep
-                         else self.timed_out[k])
-            lvl = DiagnosticStatus.WARN if (timed_out or self.refused[k]) else DiagnosticStatus.OK
-            msg = 'command timeout: coil at 0 A' if timed_out else 'OK'
-            arr.status.append(status(f'arm_sim: clutch {c}', c, lvl, msg,
-                                     {'command_a': float(self.command_a[0, k]),
-                                      'refused_non_finite': self.refused[k],
-                                      'clipped': self.clipped[k], 'timeouts': self.timeouts[k]}))
+        for k, (lvl, msg, vals) in enumerate(clutches):
+            arr.status.append(status(f'arm_sim: clutch {CLUTCHES[k]}', CLUTCHES[k], lvl, msg, vals))
         self.diag_pub.publish(arr)
 
 

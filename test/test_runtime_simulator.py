@@ -1,0 +1,57 @@
+"""arm_sim's runtime without ROS: commands refused/clipped, the realtime steps and their stamps,
+the joint-level command timeout, and the lockstep barrier (one step per set of answers, a joint
+that stops answering stepped on passive, end_time_s)."""
+import math
+
+from mr_actuator_ros.model import load_plant_params
+from mr_actuator_ros.runtime.simulator import ERROR, OK, SimRuntime
+
+
+def _runtime(lockstep: bool, **kw) -> SimRuntime:
+    args = dict(seed=0, mode='blocked', lockstep=lockstep, command_timeout_s=0.1,
+                max_catch_up_steps=5, lockstep_timeout_s=0.2, real_time_factor=0.0,
+                end_time_s=0.0)
+    args.update(kw)
+    rt = SimRuntime(load_plant_params().arm, **args)
+    rt.start_clock(0.0)
+    return rt
+
+
+def test_realtime_steps_stamps_and_command_timeout():
+    rt = _runtime(False)
+    assert rt.command(0, math.nan, 0.0) == ('refused', False) and rt.refused[0] == 1
+    assert rt.command(0, 1e3, 0.0)[0] == 'clipped' and rt.clipped[0] == 1
+    for k in range(3):
+        rt.command(k, 1.0, 0.0)
+    stamps = list(rt.realtime_steps(0.0035, 10_000_000_000))   # one late callback
+    assert len(stamps) == 3 and stamps[-1] == 10_000_000_000   # 3 periods elapsed: 3 steps
+    assert all(b - a == 1_000_000 for a, b in zip(stamps, stamps[1:]))
+    # joint1_neg's commands stop: after command_timeout_s both joint-1 clutches at 0 A
+    rt.command(0, 1.0, 0.2)
+    rt.command(2, 1.0, 0.2)
+    assert rt.check_timeouts(0.2) == [1] and rt.timeouts[1] == 1
+    list(rt.realtime_steps(0.2, 10_200_000_000))
+    assert rt.command_a[0].tolist() == [0.0, 0.0, 1.0]
+    plant, clutches = rt.diagnostics(0.3)
+    assert plant[2]['overruns'] >= 1 and [c[1] for c in clutches][1].startswith('command timeout')
+
+
+def test_lockstep_barrier_fault_and_end():
+    rt = _runtime(True, end_time_s=0.003)
+    assert rt.diagnostics(0.0)[0][:2] == (OK, 'waiting for subscribers and the controller')
+    assert rt.begin_step(0.0) == (0, [])
+    assert rt.command(0, 1.0, 0.0) == (None, False)
+    assert rt.command(1, 0.0, 0.0) == (None, False)
+    assert rt.command(2, 1.0, 0.0) == (None, True)         # every clutch answered step 0
+    assert rt.advance() and rt.k == 1
+    assert rt.begin_step(0.001)[0] == 1_000_000
+    rt.command(2, 1.0, 0.001)                              # joint 1 silent
+    assert rt.check_lockstep(0.1) == ([], 0)
+    faulted, steps = rt.check_lockstep(0.25)
+    assert faulted == [0] and steps == 1                   # joint 1 passive, joint 2 answered
+    assert rt.diagnostics(0.25)[0][0] == ERROR
+    assert rt.advance() and rt.command_a[0].tolist() == [0.0, 0.0, 1.0]
+    rt.begin_step(0.26)
+    rt.command(2, 1.0, 0.26)
+    assert not rt.advance() and rt.finished               # end_time_s: 3 steps
+    assert rt.command(2, 1.0, 0.27) == (None, False)
