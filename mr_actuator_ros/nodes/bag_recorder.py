@@ -23,14 +23,13 @@ at the take where the info is missing), publish_time = message_info ``source_tim
 It publishes ``/diagnostics`` at 1 Hz (received, written, dropped, lost upstream, queue depth)
 and logs a warning whenever it drops messages, sees a gap in a single publisher's sequence
 numbers (messages lost before it could take them) or its queue grows beyond ~2 s of data.
-SIGINT/SIGTERM: every message the middleware holds is taken, the queue drained and the bag closed
-whole; per-topic counts are logged.
+SIGINT/SIGTERM (nodes.common.run): every message the middleware holds is taken (``drain``), the
+queue drained and the bag closed whole; per-topic counts are logged.
 """
 from __future__ import annotations
 
 import importlib
 import os
-import signal
 import sys
 import threading
 import time
@@ -38,16 +37,16 @@ from datetime import datetime
 from typing import Any
 
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from mr_actuator_ros.bag import msgdefs
 from mr_actuator_ros.bag.qos import adapt_request_to_offers, qos_from_profile
 from mr_actuator_ros.bag.writer import BagWriter, ThreadedBagWriter
+from mr_actuator_ros.nodes.common import declare_parameters, run, status
 
 NODE_NAME = 'bag_recorder'
 
@@ -71,7 +70,6 @@ class BagRecorder(Node):
 
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
-        from mr_actuator_ros.nodes.common import declare_parameters
         p = declare_parameters(self, NODE_NAME)
         output = p['output']
         # relative names and prefixes resolve in the node's namespace (as a subscription's would)
@@ -222,6 +220,37 @@ class BagRecorder(Node):
             self.bag.put_many(batch)
         return len(batch)
 
+    # -- spinning (nodes.common.run) -------------------------------------------------------
+    def make_executor(self):
+        if self.executor_kind == 'events':
+            from rclpy.experimental.events_executor import EventsExecutor
+            return EventsExecutor()
+        return SingleThreadedExecutor()
+
+    def spin(self, executor, stop: threading.Event) -> None:
+        """'poll': every ``poll_period_s`` a take of everything pending, the executor spun at
+        100 Hz for the timers (discovery, diagnostics) and /clock; else the executor alone."""
+        if self.executor_kind != 'poll':
+            while not stop.is_set() and rclpy.ok():
+                executor.spin_once(timeout_sec=0.1)
+            return
+        next_spin = 0.0
+        while not stop.is_set() and rclpy.ok():
+            t = time.monotonic()
+            self.poll_once()
+            if t >= next_spin:
+                next_spin = t + 0.01
+                executor.spin_once(timeout_sec=0.0)
+            left = self.poll_period_s - (time.monotonic() - t)
+            if left > 0:
+                time.sleep(left)
+
+    def drain(self) -> None:
+        """After SIGINT/SIGTERM: take what the middleware still holds, until the readers are
+        empty (a lagging recorder would otherwise lose the run's last messages)."""
+        while self.poll_once():
+            pass
+
     # -- diagnostics -----------------------------------------------------------------------
     def stats(self) -> dict:
         b = self.bag
@@ -252,18 +281,13 @@ class BagRecorder(Node):
         if problems:
             self.get_logger().warning(msg)
         self._last = {'dropped': s['dropped'], 'lost': s['lost']}
-        st = DiagnosticStatus(level=level, name=f'{NODE_NAME}: {self.output}', message=msg,
-                              hardware_id='')
-        st.values = [KeyValue(key=k, value=str(v)) for k, v in s.items()]
-        st.values.append(KeyValue(key='scheduling', value=getattr(self, 'scheduling', 'SCHED_OTHER')))
+        values = dict(s, scheduling=getattr(self, 'scheduling', 'SCHED_OTHER'))
         for name in sorted(self._subs):
-            st.values.append(KeyValue(
-                key=f'{name}', value=f'received={b.received.get(name, 0)} '
-                f'written={w_count(b, name)} dropped={b.dropped.get(name, 0)} '
-                f'lost={b.lost_upstream.get(name, 0)}'))
+            values[name] = (f'received={b.received.get(name, 0)} written={w_count(b, name)} '
+                            f'dropped={b.dropped.get(name, 0)} lost={b.lost_upstream.get(name, 0)}')
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
-        arr.status = [st]
+        arr.status = [status(f'{NODE_NAME}: {self.output}', '', level, msg, values)]
         self.diag_pub.publish(arr)
 
     def close(self) -> dict:
@@ -296,67 +320,7 @@ def w_count(b: ThreadedBagWriter, name: str) -> int:
 
 
 def main(args: list[str] | None = None) -> int:
-    # SIGINT/SIGTERM only set a flag: the context stays up for a last take of everything the
-    # middleware already holds (a lagging recorder would otherwise lose the run's last messages)
-    rclpy.init(args=args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-    stop = threading.Event()
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: stop.set())
-    try:
-        node = BagRecorder()
-    except (ValueError, FileExistsError, ParameterException) as exc:
-        print(f'bag_recorder: {exc}', file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    from mr_actuator_ros.realtime import fifo_middleware_threads, fifo_threads
-    applied, node.scheduling = fifo_threads(node.thread_priority)
-    (node.get_logger().info if applied or node.thread_priority == 0
-     else node.get_logger().warning)(f'scheduling: {node.scheduling}')
-    if node.dds_thread_priority > node.thread_priority:
-        applied, text = fifo_middleware_threads(node.dds_thread_priority)
-        node.scheduling += '; ' + text
-        (node.get_logger().info if applied else node.get_logger().warning)(f'scheduling: {text}')
-    if node.executor_kind == 'events':
-        from rclpy.experimental.events_executor import EventsExecutor
-        executor = EventsExecutor()
-    else:
-        executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    try:
-        if node.executor_kind == 'poll':
-            period = node.poll_period_s
-            next_spin = 0.0
-            while not stop.is_set() and rclpy.ok():
-                t = time.monotonic()
-                node.poll_once()
-                if t >= next_spin:         # timers (discovery, diagnostics), /clock; the
-                    next_spin = t + 0.01   # callbacks it may run are the same as poll_once's
-                    executor.spin_once(timeout_sec=0.0)
-                left = period - (time.monotonic() - t)
-                if left > 0:
-                    time.sleep(left)
-        else:
-            while not stop.is_set() and rclpy.ok():
-                executor.spin_once(timeout_sec=0.1)
-        while rclpy.ok() and node.poll_once():     # the drain: until the readers are empty
-            pass
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except Exception:  # noqa: BLE001
-        # SIGINT/SIGTERM shut the context down under a take or a spin in progress: rclpy then
-        # raises from that call (an invalid handle or context). That is the shutdown, not an
-        # error: the bag is still closed whole below. Anything else is re-raised.
-        if rclpy.ok():
-            raise
-    finally:
-        node.close()
-        try:
-            executor.remove_node(node)
-            node.destroy_node()
-        except Exception:  # noqa: BLE001 - shutting down anyway
-            pass
-        rclpy.try_shutdown()
-    return 0
+    return run(BagRecorder, args)
 
 
 if __name__ == '__main__':

@@ -111,11 +111,13 @@ def _descriptor(d) -> ParameterDescriptor:
 def run(node_factory, args=None) -> int:
     """Create the node, spin it until SIGINT/SIGTERM or shutdown, then tear down cleanly.
 
-    Uses rclpy's EventsExecutor (``spin_once`` in a loop: measured here at a fraction of the
-    SingleThreadedExecutor's CPU at 1 kHz; its ``spin()`` does not stop on signals).
-    A node with a ``thread_priority`` parameter (1..99) gets SCHED_FIFO for all its threads
-    (realtime.fifo_threads); where that is refused it runs time-shared, with a warning.
-    Returns the process exit code (0 on a clean stop).
+    SIGINT/SIGTERM only set a flag, so the context stays up for the node's last work. Spinning is
+    rclpy's EventsExecutor (``spin_once`` in a loop: a fraction of the SingleThreadedExecutor's
+    CPU at 1 kHz here) unless the node brings its own (``make_executor()``, ``spin(executor,
+    stop)``). After the stop, ``drain()`` (if any), then ``close()`` (if any), then the node is
+    destroyed. ``thread_priority`` (1..99) gives every thread SCHED_FIFO and
+    ``dds_thread_priority`` the middleware's threads (realtime.py); refused: time-shared, with a
+    warning. Returns the exit code: 0 on a clean stop, 2 on a malformed config or parameter.
     """
     from rclpy.experimental.events_executor import EventsExecutor
 
@@ -127,25 +129,24 @@ def run(node_factory, args=None) -> int:
     code = 0
     try:
         node = node_factory()
-        if node.has_parameter('thread_priority'):
-            prio = node.get_parameter('thread_priority').value
-            applied, node.scheduling = fifo_threads(prio)
-            # a warning only when SCHED_FIFO was asked for and refused
-            log = node.get_logger().info if applied or prio == 0 else node.get_logger().warning
-            log(f'scheduling: {node.scheduling}')
+        _schedule(node)
         # Everything built so far (modules, numba dispatchers, messages) lives for the whole
-        # run: move it out of the collector's reach, so a periodic full collection does not
-        # stall a 1 kHz timer for tens of ms.
+        # run: out of the collector's reach, a full collection does not stall a 1 kHz timer
         gc.collect()
         gc.freeze()
-        executor = EventsExecutor()
+        executor = node.make_executor() if hasattr(node, 'make_executor') else EventsExecutor()
         executor.add_node(node)
-        while not stop.is_set() and rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
+        if hasattr(node, 'spin'):
+            node.spin(executor, stop)
+        else:
+            while not stop.is_set() and rclpy.ok():
+                executor.spin_once(timeout_sec=0.1)
+        if hasattr(node, 'drain') and rclpy.ok():
+            node.drain()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except (ConfigError, ValueError, ParameterException) as exc:
-        # a malformed config file or parameter: say what is wrong, no traceback
+    except (ConfigError, ValueError, ParameterException, FileExistsError) as exc:
+        # a malformed config file or parameter, an output that exists: say so, no traceback
         print(f'error: {exc}', flush=True)
         code = 2
     finally:
@@ -157,6 +158,24 @@ def run(node_factory, args=None) -> int:
         if rclpy.ok():
             rclpy.shutdown()
     return code
+
+
+def _schedule(node) -> None:
+    """SCHED_FIFO for the node's threads (``thread_priority``) and its middleware threads
+    (``dds_thread_priority``, when higher), as its parameters ask; logs what was applied."""
+    from mr_actuator_ros.realtime import fifo_middleware_threads
+    if not node.has_parameter('thread_priority'):
+        return
+    prio = node.get_parameter('thread_priority').value
+    applied, node.scheduling = fifo_threads(prio)
+    # a warning only when SCHED_FIFO was asked for and refused
+    (node.get_logger().info if applied or prio == 0 else node.get_logger().warning)(
+        f'scheduling: {node.scheduling}')
+    if node.has_parameter('dds_thread_priority') and \
+            node.get_parameter('dds_thread_priority').value > prio:
+        applied, text = fifo_middleware_threads(node.get_parameter('dds_thread_priority').value)
+        node.scheduling += '; ' + text
+        (node.get_logger().info if applied else node.get_logger().warning)(f'scheduling: {text}')
 
 
 def status(name: str, hardware_id: str, level, message: str, values: dict) -> DiagnosticStatus:
