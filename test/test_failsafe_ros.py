@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 from rosutil import needs_install
-from sensor_msgs.msg import JointState, MagneticField
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from mr_actuator_ros import cdr

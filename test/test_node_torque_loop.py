@@ -1,10 +1,10 @@
 """The installed arm_sim and torque_controller as separate processes over DDS in realtime mode
-(wall clocks): a joint-1 sinusoid published by the test moves the joint, /diagnostics reports each
-loop OK, and killing the simulator makes the controller report ERROR and command 0 A within its
-field timeout. Realtime results depend on the host's timing, so this test asserts contract and
-safety properties only; tracking accuracy is judged in lockstep (test_lockstep_ros.py)."""
+(wall clocks), one behaviour per test: a joint-1 sinusoid published by the test moves the joint;
+/diagnostics reports each loop OK and accounts for every control sample; killing the simulator
+makes the controller report ERROR and command 0 A within its field timeout. Realtime results
+depend on the host's timing, so these assert contract and safety properties only; tracking
+accuracy is judged in lockstep (test_lockstep_ros.py)."""
 import math
-import os
 import signal
 import time
 
@@ -52,8 +52,8 @@ def _values(st) -> dict:
     return out
 
 
-def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
-    procs, probe = ros
+def _start(procs, probe):
+    """arm_sim and torque_controller, connected: (joint_states, diagnostics, setpoint publisher)."""
     js = probe.collect(JointState, '/joint_states', 10000, raw=True)
     diags = probe.collect(DiagnosticArray, '/diagnostics', 50)
     sp_pub = probe.publisher(Float64, '/mr_arm/joint1/torque_setpoint')
@@ -64,18 +64,25 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
                                              'supervisor': False})
     assert probe.spin_until(lambda: len(js) > 100 and sp_pub.get_subscription_count() > 0, 30.0), \
         'sim and controller not connected'
+    return js, diags, sp_pub
 
-    # Stream the sinusoid at 1 kHz from the test's own publisher process (setpoint_streamer.py:
-    # absolute times, SCHED_FIFO like torque_reference), while the probe samples the load cell
-    # on /joint_states. t0 on the system clock, the one arm_sim stamps its samples with.
+
+def _stream(procs, probe) -> float:
+    """The sinusoid at 1 kHz from the test's own publisher process (setpoint_streamer.py:
+    absolute times, SCHED_FIFO like torque_reference); its t0 on the system clock, the one arm_sim
+    stamps its samples with."""
     procs.start('setpoint_streamer', str(AMPLITUDE_NM), str(FREQ_HZ), python_module='setpoint_streamer')
     log = procs.log_dir / 'setpoint_streamer.log'
     assert probe.spin_until(lambda: log.exists() and 't0 ' in log.read_text(), 20.0), 'streamer'
-    t0 = float(log.read_text().split('t0 ', 1)[1].split()[0])
+    return float(log.read_text().split('t0 ', 1)[1].split()[0])
+
+
+def test_a_sinusoid_setpoint_swings_the_joint(ros):
+    procs, probe = ros
+    js, _, _ = _start(procs, probe)
+    t0 = _stream(procs, probe)
     n_js0 = len(js)
-    probe.spin_for(SETTLE_S)
-    at_start = {c: _values(latest_status(diags, f'torque_controller: loop {c}')) for c in CLUTCHES}
-    probe.spin_for(MEASURE_S)
+    probe.spin_for(SETTLE_S + MEASURE_S)
     # a probe slowed by the host catches up first: every sample up to the window's end taken
     end = t0 + SETTLE_S + MEASURE_S
     assert probe.spin_until(lambda: cdr.joint_state(js[-1])[0] >= end, 30.0), 'samples stop'
@@ -95,7 +102,18 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
     assert np.ptp(eff[keep]) > AMPLITUDE_NM, 'the joint torque swings with the setpoint'
     assert procs.stop('setpoint_streamer') == 0
 
+
+def test_diagnostics_report_each_loop_and_account_for_every_sample(ros):
+    procs, probe = ros
+    _, diags, _ = _start(procs, probe)
+    _stream(procs, probe)
+    probe.spin_for(1.5)
+    at_start = {c: _values(latest_status(diags, f'torque_controller: loop {c}')) for c in CLUTCHES}
+    t_start = time.monotonic()
+    probe.spin_for(MEASURE_S)
+    assert procs.stop('setpoint_streamer') == 0
     probe.spin_for(1.2)
+    elapsed = time.monotonic() - t_start
     for c in CLUTCHES:
         st = latest_status(diags, f'torque_controller: loop {c}')
         assert st is not None and st.level == DiagnosticStatus.OK, st
@@ -106,16 +124,23 @@ def test_sinusoid_tracking_diagnostics_and_sim_kill(ros):
         assert values.pop('calibration') == 'none (datasheet curve)', st
         assert values.pop('supervisor') == 'off' and values.pop('supervisor_tripped') == 'False'
         values = {k: float(v) for k, v in values.items() if k != 'mode'}
-        # The callback (= command) rate is what the host gives: 605-997 Hz on this VM from one
-        # minute to the next (README); below 500 Hz the timer would be starving, not jittering.
-        # With max_catch_up_steps 1 (the default) a late callback gives up the samples it
-        # missed; they are counted, over the measured window, and must match the ticks lost.
+        # every period of the window is a control sample, taken or (max_catch_up_steps 1, the
+        # default: a late callback gives up what it missed) given up and counted; the host
+        # decides the split. Reports are 1 s apart: the window they span is elapsed +- 1 s.
         v0 = at_start[c]
-        taken = values['control_samples'] - v0['control_samples']
+        periods = values['control_samples'] - v0['control_samples']
         given_up = values['dropped_samples'] - v0['dropped_samples']
-        assert taken + given_up > 0.99 * 1000 * MEASURE_S, (values, v0)
-        assert values['rate_hz'] > 500, values
+        assert 0.99 * 1000 * MEASURE_S < periods < 1.01 * 1000 * (elapsed + 1.0), (values, v0)
+        assert 0 <= given_up <= periods, (values, v0)
+        assert values['rate_hz'] > 0 and values['caught_up_samples'] == 0, values
 
+
+def test_killing_the_simulator_takes_every_clutch_to_0_a(ros):
+    procs, probe = ros
+    _, diags, sp_pub = _start(procs, probe)
+    for _ in range(10):
+        sp_pub.publish(Float64(data=AMPLITUDE_NM))
+        probe.spin_for(0.05)
     # Kill the simulator: the controller must go to ERROR and command 0 A within the timeout.
     # Judged on the controller's own stamps (controller_state, stamped when computed) and on
     # the command stream once the probe has taken everything: a probe that is behind on a busy

@@ -53,7 +53,7 @@ class ControllerRuntime:
         self.watchdog_s = watchdog_s
         self.last_sample_s = None               # wall time of the newest sample (watchdog), s
         self.watchdog_tripped = False
-        self.samples = 0                        # control samples taken (callbacks + catch-up)
+        self.samples = 0                        # control periods (realtime: taken + given up)
         self.caught_up = 0                      # samples taken late, in a later callback
         self.ticks = 0
         self.refused_setpoints = 0
