@@ -1,10 +1,8 @@
 """numba's ``njit`` where numba is installed; otherwise the same kernels as plain Python.
 
-Without numba (Ubuntu 24.04: `apt install python3-numba`, or pip) everything still runs, slower:
-measured here (2026-12-15, docs/measurements.md "Without numba") a single arm's controller step
-took 1.4x and the plant's step 5.5x as long (~3.4x for the closed loop, still faster than real
-time), a 16-arm batch ~90x: the batched tools (`mr_arm tune-pid`, `--sensitivity`, the paper
-table) are then impractically slow. One warning says so, once per process.
+Without numba (Ubuntu 24.04: `apt install python3-numba`, or pip) a single arm still runs faster
+than real time, but the batched tools (`mr_arm tune-pid`, `--sensitivity`, the paper table) are
+impractically slow (docs/measurements.md "Without numba"). One warning says so, once per process.
 """
 from __future__ import annotations
 

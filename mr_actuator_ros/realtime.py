@@ -2,10 +2,8 @@
 process, as ros2_control's controller_manager does for its update loop (its ``thread_priority``
 parameter, default 50).
 
-A 1 kHz loop under the default time-sharing scheduler shares the CPU with whatever else runs:
-measured here, one busy process on one of the two cores turned the over-ROS 1 Hz tracking error
-from 0.06 N*m into 0.75-1.2 N*m (timer ticks late, field samples stale, the load-cell mount's
-88 Hz mode excited). With SCHED_FIFO the loop pre-empts time-shared work, as it would on the
+A time-shared 1 kHz loop shares the CPU with whatever else runs (late ticks, stale samples:
+docs/measurements.md "Realtime mode"); under SCHED_FIFO it pre-empts time-shared work, as on the
 real arm's computer. Needs CAP_SYS_NICE (root, or ``rtprio`` in /etc/security/limits.conf); where
 it is refused the process keeps running time-shared and says so.
 """
