@@ -36,22 +36,16 @@ from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from mr_actuator_ros import cdr
-from mr_actuator_ros.control import load_controller_params, load_pid_gains
-from mr_actuator_ros.control.arm_loop import ArmTorqueLoop, warm_up
-from mr_actuator_ros.control.pid import PidGains
 from mr_actuator_ros.control.calibration import load_calibration
-from mr_actuator_ros.experiments.deployment import pid_key_for, realtime_adaptive_gains
-from mr_actuator_ros.model import CLUTCHES, load_plant_params
+from mr_actuator_ros.model import CLUTCHES
 from mr_actuator_ros.nodes.common import declare_parameters, run, status
-from mr_actuator_ros.runtime.controller import ControllerRuntime
+from mr_actuator_ros.runtime.controller import ControllerRuntime, LoopFactory
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 # stamped setpoints are published ahead of the simulation; a late subscriber gets them too
 STAMPED_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 PUB_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)  # as arm_sim's: 1 s of repair
-ADAPTIVE_GAINS = ('a_per_s', 'nu', 'kappa')
-PID_GAINS = ('kp_a_per_nm', 'ki_a_per_nm_s', 'kd_a_s_per_nm')
 
 
 class TorqueController(Node):
@@ -67,7 +61,7 @@ class TorqueController(Node):
                             if p['calibration_file'] else None)
         self.divider = p['state_publish_divider']
         self.rt = ControllerRuntime(
-            self._warm_up(), self.dt_s, lockstep=self.sim_time,
+            self.factory.warm(p, self.dt_s, self.calibration), self.dt_s, lockstep=self.sim_time,
             max_catch_up_steps=int(p['max_catch_up_steps']), field_timeout_s=p['field_timeout_s'],
             setpoint_timeout_s=p['setpoint_timeout_s'], watchdog_s=float(p['sim_watchdog_timeout_s']),
             start_s=time.monotonic())
@@ -76,7 +70,7 @@ class TorqueController(Node):
         self.state_pubs = [self.create_publisher(JointState, f'mr_arm/clutch/{c}/controller_state',
                                                  PUB_QOS) for c in CLUTCHES]
         self.diag_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
-        m = self.ctrl.adaptive.m
+        m = self.factory.ctrl.adaptive.m
         self.n_alpha = m + 1
         self.state_names = (['torque_desired', 'torque_estimate', 'error', 'current_command',
                              'v_hat'] + [f'alpha_{i}' for i in range(m + 1)])
@@ -106,62 +100,18 @@ class TorqueController(Node):
         self.get_logger().info(f"torque_controller: mode={p['mode']} gains={p['gain_set']} "
                                f"{'on simulated time (lockstep)' if self.sim_time else 'at ' + format(p['control_rate_hz'], 'g') + ' Hz'}")
 
-    # ------------------------------------------------------------------ construction, parameters
+    # ------------------------------------------------------------------ parameters, services
     def _default_gains(self, p: dict) -> dict:
-        """The gains' defaults: the gain set's values in controller.yaml and pid_gains.yaml
-        (resolves ``gain_set`` '' too)."""
-        if p['gain_set'] == '':
-            p['gain_set'] = 'paper' if self.sim_time else 'realtime'
-        self.arm = load_plant_params(p['plant_config'] or None).arm
-        self.ctrl = load_controller_params(p['controller_config'] or None, plant='arm')
-        ad = self.ctrl.adaptive
-        gains = {'a_per_s': ad.a_per_s, 'nu': ad.nu, 'kappa': ad.kappa}
-        if p['gain_set'] == 'realtime':
-            gains.update(realtime_adaptive_gains(p['controller_config'] or None))
-        pid = load_pid_gains(pid_key_for(p['pid_scenario'], p['gain_set']),
-                             p['pid_gains_file'] or None)
-        gains.update(kp_a_per_nm=pid.kp_a_per_nm, ki_a_per_nm_s=pid.ki_a_per_nm_s,
-                     kd_a_s_per_nm=pid.kd_a_s_per_nm)
-        return {k: float(v) for k, v in gains.items()}
-
-    def _make_loop(self, mode: str, p: dict | None = None) -> ArmTorqueLoop:
-        p = self.p if p is None else p
-        gains = PidGains(p['kp_a_per_nm'], p['ki_a_per_nm_s'], p['kd_a_s_per_nm']) \
-            if mode == 'pid' else None
-        loop = ArmTorqueLoop(mode, self.arm, self.ctrl, self.dt_s, n=1, pid_gains=gains,
-                             calibration=self.calibration)
-        loop.set_gains(**{k: p[k] for k in (ADAPTIVE_GAINS if mode == 'adaptive' else PID_GAINS)})
-        if loop.supervisor is not None:
-            loop.supervisor.enabled = p['supervisor']
-        return loop
-
-    def _warm_up(self) -> ArmTorqueLoop:
-        """Compile every kernel either mode can reach before the first tick (arm_loop.warm_up),
-        then a fresh loop (exactly the state the offline runner starts from)."""
-        warm_up(self.arm, self.ctrl, self.dt_s, PidGains(*(self.p[k] for k in PID_GAINS)))
-        return self._make_loop(self.p['mode'])
+        self.factory = LoopFactory(p, self.sim_time)
+        return self.factory.default_gains()
 
     def _apply_parameters(self, changes: dict) -> None:
         """``ros2 param set`` (values already checked against their declarations): applied to
         the running loops, or ValueError with the reason and nothing changed."""
         p = {**self.p, **changes}
-        loop = self.rt.loop
-        if p['mode'] != loop.mode:
-            if loop.supervisor is not None and loop.supervisor.tripped.any():
-                raise ValueError('mode: not switched while the supervisor is tripped '
-                                 f'({loop.supervisor.reason()}); call ~/rearm first')
-            loop = self._make_loop(p['mode'], p)      # kernels warm: no compile here
-        else:
-            mine = ADAPTIVE_GAINS if loop.mode == 'adaptive' else PID_GAINS
-            loop.set_gains(**{k: v for k, v in changes.items() if k in mine})
-        if loop is not self.rt.loop:
-            self.rt.loop = loop
+        if self.factory.apply(self.rt, p, changes):
             self.get_logger().info(f"torque_controller: mode switched to {p['mode']}")
-        self.rt.stale_hold.timeout_s = p['field_timeout_s']
-        self.rt.setpoint_timeout_s = p['setpoint_timeout_s']
         self.divider = p['state_publish_divider']
-        if loop.supervisor is not None:
-            loop.supervisor.enabled = p['supervisor']
 
     def _reset_cb(self, request, response):
         self.rt.loop.reset()

@@ -15,13 +15,79 @@ import math
 
 import numpy as np
 
-from ..control.arm_loop import ArmTorqueLoop
+from ..control import load_controller_params, load_pid_gains
+from ..control.arm_loop import ArmTorqueLoop, warm_up
+from ..control.pid import PidGains
 from ..control.setpoint_stream import SetpointStream
+from ..experiments.deployment import pid_key_for, realtime_adaptive_gains
 from ..loop_stats import LoopStats
-from ..model import CLUTCHES
+from ..model import CLUTCHES, load_plant_params
 from ..timing import CatchUp, SampleSetBarrier, StaleHold
 
 OK, WARN, ERROR = 0, 1, 2              # diagnostic_msgs/DiagnosticStatus levels
+ADAPTIVE_GAINS = ('a_per_s', 'nu', 'kappa')
+PID_GAINS = ('kp_a_per_nm', 'ki_a_per_nm_s', 'kd_a_s_per_nm')
+
+
+class LoopFactory:
+    """The node's loops from its parameters: the gains' defaults of its gain set, a fresh
+    ArmTorqueLoop per mode, the parameters' run-time changes."""
+
+    def __init__(self, p: dict, lockstep: bool):
+        """Resolves ``gain_set`` '' in ``p`` (lockstep: paper, else realtime)."""
+        if p['gain_set'] == '':
+            p['gain_set'] = 'paper' if lockstep else 'realtime'
+        self.arm = load_plant_params(p['plant_config'] or None).arm
+        self.ctrl = load_controller_params(p['controller_config'] or None, plant='arm')
+        self.p = p
+        self.dt_s = self.calibration = None
+
+    def default_gains(self) -> dict:
+        """The gain set's values in controller.yaml and pid_gains.yaml."""
+        p, ad = self.p, self.ctrl.adaptive
+        gains = {'a_per_s': ad.a_per_s, 'nu': ad.nu, 'kappa': ad.kappa}
+        if p['gain_set'] == 'realtime':
+            gains.update(realtime_adaptive_gains(p['controller_config'] or None))
+        pid = load_pid_gains(pid_key_for(p['pid_scenario'], p['gain_set']), p['pid_gains_file'] or None)
+        gains.update(kp_a_per_nm=pid.kp_a_per_nm, ki_a_per_nm_s=pid.ki_a_per_nm_s,
+                     kd_a_s_per_nm=pid.kd_a_s_per_nm)
+        return {k: float(v) for k, v in gains.items()}
+
+    def warm(self, p: dict, dt_s: float, calibration) -> ArmTorqueLoop:
+        """Compile every kernel either mode can reach (arm_loop.warm_up), then a fresh loop of
+        ``p['mode']`` (exactly the state the offline runner starts from)."""
+        self.p, self.dt_s, self.calibration = p, dt_s, calibration
+        warm_up(self.arm, self.ctrl, dt_s, PidGains(*(p[k] for k in PID_GAINS)))
+        return self.make(p['mode'], p)
+
+    def make(self, mode: str, p: dict) -> ArmTorqueLoop:
+        gains = PidGains(*(p[k] for k in PID_GAINS)) if mode == 'pid' else None
+        loop = ArmTorqueLoop(mode, self.arm, self.ctrl, self.dt_s, n=1, pid_gains=gains,
+                             calibration=self.calibration)
+        loop.set_gains(**{k: p[k] for k in (ADAPTIVE_GAINS if mode == 'adaptive' else PID_GAINS)})
+        if loop.supervisor is not None:
+            loop.supervisor.enabled = p['supervisor']
+        return loop
+
+    def apply(self, rt: 'ControllerRuntime', p: dict, changes: dict) -> bool:
+        """Run-time changes (``p`` the parameters after them) applied to the running runtime;
+        True if the mode switched. ValueError, nothing changed: no switch while tripped."""
+        loop = rt.loop
+        if p['mode'] != loop.mode:
+            if loop.supervisor is not None and loop.supervisor.tripped.any():
+                raise ValueError('mode: not switched while the supervisor is tripped '
+                                 f'({loop.supervisor.reason()}); call ~/rearm first')
+            loop = self.make(p['mode'], p)      # kernels warm: no compile here
+        else:
+            mine = ADAPTIVE_GAINS if loop.mode == 'adaptive' else PID_GAINS
+            loop.set_gains(**{k: v for k, v in changes.items() if k in mine})
+        switched = loop is not rt.loop
+        rt.loop = loop
+        rt.stale_hold.timeout_s = p['field_timeout_s']
+        rt.setpoint_timeout_s = p['setpoint_timeout_s']
+        if loop.supervisor is not None:
+            loop.supervisor.enabled = p['supervisor']
+        return switched
 
 
 class ControllerRuntime:
