@@ -1,36 +1,35 @@
 """Recover a bag whose writer died (SIGKILL, power cut): rebuild MCAP summaries and metadata.yaml.
 
-Pure Python (no rclpy). An MCAP file cut short has no summary or footer, and may end inside a
-record. :func:`scan_mcap` reads such a file record by record from the start: every complete
-chunk (CRC checked when the writer stored one) gives its schemas, channels and messages; a
-chunk cut short gives the complete messages at its start when they can still be decoded
-(uncompressed, or the zstd stream up to the cut); it stops at the cut. :func:`repair_mcap`
-writes what was read to a new MCAP file with summary and footer and renames it over the damaged
-one (``backup=True`` keeps the original as ``<file>.orig``). :func:`repair_bag` does that for
-every ``*.mcap`` of a bag directory whose file is not whole and then rewrites ``metadata.yaml``
-(version 9) from the files' contents, keeping ``custom_data``/``ros_distro`` and the QoS
-profiles of an existing metadata.yaml. This is what ``ros2 bag reindex`` does for metadata.yaml,
-plus the summary rebuild that rosbag2 leaves to ``mcap recover``.
+Pure Python (no rclpy). The writer (:mod:`.writer`) puts whole chunks on disk, so a killed
+file is its complete records followed by at most one torn record. :func:`scan_mcap` reads the
+records with ``mcap.stream_reader.StreamReader`` up to the tear, keeping schemas, channels,
+metadata and the messages of every complete chunk (a chunk whose CRC fails is skipped);
+:func:`repair_mcap` writes them to a new file with ``mcap.writer.Writer`` (summary, indexes,
+footer) and renames it over the damaged one; :func:`repair_bag` does that for each cut file and
+rewrites metadata.yaml from the files, as ``ros2 bag reindex``
+(``rosbag2_cpp/src/rosbag2_cpp/reindexer.cpp``) plus the summary rebuild of ``mcap recover``.
 """
 from __future__ import annotations
 
-import io
 import os
 import re
 import struct
-import zlib
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterator
 
 import yaml
-from mcap.data_stream import ReadDataStream
+from mcap.exceptions import EndOfFile, McapError
 from mcap.opcode import Opcode
-from mcap.records import Channel, Message, Metadata, Schema
+from mcap.reader import make_reader
+from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Metadata, Schema
+from mcap.stream_reader import MAGIC_SIZE, StreamReader, breakup_chunk
+from mcap.writer import MCAP0_MAGIC
 
-from .writer import (DEFAULT_CHUNK_SIZE_BYTES, MCAP_MAGIC, McapFileWriter, TopicSpec,
-                     make_metadata, write_metadata_file)
 from .qos import load_qos_list
+from .writer import (DEFAULT_CHUNK_SIZE_BYTES, McapFileWriter, TopicSpec, make_metadata,
+                     write_metadata_file)
 
 LIBRARY = 'mr_actuator_ros.bag.repair'
 
@@ -39,12 +38,10 @@ LIBRARY = 'mr_actuator_ros.bag.repair'
 class ScanReport:
     """What :func:`scan_mcap` found in one file."""
     path: str
-    complete: bool = False          # ended with DataEnd/Footer (no cut)
+    complete: bool = False          # reached DataEnd/Footer (no tear)
     has_footer: bool = False
-    chunks: int = 0
-    bad_chunks: int = 0             # CRC mismatch or undecodable: skipped
-    partial_chunk: bool = False     # the file ended inside a chunk
-    salvaged: int = 0               # messages taken from the cut chunk
+    chunks: int = 0                 # complete chunks read
+    bad_chunks: int = 0             # complete but CRC mismatch or undecodable: skipped
     messages: int = 0
     good_bytes: int = 0             # end offset of the last complete record
     size_bytes: int = 0
@@ -52,123 +49,61 @@ class ScanReport:
     problems: list = field(default_factory=list)
 
 
-def _read(stream: bytes, cls: Any) -> Any:
-    return cls.read(ReadDataStream(io.BytesIO(stream)))
+class _WholeReads:
+    """A binary file whose ``read(n)`` raises ``EndOfFile`` unless n bytes come back, so the
+    mcap stream reader stops at a torn record instead of returning it short."""
 
+    def __init__(self, f: Any):
+        self._f = f
 
-def _inner_records(data: bytes | memoryview, report: ScanReport) -> Iterator[Any]:
-    """Schema/Channel/Message records inside a chunk's decompressed data; stops at a cut."""
-    mv = memoryview(data)
-    n = len(mv)
-    pos = 0
-    while pos + 9 <= n:
-        op, length = struct.unpack_from('<BQ', mv, pos)
-        end = pos + 9 + length
-        if end > n:
-            report.problems.append('chunk data ends inside a record')
-            return
-        body = mv[pos + 9:end]
-        if op == Opcode.MESSAGE:
-            cid, seq, log_t, pub_t = struct.unpack_from('<HIQQ', body, 0)
-            yield Message(channel_id=cid, sequence=seq, log_time=log_t, publish_time=pub_t,
-                          data=bytes(body[22:]))
-        elif op == Opcode.SCHEMA:
-            yield _read(bytes(body), Schema)
-        elif op == Opcode.CHANNEL:
-            yield _read(bytes(body), Channel)
-        pos = end
-
-
-def _parse_chunk_head(body: bytes) -> tuple[int, int, int, int, str, int, int]:
-    """-> (start, end, uncompressed_size, crc, compression, records_offset, records_len)."""
-    start, end, usize, crc, clen = struct.unpack_from('<QQQII', body, 0)
-    comp = body[32:32 + clen].decode()
-    (rlen,) = struct.unpack_from('<Q', body, 32 + clen)
-    return start, end, usize, crc, comp, 32 + clen + 8, rlen
-
-
-def _decompress(comp: str, payload: bytes, usize: int, partial: bool) -> bytes:
-    if comp == '':
-        return payload
-    if comp == 'zstd':
-        import zstandard
-        if partial:
-            return zstandard.ZstdDecompressor().decompressobj().decompress(payload)
-        return zstandard.ZstdDecompressor().decompress(payload, max_output_size=usize)
-    if comp == 'lz4':
-        import lz4.frame  # optional dependency of mcap
-        return lz4.frame.decompress(payload)
-    raise ValueError(f'unsupported chunk compression {comp!r}')
+    def read(self, n: int) -> bytes:
+        b = self._f.read(n)
+        if len(b) < n:
+            raise EndOfFile()
+        return b
 
 
 def scan_mcap(path: str | os.PathLike, report: ScanReport | None = None) -> Iterator[Any]:
     """Yield the Schema, Channel, Message and Metadata records of an MCAP file in file order,
-    tolerating a file cut anywhere. Fills ``report`` (pass one to read it afterwards)."""
+    up to a tear anywhere (messages of complete chunks only). Fills ``report``."""
     path = Path(path)
     rep = report if report is not None else ScanReport(str(path))
     rep.path = str(path)
     rep.size_bytes = path.stat().st_size
     with open(path, 'rb') as f:
-        if f.read(8) != MCAP_MAGIC:
-            rep.problems.append('no MCAP magic at start')
-            return
-        rep.good_bytes = 8
+        records = StreamReader(_WholeReads(f), emit_chunks=True).records
         while True:
-            hdr = f.read(9)
-            if len(hdr) < 9:
-                if hdr:
-                    rep.problems.append('file ends inside a record header')
+            try:
+                rec = next(records)
+            except StopIteration:
                 return
-            op, length = struct.unpack('<BQ', hdr)
-            body = f.read(length)
-            cut = len(body) < length
-            if op == Opcode.CHUNK:
-                if cut:
-                    rep.partial_chunk = True
-                    rep.problems.append(f'file ends inside a chunk at offset {rep.good_bytes}')
+            except (McapError, struct.error, UnicodeDecodeError, ValueError) as exc:
+                rep.problems.append(f'file ends inside a record after offset {rep.good_bytes}'
+                                    if rep.good_bytes else f'not an MCAP file ({exc!r})')
+                return
+            if isinstance(rec, Chunk):
+                rep.compression = rep.compression or rec.compression
                 try:
-                    start, end, usize, crc, comp, roff, rlen = _parse_chunk_head(body)
-                    rep.compression = rep.compression or comp
-                    data = _decompress(comp, body[roff:roff + rlen], usize, cut)
-                    if not cut and crc and zlib.crc32(data) != crc:
-                        raise ValueError('chunk CRC mismatch')
+                    inner = breakup_chunk(rec, validate_crc=True)
                 except Exception as exc:  # noqa: BLE001 - a bad chunk is skipped, reported
-                    if not cut:
-                        rep.bad_chunks += 1
-                        rep.problems.append(f'chunk at {rep.good_bytes} skipped: {exc}')
-                        rep.good_bytes = f.tell()
-                        continue
-                    return
-                for rec in _inner_records(data, rep):
-                    if isinstance(rec, Message):
+                    rep.bad_chunks += 1
+                    rep.problems.append(f'chunk at {rep.good_bytes} skipped: {exc}')
+                    inner = []
+                else:
+                    rep.chunks += 1
+                for r in inner:
+                    if isinstance(r, Message):
                         rep.messages += 1
-                        if cut:
-                            rep.salvaged += 1
-                    yield rec
-                if cut:
-                    return
-                rep.chunks += 1
-            elif cut:
-                rep.problems.append(f'file ends inside a record (opcode {op:#x})')
-                return
-            elif op == Opcode.SCHEMA:
-                yield _read(body, Schema)
-            elif op == Opcode.CHANNEL:
-                yield _read(body, Channel)
-            elif op == Opcode.MESSAGE:
-                rec = Message.read(ReadDataStream(io.BytesIO(body)), length)
+                    yield r
+            elif isinstance(rec, Message):
                 rep.messages += 1
                 yield rec
-            elif op == Opcode.METADATA:
-                yield _read(body, Metadata)
-            elif op == Opcode.DATA_END:
+            elif isinstance(rec, (Schema, Channel, Metadata)):
+                yield rec
+            elif isinstance(rec, (DataEnd, Footer)):
                 rep.complete = True
                 rep.good_bytes = f.tell()
-                # the summary section follows; the footer is checked by is_complete_mcap
-                rep.has_footer = is_complete_mcap(path)
-                return
-            elif op == Opcode.FOOTER:
-                rep.complete = rep.has_footer = True
+                rep.has_footer = is_complete_mcap(path)   # the summary section follows DataEnd
                 return
             rep.good_bytes = f.tell()
 
@@ -177,12 +112,13 @@ def is_complete_mcap(path: str | os.PathLike) -> bool:
     """True if the file ends with a footer record and the closing magic."""
     path = Path(path)
     size = path.stat().st_size
-    if size < 8 + 9 + 20 + 8:
+    footer = 9 + 20                 # opcode, length, summary_start, summary_offset_start, crc
+    if size < 2 * MAGIC_SIZE + footer:
         return False
     with open(path, 'rb') as f:
-        f.seek(size - 8 - 29)
+        f.seek(size - MAGIC_SIZE - footer)
         tail = f.read()
-    return tail[-8:] == MCAP_MAGIC and tail[0] == Opcode.FOOTER and \
+    return tail[-MAGIC_SIZE:] == MCAP0_MAGIC and tail[0] == Opcode.FOOTER and \
         struct.unpack_from('<Q', tail, 1)[0] == 20
 
 
@@ -206,9 +142,8 @@ class RepairReport:
         for fr in self.files:
             r = fr.report
             extra = ''
-            if fr.action == 'repaired':
-                extra = (f' ({r.chunks} whole chunks, {r.salvaged} messages salvaged from a cut '
-                         f'chunk, {r.bad_chunks} bad chunks skipped, '
+            if fr.action != 'whole':
+                extra = (f' ({r.chunks} whole chunks, {r.bad_chunks} bad chunks skipped, '
                          f'{r.size_bytes - r.good_bytes} trailing bytes dropped)')
             lines.append(f'  {Path(fr.path).name}: {fr.action}, {fr.messages} messages{extra}')
         if self.metadata_written:
@@ -218,35 +153,55 @@ class RepairReport:
 
 def repair_mcap(path: str | os.PathLike, *, backup: bool = False,
                 chunk_size_bytes: int = DEFAULT_CHUNK_SIZE_BYTES) -> FileRepair:
-    """Rewrite a damaged MCAP file whole (summary, indexes, footer); see module docstring."""
+    """Rewrite a cut MCAP file whole from what :func:`scan_mcap` reads (schema and channel ids
+    renumbered as the Writer assigns them; the stale ``rosbag2`` metadata record dropped)."""
     path = Path(path)
     rep = ScanReport(str(path))
     tmp = path.with_name(path.name + '.repair-tmp')
     if os.path.lexists(tmp):
         os.unlink(tmp)   # our own leftover from an interrupted repair
-    # compression of the first chunk decides the rewrite's compression
-    records = scan_mcap(path, rep)
     out: McapFileWriter | None = None
-    pending: list[Any] = []
+    pending: list[Any] = []          # records before the first chunk decides the compression
+    schemas: dict[int, int] = {}     # old id -> new id
+    channels: dict[int, int] = {}
+    metadata: dict[str, dict] = {}
     n = 0
+
+    def copy(rec: Any) -> int:
+        if isinstance(rec, Message):
+            cid = channels.get(rec.channel_id)
+            if cid is None:
+                return 0                 # a message of an unknown channel: unreadable
+            out.add_message(cid, rec.log_time, rec.publish_time, rec.data, rec.sequence)
+            if out.chunk_bytes >= chunk_size_bytes:
+                out.close_chunk()
+            return 1
+        if isinstance(rec, Schema) and rec.id not in schemas:
+            schemas[rec.id] = out.add_schema(rec.name, rec.encoding, rec.data)
+        elif isinstance(rec, Channel) and rec.id not in channels:
+            channels[rec.id] = out.add_channel(rec.topic, schemas.get(rec.schema_id, 0),
+                                               rec.message_encoding, rec.metadata)
+        elif isinstance(rec, Metadata) and rec.name != 'rosbag2':
+            metadata[rec.name] = rec.metadata
+        return 0
+
     try:
-        for rec in records:
+        for rec in scan_mcap(path, rep):
             if out is None:
                 pending.append(rec)
-                if not isinstance(rec, Message) and len(pending) < 10000:
+                if not (rep.chunks or rep.bad_chunks):
                     continue
                 out = McapFileWriter(tmp, compression='zstd' if rep.compression == 'zstd'
-                                     else 'none', fsync=True, library=LIBRARY)
+                                     else 'none', library=LIBRARY)
                 for p in pending:
-                    n += _copy(out, p, chunk_size_bytes)
-                pending = []
+                    n += copy(p)
             else:
-                n += _copy(out, rec, chunk_size_bytes)
+                n += copy(rec)
         if out is None:
-            out = McapFileWriter(tmp, compression='none', fsync=True, library=LIBRARY)
+            out = McapFileWriter(tmp, compression='none', library=LIBRARY)
             for p in pending:
-                n += _copy(out, p, chunk_size_bytes)
-        out.close()
+                n += copy(p)
+        out.close(metadata)
     except BaseException:
         if out is not None and not out.closed:
             out.abandon()
@@ -260,24 +215,6 @@ def repair_mcap(path: str | os.PathLike, *, backup: bool = False,
         os.link(path, orig)
     os.replace(tmp, path)
     return FileRepair(str(path), 'repaired' if n else 'empty', rep, n)
-
-
-def _copy(out: McapFileWriter, rec: Any, chunk_size_bytes: int) -> int:
-    if isinstance(rec, Schema):
-        if rec.id not in out._schemas:
-            out.add_schema(rec.id, rec.name, rec.encoding, rec.data)
-    elif isinstance(rec, Channel):
-        if rec.id not in out._channels:
-            out.add_channel(rec.id, rec.schema_id, rec.topic, rec.message_encoding, rec.metadata)
-    elif isinstance(rec, Metadata):
-        if rec.name != 'rosbag2':   # stale serialized metadata: rewritten by repair_bag
-            out.add_metadata(rec.name, rec.metadata)
-    elif isinstance(rec, Message):
-        out.add_message(rec.channel_id, rec.log_time, rec.publish_time, rec.data, rec.sequence)
-        if out.chunk_bytes >= chunk_size_bytes:
-            out.close_chunk()
-        return 1
-    return 0
 
 
 _SPLIT_RE = re.compile(r'_(\d+)\.mcap$')
@@ -295,7 +232,6 @@ def bag_mcap_files(bag_dir: str | os.PathLike) -> list[Path]:
 
 def metadata_from_files(bag_dir: str | os.PathLike, old: dict | None = None) -> dict:
     """metadata.yaml (v9) content computed from the MCAP files' summaries (read whole)."""
-    from mcap.reader import make_reader
     bag_dir = Path(bag_dir)
     old_info = (old or {}).get('rosbag2_bagfile_information', {}) if old else {}
     old_qos = {t['topic_metadata']['name']: t['topic_metadata'].get('offered_qos_profiles')
@@ -347,7 +283,6 @@ def repair_bag(bag_dir: str | os.PathLike, *, backup: bool = False,
     files = bag_mcap_files(bag_dir)
     if not files:
         raise FileNotFoundError(f'{bag_dir}: no .mcap files')
-    import time
     recent = [p.name for p in files
               if not is_complete_mcap(p) and time.time() - p.stat().st_mtime < 5.0]
     if recent and not force:
@@ -357,7 +292,6 @@ def repair_bag(bag_dir: str | os.PathLike, *, backup: bool = False,
     for p in files:
         if is_complete_mcap(p):
             rep = ScanReport(str(p), complete=True, has_footer=True, size_bytes=p.stat().st_size)
-            from mcap.reader import make_reader
             with open(p, 'rb') as fh:
                 summ = make_reader(fh).get_summary()
             n = summ.statistics.message_count if summ and summ.statistics else 0

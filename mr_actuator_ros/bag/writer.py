@@ -1,23 +1,19 @@
 """rosbag2 (Jazzy) bag writer: a directory with ``metadata.yaml`` beside ``<name>_<i>.mcap``.
 
-Pure Python (no rclpy). The MCAP files are laid out as ``rosbag2_storage_mcap`` writes them
-(``rosbag2_storage_mcap/src/mcap_storage.cpp``): profile ``ros2``; one schema per message type,
+Pure Python (no rclpy), on ``mcap.writer.Writer``. The MCAP content mirrors
+``rosbag2_storage_mcap/src/mcap_storage.cpp``: profile ``ros2``; one schema per message type,
 encoding ``ros2msg``, the full definition with dependencies (:mod:`.msgdefs`); one channel per
 topic, message encoding ``cdr``, metadata ``offered_qos_profiles`` (YAML) and
-``topic_type_hash`` (RIHS01); message log time = receive time, publish time = the publisher's
-source timestamp, sequence = publication sequence number; chunked (rosbag2's default chunk size
-768 KiB, mcap C++ ``DefaultChunkSize``), optionally zstd; message indexes, chunk indexes,
-statistics and summary offsets at close; a ``rosbag2`` metadata record holding the serialized
-metadata (``update_metadata``). The metadata.yaml fields are those of version 9
-(``rosbag2_storage/yaml.hpp``).
+``topic_type_hash`` (RIHS01); log time = receive time, publish time = the publisher's source
+timestamp; a ``rosbag2`` metadata record with the serialized metadata at close. metadata.yaml is
+version 9 (``rosbag2_storage/yaml.hpp``); splitting by size or duration as
+``rosbag2_cpp/writers/sequential_writer.cpp``.
 
-Crash safety: messages accumulate in an in-memory chunk; a chunk is closed when it exceeds
-``chunk_size_bytes`` or has been open ``chunk_duration_s`` (wall clock, also checked by
-:meth:`BagWriter.poll` when no message arrives), and is then written with its message indexes in
-one ``write``, flushed and (``fsync=True``) fsync'ed, so after SIGKILL or a power cut the file
-holds every completed chunk and :func:`mr_actuator_ros.bag.repair.repair_bag` can rebuild the
-summary. ``metadata.yaml`` is rewritten atomically (tmp + rename) after every chunk, so it always
-describes the data already on disk. Nothing ever overwrites an existing path.
+Crash safety: a chunk is closed when it holds ``chunk_size_bytes`` or has been open
+``chunk_duration_s`` (also checked by :meth:`BagWriter.poll`); ``Writer.flush`` then writes it
+whole with its message indexes, the file is fsync'ed (``fsync=True``) and metadata.yaml is
+replaced atomically, so a killed recorder leaves every closed chunk readable and
+:func:`.repair.repair_bag` restores the summary. No existing path is ever overwritten.
 
 :class:`ThreadedBagWriter` puts a writer thread behind a queue so a ROS callback only enqueues.
 """
@@ -27,25 +23,18 @@ import json
 import os
 import queue
 import re
-import struct
 import threading
 import time
-import zlib
-from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 import yaml
-from mcap.data_stream import RecordBuilder
-from mcap.opcode import Opcode
-from mcap.records import (Channel, ChunkIndex, DataEnd, Footer, Header, Metadata, MetadataIndex,
-                          Schema, Statistics, SummaryOffset)
+from mcap.writer import CompressionType, Writer
 
 from . import msgdefs
 from .qos import dump_qos_list
 
-MCAP_MAGIC = b'\x89MCAP0\r\n'
 PROFILE = 'ros2'
 SCHEMA_ENCODING = 'ros2msg'
 MESSAGE_ENCODING = 'cdr'
@@ -53,10 +42,9 @@ METADATA_VERSION = 9
 DEFAULT_CHUNK_SIZE_BYTES = 768 * 1024   # mcap C++ DefaultChunkSize, used by rosbag2_storage_mcap
 DEFAULT_CHUNK_DURATION_S = 1.0          # chosen here: at most 1 s of data lost on a power cut
 LIBRARY = 'mr_actuator_ros.bag.writer'
-COMPRESSIONS = ('none', 'zstd')
-
-_MSG_HDR = struct.Struct('<BQHIQQ')     # opcode, length, channel_id, sequence, log, publish
-_MSG_FIXED = 2 + 4 + 8 + 8
+COMPRESSIONS = {'none': CompressionType.NONE, 'zstd': CompressionType.ZSTD}
+_NO_AUTO_CHUNK = 1 << 62                # chunks are closed here, never inside Writer
+_MESSAGE_RECORD = 9 + 22                # opcode, length, channel, sequence, log, publish
 
 
 @dataclass
@@ -79,11 +67,9 @@ class FileStats:
     message_count: int = 0
     start_ns: int | None = None
     end_ns: int | None = None
-    counts: dict = field(default_factory=dict)   # topic id -> count
 
-    def add(self, topic_id: int, log_time_ns: int, n: int = 1) -> None:
+    def add(self, log_time_ns: int, n: int = 1) -> None:
         self.message_count += n
-        self.counts[topic_id] = self.counts.get(topic_id, 0) + n
         if self.start_ns is None or log_time_ns < self.start_ns:
             self.start_ns = log_time_ns
         if self.end_ns is None or log_time_ns > self.end_ns:
@@ -91,254 +77,95 @@ class FileStats:
 
 
 class McapFileWriter:
-    """One MCAP file, written record by record (used by :class:`BagWriter` and by repair).
-
-    Schemas and channels are written to the data section outside chunks as soon as they are
-    added (as the mcap C++ writer does); messages go into the current chunk.
-    """
+    """One MCAP file on ``mcap.writer.Writer`` whose chunks the caller closes
+    (:meth:`close_chunk`: written whole, then fsync'ed); used by :class:`BagWriter` and repair."""
 
     def __init__(self, path: str | os.PathLike, *, compression: str = 'none',
-                 zstd_level: int = 3, fsync: bool = True, library: str = LIBRARY):
+                 fsync: bool = True, library: str = LIBRARY):
         if compression not in COMPRESSIONS:
-            raise ValueError(f'compression: {compression!r} is not one of {COMPRESSIONS}')
+            raise ValueError(f'compression: {compression!r} is not one of {tuple(COMPRESSIONS)}')
         self.path = Path(path)
         self._f = open(self.path, 'xb')          # 'x': never overwrite an existing file
         self._fsync = fsync
-        self._compression = compression
-        self._zstd = None
-        if compression == 'zstd':
-            import zstandard
-            self._zstd = zstandard.ZstdCompressor(level=zstd_level)
-        self._pos = 0
-        self._pending = bytearray()               # records not yet handed to the OS
-        self._schemas: dict[int, Schema] = {}
-        self._channels: dict[int, Channel] = {}
-        self._chunk_indexes: list[ChunkIndex] = []
-        self._metadata_indexes: list[MetadataIndex] = []
-        self._counts: dict[int, int] = {}
-        self.message_count = 0
-        self.start_ns = 0
-        self.end_ns = 0
-        self._new_chunk()
-        self._emit(MCAP_MAGIC)
-        self._emit_record(Header(profile=PROFILE, library=library))
+        self._w = Writer(self._f, chunk_size=_NO_AUTO_CHUNK,
+                         compression=COMPRESSIONS[compression])
+        self._w.start(profile=PROFILE, library=library)
+        self._schemas: dict[tuple[str, str, bytes], int] = {}
+        self.chunk_bytes = 0                      # uncompressed message bytes in the open chunk
+        self.chunk_messages = 0
+        self._chunk_opened = 0.0
         self.closed = False
 
-    # -- low level -------------------------------------------------------------------------
-    def _emit(self, b: bytes | bytearray) -> None:
-        self._pending += b
-        self._pos += len(b)
+    def add_schema(self, name: str, encoding: str, data: bytes) -> int:
+        """The file's schema id for this definition (registered on first use)."""
+        key = (name, encoding, data)
+        sid = self._schemas.get(key)
+        if sid is None:
+            sid = self._schemas[key] = self._w.register_schema(name, encoding, data)
+        return sid
 
-    def _emit_record(self, rec: Any) -> tuple[int, int]:
-        rb = RecordBuilder()
-        rec.write(rb)
-        data = rb.end()
-        start = self._pos
-        self._emit(data)
-        return start, len(data)
-
-    def _new_chunk(self) -> None:
-        self._chunk = bytearray()
-        self._chunk_index: dict[int, list[int]] = {}
-        self._chunk_start = 0
-        self._chunk_end = 0
-        self._chunk_n = 0
-        self._chunk_opened = 0.0
-
-    # -- content ---------------------------------------------------------------------------
-    def add_schema(self, schema_id: int, name: str, encoding: str, data: bytes) -> None:
-        s = Schema(id=schema_id, name=name, encoding=encoding, data=data)
-        self._schemas[schema_id] = s
-        self._emit_record(s)
-
-    def add_channel(self, channel_id: int, schema_id: int, topic: str, message_encoding: str,
-                    metadata: dict[str, str]) -> None:
-        c = Channel(id=channel_id, schema_id=schema_id, topic=topic,
-                    message_encoding=message_encoding, metadata=dict(metadata))
-        self._channels[channel_id] = c
-        self._counts.setdefault(channel_id, 0)
-        self._emit_record(c)
-
-    def add_metadata(self, name: str, data: dict[str, str]) -> None:
-        start, length = self._emit_record(Metadata(name=name, metadata=dict(data)))
-        self._metadata_indexes.append(MetadataIndex(offset=start, length=length, name=name))
+    def add_channel(self, topic: str, schema_id: int, message_encoding: str,
+                    metadata: dict[str, str]) -> int:
+        return self._w.register_channel(topic, message_encoding, schema_id, dict(metadata))
 
     def add_message(self, channel_id: int, log_time_ns: int, publish_time_ns: int,
                     data: bytes, sequence: int = 0) -> None:
-        """Append one message to the current chunk (the caller closes chunks)."""
-        chunk = self._chunk
-        idx = self._chunk_index.get(channel_id)
-        if idx is None:
-            idx = self._chunk_index[channel_id] = []
-        idx.append(log_time_ns)
-        idx.append(len(chunk))
-        chunk += _MSG_HDR.pack(Opcode.MESSAGE, _MSG_FIXED + len(data), channel_id,
-                               sequence & 0xFFFFFFFF, log_time_ns, publish_time_ns)
-        chunk += data
-        if self._chunk_n == 0:
-            self._chunk_start = self._chunk_end = log_time_ns
+        """Append one message to the open chunk."""
+        if not self.chunk_messages:
             self._chunk_opened = time.monotonic()
-        elif log_time_ns < self._chunk_start:
-            self._chunk_start = log_time_ns
-        elif log_time_ns > self._chunk_end:
-            self._chunk_end = log_time_ns
-        self._chunk_n += 1
-        self._counts[channel_id] = self._counts.get(channel_id, 0) + 1
-        if self.message_count == 0:
-            self.start_ns = self.end_ns = log_time_ns
-        else:
-            self.start_ns = min(self.start_ns, log_time_ns)
-            self.end_ns = max(self.end_ns, log_time_ns)
-        self.message_count += 1
+        self._w.add_message(channel_id, log_time_ns, data, publish_time_ns,
+                            sequence & 0xFFFFFFFF)
+        self.chunk_bytes += _MESSAGE_RECORD + len(data)
+        self.chunk_messages += 1
 
     def add_messages(self, items: list[tuple[str, int, int, bytes, int]],
-                     channel_ids: dict[str, int]) -> dict[int, int]:
-        """Append messages, each ``(topic, log_time_ns, publish_time_ns, data, sequence)`` with
-        ``channel_ids[topic]`` its channel: the same records as :meth:`add_message` for each,
-        in one loop. Returns {channel id: messages added}."""
+                     channel_ids: dict[str, int]) -> None:
+        """:meth:`add_message` for each ``(topic, log_time_ns, publish_time_ns, data, sequence)``
+        with ``channel_ids[topic]`` its channel."""
         if not items:
-            return {}
-        chunk, index = self._chunk, self._chunk_index
-        pack, op, fixed = _MSG_HDR.pack, int(Opcode.MESSAGE), _MSG_FIXED
-        lo = hi = items[0][1]
-        for topic, t, pub, data, seq in items:
-            cid = channel_ids[topic]
-            idx = index.get(cid)
-            if idx is None:
-                idx = index[cid] = []
-            idx.append(t)
-            idx.append(len(chunk))
-            chunk += pack(op, fixed + len(data), cid, seq & 0xFFFFFFFF, t, pub)
-            chunk += data
-            if t < lo:
-                lo = t
-            elif t > hi:
-                hi = t
-        added = {channel_ids[name]: n for name, n in Counter(it[0] for it in items).items()}
-        for cid, n in added.items():
-            self._counts[cid] = self._counts.get(cid, 0) + n
-        n = len(items)
-        if self._chunk_n == 0:
-            self._chunk_start, self._chunk_end = lo, hi
+            return
+        if not self.chunk_messages:
             self._chunk_opened = time.monotonic()
-        else:
-            self._chunk_start = min(self._chunk_start, lo)
-            self._chunk_end = max(self._chunk_end, hi)
-        self._chunk_n += n
-        if self.message_count == 0:
-            self.start_ns, self.end_ns = lo, hi
-        else:
-            self.start_ns = min(self.start_ns, lo)
-            self.end_ns = max(self.end_ns, hi)
-        self.message_count += n
-        return added
-
-    @property
-    def chunk_bytes(self) -> int:
-        return len(self._chunk)
-
-    @property
-    def chunk_messages(self) -> int:
-        return self._chunk_n
+        add = self._w.add_message
+        size = 0
+        for topic, t, pub, data, seq in items:
+            add(channel_ids[topic], t, data, pub, seq & 0xFFFFFFFF)
+            size += len(data)
+        self.chunk_bytes += size + _MESSAGE_RECORD * len(items)
+        self.chunk_messages += len(items)
 
     @property
     def chunk_age_s(self) -> float:
-        return time.monotonic() - self._chunk_opened if self._chunk_n else 0.0
+        return time.monotonic() - self._chunk_opened if self.chunk_messages else 0.0
 
     @property
     def size_bytes(self) -> int:
         """Bytes in the file so far, counting the open chunk uncompressed."""
-        return self._pos + len(self._chunk)
+        return self._f.tell() + self.chunk_bytes
 
     def close_chunk(self) -> None:
-        """Write the open chunk (if it has messages) and its message indexes."""
-        if self._chunk_n:
-            raw = bytes(self._chunk)
-            if self._zstd is not None:
-                comp, payload = 'zstd', self._zstd.compress(raw)
-            else:
-                comp, payload = '', raw
-            crc = zlib.crc32(raw)
-            cstr = comp.encode()
-            body_len = 8 + 8 + 8 + 4 + 4 + len(cstr) + 8 + len(payload)
-            chunk_start = self._pos
-            self._emit(struct.pack('<BQQQQI', Opcode.CHUNK, body_len, self._chunk_start,
-                                   self._chunk_end, len(raw), crc))
-            self._emit(struct.pack('<I', len(cstr)) + cstr + struct.pack('<Q', len(payload)))
-            self._emit(payload)
-            chunk_len = self._pos - chunk_start
-            mi_start = self._pos
-            offsets = {}
-            for cid in sorted(self._chunk_index):
-                flat = self._chunk_index[cid]
-                n = len(flat)
-                offsets[cid] = self._pos
-                self._emit(struct.pack('<BQHI', Opcode.MESSAGE_INDEX, 2 + 4 + 8 * n, cid, 8 * n))
-                self._emit(struct.pack(f'<{n}Q', *flat))
-            self._chunk_indexes.append(ChunkIndex(
-                message_start_time=self._chunk_start, message_end_time=self._chunk_end,
-                chunk_start_offset=chunk_start, chunk_length=chunk_len,
-                message_index_offsets=offsets, message_index_length=self._pos - mi_start,
-                compression=comp, compressed_size=len(payload), uncompressed_size=len(raw)))
-            self._new_chunk()
-        self.flush()
+        """Write the open chunk (if it has messages) with its message indexes; fsync."""
+        self._w.flush()
+        if self._fsync:
+            os.fsync(self._f.fileno())
+        self.chunk_bytes = self.chunk_messages = 0
 
-    def flush(self) -> None:
-        """Hand pending bytes to the OS (one write) and fsync if configured."""
-        if self._pending:
-            self._f.write(self._pending)
-            self._pending = bytearray()
-            self._f.flush()
-            if self._fsync:
-                os.fsync(self._f.fileno())
-
-    def close(self) -> None:
-        """Close the chunk, write DataEnd, the summary section, the footer and the magic."""
+    def close(self, metadata: dict[str, dict[str, str]] | None = None) -> None:
+        """Close the chunk, add the ``metadata`` records, write the summary and footer."""
         if self.closed:
             return
-        self.close_chunk()
-        self._emit_record(DataEnd(data_section_crc=0))
-        summary_start = self._pos
-        sb = RecordBuilder()
-        offsets = []
-
-        def group(opcode: int, records: Iterable[Any]) -> None:
-            records = list(records)
-            if not records:
-                return
-            g0 = sb.count
-            for r in records:
-                r.write(sb)
-            offsets.append(SummaryOffset(group_opcode=opcode, group_start=summary_start + g0,
-                                         group_length=sb.count - g0))
-
-        group(Opcode.SCHEMA, self._schemas.values())
-        group(Opcode.CHANNEL, self._channels.values())
-        group(Opcode.STATISTICS, [Statistics(
-            message_count=self.message_count, schema_count=len(self._schemas),
-            channel_count=len(self._channels), attachment_count=0,
-            metadata_count=len(self._metadata_indexes), chunk_count=len(self._chunk_indexes),
-            message_start_time=self.start_ns, message_end_time=self.end_ns,
-            channel_message_counts=dict(self._counts))])
-        group(Opcode.CHUNK_INDEX, self._chunk_indexes)
-        group(Opcode.METADATA_INDEX, self._metadata_indexes)
-        summary_offset_start = summary_start + sb.count
-        for o in offsets:
-            o.write(sb)
-        summary = sb.end()
-        crc = zlib.crc32(summary)
-        crc = zlib.crc32(struct.pack('<BQQQ', Opcode.FOOTER, 20, summary_start,
-                                     summary_offset_start), crc)
-        self._emit(summary)
-        self._emit_record(Footer(summary_start=summary_start,
-                                 summary_offset_start=summary_offset_start, summary_crc=crc))
-        self._emit(MCAP_MAGIC)
-        self.flush()
+        self._w.flush()
+        for name, data in (metadata or {}).items():
+            self._w.add_metadata(name, dict(data))
+        self._w.finish()
+        self._f.flush()
+        if self._fsync:
+            os.fsync(self._f.fileno())
         self._f.close()
         self.closed = True
 
     def abandon(self) -> None:
-        """Close the OS file without a summary (tests: what a crash leaves)."""
+        """Close the OS file without a summary (what a crash leaves)."""
         self._f.close()
         self.closed = True
 
@@ -369,7 +196,7 @@ class BagWriter:
                  fsync: bool = True, custom_data: dict[str, str] | None = None,
                  ros_distro: str = 'jazzy', live_metadata: bool = True):
         if compression not in COMPRESSIONS:
-            raise ValueError(f'compression: {compression!r} is not one of {COMPRESSIONS}')
+            raise ValueError(f'compression: {compression!r} is not one of {tuple(COMPRESSIONS)}')
         for key, val in (('chunk_size_bytes', chunk_size_bytes),
                          ('chunk_duration_s', chunk_duration_s)):
             if not (val > 0):
@@ -394,7 +221,6 @@ class BagWriter:
         self.topics: dict[int, TopicSpec] = {}
         self._by_name: dict[str, TopicSpec] = {}
         self._ids: dict[str, int] = {}             # topic name -> id, for write_many
-        self._schema_ids: dict[str, int] = {}
         self.files: list[FileStats] = []
         self.counts: dict[str, int] = {}        # topic name -> messages written
         self._file: McapFileWriter | None = None
@@ -428,8 +254,6 @@ class BagWriter:
         self.topics[spec.id] = spec
         self._by_name[name] = spec
         self.counts[name] = 0
-        if type_name not in self._schema_ids:
-            self._schema_ids[type_name] = len(self._schema_ids) + 1
         self._register(spec, self._file)
         return spec.id
 
@@ -438,12 +262,11 @@ class BagWriter:
         return None if s is None else s.id
 
     def _register(self, spec: TopicSpec, f: McapFileWriter) -> None:
-        sid = self._schema_ids[spec.type]
-        if sid not in f._schemas:
-            f.add_schema(sid, spec.type, spec.definition_encoding, spec.definition.encode())
-        f.add_channel(spec.id, sid, spec.name, spec.serialization_format,
-                      {'offered_qos_profiles': dump_qos_list(spec.offered_qos_profiles),
-                       'topic_type_hash': spec.type_hash})
+        sid = f.add_schema(spec.type, spec.definition_encoding, spec.definition.encode())
+        cid = f.add_channel(spec.name, sid, spec.serialization_format,
+                            {'offered_qos_profiles': dump_qos_list(spec.offered_qos_profiles),
+                             'topic_type_hash': spec.type_hash})
+        assert cid == spec.id, (cid, spec.id)     # every file registers the topics in id order
 
     # -- files -----------------------------------------------------------------------------
     def _open_file(self) -> None:
@@ -455,14 +278,12 @@ class BagWriter:
         self.files.append(self._stats)
         for spec in self.topics.values():
             self._register(spec, self._file)
-        self._file.flush()
 
     def _close_file(self) -> None:
         assert self._file is not None
-        self._file.add_metadata('rosbag2', {
+        self._file.close(metadata={'rosbag2': {
             'serialized_metadata': yaml.safe_dump(self.metadata()['rosbag2_bagfile_information'],
-                                                  sort_keys=False)})
-        self._file.close()
+                                                  sort_keys=False)}})
 
     def split(self) -> None:
         """Close the current file and continue in ``<name>_<i+1>.mcap``."""
@@ -487,7 +308,7 @@ class BagWriter:
             f, st = self._file, self._stats
         f.add_message(spec.id, log_time_ns,
                       log_time_ns if publish_time_ns is None else publish_time_ns, data, sequence)
-        st.add(spec.id, log_time_ns)
+        st.add(log_time_ns)
         self.counts[spec.name] += 1
         if f.chunk_bytes >= self.chunk_size_bytes or f.chunk_age_s >= self.chunk_duration_s:
             self._chunk_done()
@@ -512,10 +333,12 @@ class BagWriter:
         f, st = self._file, self._stats
         times = [it[1] for it in items]
         lo, hi = min(times), max(times)
-        for cid, n in f.add_messages(items, ids).items():
-            st.add(cid, lo, n)
-            st.add(cid, hi, 0)
-            self.counts[self.topics[cid].name] += n
+        f.add_messages(items, ids)
+        st.add(lo, len(items))
+        st.add(hi, 0)
+        counts = self.counts
+        for it in items:
+            counts[it[0]] += 1
         if f.chunk_bytes >= self.chunk_size_bytes or f.chunk_age_s >= self.chunk_duration_s:
             self._chunk_done()
 
