@@ -5,8 +5,8 @@ storage files, a directory of ``*.mcap`` files without metadata.yaml (a bag whos
 killed), or a single ``.mcap`` / ``.db3`` file. :meth:`BagReader.messages` yields
 :class:`BagMessage` ``(topic, type, log_time_ns, publish_time_ns, data, sequence)`` with the CDR
 bytes as recorded, in log-time order per file (MCAP files with a summary are read through their
-indexes with the ``mcap`` library; files cut short are read up to the cut with
-:func:`.repair.scan_mcap`, in file order). :meth:`BagReader.decode` turns the bytes into a
+indexes with the ``mcap`` library; a file cut short is read up to its last complete chunk
+with :func:`.repair.scan_mcap`, in file order). :meth:`BagReader.decode` turns the bytes into a
 message object with ``mcap_ros2``'s decoder (from the schema text in the bag) or with the
 ``rosbags`` typestore (ROS 2 Jazzy types plus the definitions stored in the bag).
 
@@ -57,20 +57,21 @@ class BagError(ValueError):
     """The path is not a readable bag; the message says why."""
 
 
-_CHUNK = struct.Struct('<QQQI')       # message_start_time, message_end_time, uncompressed_size, crc
 _MESSAGE = struct.Struct('<HIQQ')     # channel_id, sequence, log_time, publish_time
-_U32 = struct.Struct('<I')
 _U64 = struct.Struct('<Q')
-OP_MESSAGE = 0x05
+OP_MESSAGE = 0x05                     # mcap.opcode.Opcode.MESSAGE
 
 
 def _chunks_in_file_order(f: Path, want, start_ns, end_ns, types, make=None):
-    """The messages of a complete MCAP file, chunk by chunk in file order, parsed straight from
-    the chunk records its summary indexes (the ``mcap`` library's reader parses each record
-    through Python stream objects: several times slower). None where the file has no chunk
-    index or a compression this does not read: the caller uses the library then. ``make``:
-    ``tuple`` for plain tuples instead of :class:`BagMessage`."""
+    """The messages of a complete MCAP file, chunk by chunk in file order: the summary's chunk
+    indexes and each chunk record read with the ``mcap`` library, the messages inside a chunk
+    unpacked here (the library's reader parses each message through Python stream objects:
+    several times slower). None where the file has no chunk index or a compression other than
+    zstd: the caller uses the library's reader then. ``make``: ``tuple`` for plain tuples
+    instead of :class:`BagMessage`."""
+    from mcap.data_stream import ReadDataStream
     from mcap.reader import make_reader
+    from mcap.records import Chunk
     with open(f, 'rb') as fh:
         summary = make_reader(fh).get_summary()
     if summary is None or not summary.chunk_indexes or \
@@ -94,16 +95,11 @@ def _chunks_in_file_order(f: Path, want, start_ns, end_ns, types, make=None):
             for ci in chunks:
                 if ci.message_end_time < lo or ci.message_start_time >= hi:
                     continue
-                fh.seek(ci.chunk_start_offset)
-                rec = fh.read(ci.chunk_length)
-                body = memoryview(rec)[9:]                  # opcode, record length
-                _, _, usize, _ = _CHUNK.unpack_from(body, 0)
-                (clen,) = _U32.unpack_from(body, 28)
-                off = 32 + clen
-                (rlen,) = _U64.unpack_from(body, off)
-                records = body[off + 8:off + 8 + rlen]
-                if ci.compression == 'zstd':
-                    records = memoryview(unzstd.decompress(records, max_output_size=usize))
+                fh.seek(ci.chunk_start_offset + 9)          # past opcode, record length
+                chunk = Chunk.read(ReadDataStream(fh))
+                records = memoryview(chunk.data if chunk.compression == '' else
+                                     unzstd.decompress(chunk.data,
+                                                       max_output_size=chunk.uncompressed_size))
                 off, n = 0, len(records)
                 while off < n:
                     op = records[off]
