@@ -2,7 +2,7 @@
 
 Pure Python (no rclpy). The writer (:mod:`.writer`) puts whole chunks on disk, so a killed
 file is its complete records followed by at most one torn record. :func:`scan_mcap` reads the
-records with ``mcap.stream_reader.StreamReader`` up to the tear, keeping schemas, channels,
+records (framed here, parsed with ``mcap.records``) up to the tear, keeping schemas, channels,
 metadata and the messages of every complete chunk (a chunk whose CRC fails is skipped);
 :func:`repair_mcap` writes them to a new file with ``mcap.writer.Writer`` (summary, indexes,
 footer) and renames it over the damaged one; :func:`repair_bag` does that for each cut file and
@@ -11,20 +11,22 @@ rewrites metadata.yaml from the files, as ``ros2 bag reindex``
 """
 from __future__ import annotations
 
+import io
 import os
 import re
 import struct
 import time
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterator
 
 import yaml
-from mcap.exceptions import EndOfFile, McapError
+from mcap.data_stream import ReadDataStream
 from mcap.opcode import Opcode
 from mcap.reader import make_reader
-from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Metadata, Schema
-from mcap.stream_reader import MAGIC_SIZE, StreamReader, breakup_chunk
+from mcap.records import Channel, Chunk, Message, Metadata, Schema
+from mcap.stream_reader import MAGIC_SIZE
 from mcap.writer import MCAP0_MAGIC
 
 from .qos import load_qos_list
@@ -49,63 +51,107 @@ class ScanReport:
     problems: list = field(default_factory=list)
 
 
-class _WholeReads:
-    """A binary file whose ``read(n)`` raises ``EndOfFile`` unless n bytes come back, so the
-    mcap stream reader stops at a torn record instead of returning it short."""
+_MESSAGE = struct.Struct('<HIQQ')     # channel_id, sequence, log_time, publish_time
+_U64 = struct.Struct('<Q')
 
-    def __init__(self, f: Any):
-        self._f = f
 
-    def read(self, n: int) -> bytes:
-        b = self._f.read(n)
-        if len(b) < n:
-            raise EndOfFile()
-        return b
+def chunk_data(chunk: Chunk) -> bytes:
+    """A chunk's records, decompressed, its CRC checked if stored (ValueError otherwise)."""
+    if chunk.compression == 'zstd':
+        import zstandard
+        data = zstandard.ZstdDecompressor().decompress(
+            chunk.data, max_output_size=chunk.uncompressed_size)
+    elif chunk.compression == 'lz4':
+        import lz4.frame
+        data = lz4.frame.decompress(chunk.data)
+    elif chunk.compression == '':
+        data = chunk.data
+    else:
+        raise ValueError(f'unsupported chunk compression {chunk.compression!r}')
+    if chunk.uncompressed_crc and zlib.crc32(data) != chunk.uncompressed_crc:
+        raise ValueError('chunk CRC mismatch')
+    return data
+
+
+def chunk_records(data: bytes) -> Iterator[Any]:
+    """The Schema, Channel and Message records in a chunk's :func:`chunk_data`. Schemas and
+    channels are read with mcap's record classes; messages are unpacked here
+    (``mcap.stream_reader.breakup_chunk`` reads each field through a stream object: twice as
+    slow over a whole file)."""
+    mv, off, end = memoryview(data), 0, len(data)
+    msg, op_message = Message, int(Opcode.MESSAGE)
+    while off < end:
+        op = mv[off]
+        (length,) = _U64.unpack_from(mv, off + 1)
+        off += 9
+        if op == op_message:
+            cid, seq, log_t, pub_t = _MESSAGE.unpack_from(mv, off)
+            yield msg(channel_id=cid, sequence=seq, log_time=log_t, publish_time=pub_t,
+                      data=bytes(mv[off + 22:off + length]))
+        elif op == Opcode.SCHEMA or op == Opcode.CHANNEL:
+            cls = Schema if op == Opcode.SCHEMA else Channel
+            yield cls.read(ReadDataStream(io.BytesIO(mv[off:off + length])))
+        off += length
+
+
+_HEADER = struct.Struct('<BQ')        # opcode, record length
+_KEPT = {Opcode.CHUNK: Chunk, Opcode.SCHEMA: Schema, Opcode.CHANNEL: Channel,
+         Opcode.METADATA: Metadata, Opcode.MESSAGE: Message}
 
 
 def scan_mcap(path: str | os.PathLike, report: ScanReport | None = None) -> Iterator[Any]:
     """Yield the Schema, Channel, Message and Metadata records of an MCAP file in file order,
-    up to a tear anywhere (messages of complete chunks only). Fills ``report``."""
+    up to a tear anywhere (messages of complete chunks only). Fills ``report``. The records
+    are framed here and read with mcap's record classes (``mcap.stream_reader.StreamReader``
+    would also parse every message index: half the time of a scan)."""
     path = Path(path)
     rep = report if report is not None else ScanReport(str(path))
     rep.path = str(path)
-    rep.size_bytes = path.stat().st_size
+    rep.size_bytes = size = path.stat().st_size
     with open(path, 'rb') as f:
-        records = StreamReader(_WholeReads(f), emit_chunks=True).records
+        if f.read(MAGIC_SIZE) != MCAP0_MAGIC:
+            rep.problems.append('no MCAP magic at start')
+            return
+        rep.good_bytes = MAGIC_SIZE
         while True:
-            try:
-                rec = next(records)
-            except StopIteration:
+            start = rep.good_bytes
+            head = f.read(_HEADER.size)
+            if len(head) < _HEADER.size:
+                if head:
+                    rep.problems.append(f'file ends inside a record header at {start}')
                 return
-            except (McapError, struct.error, UnicodeDecodeError, ValueError) as exc:
-                rep.problems.append(f'file ends inside a record after offset {rep.good_bytes}'
-                                    if rep.good_bytes else f'not an MCAP file ({exc!r})')
+            op, length = _HEADER.unpack(head)
+            if start + _HEADER.size + length > size:
+                rep.problems.append(f'file ends inside a record (opcode {op:#x}) at {start}')
                 return
-            if isinstance(rec, Chunk):
+            if op in (Opcode.DATA_END, Opcode.FOOTER):
+                rep.complete = True
+                rep.has_footer = is_complete_mcap(path)   # the summary section follows DataEnd
+                return
+            cls = _KEPT.get(op)
+            if cls is None:                 # header, message indexes, attachments: skipped
+                f.seek(length, os.SEEK_CUR)
+                rep.good_bytes = f.tell()
+                continue
+            stream = ReadDataStream(io.BytesIO(f.read(length)))
+            rec = cls.read(stream, length) if cls is Message else cls.read(stream)
+            rep.good_bytes = f.tell()
+            if cls is Chunk:
                 rep.compression = rep.compression or rec.compression
                 try:
-                    inner = breakup_chunk(rec, validate_crc=True)
+                    data = chunk_data(rec)
                 except Exception as exc:  # noqa: BLE001 - a bad chunk is skipped, reported
                     rep.bad_chunks += 1
-                    rep.problems.append(f'chunk at {rep.good_bytes} skipped: {exc}')
-                    inner = []
-                else:
-                    rep.chunks += 1
-                for r in inner:
+                    rep.problems.append(f'chunk at {start} skipped: {exc}')
+                    continue
+                rep.chunks += 1
+                for r in chunk_records(data):
                     if isinstance(r, Message):
                         rep.messages += 1
                     yield r
-            elif isinstance(rec, Message):
-                rep.messages += 1
+            else:
+                rep.messages += cls is Message
                 yield rec
-            elif isinstance(rec, (Schema, Channel, Metadata)):
-                yield rec
-            elif isinstance(rec, (DataEnd, Footer)):
-                rep.complete = True
-                rep.good_bytes = f.tell()
-                rep.has_footer = is_complete_mcap(path)   # the summary section follows DataEnd
-                return
-            rep.good_bytes = f.tell()
 
 
 def is_complete_mcap(path: str | os.PathLike) -> bool:
