@@ -1,16 +1,13 @@
 """Recover a bag whose writer died (SIGKILL, power cut): rebuild MCAP summaries and metadata.yaml.
 
-Pure Python (no rclpy). An MCAP file cut short has no summary or footer, and may end inside a
-record. :func:`scan_mcap` reads such a file record by record from the start: every complete
-chunk (CRC checked when the writer stored one) gives its schemas, channels and messages; a
-chunk cut short gives the complete messages at its start when they can still be decoded
-(uncompressed, or the zstd stream up to the cut); it stops at the cut. :func:`repair_mcap`
-writes what was read to a new MCAP file with summary and footer and renames it over the damaged
-one (``backup=True`` keeps the original as ``<file>.orig``). :func:`repair_bag` does that for
-every ``*.mcap`` of a bag directory whose file is not whole and then rewrites ``metadata.yaml``
-(version 9) from the files' contents, keeping ``custom_data``/``ros_distro`` and the QoS
-profiles of an existing metadata.yaml. This is what ``ros2 bag reindex`` does for metadata.yaml,
-plus the summary rebuild that rosbag2 leaves to ``mcap recover``.
+Pure Python (no rclpy). The writer (:mod:`.writer`) puts whole chunks on disk, so a killed
+file is its complete records followed by at most one torn record. :func:`scan_mcap` reads the
+records (framed here, parsed with ``mcap.records``) up to the tear, keeping schemas, channels,
+metadata and the messages of every complete chunk (a chunk whose CRC fails is skipped);
+:func:`repair_mcap` writes them to a new file with ``mcap.writer.Writer`` (summary, indexes,
+footer) and renames it over the damaged one; :func:`repair_bag` does that for each cut file and
+rewrites metadata.yaml from the files, as ``ros2 bag reindex``
+(``rosbag2_cpp/src/rosbag2_cpp/reindexer.cpp``) plus the summary rebuild of ``mcap recover``.
 """
 from __future__ import annotations
 
@@ -18,6 +15,7 @@ import io
 import os
 import re
 import struct
+import time
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,11 +24,14 @@ from typing import Any, Iterator
 import yaml
 from mcap.data_stream import ReadDataStream
 from mcap.opcode import Opcode
-from mcap.records import Channel, Message, Metadata, Schema
+from mcap.reader import make_reader
+from mcap.records import Channel, Chunk, Message, Metadata, Schema
+from mcap.stream_reader import MAGIC_SIZE
+from mcap.writer import MCAP0_MAGIC
 
-from .writer import (DEFAULT_CHUNK_SIZE_BYTES, MCAP_MAGIC, McapFileWriter, TopicSpec,
-                     make_metadata, write_metadata_file)
 from .qos import load_qos_list
+from .writer import (DEFAULT_CHUNK_SIZE_BYTES, McapFileWriter, TopicSpec, make_metadata,
+                     write_metadata_file)
 
 LIBRARY = 'mr_actuator_ros.bag.repair'
 
@@ -39,12 +40,10 @@ LIBRARY = 'mr_actuator_ros.bag.repair'
 class ScanReport:
     """What :func:`scan_mcap` found in one file."""
     path: str
-    complete: bool = False          # ended with DataEnd/Footer (no cut)
+    complete: bool = False          # reached DataEnd/Footer (no tear)
     has_footer: bool = False
-    chunks: int = 0
-    bad_chunks: int = 0             # CRC mismatch or undecodable: skipped
-    partial_chunk: bool = False     # the file ended inside a chunk
-    salvaged: int = 0               # messages taken from the cut chunk
+    chunks: int = 0                 # complete chunks read
+    bad_chunks: int = 0             # complete but CRC mismatch or undecodable: skipped
     messages: int = 0
     good_bytes: int = 0             # end offset of the last complete record
     size_bytes: int = 0
@@ -52,137 +51,120 @@ class ScanReport:
     problems: list = field(default_factory=list)
 
 
-def _read(stream: bytes, cls: Any) -> Any:
-    return cls.read(ReadDataStream(io.BytesIO(stream)))
+_MESSAGE = struct.Struct('<HIQQ')     # channel_id, sequence, log_time, publish_time
+_U64 = struct.Struct('<Q')
 
 
-def _inner_records(data: bytes | memoryview, report: ScanReport) -> Iterator[Any]:
-    """Schema/Channel/Message records inside a chunk's decompressed data; stops at a cut."""
-    mv = memoryview(data)
-    n = len(mv)
-    pos = 0
-    while pos + 9 <= n:
-        op, length = struct.unpack_from('<BQ', mv, pos)
-        end = pos + 9 + length
-        if end > n:
-            report.problems.append('chunk data ends inside a record')
-            return
-        body = mv[pos + 9:end]
-        if op == Opcode.MESSAGE:
-            cid, seq, log_t, pub_t = struct.unpack_from('<HIQQ', body, 0)
-            yield Message(channel_id=cid, sequence=seq, log_time=log_t, publish_time=pub_t,
-                          data=bytes(body[22:]))
-        elif op == Opcode.SCHEMA:
-            yield _read(bytes(body), Schema)
-        elif op == Opcode.CHANNEL:
-            yield _read(bytes(body), Channel)
-        pos = end
-
-
-def _parse_chunk_head(body: bytes) -> tuple[int, int, int, int, str, int, int]:
-    """-> (start, end, uncompressed_size, crc, compression, records_offset, records_len)."""
-    start, end, usize, crc, clen = struct.unpack_from('<QQQII', body, 0)
-    comp = body[32:32 + clen].decode()
-    (rlen,) = struct.unpack_from('<Q', body, 32 + clen)
-    return start, end, usize, crc, comp, 32 + clen + 8, rlen
-
-
-def _decompress(comp: str, payload: bytes, usize: int, partial: bool) -> bytes:
-    if comp == '':
-        return payload
-    if comp == 'zstd':
+def chunk_data(chunk: Chunk) -> bytes:
+    """A chunk's records, decompressed, its CRC checked if stored (ValueError otherwise)."""
+    if chunk.compression == 'zstd':
         import zstandard
-        if partial:
-            return zstandard.ZstdDecompressor().decompressobj().decompress(payload)
-        return zstandard.ZstdDecompressor().decompress(payload, max_output_size=usize)
-    if comp == 'lz4':
-        import lz4.frame  # optional dependency of mcap
-        return lz4.frame.decompress(payload)
-    raise ValueError(f'unsupported chunk compression {comp!r}')
+        data = zstandard.ZstdDecompressor().decompress(
+            chunk.data, max_output_size=chunk.uncompressed_size)
+    elif chunk.compression == 'lz4':
+        import lz4.frame
+        data = lz4.frame.decompress(chunk.data)
+    elif chunk.compression == '':
+        data = chunk.data
+    else:
+        raise ValueError(f'unsupported chunk compression {chunk.compression!r}')
+    if chunk.uncompressed_crc and zlib.crc32(data) != chunk.uncompressed_crc:
+        raise ValueError('chunk CRC mismatch')
+    return data
+
+
+def chunk_records(data: bytes) -> Iterator[Any]:
+    """The Schema, Channel and Message records in a chunk's :func:`chunk_data`. Schemas and
+    channels are read with mcap's record classes; messages are unpacked here
+    (``mcap.stream_reader.breakup_chunk`` reads each field through a stream object: twice as
+    slow over a whole file)."""
+    mv, off, end = memoryview(data), 0, len(data)
+    msg, op_message = Message, int(Opcode.MESSAGE)
+    while off < end:
+        op = mv[off]
+        (length,) = _U64.unpack_from(mv, off + 1)
+        off += 9
+        if op == op_message:
+            cid, seq, log_t, pub_t = _MESSAGE.unpack_from(mv, off)
+            yield msg(channel_id=cid, sequence=seq, log_time=log_t, publish_time=pub_t,
+                      data=bytes(mv[off + 22:off + length]))
+        elif op == Opcode.SCHEMA or op == Opcode.CHANNEL:
+            cls = Schema if op == Opcode.SCHEMA else Channel
+            yield cls.read(ReadDataStream(io.BytesIO(mv[off:off + length])))
+        off += length
+
+
+_HEADER = struct.Struct('<BQ')        # opcode, record length
+_KEPT = {Opcode.CHUNK: Chunk, Opcode.SCHEMA: Schema, Opcode.CHANNEL: Channel,
+         Opcode.METADATA: Metadata, Opcode.MESSAGE: Message}
 
 
 def scan_mcap(path: str | os.PathLike, report: ScanReport | None = None) -> Iterator[Any]:
     """Yield the Schema, Channel, Message and Metadata records of an MCAP file in file order,
-    tolerating a file cut anywhere. Fills ``report`` (pass one to read it afterwards)."""
+    up to a tear anywhere (messages of complete chunks only). Fills ``report``. The records
+    are framed here and read with mcap's record classes (``mcap.stream_reader.StreamReader``
+    would also parse every message index: half the time of a scan)."""
     path = Path(path)
     rep = report if report is not None else ScanReport(str(path))
     rep.path = str(path)
-    rep.size_bytes = path.stat().st_size
+    rep.size_bytes = size = path.stat().st_size
     with open(path, 'rb') as f:
-        if f.read(8) != MCAP_MAGIC:
+        if f.read(MAGIC_SIZE) != MCAP0_MAGIC:
             rep.problems.append('no MCAP magic at start')
             return
-        rep.good_bytes = 8
+        rep.good_bytes = MAGIC_SIZE
         while True:
-            hdr = f.read(9)
-            if len(hdr) < 9:
-                if hdr:
-                    rep.problems.append('file ends inside a record header')
+            start = rep.good_bytes
+            head = f.read(_HEADER.size)
+            if len(head) < _HEADER.size:
+                if head:
+                    rep.problems.append(f'file ends inside a record header at {start}')
                 return
-            op, length = struct.unpack('<BQ', hdr)
-            body = f.read(length)
-            cut = len(body) < length
-            if op == Opcode.CHUNK:
-                if cut:
-                    rep.partial_chunk = True
-                    rep.problems.append(f'file ends inside a chunk at offset {rep.good_bytes}')
-                try:
-                    start, end, usize, crc, comp, roff, rlen = _parse_chunk_head(body)
-                    rep.compression = rep.compression or comp
-                    data = _decompress(comp, body[roff:roff + rlen], usize, cut)
-                    if not cut and crc and zlib.crc32(data) != crc:
-                        raise ValueError('chunk CRC mismatch')
-                except Exception as exc:  # noqa: BLE001 - a bad chunk is skipped, reported
-                    if not cut:
-                        rep.bad_chunks += 1
-                        rep.problems.append(f'chunk at {rep.good_bytes} skipped: {exc}')
-                        rep.good_bytes = f.tell()
-                        continue
-                    return
-                for rec in _inner_records(data, rep):
-                    if isinstance(rec, Message):
-                        rep.messages += 1
-                        if cut:
-                            rep.salvaged += 1
-                    yield rec
-                if cut:
-                    return
-                rep.chunks += 1
-            elif cut:
-                rep.problems.append(f'file ends inside a record (opcode {op:#x})')
+            op, length = _HEADER.unpack(head)
+            if start + _HEADER.size + length > size:
+                rep.problems.append(f'file ends inside a record (opcode {op:#x}) at {start}')
                 return
-            elif op == Opcode.SCHEMA:
-                yield _read(body, Schema)
-            elif op == Opcode.CHANNEL:
-                yield _read(body, Channel)
-            elif op == Opcode.MESSAGE:
-                rec = Message.read(ReadDataStream(io.BytesIO(body)), length)
-                rep.messages += 1
-                yield rec
-            elif op == Opcode.METADATA:
-                yield _read(body, Metadata)
-            elif op == Opcode.DATA_END:
+            if op in (Opcode.DATA_END, Opcode.FOOTER):
                 rep.complete = True
+                rep.has_footer = is_complete_mcap(path)   # the summary section follows DataEnd
+                return
+            cls = _KEPT.get(op)
+            if cls is None:                 # header, message indexes, attachments: skipped
+                f.seek(length, os.SEEK_CUR)
                 rep.good_bytes = f.tell()
-                # the summary section follows; the footer is checked by is_complete_mcap
-                rep.has_footer = is_complete_mcap(path)
-                return
-            elif op == Opcode.FOOTER:
-                rep.complete = rep.has_footer = True
-                return
+                continue
+            stream = ReadDataStream(io.BytesIO(f.read(length)))
+            rec = cls.read(stream, length) if cls is Message else cls.read(stream)
             rep.good_bytes = f.tell()
+            if cls is Chunk:
+                rep.compression = rep.compression or rec.compression
+                try:
+                    data = chunk_data(rec)
+                except Exception as exc:  # noqa: BLE001 - a bad chunk is skipped, reported
+                    rep.bad_chunks += 1
+                    rep.problems.append(f'chunk at {start} skipped: {exc}')
+                    continue
+                rep.chunks += 1
+                for r in chunk_records(data):
+                    if isinstance(r, Message):
+                        rep.messages += 1
+                    yield r
+            else:
+                rep.messages += cls is Message
+                yield rec
 
 
 def is_complete_mcap(path: str | os.PathLike) -> bool:
     """True if the file ends with a footer record and the closing magic."""
     path = Path(path)
     size = path.stat().st_size
-    if size < 8 + 9 + 20 + 8:
+    footer = 9 + 20                 # opcode, length, summary_start, summary_offset_start, crc
+    if size < 2 * MAGIC_SIZE + footer:
         return False
     with open(path, 'rb') as f:
-        f.seek(size - 8 - 29)
+        f.seek(size - MAGIC_SIZE - footer)
         tail = f.read()
-    return tail[-8:] == MCAP_MAGIC and tail[0] == Opcode.FOOTER and \
+    return tail[-MAGIC_SIZE:] == MCAP0_MAGIC and tail[0] == Opcode.FOOTER and \
         struct.unpack_from('<Q', tail, 1)[0] == 20
 
 
@@ -206,9 +188,8 @@ class RepairReport:
         for fr in self.files:
             r = fr.report
             extra = ''
-            if fr.action == 'repaired':
-                extra = (f' ({r.chunks} whole chunks, {r.salvaged} messages salvaged from a cut '
-                         f'chunk, {r.bad_chunks} bad chunks skipped, '
+            if fr.action != 'whole':
+                extra = (f' ({r.chunks} whole chunks, {r.bad_chunks} bad chunks skipped, '
                          f'{r.size_bytes - r.good_bytes} trailing bytes dropped)')
             lines.append(f'  {Path(fr.path).name}: {fr.action}, {fr.messages} messages{extra}')
         if self.metadata_written:
@@ -218,35 +199,55 @@ class RepairReport:
 
 def repair_mcap(path: str | os.PathLike, *, backup: bool = False,
                 chunk_size_bytes: int = DEFAULT_CHUNK_SIZE_BYTES) -> FileRepair:
-    """Rewrite a damaged MCAP file whole (summary, indexes, footer); see module docstring."""
+    """Rewrite a cut MCAP file whole from what :func:`scan_mcap` reads (schema and channel ids
+    renumbered as the Writer assigns them; the stale ``rosbag2`` metadata record dropped)."""
     path = Path(path)
     rep = ScanReport(str(path))
     tmp = path.with_name(path.name + '.repair-tmp')
     if os.path.lexists(tmp):
         os.unlink(tmp)   # our own leftover from an interrupted repair
-    # compression of the first chunk decides the rewrite's compression
-    records = scan_mcap(path, rep)
     out: McapFileWriter | None = None
-    pending: list[Any] = []
+    pending: list[Any] = []          # records before the first chunk decides the compression
+    schemas: dict[int, int] = {}     # old id -> new id
+    channels: dict[int, int] = {}
+    metadata: dict[str, dict] = {}
     n = 0
+
+    def copy(rec: Any) -> int:
+        if isinstance(rec, Message):
+            cid = channels.get(rec.channel_id)
+            if cid is None:
+                return 0                 # a message of an unknown channel: unreadable
+            out.add_message(cid, rec.log_time, rec.publish_time, rec.data, rec.sequence)
+            if out.chunk_bytes >= chunk_size_bytes:
+                out.close_chunk()
+            return 1
+        if isinstance(rec, Schema) and rec.id not in schemas:
+            schemas[rec.id] = out.add_schema(rec.name, rec.encoding, rec.data)
+        elif isinstance(rec, Channel) and rec.id not in channels:
+            channels[rec.id] = out.add_channel(rec.topic, schemas.get(rec.schema_id, 0),
+                                               rec.message_encoding, rec.metadata)
+        elif isinstance(rec, Metadata) and rec.name != 'rosbag2':
+            metadata[rec.name] = rec.metadata
+        return 0
+
     try:
-        for rec in records:
+        for rec in scan_mcap(path, rep):
             if out is None:
                 pending.append(rec)
-                if not isinstance(rec, Message) and len(pending) < 10000:
+                if not (rep.chunks or rep.bad_chunks):
                     continue
                 out = McapFileWriter(tmp, compression='zstd' if rep.compression == 'zstd'
-                                     else 'none', fsync=True, library=LIBRARY)
+                                     else 'none', library=LIBRARY)
                 for p in pending:
-                    n += _copy(out, p, chunk_size_bytes)
-                pending = []
+                    n += copy(p)
             else:
-                n += _copy(out, rec, chunk_size_bytes)
+                n += copy(rec)
         if out is None:
-            out = McapFileWriter(tmp, compression='none', fsync=True, library=LIBRARY)
+            out = McapFileWriter(tmp, compression='none', library=LIBRARY)
             for p in pending:
-                n += _copy(out, p, chunk_size_bytes)
-        out.close()
+                n += copy(p)
+        out.close(metadata)
     except BaseException:
         if out is not None and not out.closed:
             out.abandon()
@@ -260,24 +261,6 @@ def repair_mcap(path: str | os.PathLike, *, backup: bool = False,
         os.link(path, orig)
     os.replace(tmp, path)
     return FileRepair(str(path), 'repaired' if n else 'empty', rep, n)
-
-
-def _copy(out: McapFileWriter, rec: Any, chunk_size_bytes: int) -> int:
-    if isinstance(rec, Schema):
-        if rec.id not in out._schemas:
-            out.add_schema(rec.id, rec.name, rec.encoding, rec.data)
-    elif isinstance(rec, Channel):
-        if rec.id not in out._channels:
-            out.add_channel(rec.id, rec.schema_id, rec.topic, rec.message_encoding, rec.metadata)
-    elif isinstance(rec, Metadata):
-        if rec.name != 'rosbag2':   # stale serialized metadata: rewritten by repair_bag
-            out.add_metadata(rec.name, rec.metadata)
-    elif isinstance(rec, Message):
-        out.add_message(rec.channel_id, rec.log_time, rec.publish_time, rec.data, rec.sequence)
-        if out.chunk_bytes >= chunk_size_bytes:
-            out.close_chunk()
-        return 1
-    return 0
 
 
 _SPLIT_RE = re.compile(r'_(\d+)\.mcap$')
@@ -295,7 +278,6 @@ def bag_mcap_files(bag_dir: str | os.PathLike) -> list[Path]:
 
 def metadata_from_files(bag_dir: str | os.PathLike, old: dict | None = None) -> dict:
     """metadata.yaml (v9) content computed from the MCAP files' summaries (read whole)."""
-    from mcap.reader import make_reader
     bag_dir = Path(bag_dir)
     old_info = (old or {}).get('rosbag2_bagfile_information', {}) if old else {}
     old_qos = {t['topic_metadata']['name']: t['topic_metadata'].get('offered_qos_profiles')
@@ -347,7 +329,6 @@ def repair_bag(bag_dir: str | os.PathLike, *, backup: bool = False,
     files = bag_mcap_files(bag_dir)
     if not files:
         raise FileNotFoundError(f'{bag_dir}: no .mcap files')
-    import time
     recent = [p.name for p in files
               if not is_complete_mcap(p) and time.time() - p.stat().st_mtime < 5.0]
     if recent and not force:
@@ -357,7 +338,6 @@ def repair_bag(bag_dir: str | os.PathLike, *, backup: bool = False,
     for p in files:
         if is_complete_mcap(p):
             rep = ScanReport(str(p), complete=True, has_footer=True, size_bytes=p.stat().st_size)
-            from mcap.reader import make_reader
             with open(p, 'rb') as fh:
                 summ = make_reader(fh).get_summary()
             n = summ.statistics.message_count if summ and summ.statistics else 0
