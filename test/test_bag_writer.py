@@ -279,7 +279,9 @@ def test_sigkill_writer_then_repair(tmp_path, comp):
     p = subprocess.Popen([sys.executable, '-c', CRASH_WRITER.format(root=str(ROOT),
                           bag=str(bag), comp=comp)], stdout=subprocess.PIPE, text=True)
     try:
-        last = None
+        # 2 s of writing counted from its first message: a loaded host can take seconds to
+        # start the child, which must not be killed before its first chunks
+        last = p.stdout.readline().split()
         t_end = time.monotonic() + 2.0
         while time.monotonic() < t_end:
             last = p.stdout.readline().split()
