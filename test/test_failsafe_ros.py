@@ -55,7 +55,7 @@ def test_one_silenced_field_leaves_joint1_passive(ros):
         probe, lagging on a loaded host, catches up first)."""
         end = time.time() + wait_s
         assert probe.spin_until(lambda: cdr.stamp_ns(truth[-1]) * 1e-9 > end, CATCH_UP_S)
-        t, j = joints(truth[-3000:])
+        t, j = joints(truth)
         return float(np.mean(j[(t > end - 0.3) & (t <= end), 0]))
     assert abs(joint1_after(2.0) - 6.0) < 1.0                      # carrying 6 N*m
     n_cur = len(currents)

@@ -131,8 +131,10 @@ def test_diagnostics_report_each_loop_and_account_for_every_sample(ros):
         periods = values['control_samples'] - v0['control_samples']
         given_up = values['dropped_samples'] - v0['dropped_samples']
         assert 0.99 * 1000 * MEASURE_S < periods < 1.01 * 1000 * (elapsed + 1.0), (values, v0)
-        assert 0 <= given_up <= periods, (values, v0)
-        assert values['rate_hz'] > 0 and values['caught_up_samples'] == 0, values
+        # the loop runs: most periods taken (below half, the timer would be starving, not
+        # jittering); none taken late at max_catch_up_steps 1
+        assert 0 <= given_up < 0.5 * periods, (values, v0)
+        assert values['caught_up_samples'] == 0, values
 
 
 def test_killing_the_simulator_takes_every_clutch_to_0_a(ros):

@@ -77,3 +77,41 @@ def test_lockstep_one_sample_per_step_when_every_input_is_in():
     assert not rt.watchdog(0.5) and rt.watchdog(1.5)   # no sample for watchdog_s: 0 A
     assert rt.diagnostics(1.5)[0][0] == ERROR
     assert np.isfinite(np.array(rt.state_rows(cur, 3))[:, :5]).all()
+
+
+def test_setpoint_timeout_and_held_float_setpoints_in_lockstep():
+    rt = _runtime(False, setpoint_timeout_s=0.05)
+    _feed(rt, 0.0, 0)
+    rt.setpoint_in(0, 3.0, 0.0)
+    rt.tick(0.0, 0.0)
+    assert rt.setpoint[0, 0] == 3.0
+    rt.tick(0.1, 0.1)                                   # no setpoint for > 0.05 s: back to 0 N*m
+    assert rt.setpoint[0, 0] == 0.0
+    ls = _runtime(True)
+    ls.setpoint_in(1, 1.5, 0.0)                         # a Float64 setpoint: held for the next step
+    _feed(ls, 0.0, 0)
+    ls.stamped_setpoint(0, 0, 2.0)
+    ls.lockstep_sample(0.0)
+    assert ls.setpoint[0].tolist() == [2.0, 1.5]
+
+
+def test_loop_factory_refuses_a_mode_switch_while_tripped():
+    from mr_actuator_ros.runtime.controller import LoopFactory
+    p = {'gain_set': '', 'plant_config': '', 'controller_config': '', 'pid_scenario': '2dof_sine_1hz',
+         'pid_gains_file': '', 'mode': 'adaptive', 'supervisor': True, 'field_timeout_s': 0.1,
+         'setpoint_timeout_s': 0.0}
+    f = LoopFactory(p, lockstep=True)
+    assert p['gain_set'] == 'paper'
+    p.update(f.default_gains())
+    rt = _runtime(True)
+    rt.loop = f.warm(p, DT, None)
+    assert rt.loop.gains['a_per_s'] == p['a_per_s']
+    assert f.apply(rt, {**p, 'a_per_s': 700.0}, {'a_per_s': 700.0}) is False
+    assert rt.loop.gains['a_per_s'] == 700.0
+    rt.loop.supervisor.tripped[:] = True
+    import pytest
+    with pytest.raises(ValueError, match='tripped'):
+        f.apply(rt, {**p, 'mode': 'pid'}, {'mode': 'pid'})
+    assert rt.loop.mode == 'adaptive'
+    rt.loop.rearm()
+    assert f.apply(rt, {**p, 'mode': 'pid'}, {'mode': 'pid'}) is True and rt.loop.mode == 'pid'
