@@ -153,11 +153,6 @@ def declarations(node: str) -> dict[str, ParamDecl]:
     return {name: _decl(node, name, d, path) for name, d in data[node].items()}
 
 
-def node_defaults(node: str) -> dict:
-    """{name: default} of the node's declarations (None where the node resolves it)."""
-    return {name: d.default for name, d in declarations(node).items()}
-
-
 def params_file_text() -> str:
     """config/arm_params.yaml: every node's defaults in the ROS 2 params-file format, each with
     its unit, rule and description as a comment. A default the node resolves at start-up is a

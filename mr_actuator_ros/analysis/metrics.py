@@ -45,13 +45,6 @@ def rmse(t_s, desired, actual, settle_s: float = 0.0, axis: int = -1) -> np.ndar
     return float(out) if np.ndim(out) == 0 else out
 
 
-def max_abs(x, t_s=None, settle_s: float = 0.0) -> float:
-    x = np.asarray(x, dtype=float)
-    if t_s is not None:
-        x = x[..., settle_mask(t_s, settle_s)]
-    return float(np.max(np.abs(x))) if x.size else 0.0
-
-
 def band_rms(t_s, error, cutoff_hz: float) -> tuple[float, float]:
     """Split a tracking error into (RMS below ``cutoff_hz``, RMS above), N*m: the error resampled
     on a uniform grid at the median sample spacing (linear interpolation), then split at the

@@ -96,12 +96,6 @@ class JointTorqueAllocator:
         return self.torque_nm, self.torque_dot_nm_s, self.clipped
 
     @staticmethod
-    def joint_torques(clutch_torque_nm, spring_torque_nm):
-        """(n,3) clutch magnitudes -> (n,2) joint torques: tau_1 = T_pos - T_neg, tau_2 = T_j2 - spring."""
-        c = np.asarray(clutch_torque_nm, dtype=np.float64)
-        return np.stack([c[..., 0] - c[..., 1], c[..., 2] - spring_torque_nm], axis=-1)
-
-    @staticmethod
     def clutch_measured_from_joint(torque_des_nm, joint_meas_nm, joint_des_nm, spring_torque_nm):
         """Per-clutch 'measured' torques for a PID that only has the joint load cells.
 

@@ -128,10 +128,6 @@ class SetpointPrefilter:
         self._tau = np.zeros(n)
         self._active = np.zeros(n, dtype=np.int64)
 
-    @property
-    def in_transition(self) -> np.ndarray:
-        return self._active == 1
-
     def step(self, x):
         """Feed one sample per lane; returns (y, dy) views of reused (n,) buffers."""
         x = np.asarray(x, dtype=np.float64)

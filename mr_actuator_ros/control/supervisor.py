@@ -117,11 +117,6 @@ class Supervisor:
         self.trips += int(self.tripped.sum()) - before
         return self.tripped
 
-    @property
-    def band_rms_nm(self) -> np.ndarray:
-        """(n,2) the error's RMS in the oscillation band, N*m."""
-        return np.sqrt(self.band_ms)
-
     def take_band_peak_nm(self) -> np.ndarray:
         """(n,2) the band RMS's peak since the last call, N*m (for a periodic report)."""
         out = np.sqrt(self.band_ms_peak)

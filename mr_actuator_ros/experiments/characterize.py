@@ -20,8 +20,6 @@ The coil current used is the true amplifier output (as measured with a shunt in 
 """
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
 from ..model import CLUTCHES, ArmPlant, BenchPlant
@@ -165,9 +163,3 @@ def plot_loops(sweeps, path, title: str = ''):
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
-
-
-def with_substep(params, substep_s: float):
-    """The same plant parameters with another internal substep (for convergence checks)."""
-    return dataclasses.replace(params, arm=dataclasses.replace(params.arm, substep_s=substep_s),
-                               bench=dataclasses.replace(params.bench, substep_s=substep_s))

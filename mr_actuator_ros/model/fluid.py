@@ -94,11 +94,6 @@ class FluidCurve:
         """d tau_y / d|B|, Pa/T (>= 0)."""
         return _lookup(np.abs(np.asarray(b_t, dtype=float)), self._b, self._tau, self._dtau)[1]
 
-    @property
-    def tau_max_pa(self) -> float:
-        """Yield stress at the end of the table (the saturated fluid), Pa."""
-        return float(self._tau[-1])
-
     def table(self):
         """(b_grid_t, tau_grid_pa, dtau_grid_pa_t): uniform ascending B >= 0 grid, float64 copies."""
         return self._b.copy(), self._tau.copy(), self._dtau.copy()

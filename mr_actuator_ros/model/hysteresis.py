@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from ..jit import njit
 
 MU0 = 4e-7 * math.pi  # H/m
@@ -117,8 +116,3 @@ def anhysteretic_b_t(h_app, ms, a, alpha):
 def eddy_lambda(conductivity_s_m: float, thickness_m: float) -> float:
     """lambda of eq. 2 from the eddy-current field H_eddy = (sigma*d^2/12)*dB/dt, A*s/(m*T)."""
     return conductivity_s_m * thickness_m ** 2 / 12.0
-
-
-def demagnetised_state(shape):
-    """(hx, he, mirr) arrays of zeros: the virgin, demagnetised circuit."""
-    return np.zeros(shape), np.zeros(shape), np.zeros(shape)

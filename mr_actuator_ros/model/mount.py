@@ -90,10 +90,6 @@ class BlockedMount:
         """Undamped natural frequencies of the held outputs, Hz (ascending)."""
         return self.omega_rad_s / (2.0 * math.pi)
 
-    def static_deflection(self, tau) -> np.ndarray:
-        """K^-1 tau: deflection (rad) holding the torques tau (.., nj) at rest."""
-        return np.asarray(tau, dtype=float) / np.diag(self.k)
-
 
 def arm_held_inertia(mech: np.ndarray, q2_held_rad: float) -> np.ndarray:
     """Mass matrix (2,2) of the arm at the held joint-2 angle (actuator inertias included)."""

@@ -70,11 +70,6 @@ class HallParams:
     noise_std_t: float
     quantum_t: float
 
-    @property
-    def total_std_t(self) -> float:
-        """Noise std including the quantisation's q/sqrt(12), T (for MagneticField covariance)."""
-        return math.sqrt(self.noise_std_t ** 2 + self.quantum_t ** 2 / 12.0)
-
 
 @dataclass(frozen=True)
 class LoadCellParams:
@@ -83,10 +78,6 @@ class LoadCellParams:
     noise_std_nm: float
     quantum_nm: float
     stiffness_nm_rad: float = math.inf
-
-    @property
-    def total_std_nm(self) -> float:
-        return math.sqrt(self.noise_std_nm ** 2 + self.quantum_nm ** 2 / 12.0)
 
 
 @dataclass(frozen=True)
