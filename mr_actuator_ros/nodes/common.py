@@ -17,7 +17,7 @@ from rclpy.parameter import Parameter
 
 from mr_actuator_ros.config import ConfigError
 from mr_actuator_ros.parameters import ParameterValueError, declarations
-from mr_actuator_ros.realtime import fifo_threads
+from mr_actuator_ros.realtime import fifo_middleware_threads, fifo_threads
 
 
 def declare_parameters(node, stem: str, resolve=None, apply=None) -> dict:
@@ -163,7 +163,6 @@ def run(node_factory, args=None) -> int:
 def _schedule(node) -> None:
     """SCHED_FIFO for the node's threads (``thread_priority``) and its middleware threads
     (``dds_thread_priority``, when higher), as its parameters ask; logs what was applied."""
-    from mr_actuator_ros.realtime import fifo_middleware_threads
     if not node.has_parameter('thread_priority'):
         return
     prio = node.get_parameter('thread_priority').value

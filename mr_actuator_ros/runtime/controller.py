@@ -22,9 +22,12 @@ from ..control.setpoint_stream import SetpointStream
 from ..experiments.deployment import pid_key_for, realtime_adaptive_gains
 from ..loop_stats import LoopStats
 from ..model import CLUTCHES, load_plant_params
+from ..model.clutch import CLUTCH_DIR, CLUTCH_JOINT
 from ..timing import CatchUp, SampleSetBarrier, StaleHold
+from . import ERROR, OK, WARN
 
-OK, WARN, ERROR = 0, 1, 2              # diagnostic_msgs/DiagnosticStatus levels
+# each clutch's slip w_motor - dir * w_joint, as model.clutch.clutch_slip (plain floats: 1 kHz)
+_SLIP = tuple(zip(CLUTCH_DIR.tolist(), CLUTCH_JOINT.tolist()))
 ADAPTIVE_GAINS = ('a_per_s', 'nu', 'kappa')
 PID_GAINS = ('kp_a_per_nm', 'ki_a_per_nm_s', 'kd_a_s_per_nm')
 
@@ -150,10 +153,9 @@ class ControllerRuntime:
                 self._js_index = None
                 return False
         i1, i2, im, _ = self._js_index
-        wm, q1, q2 = vel[im], vel[i1], vel[i2]
-        self.slip[0, 0] = wm - q1               # the clutches' slip (model.clutch.clutch_slip)
-        self.slip[0, 1] = wm + q1
-        self.slip[0, 2] = wm - q2
+        wm, q = vel[im], (vel[i1], vel[i2])
+        for k, (d, j) in enumerate(_SLIP):
+            self.slip[0, k] = wm - d * q[j]
         has_effort = len(eff) > max(i1, i2)
         if self.lockstep:
             if has_effort:

@@ -16,10 +16,11 @@ import math
 import numpy as np
 
 from ..model import CLUTCHES, ArmPlant
+from ..model.clutch import CLUTCH_JOINT
 from ..timing import CatchUp, CommandLatch, StepBarrier, burst_stamps_ns, step_stamp_ns
+from . import ERROR, OK, WARN
 
-OK, WARN, ERROR = 0, 1, 2              # diagnostic_msgs/DiagnosticStatus levels
-JOINT_OF_CLUTCH = [0, 0, 1]            # joint1_pos, joint1_neg -> joint 1; joint2 -> joint 2
+JOINT_OF_CLUTCH = CLUTCH_JOINT.tolist()   # joint1_pos, joint1_neg -> joint 1; joint2 -> joint 2
 
 
 class SimRuntime:
