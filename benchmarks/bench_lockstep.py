@@ -4,7 +4,8 @@ starts them), each node's CPU time per simulated step, and, in the same run, the
 lockstep ping-pong of the same topics (benchmarks/lockstep_floor.py).
 
     python benchmarks/bench_lockstep.py [--duration 10] [--scenario 2dof_sine_5hz]
-        [--controller adaptive|pid] [--json out.json] [--profile S]
+        [--controller adaptive|pid] [--json out.json] [--profile S] [--designs A,B,C,D]
+        [--floor-only]
 """
 from __future__ import annotations
 
@@ -23,17 +24,35 @@ from mr_actuator_ros.experiments.processes import ProcessSet  # noqa: E402
 from mr_actuator_ros.scenarios import get_scenario  # noqa: E402
 
 
-def floor(steps: int) -> float:
+FLOOR_ROLES = {'torque_controller': 'ctl', 'torque_reference': 'ref', 'bag_recorder': 'rec',
+               'arm_sim': 'sim'}
+
+
+def floor(steps: int, design: str = 'A') -> dict:
+    """One design of benchmarks/lockstep_floor.py, its four roles as processes: simulated s per
+    wall s and each role's CPU us per step (between the sim's ``start`` and its end)."""
     here = os.path.dirname(os.path.abspath(__file__))
     with ProcessSet(env={'PYTHONPATH': here + os.pathsep + os.environ.get('PYTHONPATH', '')},
                     log_dir=tempfile.mkdtemp(prefix='floor_')) as procs:
-        procs.start('floor_ctl', '--role', 'ctl', python_module='lockstep_floor')
-        procs.start('floor_sim', '--role', 'sim', '--steps', str(steps), python_module='lockstep_floor')
-        log = procs.log_dir / 'floor_sim.log'
-        end = time.monotonic() + 120
+        for name, role in FLOOR_ROLES.items():
+            procs.start(f'floor_{role}', '--role', role, '--design', design, '--steps', str(steps),
+                        key=name, python_module='lockstep_floor')
+        log = procs.log_dir / 'arm_sim.log'
+        end = time.monotonic() + 90
+        while time.monotonic() < end and 'start' not in log.read_text():
+            time.sleep(0.01)
+        cpu0 = {k: cpu_seconds(p.pid) for k, p in procs.procs.items()}
         while time.monotonic() < end and 'steps_per_s' not in log.read_text():
-            time.sleep(0.2)
-        return float(log.read_text().split('steps_per_s ', 1)[1].split()[0]) * 1e-3
+            time.sleep(0.01)
+        cpu = {k: cpu_seconds(p.pid) - cpu0[k] for k, p in procs.procs.items()}
+        text = log.read_text()
+        if 'steps_per_s' not in text:
+            return {'sim_s_per_wall_s': float('nan'), 'stalled': True, 'cpu_us_per_step': {}}
+        fields = text.split('steps_per_s ', 1)[1].split()
+        rate = float(fields[0])
+        resends = int(fields[2]) if len(fields) > 2 and fields[1] == 'resends' else 0
+    return {'sim_s_per_wall_s': rate * 1e-3, 'resends': resends,
+            'cpu_us_per_step': {k: 1e6 * v / steps for k, v in cpu.items()}}
 
 
 def profile_steps(procs, seconds: float) -> dict:
@@ -93,14 +112,28 @@ def main(argv=None) -> int:
     ap.add_argument('--json', help='write the figures to this file')
     ap.add_argument('--profile', type=float, default=0.0, metavar='S',
                     help='also py-spy arm_sim and torque_controller for S s each (skews the speed)')
+    ap.add_argument('--designs', default='A',
+                    help='floor designs of lockstep_floor.py to run first, comma-separated '
+                         '(A,B,C,D,BD,CD); the first one is the ratio\'s floor')
+    ap.add_argument('--floor-steps', type=int, default=20000)
+    ap.add_argument('--floor-only', action='store_true', help='the floors only, not the nodes')
     a = ap.parse_args(argv)
-    fl = floor(5000)
-    r = full(a.scenario, a.controller, a.duration, a.profile)
+    r = {'date': time.strftime('%Y-%m-%d %H:%M'), 'floors': {}}
+    for d in a.designs.split(','):
+        f = r['floors'][d] = floor(a.floor_steps, d)
+        print(f"floor {d:<3} {f['sim_s_per_wall_s']:6.3f} x real time ({f.get('resends', 0)} "
+              "resends); CPU us per step: " +
+              ', '.join(f'{k} {v:.0f}' for k, v in f['cpu_us_per_step'].items()), flush=True)
+    if a.floor_only:
+        if a.json:
+            Path(a.json).write_text(json.dumps(r, indent=2) + '\n')
+        return 0
+    fl = r['floors'][a.designs.split(',')[0]]['sim_s_per_wall_s']
+    r.update(full(a.scenario, a.controller, a.duration, a.profile))
     r['floor_sim_s_per_wall_s'] = fl
     r['ratio_to_floor'] = r['sim_s_per_wall_s'] / fl
-    r['date'] = time.strftime('%Y-%m-%d %H:%M')
     print(f"lockstep, 4 nodes ({a.scenario}, {a.controller}): {r['sim_s_per_wall_s']:.3f} x real "
-          f"time; floor (bare ping-pong, same run) {fl:.3f} x; ratio {r['ratio_to_floor']:.2f}")
+          f"time; floor {a.designs.split(',')[0]} (same run) {fl:.3f} x; ratio {r['ratio_to_floor']:.2f}")
     for k in r['cpu_us_per_step']:
         print(f"  {k:<20} {r['cpu_us_per_step'][k]:7.0f} us CPU per step "
               f"({r['cpu_percent_of_core'][k]:5.1f} % of a core)")

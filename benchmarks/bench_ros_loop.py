@@ -38,14 +38,15 @@ def cpu_seconds(pid: int) -> float:
 FLOOR_ROLES = {'arm_sim': 'sim', 'torque_controller': 'ctl', 'torque_reference': 'ref'}
 
 
-def run_floor(duration: float, warmup: float) -> dict:
+def run_floor(duration: float, warmup: float, design: str = 'A') -> dict:
     """CPU share of one core of each floor node over ``duration`` s, and its tick rate."""
     import tempfile
     here = os.path.dirname(os.path.abspath(__file__))
     with ProcessSet(env={'PYTHONPATH': here + os.pathsep + os.environ.get('PYTHONPATH', '')},
                     log_dir=tempfile.mkdtemp(prefix='bench_floor_')) as procs:
         for name, role in FLOOR_ROLES.items():
-            procs.start(f'floor_{role}', '--role', role, key=name, python_module='ros_floor')
+            procs.start(f'floor_{role}', '--role', role, '--design', design, key=name,
+                        python_module='ros_floor')
         time.sleep(warmup + 2.0)
         cpu0 = {k: cpu_seconds(p.pid) for k, p in procs.procs.items()}
         t0 = time.monotonic()
@@ -71,6 +72,10 @@ def main(argv=None) -> int:
     ap.add_argument('--record', action='store_true', help='also run bag_recorder')
     ap.add_argument('--floor', action='store_true',
                     help='first run the bare floor node set (ros_floor.py) for the same window')
+    ap.add_argument('--designs', default='A',
+                    help='with --floor: ros_floor.py designs to run, comma-separated (A,B,C); '
+                         'the first is the ratios\' floor')
+    ap.add_argument('--floor-only', action='store_true', help='the floors only, not the nodes')
     ap.add_argument('--json', help='write the figures to this file')
     ap.add_argument('--renice', type=int, default=0,
                     help='nice value for every thread of arm_sim and torque_controller (root)')
@@ -85,7 +90,19 @@ def main(argv=None) -> int:
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
 
-    floor = run_floor(args.duration, args.warmup) if args.floor else None
+    floors = {}
+    for d in (args.designs.split(',') if args.floor or args.floor_only else []):
+        f = floors[d] = run_floor(args.duration, args.warmup, d)
+        print(f'floor {d}: CPU share of one core ' + ', '.join(
+            f'{k} {100 * v:.1f} %' for k, v in f['cpu_share_of_one_core'].items()) +
+            '; ticks/s ' + ', '.join(f'{k} {v:.1f}' for k, v in f['ticks_per_s'].items()),
+            flush=True)
+    if args.floor_only:
+        if args.json:
+            with open(args.json, 'w') as fh:
+                json.dump({'floors': floors}, fh, indent=2)
+        return 0
+    floor = floors[args.designs.split(',')[0]] if floors else None
     tmp = tempfile.mkdtemp(prefix='bench_ros_')
     with ProcessSet(log_dir=os.path.join(tmp, 'logs')) as procs:
         ctx = rclpy.Context()
@@ -161,6 +178,7 @@ def main(argv=None) -> int:
     if floor is not None:
         fc = floor['cpu_share_of_one_core']
         result['floor'] = floor
+        result['floors'] = floors
         result['ratio_to_floor'] = {k: cpu[k] / fc[k] for k in fc if k in cpu}
         timer = floor['ticks_per_s']['torque_controller']
         result['commands_vs_floor_timer'] = {c: f['rate_hz'] / timer for c, f in result['loops'].items()}

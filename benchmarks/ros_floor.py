@@ -11,6 +11,11 @@ Roles (one process each), as the real nodes:
   ref  torque_reference:  Float64 at 1 kHz from a thread on absolute times
 Each prints ``ticks_per_s <x>`` over its run when stopped (SIGINT). Messages are built once and
 published as they are: a floor does the bare minimum.
+
+``--design B`` (issue 20): one message per direction per tick -- arm_sim one JointState of the
+controller's inputs, ground truth, /joint_states every 10th tick; the controller one JointState of
+the three currents, one controller_state every 10th; the reference one JointState setpoint.
+``--design C``: B with the sample and command topics best-effort (depth 10).
 """
 from __future__ import annotations
 
@@ -35,6 +40,45 @@ STATE_NAMES = ['torque_desired', 'torque_estimate', 'error', 'current_command', 
 
 def nothing(_raw):
     pass
+
+
+BEST_EFFORT = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+
+
+def sim_b(node, count, qos):
+    sensors = node.create_publisher(JointState, '/mr_arm/sensors', qos[0])
+    js = node.create_publisher(JointState, '/joint_states', PUB)
+    truth = node.create_publisher(JointState, '/mr_arm/ground_truth/effort', PUB)
+    node.create_subscription(JointState, '/mr_arm/current_command', nothing, qos[1], raw=True)
+    sm = JointState(name=[f'x{i}' for i in range(11)], position=[0.0] * 11)
+    jm = JointState(name=['joint1', 'joint2', 'motor'], position=[0.0] * 3, velocity=[0.0] * 3,
+                    effort=[0.0] * 3)
+    tm = JointState(name=['joint1', 'joint2', 'a', 'b', 'c'], effort=[0.0] * 5)
+
+    def tick():
+        count[0] += 1
+        sensors.publish(sm)
+        if count[0] % 10 == 0:
+            js.publish(jm)
+        truth.publish(tm)
+    node.create_timer(0.001, tick)
+
+
+def ctl_b(node, count, qos):
+    node.create_subscription(JointState, '/mr_arm/sensors', nothing, qos[1], raw=True)
+    node.create_subscription(JointState, '/mr_arm/torque_setpoint', nothing, SUB, raw=True)
+    cmd = node.create_publisher(JointState, '/mr_arm/current_command', qos[0])
+    state = node.create_publisher(JointState, '/mr_arm/controller_state', PUB)
+    cm = JointState(name=list(CLUTCHES), effort=[0.0] * 3)
+    sm = JointState(name=[f'{c}/{n}' for c in CLUTCHES for n in STATE_NAMES],
+                    position=[0.0] * 3 * len(STATE_NAMES))
+
+    def tick():
+        count[0] += 1
+        cmd.publish(cm)
+        if count[0] % 10 == 0:
+            state.publish(sm)
+    node.create_timer(0.001, tick)
 
 
 def sim(node, count):
@@ -79,9 +123,13 @@ def ctl(node, count):
     node.create_timer(0.001, tick)
 
 
-def ref(node, count, stop):
-    pub = node.create_publisher(Float64, '/mr_arm/joint1/torque_setpoint', PUB)
-    msg = Float64()
+def ref(node, count, stop, design='A'):
+    if design == 'A':
+        pub = node.create_publisher(Float64, '/mr_arm/joint1/torque_setpoint', PUB)
+        msg = Float64()
+    else:
+        pub = node.create_publisher(JointState, '/mr_arm/torque_setpoint', PUB)
+        msg = JointState(name=['joint1'], effort=[0.0])
 
     def stream():
         t_next = time.monotonic()
@@ -100,6 +148,7 @@ def ref(node, count, stop):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument('--role', choices=('sim', 'ctl', 'ref'), required=True)
+    ap.add_argument('--design', choices=('A', 'B', 'C'), default='A')
     a, _ = ap.parse_known_args()
     rclpy.init(signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     stop = threading.Event()
@@ -107,10 +156,13 @@ def main():
         signal.signal(sig, lambda *_: stop.set())
     node = Node(f'floor_{a.role}')
     count = [0]
+    qos = (BEST_EFFORT, BEST_EFFORT) if a.design == 'C' else (PUB, SUB)
     if a.role == 'ref':
-        ref(node, count, stop)
-    else:
+        ref(node, count, stop, a.design)
+    elif a.design == 'A':
         (sim if a.role == 'sim' else ctl)(node, count)
+    else:
+        (sim_b if a.role == 'sim' else ctl_b)(node, count, qos)
     ex = EventsExecutor()
     ex.add_node(node)
     t0 = time.monotonic()
