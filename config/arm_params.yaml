@@ -17,7 +17,9 @@
     rate_hz: 1000.0  # >= 1 and <= 10000 Hz; step and publish rate (the paper's 2-DOF experiment, 1 kHz)
     command_timeout_s: 0.1  # > 0 and <= 10 s; settable at run time; realtime, time without a current command on any clutch of a joint before every clutch of that joint goes to 0 A
     max_catch_up_steps: 5  # >= 1 and <= 1000; realtime, steps the plant may take in one tick to stay on wall-clock time
-    publish_ground_truth: true  # settable at run time; publish /mr_arm/ground_truth/effort (simulation-only truth)
+    publish_ground_truth: true  # settable at run time; publish /mr_arm/ground_truth/effort (simulation-only truth) every step
+    joint_states_divider: 10  # >= 1 and <= 100000; settable at run time; publish /joint_states every this many steps (10 = 100 Hz at 1 kHz; the controller reads mr_arm/sensors every step)
+    clock_divider: 10  # >= 1 and <= 1000; lockstep, publish /clock every this many steps (the loop steps on the samples' stamps; every reader of /clock pays for each one); torque_reference's lead_steps must exceed twice this
     thread_priority: 0  # >= 0 and <= 99; SCHED_FIFO priority of all the node's threads, 1..99; 0 = time-shared (the default; SCHED_FIFO measured worse on this 2-core VM, README); on a real-time kernel 60, as ros2_control; refused without CAP_SYS_NICE (time-shared, a warning)
 /**/torque_controller:
   ros__parameters:
@@ -63,7 +65,7 @@
     value_nm: 0.0  # N*m; settable at run time; the constant trajectory's value
     rate_hz: 1000.0  # >= 1 and <= 10000 Hz; publish rate (the controller's 1 kHz, followed sample by sample)
     duration_s: 0.0  # >= 0 and <= 1e+06 s; settable at run time; seconds of trajectory, then its end value is held; 0 = run until stopped
-    lead_steps: 20  # >= 2 and <= 100000; use_sim_time, stamped setpoints go out up to this many steps ahead of /clock, in batches of half of it, so the controller never waits for them
+    lead_steps: 40  # >= 2 and <= 100000; use_sim_time, stamped setpoints go out up to this many steps ahead of /clock, in batches of half of it, so the controller never waits for them (more than twice arm_sim's clock_divider)
     wait_for_subscribers: 1  # >= 0 and <= 100; start the trajectory's clock (t = 0) once the setpoint topic has this many subscribers (0 = at once)
     thread_priority: 0  # >= 0 and <= 99; SCHED_FIFO priority of all the node's threads, 1..99; 0 = time-shared (the default); on a real-time kernel 40, as ros2_control; refused without CAP_SYS_NICE (time-shared, a warning)
 /**/bag_recorder:

@@ -81,7 +81,18 @@ arm_sim:
     type: bool
     default: true
     read_only: false
-    description: publish /mr_arm/ground_truth/effort (simulation-only truth)
+    description: publish /mr_arm/ground_truth/effort (simulation-only truth) every step
+  joint_states_divider:
+    type: integer
+    default: 10
+    range: [1, 100000]
+    read_only: false
+    description: publish /joint_states every this many steps (10 = 100 Hz at 1 kHz; the controller reads mr_arm/sensors every step)
+  clock_divider:
+    type: integer
+    default: 10
+    range: [1, 1000]
+    description: lockstep, publish /clock every this many steps (the loop steps on the samples' stamps; every reader of /clock pays for each one); torque_reference's lead_steps must exceed twice this
   thread_priority:
     type: integer
     default: 0

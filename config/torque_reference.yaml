@@ -125,9 +125,9 @@ torque_reference:
     description: seconds of trajectory, then its end value is held; 0 = run until stopped
   lead_steps:
     type: integer
-    default: 20
+    default: 40
     range: [2, 100000]
-    description: use_sim_time, stamped setpoints go out up to this many steps ahead of /clock, in batches of half of it, so the controller never waits for them
+    description: use_sim_time, stamped setpoints go out up to this many steps ahead of /clock, in batches of half of it, so the controller never waits for them (more than twice arm_sim's clock_divider)
   wait_for_subscribers:
     type: integer
     default: 1

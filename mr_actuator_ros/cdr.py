@@ -6,6 +6,10 @@ topic, building and converting a Python message object per sample costs more tha
 law. These helpers decode XCDR1 little/big-endian layouts of the ROS 2 messages used, and patch a
 message serialized once (:class:`Template`: its stamp and fixed-length double fields) (pure
 Python, no rclpy); test/test_cdr.py checks both against rclpy's own serializer.
+
+Any process on the domain can publish any bytes: every reader raises :class:`CdrError` (a
+ValueError naming what is wrong) on a payload it cannot parse -- empty, truncated, a length
+beyond the buffer, a name that is not UTF-8 -- and nothing else.
 """
 from __future__ import annotations
 
@@ -14,15 +18,38 @@ import struct
 _HEADER = struct.Struct('<iI')  # builtin_interfaces/Time: int32 sec, uint32 nanosec
 
 
+class CdrError(ValueError):
+    """A payload that is not a well-formed serialized message of the expected type."""
+
+
 def _endian(buf: bytes) -> str:
     # Encapsulation: 0x00 0x01 = CDR_LE, 0x00 0x00 = CDR_BE (the 2nd byte's low bit).
+    if len(buf) < 4 or buf[0] != 0 or buf[1] > 1:
+        raise CdrError(f'not a CDR payload ({len(buf)} bytes, encapsulation {bytes(buf[:4])!r})')
     return '<' if buf[1] & 1 else '>'
+
+
+def _guard(fn):
+    """Turn every parse failure of a reader into CdrError."""
+    import functools
+
+    @functools.wraps(fn)
+    def reader(buf, *args):
+        try:
+            return fn(buf, *args)
+        except CdrError:
+            raise
+        except (struct.error, IndexError, UnicodeDecodeError, TypeError, OverflowError) as e:
+            raise CdrError(f'{fn.__name__}: malformed payload of {len(buf)} bytes: {e}') from None
+    return reader
 
 
 def _skip_header(buf: bytes, e: str) -> tuple[float, int]:
     """Return (stamp_s, offset after std_msgs/Header) for a message starting with a Header."""
     sec, nsec = struct.unpack_from(e + 'iI', buf, 4)
     (slen,) = struct.unpack_from(e + 'I', buf, 12)
+    if slen < 1 or 16 + slen > len(buf):
+        raise CdrError(f'a frame_id of {slen} bytes in a {len(buf)}-byte payload')
     return sec + nsec * 1e-9, 16 + slen
 
 
@@ -119,17 +146,20 @@ class Template:
         return bytes(self.buf)
 
 
+@_guard
 def stamp_ns(buf: bytes) -> int:
     """Header stamp of a message that starts with std_msgs/Header, int ns (exact)."""
     sec, nsec = struct.unpack_from(_endian(buf) + 'iI', buf, 4)
     return sec * 1_000_000_000 + nsec
 
 
+@_guard
 def float64(buf: bytes) -> float:
     """std_msgs/Float64 -> data."""
     return struct.unpack_from(_endian(buf) + 'd', buf, 4)[0]
 
 
+@_guard
 def magnetic_field(buf: bytes) -> tuple[float, float, float, float]:
     """sensor_msgs/MagneticField -> (stamp_s, x_t, y_t, z_t)."""
     e = _endian(buf)
@@ -145,11 +175,14 @@ def _double_seq(buf: bytes, off: int, e: str) -> tuple[tuple[float, ...], int]:
     off += 4
     if n == 0:
         return (), off
+    if 8 * n > len(buf):
+        raise CdrError(f'a sequence of {n} doubles in a {len(buf)}-byte payload')
     off = _align(off, 8)
     vals = struct.unpack_from(e + f'{n}d', buf, off)
     return vals, off + 8 * n
 
 
+@_guard
 def joint_state(buf: bytes) -> tuple[float, list[str], tuple, tuple, tuple]:
     """sensor_msgs/JointState -> (stamp_s, names, positions, velocities, efforts)."""
     e = _endian(buf)
@@ -157,14 +190,57 @@ def joint_state(buf: bytes) -> tuple[float, list[str], tuple, tuple, tuple]:
     off = _align(off, 4)
     (count,) = struct.unpack_from(e + 'I', buf, off)
     off += 4
+    if 4 * count > len(buf):
+        raise CdrError(f'{count} names in a {len(buf)}-byte payload')
     names = []
     for _ in range(count):
         off = _align(off, 4)
         (slen,) = struct.unpack_from(e + 'I', buf, off)
         off += 4
-        names.append(buf[off:off + slen - 1].decode())
+        if slen < 1 or off + slen > len(buf):
+            raise CdrError(f'a name of {slen} bytes at offset {off} of a {len(buf)}-byte payload')
+        names.append(bytes(buf[off:off + slen - 1]).decode())
         off += slen
     pos, off = _double_seq(buf, off, e)
     vel, off = _double_seq(buf, off, e)
     eff, off = _double_seq(buf, off, e)
     return stamp, names, pos, vel, eff
+
+
+class NamedReader:
+    """A JointState reader that maps entries by name: ``read(raw)`` -> (stamp_ns, {name: index},
+    position, velocity, effort), fast when ``raw`` has the layout of the last message read (the
+    same bytes outside its stamp and doubles: only those are unpacked), else a full parse.
+    CdrError on a malformed payload."""
+
+    def __init__(self):
+        self._size = -1
+        self._gaps = ()          # (start, bytes) of every stretch outside the stamp and doubles
+        self._structs = ()
+        self._index = {}
+
+    def read(self, raw: bytes):
+        if len(raw) == self._size and all(raw[a:a + len(b)] == b for a, b in self._gaps):
+            sec, nsec = _HEADER.unpack_from(raw, 4)
+            arrays = [st.unpack_from(raw, off) if st else () for off, st in self._structs]
+            return sec * 1_000_000_000 + nsec, self._index, *arrays
+        stamp, names, pos, vel, eff = joint_state(raw)
+        ns = stamp_ns(raw)
+        index = {n: i for i, n in enumerate(names)}
+        if len(index) != len(names):
+            raise CdrError(f'duplicate names {names}')
+        self._size = -1
+        if raw[1] & 1:                       # little-endian: remember the layout
+            fields, size, _ = joint_state_layout(raw)
+            offs = [fields[f] for f in ('position', 'velocity', 'effort')]
+            if size <= len(raw):            # serializers may pad past the message's end
+                gaps, start = [], 12
+                for off, n in offs:
+                    gaps.append((start, bytes(raw[start:off])))
+                    start = off + 8 * n
+                gaps.append((start, bytes(raw[start:size])))
+                self._gaps = tuple(g for g in gaps if g[1])
+                self._structs = [(o, struct.Struct(f'<{n}d') if n else None) for o, n in offs]
+                self._size = len(raw)
+        self._index = index
+        return ns, index, pos, vel, eff

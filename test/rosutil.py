@@ -112,3 +112,34 @@ def ros(tmp_path):
     finally:
         procs.close()
         probe.close()
+
+
+def joint_sample(raw: bytes):
+    """One mr_arm/sensors message (interface.SENSOR_NAMES) shaped as cdr.joint_state gives a
+    /joint_states one: (stamp_s, ['joint1', 'joint2', 'motor'], positions, velocities, efforts =
+    the load cells, NaN for the motor)."""
+    from mr_actuator_ros import cdr
+    stamp, names, pos, _, _ = cdr.joint_state(raw)
+    v = dict(zip(names, pos))
+    joints = ('joint1', 'joint2', 'motor')
+    return (stamp, list(joints), [v[f'{j}_position'] for j in joints],
+            [v[f'{j}_velocity'] for j in joints],
+            [v['joint1_load_cell'], v['joint2_load_cell'], float('nan')])
+
+
+def clutch_currents(raw: bytes) -> dict:
+    """One mr_arm/current_command message: {clutch: A}."""
+    from mr_actuator_ros import cdr
+    _, names, _, _, eff = cdr.joint_state(raw)
+    return dict(zip(names, eff))
+
+
+def clutch_states(raw: bytes):
+    """One mr_arm/controller_state message: (stamp_s, {clutch: {quantity: value}})."""
+    from mr_actuator_ros import cdr
+    stamp, names, pos, _, _ = cdr.joint_state(raw)
+    out = {}
+    for n, v in zip(names, pos):
+        c, q = n.split('/', 1)
+        out.setdefault(c, {})[q] = v
+    return stamp, out

@@ -121,3 +121,63 @@ def test_clock_template_equals_rclpy():
 def test_float64_bytes_equals_rclpy():
     for v in (0.0, -3.25, 1e308, math.inf):
         assert cdr.float64_bytes(v) == serialization.serialize_message(Float64(data=v))
+
+
+# -- bad bytes: every reader refuses what it cannot parse with CdrError (a ValueError), never
+# another exception, whatever the bytes
+def _payloads():
+    good_js = serialization.serialize_message(JointState(name=['joint1', 'joint2'],
+                                                         effort=[1.0, 2.0]))
+    good_mf = serialization.serialize_message(MagneticField())
+    rng = __import__('random').Random(0)
+    out = [b'', b'\x00', b'\x00\x01', b'\x00\x01\x00\x00', b'\x00\x01\x00\x00' + b'\x00' * 3,
+           b'\xff\xff\xff\xff' + b'\x00' * 40, good_js[:len(good_js) // 2], good_js[:13],
+           good_mf[:30], b'\x00\x01\x00\x00' + b'\xff' * 60]
+    out += [good_js[:i] for i in range(0, len(good_js), 3)]
+    out += [bytes(rng.getrandbits(8) for _ in range(rng.randint(0, 120))) for _ in range(300)]
+    # a name that is not UTF-8
+    bad = bytearray(good_js)
+    bad[bad.index(b'joint1')] = 0xff
+    out.append(bytes(bad))
+    return out
+
+
+@pytest.mark.parametrize('reader', [cdr.float64, cdr.magnetic_field, cdr.joint_state,
+                                    cdr.stamp_ns, lambda b: cdr.NamedReader().read(b)])
+def test_readers_refuse_bad_bytes_with_cdr_error(reader):
+    refused = 0
+    for raw in _payloads():
+        try:
+            reader(raw)
+        except cdr.CdrError:
+            refused += 1
+    assert refused > 100                  # most random payloads are refused, none crash
+
+
+def test_named_reader_fast_path_and_layout_changes():
+    r = cdr.NamedReader()
+    m = JointState(name=['a', 'b'], position=[1.0, 2.0], effort=[3.0, 4.0])
+    m.header.stamp.sec = 2
+    raw = serialization.serialize_message(m)
+    assert r.read(raw) == (2_000_000_000, {'a': 0, 'b': 1}, (1.0, 2.0), (), (3.0, 4.0))
+    assert r.read(raw)[2] == (1.0, 2.0)          # the remembered layout
+    m.name = ['a', 'c']                          # same size, other names: parsed again
+    assert r.read(serialization.serialize_message(m))[1] == {'a': 0, 'c': 1}
+    m.position, m.velocity = [], [5.0, 6.0]      # arrays moved
+    assert r.read(serialization.serialize_message(m))[2:] == ((), (5.0, 6.0), (3.0, 4.0))
+    m.name = ['a', 'a']
+    with pytest.raises(cdr.CdrError, match='duplicate'):
+        r.read(serialization.serialize_message(m))
+
+
+def test_big_endian_cdr_from_another_writer():
+    import struct
+    # std_msgs/Float64 and a JointState as a big-endian writer serializes them
+    assert cdr.float64(b'\x00\x00\x00\x00' + struct.pack('>d', -2.5)) == -2.5
+    body = struct.pack('>iI', 3, 5) + struct.pack('>I', 1) + b'\x00' + b'\x00' * 3
+    body += struct.pack('>I', 1) + struct.pack('>I', 2) + b'a\x00' + b'\x00' * 2
+    body += struct.pack('>I', 0) + struct.pack('>I', 0) + struct.pack('>I', 1)
+    body += struct.pack('>d', 7.5)
+    stamp, names, pos, vel, eff = cdr.joint_state(b'\x00\x00\x00\x00' + body)
+    assert names == ['a'] and pos == () and vel == () and eff == (7.5,)
+    assert cdr.NamedReader().read(b'\x00\x00\x00\x00' + body)[0] == 3_000_000_005

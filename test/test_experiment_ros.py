@@ -25,13 +25,13 @@ from mr_actuator_ros.tools.ros_experiment import run_over_ros
 pytestmark = needs_install
 TS = get_typestore(Stores.ROS2_JAZZY)
 CONTRACT_TOPICS = {
+    '/mr_arm/sensors': 'sensor_msgs/msg/JointState',
     '/joint_states': 'sensor_msgs/msg/JointState',
     '/mr_arm/ground_truth/effort': 'sensor_msgs/msg/JointState',
-    '/mr_arm/joint1/torque_setpoint_stamped': 'sensor_msgs/msg/JointState',
+    '/mr_arm/torque_setpoint': 'sensor_msgs/msg/JointState',
+    '/mr_arm/current_command': 'sensor_msgs/msg/JointState',
+    '/mr_arm/controller_state': 'sensor_msgs/msg/JointState',
     '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
-    **{f'/mr_arm/clutch/{c}/field': 'sensor_msgs/msg/MagneticField' for c in CLUTCHES},
-    **{f'/mr_arm/clutch/{c}/current_command': 'std_msgs/msg/Float64' for c in CLUTCHES},
-    **{f'/mr_arm/clutch/{c}/controller_state': 'sensor_msgs/msg/JointState' for c in CLUTCHES},
 }
 
 
@@ -89,7 +89,8 @@ def test_bag_opens_in_independent_readers(run):
     assert counts == received and n == sum(received.values())
     for topic, typ in CONTRACT_TOPICS.items():
         assert types.get(topic) == typ, topic
-    assert counts['/joint_states'] > 0.9 * 1000 * 6.5      # the arm ran at ~1 kHz
+    assert counts['/mr_arm/sensors'] > 0.9 * 1000 * 6.5    # the arm ran at ~1 kHz
+    assert 0.09 * 1000 * 6.5 < counts['/joint_states'] < 0.11 * 1000 * 6.5 + 1   # every 10th
     n = 0
     for f in info['relative_file_paths']:
         with open(bag / f, 'rb') as fh:
@@ -102,18 +103,20 @@ def test_bag_opens_in_independent_readers(run):
 
 def test_rmse_from_bag_by_hand_with_rosbags(run):
     """The stated rule (analysis.bag_loading) for a lockstep bag: header stamps (one simulated clock);
-    desired = the stamped setpoints interpolated at each /joint_states stamp (here they fall on
+    desired = the stamped setpoints interpolated at each mr_arm/sensors stamp (here they fall on
     the same stamps); window from the first setpoint + settle to the last setpoint."""
     out, s, _ = run
     sp, js = [], []
     with AnyReader([out / 'bag'], default_typestore=TS) as ar:
         conns = [c for c in ar.connections
-                 if c.topic in ('/joint_states', '/mr_arm/joint1/torque_setpoint_stamped')]
+                 if c.topic in ('/mr_arm/sensors', '/mr_arm/torque_setpoint')]
         for c, _, raw in ar.messages(connections=conns):
             m = ar.deserialize(raw, c.msgtype)
             t = m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec
-            value = m.effort[list(m.name).index('joint1')]
-            (js if c.topic == '/joint_states' else sp).append((t, value))
+            if c.topic == '/mr_arm/sensors':
+                js.append((t, m.position[list(m.name).index('joint1_load_cell')]))
+            else:
+                sp.append((t, m.effort[list(m.name).index('joint1')]))
     sp.sort()
     js.sort()
     t_sp = np.array([t for t, _ in sp])
@@ -136,9 +139,9 @@ def test_realtime_run_keeps_its_contract(tmp_path):
     print(f"realtime RMSE {s['rmse_nm']} N*m (host-dependent: reported, not judged)")
     with AnyReader([tmp_path / 'bag'], default_typestore=TS) as ar:
         counts = {c.topic: c.msgcount for c in ar.connections}
-    assert counts.get('/mr_arm/joint1/torque_setpoint', 0) > 1000
-    assert '/clock' not in counts and '/mr_arm/joint1/torque_setpoint_stamped' not in counts
-    assert counts['/joint_states'] > 0.5 * 1000 * 5.0
+    assert counts.get('/mr_arm/torque_setpoint', 0) > 1000
+    assert '/clock' not in counts
+    assert counts['/mr_arm/sensors'] > 0.5 * 1000 * 5.0
 
 
 def test_replay_with_the_calibration_reproduces_the_controllers_estimate(run, tmp_path):

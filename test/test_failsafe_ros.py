@@ -1,5 +1,5 @@
-"""The joint-level fail-safe over ROS: one field topic of joint 1 silenced (a relay in the test
-stops forwarding it) takes both joint-1 clutches to 0 A, and joint 1 falls to within 0.2 N*m of
+"""The joint-level fail-safe over ROS: one field of joint 1 failing (a relay in the test forwards
+mr_arm/sensors with joint1_neg's field NaN) takes both joint-1 clutches to 0 A, and joint 1 falls to within 0.2 N*m of
 the remanent torque `mr_arm characterize` reports at zero current; joint 2 keeps its loop.
 
 The relay is a process of its own (field_relay.py). The silence is judged by the relayed
@@ -10,7 +10,7 @@ import signal
 import time
 
 import numpy as np
-from rosutil import needs_install
+from rosutil import clutch_currents, needs_install
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
@@ -19,8 +19,8 @@ from mr_actuator_ros.experiments.characterize import characterize
 from mr_actuator_ros.model import load_plant_params
 
 pytestmark = needs_install
-SILENT = '/mr_arm/clutch/joint1_neg/field'
-RELAY = '/relay/joint1_neg/field'
+SENSORS = '/mr_arm/sensors'
+RELAY = '/relay/sensors'
 SILENCE_S = 1.0
 CATCH_UP_S = 60.0     # a probe starved on a loaded host falls seconds behind the plant
 LAG_MARGIN_S = 0.3     # how late the relay may forward on a loaded host
@@ -31,10 +31,11 @@ def test_one_silenced_field_leaves_joint1_passive(ros):
     remanent = max(characterize(load_plant_params(), c, freqs_hz=[1.0])[0][0]['remanent_torque_nm']
                    for c in ('joint1_pos', 'joint1_neg'))
     truth = probe.collect(JointState, '/mr_arm/ground_truth/effort', 20000, raw=True)
-    currents = probe.collect(Float64, '/mr_arm/clutch/joint1_pos/current_command', 20000, raw=True)
-    procs.start('field_relay', SILENT, RELAY, str(SILENCE_S), python_module='field_relay')
+    currents = probe.collect(JointState, '/mr_arm/current_command', 20000, raw=True)
+    procs.start('field_relay', SENSORS, RELAY, 'joint1_neg_field', str(SILENCE_S),
+                python_module='field_relay')
     procs.start('arm_sim')
-    procs.start('torque_controller', '--ros-args', '-r', f'{SILENT}:={RELAY}',
+    procs.start('torque_controller', '--ros-args', '-r', f'{SENSORS}:={RELAY}',
                 params={'supervisor': False})
     sp = probe.publisher(Float64, '/mr_arm/joint1/torque_setpoint')
     sp2 = probe.publisher(Float64, '/mr_arm/joint2/torque_setpoint')
@@ -75,6 +76,6 @@ def test_one_silenced_field_leaves_joint1_passive(ros):
     assert passive.sum() > 100, passive.sum()
     assert np.max(np.abs(j[passive, 0])) < remanent + 0.2, (np.max(np.abs(j[passive, 0])), remanent)
     assert np.min(j[passive, 1]) > 1.0                             # joint 2 still at its 2 N*m
-    i_pos = np.array([cdr.float64(m) for m in currents[n_cur:]])
+    i_pos = np.array([clutch_currents(m)['joint1_pos'] for m in currents[n_cur:]])
     assert (i_pos == 0.0).sum() > 100                              # the fresh clutch at 0 A too
     assert abs(joint1_after(1.5) - 6.0) < 1.0                      # fresh again: back at 6 N*m

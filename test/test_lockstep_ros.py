@@ -11,10 +11,10 @@ import time
 import pytest
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rosutil import latest_status, needs_install
+from rosutil import clutch_currents, latest_status, needs_install
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from mr_actuator_ros import cdr
 from mr_actuator_ros.bag.reader import BagReader
 from mr_actuator_ros.model import CLUTCHES
 from mr_actuator_ros.experiments.offline import run_deployed
@@ -104,8 +104,7 @@ def test_lockstep_killed_controller_leaves_the_arm_passive_and_the_bag_whole(ros
         rec = next((s for arr in reversed(diags) for s in arr.status
                     if s.name.startswith('bag_recorder')), None)
         v = _values(rec) if rec is not None else {}
-        return all(v.get(f'/mr_arm/clutch/{c}/current_command', 'received=0 ').split()[0]
-                   != 'received=0' for c in CLUTCHES)
+        return v.get('/mr_arm/current_command', 'received=0 ').split()[0] != 'received=0'
     # the recorder matches the controller's publishers in its own time (seconds on a loaded
     # machine): the commands are in the bag before the kill
     assert probe.spin_until(recording_commands, 30.0), 'the recorder records the commands'
@@ -130,7 +129,7 @@ def test_lockstep_killed_controller_leaves_the_arm_passive_and_the_bag_whole(ros
     assert procs.stop('bag_recorder') == 0
     bag = BagReader(tmp_path / 'bag')             # the bag is whole: summary and messages
     topics = {m.topic for m in bag.messages()}
-    assert '/joint_states' in topics and '/mr_arm/clutch/joint1_pos/current_command' in topics
+    assert '/mr_arm/sensors' in topics and '/mr_arm/current_command' in topics
     from mcap.reader import make_reader            # an independent reader agrees
     mcaps = sorted((tmp_path / 'bag').glob('*.mcap'))
     with open(mcaps[0], 'rb') as f:
@@ -144,11 +143,10 @@ def test_lockstep_killed_simulator_trips_the_controller_watchdog(ros, tmp_path):
     diags = probe.collect(DiagnosticArray, '/diagnostics', 100)
     _start_lockstep(procs, probe, tmp_path, timeout_s=1.0)
     assert probe.spin_until(lambda: _sim_steps(diags) > 500, 60.0), 'lockstep did not start'
-    cmds = {c: probe.collect(Float64, f'/mr_arm/clutch/{c}/current_command', 1000, raw=True)
-            for c in CLUTCHES}
+    cmds = probe.collect(JointState, '/mr_arm/current_command', 1000, raw=True)
     procs.stop('arm_sim', sig=signal.SIGKILL)
     probe.spin_for(0.5)
-    n = {c: len(v) for c, v in cmds.items()}
+    n = len(cmds)
 
     def error():
         st = [latest_status(diags[-1:], f'torque_controller: loop {c}') for c in CLUTCHES]
@@ -157,9 +155,8 @@ def test_lockstep_killed_simulator_trips_the_controller_watchdog(ros, tmp_path):
     # the watchdog commands 0 A every 0.1 s: the streams end in zeros (a probe slowed by the
     # host may still be taking the last real commands first)
     def zeros_last():
-        return all(len(cmds[c]) - n[c] >= 5 and
-                   [cdr.float64(r) for r in cmds[c][-5:]] == [0.0] * 5 for c in CLUTCHES)
-    assert probe.spin_until(zeros_last, 20.0), {c: [cdr.float64(r) for r in cmds[c][-5:]]
-                                                for c in CLUTCHES}
+        return len(cmds) - n >= 5 and all(
+            [clutch_currents(r)[c] for r in cmds[-5:]] == [0.0] * 5 for c in CLUTCHES)
+    assert probe.spin_until(zeros_last, 20.0), [clutch_currents(r) for r in cmds[-5:]]
     assert procs.stop('torque_controller') == 0
     assert procs.stop('bag_recorder') == 0

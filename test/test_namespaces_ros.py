@@ -2,10 +2,8 @@
 does), both closed-loop in lockstep with their /clock remapped into their namespace: each tracks
 its own reference, and no topic of one arm reaches the other or the root namespace."""
 import numpy as np
-from rosutil import needs_install
+from rosutil import joint_sample, needs_install
 from sensor_msgs.msg import JointState
-
-from mr_actuator_ros import cdr
 
 pytestmark = needs_install
 ARMS = {'/arm1': (2.0, 1.0), '/arm2': (5.0, 2.0)}     # amplitude N*m, frequency Hz
@@ -24,25 +22,25 @@ def _start_arm(procs, ns, amplitude, freq):
 
 def test_two_namespaced_arms_without_crosstalk(ros):
     procs, probe = ros
-    js = {ns: probe.collect(JointState, f'{ns}/joint_states', 20000, raw=True) for ns in ARMS}
+    js = {ns: probe.collect(JointState, f'{ns}/mr_arm/sensors', 20000, raw=True) for ns in ARMS}
     for ns, (amp, f) in ARMS.items():
         _start_arm(procs, ns, amp, f)
     assert probe.spin_until(lambda: all(len(v) > 3000 for v in js.values()), 60.0), \
         {ns: len(v) for ns, v in js.items()}
     node = probe.node
     for ns in ARMS:
-        for topic, n in (('joint_states', 1), ('mr_arm/clutch/joint1_pos/current_command', 1),
-                         ('mr_arm/joint1/torque_setpoint_stamped', 1), ('clock', 1),
+        for topic, n in (('joint_states', 1), ('mr_arm/sensors', 1), ('mr_arm/current_command', 1),
+                         ('mr_arm/torque_setpoint', 1), ('clock', 1),
                          ('diagnostics', 2)):           # arm_sim and torque_controller
             assert node.count_publishers(f'{ns}/{topic}') == n, (ns, topic)
-    for topic in ('/joint_states', '/mr_arm/clutch/joint1_pos/current_command', '/clock',
-                  '/mr_arm/clutch/joint1_pos/field'):
+    for topic in ('/joint_states', '/mr_arm/sensors', '/mr_arm/current_command', '/clock',
+                  '/mr_arm/clutch/joint1_pos/current_command', '/mr_arm/torque_setpoint'):
         assert node.count_publishers(topic) == 0 and node.count_subscribers(topic) == 0, topic
     names = {(n, s) for n, s in node.get_node_names_and_namespaces()}
     for ns in ARMS:
         assert {('arm_sim', ns), ('torque_controller', ns), ('torque_reference', ns)} <= names
     for ns, (amp, f) in ARMS.items():
-        rows = [cdr.joint_state(m) for m in js[ns][-2000:]]
+        rows = [joint_sample(m) for m in js[ns][-2000:]]
         t = np.array([r[0] for r in rows])
         lc = np.array([r[4][0] for r in rows])
         # each arm's joint 1 follows its own sine (load cell against amp*sin(2*pi*f*t), 2 s)

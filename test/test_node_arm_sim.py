@@ -1,15 +1,16 @@
-"""arm_sim as a separate process over DDS: publishes the contract's topics at 1 kHz, refuses
-non-finite commands, clips out-of-range ones, and drops a coil to 0 A on command timeout."""
+"""arm_sim as a separate process over DDS: publishes the contract's topics (mr_arm/sensors and the
+truth at 1 kHz, /joint_states every joint_states_divider steps), refuses non-finite commands,
+clips out-of-range ones, and drops a coil to 0 A on command timeout."""
 import math
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.serialization import deserialize_message
 from rosutil import needs_install
-from sensor_msgs.msg import JointState, MagneticField
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from mr_actuator_ros import cdr
+from mr_actuator_ros import cdr, interface
 
 pytestmark = needs_install
 
@@ -39,34 +40,40 @@ def test_arm_sim_topics_commands_and_timeout(ros):
     procs, probe = ros
     # raw (CDR bytes, parsed here): a Python probe deserializing three 1 kHz streams falls
     # behind on a busy 2-core machine, and what it then loses is not the simulator's fault
+    sn_raw = probe.collect(JointState, '/mr_arm/sensors', 1000, raw=True)
     js_raw = probe.collect(JointState, '/joint_states', 1000, raw=True)
-    field_raw = probe.collect(MagneticField, '/mr_arm/clutch/joint1_pos/field', 1000, raw=True)
     truth_raw = probe.collect(JointState, '/mr_arm/ground_truth/effort', 1000, raw=True)
+    sensors = _Last(sn_raw, JointState)
     js = _Last(js_raw, JointState)
-    field = _Last(field_raw, MagneticField)
     truth = _Last(truth_raw, JointState)
     diags = probe.collect(DiagnosticArray, '/diagnostics')
     cmd = probe.publisher(Float64, '/mr_arm/clutch/joint1_pos/current_command')
     # the antagonist of joint 1: without its commands, the joint-level fail-safe holds both at 0 A
     neg = probe.publisher(Float64, '/mr_arm/clutch/joint1_neg/current_command')
     procs.start('arm_sim', params={'command_timeout_s': 0.1, 'seed': 3})
-    assert probe.spin_until(lambda: len(js) > 50 and len(field) > 50, 20.0), 'no sensor data'
+    assert probe.spin_until(lambda: len(sensors) > 50 and len(js) > 5, 20.0), 'no sensor data'
 
     # Rate: the sensor samples of one second of the simulator's own time (header stamps), taken
     # once the probe has caught up: 1 kHz, every step one sample (a late callback publishes the
     # samples it owes as a burst; > max_catch_up_steps late, steps are dropped and counted).
     probe.spin_for(0.5)
-    t_a = cdr.joint_state(js_raw[-1])[0]
+    t_a = cdr.joint_state(sn_raw[-1])[0]
     probe.spin_for(1.5)
-    stamps = np.array([cdr.joint_state(raw)[0] for raw in js_raw])
+    stamps = np.array([cdr.joint_state(raw)[0] for raw in sn_raw])
     window = stamps[(stamps > t_a) & (stamps <= t_a + 1.0)]
     assert len(window) >= 950, len(window)
     assert np.all(np.diff(stamps) > 0), 'stamps strictly increasing: no sample twice'
     assert abs(np.median(np.diff(window)) - 1e-3) < 2e-5, 'one sample per 1 ms step'
+    js_stamps = np.array([cdr.joint_state(raw)[0] for raw in js_raw])
+    assert abs(np.median(np.diff(js_stamps)) - 1e-2) < 2e-4, '/joint_states every 10th step'
+    assert list(sensors[-1].name) == list(interface.SENSOR_NAMES)
     assert js[-1].name == ['joint1', 'joint2', 'motor']
     assert js[-1].velocity[2] > 1.0, 'motor turning'
-    cov = field[-1].magnetic_field_covariance
-    assert cov[8] > 0 and all(c == 0 for i, c in enumerate(cov) if i != 8)
+    s = dict(zip(sensors[-1].name, sensors[-1].position))
+    assert s['motor_velocity'] > 1.0 and abs(s['joint1_pos_field']) < 0.1
+    assert probe.spin_until(lambda: _diag_value(diags, 'arm_sim: clutch joint1_pos',
+                                                'hall_noise_variance_t2') is not None, 3.0)
+    assert float(_diag_value(diags, 'arm_sim: clutch joint1_pos', 'hall_noise_variance_t2')) > 0
     base_torque = truth[-1].effort[2]          # joint1_pos clutch, no current
 
     # 1.5 A on joint1_pos (0 A on joint1_neg): its true torque and the joint-1 load cell rise.
@@ -77,6 +84,7 @@ def test_arm_sim_topics_commands_and_timeout(ros):
     engaged = truth[-1].effort[2]
     assert engaged > base_torque + 1.0, (base_torque, engaged)
     assert js[-1].effort[0] > 1.0, 'load cell sees the positive joint torque'
+    assert dict(zip(sensors[-1].name, sensors[-1].position))['joint1_load_cell'] > 1.0
 
     # Non-finite commands are refused (counted) and do not change the coil current.
     for _ in range(20):

@@ -14,7 +14,6 @@ from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 from rosutil import latest_status, needs_install
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from mr_actuator_ros import cdr
@@ -66,7 +65,7 @@ def arm(ros):
     clients = {n: AsyncParameterClient(probe.node, n) for n in NODES}
     for c in clients.values():
         assert c.wait_for_services(timeout_sec=30.0)
-    assert probe.spin_until(lambda: latest_status(diags, LOOP) is not None and len(js) > 100, 30.0)
+    assert probe.spin_until(lambda: latest_status(diags, LOOP) is not None and len(js) > 10, 30.0)
     return procs, probe, clients, diags, js
 
 
@@ -122,7 +121,7 @@ def test_every_run_time_parameter_takes_effect(arm):
         _diag(probe, diags, LOOP, key, f'{value:.6g}')
     # controller_state every N ticks: read back from the running node, and the states per
     # second of their own stamps (publish times: a probe behind a loaded host does not change it)
-    states = probe.collect(JointState, '/mr_arm/clutch/joint1_pos/controller_state', 5000, raw=True)
+    states = probe.collect(JointState, '/mr_arm/controller_state', 5000, raw=True)
 
     def states_per_s():
         t0 = time.time() + 0.3
@@ -135,7 +134,7 @@ def test_every_run_time_parameter_takes_effect(arm):
     _diag(probe, diags, LOOP, 'state_publish_divider', '4')
     rate4 = states_per_s()
     assert rate4 > 1.6 * rate10, (rate10, rate4)                 # 10 -> 4: 2.5x at a steady rate
-    probe.uncollect('/mr_arm/clutch/joint1_pos/controller_state')
+    probe.uncollect('/mr_arm/controller_state')
     assert _set(probe, tc, mode='pid') == [(True, '')]
     _diag(probe, diags, LOOP, 'mode', 'pid')
     for key, value in (('kp_a_per_nm', 1.0e-4), ('ki_a_per_nm_s', 20.0), ('kd_a_s_per_nm', 1.0e-8)):
@@ -155,6 +154,14 @@ def test_every_run_time_parameter_takes_effect(arm):
     assert _set(probe, sim, motor_speed_rad_s=12) == [(True, '')]
     assert probe.spin_until(lambda: len(js) and motor(js[-1]) == 12.0, 10.0)
     assert np.allclose(_values(probe, js, 0.3, motor), 12.0)
+    # /joint_states every joint_states_divider steps (by its own stamps)
+    assert _set(probe, sim, joint_states_divider=2) == [(True, '')]
+
+    def js_period():
+        del js[:]
+        assert probe.spin_until(lambda: len(js) > 60, 10.0)
+        return float(np.median(np.diff([cdr.joint_state(m)[0] for m in js[-50:]])))
+    assert probe.spin_until(lambda: abs(js_period() - 0.002) < 2e-4, 10.0)
     probe.uncollect('/joint_states')
     truth = probe.collect(JointState, '/mr_arm/ground_truth/effort', 5000, raw=True)
     probe.spin_for(0.3)
@@ -173,7 +180,10 @@ def test_every_run_time_parameter_takes_effect(arm):
     _diag(probe, diags, 'arm_sim: plant', 'command_timeout_s', '0.3')
 
     # torque_reference: each trajectory parameter changes the setpoint stream
-    sp = probe.collect(Float64, '/mr_arm/joint1/torque_setpoint', 5000, raw=True)
+    sp = probe.collect(JointState, '/mr_arm/torque_setpoint', 5000, raw=True)
+
+    def setpoint(raw):
+        return cdr.joint_state(raw)[4][0]
 
     def stream(check, **values):
         """Set atomically (one callback, one new trajectory, as a params file would), then the
@@ -184,7 +194,7 @@ def test_every_run_time_parameter_takes_effect(arm):
         assert res.successful, (values, res.reason)
         end = time.monotonic() + 15.0
         while True:
-            x = _values(probe, sp, 0.4, cdr.float64)
+            x = _values(probe, sp, 0.4, setpoint)
             if (x.size and check(x)) or time.monotonic() > end:
                 return x.size and check(x), values, x[:5], x[-5:]
 
@@ -213,7 +223,7 @@ def test_every_run_time_parameter_takes_effect(arm):
         Parameter('type', value='steps'), Parameter('times_s', value=[1.0, 2.0]),
         Parameter('levels_nm', value=[0.0])])).result
     assert not res.successful and 'levels' in res.reason, res.reason
-    x = _values(probe, sp, 0.4, cdr.float64)
+    x = _values(probe, sp, 0.4, setpoint)
     assert x.max() > 5.0
 
 

@@ -10,11 +10,10 @@ import time
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rosutil import latest_status, needs_install
+from rosutil import clutch_currents, clutch_states, joint_sample, latest_status, needs_install
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from mr_actuator_ros import cdr
 from mr_actuator_ros.analysis.metrics import TRACKING_BAND_HZ, band_rms
 from mr_actuator_ros.model import CLUTCHES
 
@@ -54,7 +53,7 @@ def _values(st) -> dict:
 
 def _start(procs, probe):
     """arm_sim and torque_controller, connected: (joint_states, diagnostics, setpoint publisher)."""
-    js = probe.collect(JointState, '/joint_states', 10000, raw=True)
+    js = probe.collect(JointState, '/mr_arm/sensors', 10000, raw=True)
     diags = probe.collect(DiagnosticArray, '/diagnostics', 50)
     sp_pub = probe.publisher(Float64, '/mr_arm/joint1/torque_setpoint')
     procs.start('arm_sim', params={'seed': 1})
@@ -85,8 +84,8 @@ def test_a_sinusoid_setpoint_swings_the_joint(ros):
     probe.spin_for(SETTLE_S + MEASURE_S)
     # a probe slowed by the host catches up first: every sample up to the window's end taken
     end = t0 + SETTLE_S + MEASURE_S
-    assert probe.spin_until(lambda: cdr.joint_state(js[-1])[0] >= end, 30.0), 'samples stop'
-    parsed = [cdr.joint_state(raw) for raw in js[n_js0:]]
+    assert probe.spin_until(lambda: joint_sample(js[-1])[0] >= end, 30.0), 'samples stop'
+    parsed = [joint_sample(raw) for raw in js[n_js0:]]
     t_js = np.array([p[0] for p in parsed])
     eff = np.array([p[4][0] for p in parsed])
     keep = t_js > t0 + SETTLE_S
@@ -147,27 +146,24 @@ def test_killing_the_simulator_takes_every_clutch_to_0_a(ros):
     # Judged on the controller's own stamps (controller_state, stamped when computed) and on
     # the command stream once the probe has taken everything: a probe that is behind on a busy
     # machine must not decide when a command was sent.
-    cmds = {c: probe.collect(Float64, f'/mr_arm/clutch/{c}/current_command', 1000, raw=True)
-            for c in CLUTCHES}
-    states = {c: probe.collect(JointState, f'/mr_arm/clutch/{c}/controller_state', 1000, raw=True)
-              for c in CLUTCHES}
-    assert probe.spin_until(lambda: all(len(v) > 20 for v in cmds.values()), 5.0)
+    cmds = probe.collect(JointState, '/mr_arm/current_command', 1000, raw=True)
+    states = probe.collect(JointState, '/mr_arm/controller_state', 1000, raw=True)
+    assert probe.spin_until(lambda: len(cmds) > 20, 5.0)
     killed_wall = time.time()
     procs.stop('arm_sim', sig=signal.SIGKILL)
-    n_cmd = {c: len(v) for c, v in cmds.items()}
+    n_cmd = len(cmds)
     # the controller keeps publishing at its rate; a probe slowed by the host gets there later
-    assert probe.spin_until(lambda: all(len(cmds[c]) - n_cmd[c] > 300 for c in CLUTCHES), 20.0), \
-        {c: len(cmds[c]) - n_cmd[c] for c in CLUTCHES}
-    _drain(probe, cmds)
+    assert probe.spin_until(lambda: len(cmds) - n_cmd > 300, 20.0), len(cmds) - n_cmd
+    _drain(probe, {'commands': cmds})
+    parsed = [clutch_states(raw) for raw in states]
+    late = [p for p in parsed if p[0] > killed_wall + FIELD_TIMEOUT_S + 0.01]
+    assert len(late) >= 20, len(late)
     for c in CLUTCHES:
-        v_cmd = np.array([cdr.float64(raw) for raw in cmds[c][n_cmd[c]:]])
+        v_cmd = np.array([clutch_currents(raw)[c] for raw in cmds[n_cmd:]])
         assert len(v_cmd) > 300, (c, len(v_cmd), 'controller keeps publishing at 1 kHz')
         assert np.all(v_cmd[-100:] == 0.0), (c, v_cmd[-100:][:5])
-        parsed = [cdr.joint_state(raw) for raw in states[c]]
-        late = [p for p in parsed if p[0] > killed_wall + FIELD_TIMEOUT_S + 0.01]
-        assert len(late) >= 20, (c, len(late))
-        i_cmd = late[0][1].index('current_command')
-        assert all(p[2][i_cmd] == 0.0 for p in late), (c, [p[2][i_cmd] for p in late][:5])
+        assert all(p[1][c]['current_command'] == 0.0 for p in late), \
+            (c, [p[1][c]['current_command'] for p in late][:5])
     assert probe.spin_until(lambda: all(
         (s := latest_status(diags[-1:], f'torque_controller: loop {c}')) is not None
         and s.level == DiagnosticStatus.ERROR for c in CLUTCHES), 10.0)

@@ -10,7 +10,7 @@ from mr_actuator_ros.model import CLUTCHES, load_plant_params
 from mr_actuator_ros.runtime.controller import ERROR, ControllerRuntime
 
 DT = 1e-3
-NAMES = ['joint1', 'joint2', 'motor']
+VEL = [0.0, 0.0, 20.0]        # joint1, joint2, motor velocities, rad/s
 
 
 def _runtime(lockstep: bool, **kw) -> ControllerRuntime:
@@ -22,10 +22,9 @@ def _runtime(lockstep: bool, **kw) -> ControllerRuntime:
     return ControllerRuntime(loop, DT, **args)
 
 
-def _feed(rt, now, stamp_ns, z=0.05):
-    for k in range(len(CLUTCHES)):
-        assert rt.field(k, z, stamp_ns * 1e-9, stamp_ns, now)
-    assert rt.joint_state(NAMES, [0.0, 0.0, 20.0], [0.0, 0.0, math.nan], stamp_ns * 1e-9, stamp_ns, now)
+def _feed(rt, now, stamp_ns, z=0.05, fields=None, load_cells=(0.0, 0.0)):
+    f = [z] * len(CLUTCHES) if fields is None else fields
+    return rt.sensors(f, VEL, load_cells, stamp_ns * 1e-9, stamp_ns, now)
 
 
 def test_realtime_catch_up_and_stale_hold():
@@ -39,9 +38,9 @@ def test_realtime_catch_up_and_stale_hold():
     assert rt.samples == 5 and rt.caught_up == 3
     rt.tick(0.05, 0.05)                                 # beyond max_catch_up_steps: dropped, counted
     assert rt.catch_up.overruns == 1 and rt.catch_up.skipped > 0
-    # joint1_neg's field stops: after field_timeout_s both joint-1 clutches are held at 0 A
-    for k in (0, 2):
-        rt.field(k, 0.05, 0.2, 200_000_000, 0.2)
+    # joint1_neg's field stops (NaN, as a failed Hall reads): after field_timeout_s both joint-1
+    # clutches are held at 0 A
+    assert _feed(rt, 0.2, 200_000_000, fields=[0.05, math.nan, 0.05]) == 1
     cur, went, back = rt.tick(0.2, 0.2)
     assert went == [1] and rt.hold[0].tolist() == [False, True, False]
     assert cur[0, 0] == 0.0 and cur[0, 1] == 0.0
@@ -51,24 +50,27 @@ def test_realtime_catch_up_and_stale_hold():
 
 def test_non_finite_inputs_are_refused():
     rt = _runtime(False)
-    assert not rt.field(0, math.nan, 0.0, 0, 0.0)
+    _feed(rt, 0.0, 0, z=0.07)
+    assert rt.sensors([math.nan] * 3, [math.nan, 0.0, 0.0], [math.inf, 0.0], 0.0, 0, 0.0) == 5
+    assert rt.field_t[0].tolist() == [0.07] * 3         # held
+    assert rt.slip[0].tolist() == [20.0, 20.0, 20.0]    # held
+    assert rt.non_finite_inputs == 5
     assert not rt.setpoint_in(1, math.inf, 0.0)
-    assert not rt.joint_state(['a', 'b'], [0, 0], [0, 0], 0.0, 0, 0.0)
     assert rt.refused_setpoints == 1
 
 
 def test_lockstep_one_sample_per_step_when_every_input_is_in():
     rt = _runtime(True)
-    for k in range(len(CLUTCHES)):
-        rt.field(k, 0.05, 0.0, 0, 0.0)
-        assert rt.lockstep_sample(0.0) is None          # /joint_states of step 0 still missing
-    rt.joint_state(NAMES, [0.0, 0.0, 20.0], [0.1, 0.2, math.nan], 0.0, 0, 0.0)
     rt.stamped_setpoint(0, 0, 2.0)
     rt.stamped_setpoint(1, 0, 1.0)
+    assert rt.lockstep_sample(0.0) is None              # step 0's sample still missing
+    _feed(rt, 0.0, 0, load_cells=(0.1, 0.2))
     cur, stamp = rt.lockstep_sample(0.0)
     assert stamp == 0 and rt.setpoint[0].tolist() == [2.0, 1.0]
     assert rt.load_cell[0].tolist() == [0.1, 0.2]
     assert rt.lockstep_sample(0.0) is None              # answered once
+    assert _feed(rt, 0.0, 0, z=0.9) == -1 and rt.field_t[0, 0] == 0.05   # step 0 again: not taken
+    assert rt.stale_samples == 1
     _feed(rt, 0.001, 1_000_000)
     assert rt.lockstep_sample(0.001) is None            # step 1's stamped setpoints missing
     rt.stamped_setpoint(0, 1_000_000, 2.0)

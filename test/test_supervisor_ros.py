@@ -6,12 +6,11 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
-from rosutil import latest_status, needs_install
+from rosutil import joint_sample, latest_status, needs_install
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
-from mr_actuator_ros import cdr
 
 pytestmark = needs_install
 LOOP = 'torque_controller: loop joint1_pos'
@@ -24,7 +23,7 @@ def _v(st):
 def test_too_high_a_gain_trips_reports_and_rearms(ros):
     procs, probe = ros
     diags = probe.collect(DiagnosticArray, '/diagnostics', 200)
-    js = probe.collect(JointState, '/joint_states', 100000, raw=True)
+    js = probe.collect(JointState, '/mr_arm/sensors', 100000, raw=True)
     procs.start('torque_controller', params={'use_sim_time': True, 'mode': 'pid'})
     procs.start('arm_sim', params={'timing': 'lockstep', 'real_time_factor': 1.0})
     sp = probe.publisher(Float64, '/mr_arm/joint1/torque_setpoint')
@@ -56,8 +55,9 @@ def test_too_high_a_gain_trips_reports_and_rearms(ros):
     t_trip = float(v['supervisor_tripped_at_s'])
     probe.spin_for(0.5)
     # every clutch at 0 A from the trip on, and the load cell back under the capacity in 0.2 s
-    stamps = np.array([cdr.joint_state(m)[0] for m in js])
-    eff = np.array([cdr.joint_state(m)[4][:2] for m in js])
+    rows = [joint_sample(m) for m in js]
+    stamps = np.array([r[0] for r in rows])
+    eff = np.array([r[4][:2] for r in rows])
     after = stamps > t_trip
     assert after.sum() > 300, 'samples after the trip'
     capacity = 15.31
@@ -90,7 +90,7 @@ def test_too_high_a_gain_trips_reports_and_rearms(ros):
     assert 're-armed (was: joint1' in resp.result().message, resp.result().message
     n = len(js)
     assert probe.spin_until(lambda: len(js) > n + 2000, 20.0)
-    lc = np.array([cdr.joint_state(m)[4][0] for m in js[-500:]])
+    lc = np.array([joint_sample(m)[4][0] for m in js[-500:]])
     assert abs(np.mean(lc) - 3.0) < 0.5, np.mean(lc)            # holding the 3 N*m setpoint
     probe.spin_for(1.2)
     st = latest_status(diags, LOOP)

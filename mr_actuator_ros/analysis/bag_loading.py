@@ -38,12 +38,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import cdr
+from .. import cdr, interface
 from ..bag.reader import BagMessage, BagReader
 from ..model import CLUTCHES, JOINTS
 
 JOINT_STATES = '/joint_states'
 TRUTH = '/mr_arm/ground_truth/effort'
+# the combined layout (interface.py, since 2026-12-16): one message per direction per step
+SENSORS = '/' + interface.SENSORS
+COMMANDS = '/' + interface.CURRENT_COMMAND
+STATES = '/' + interface.CONTROLLER_STATE
+SETPOINTS = '/' + interface.TORQUE_SETPOINT
+SIM_TIME_MAX_NS = 10 ** 17   # stamps below this (3 years from 0) are simulated time
 DIAGNOSTICS = '/diagnostics'
 DIAG_ERROR = 2                       # diagnostic_msgs/DiagnosticStatus.ERROR
 STATE_NAMES_FIXED = ('torque_desired', 'torque_estimate', 'error', 'current_command', 'v_hat')
@@ -129,6 +135,7 @@ class BagData:
     sim_diagnostics: dict | None = None             # arm_sim's last 'arm_sim: plant' key/values
     controller_diagnostics: dict = field(default_factory=dict)  # loop name -> last key/values
     diagnostics_errors: dict = field(default_factory=dict)      # status name -> ERROR reports
+    undecodable: dict = field(default_factory=dict)  # topic -> messages skipped (no decoder read them)
 
     def recording_timing(self) -> dict:
         """How late the recorder logged the messages (log time - the publisher's source
@@ -184,7 +191,7 @@ def _columns(raws: list, layout):
         return None
     try:
         fields, size, _ = layout(first)
-    except (struct.error, IndexError):
+    except (struct.error, IndexError, cdr.CdrError):
         return None
     n_msg, width = len(raws), len(first)
     if size != width or any(len(r) != width for r in raws):
@@ -281,6 +288,7 @@ class _Rows:
 
 class _NamedAcc:
     def __init__(self, expected: int = 0):
+        self.bad = 0                       # messages neither the CDR readers nor the bag decoded
         self.t, self.rows, self.names, self.stamps = [], [], [], []
         self.index = {}
         self.raw_t, self.raw = [], []      # messages kept as bytes for the columnar decode
@@ -334,12 +342,16 @@ class _NamedAcc:
         for t, data in zip(self.raw_t, self.raw):
             try:
                 _, names, pos, vel, eff = cdr.joint_state(data)
-                stamp = _stamp_ns(data)
-            except (struct.error, UnicodeDecodeError, IndexError):
-                msg = decode(data)
-                names, pos, vel, eff = (list(msg.name), list(msg.position),
-                                        list(msg.velocity), list(msg.effort))
-                stamp = _msg_stamp_ns(msg)
+                stamp = cdr.stamp_ns(data)
+            except cdr.CdrError:
+                try:
+                    msg = decode(data)
+                    names, pos, vel, eff = (list(msg.name), list(msg.position),
+                                            list(msg.velocity), list(msg.effort))
+                    stamp = _msg_stamp_ns(msg)
+                except Exception:  # noqa: BLE001 - any decoder failure: skip and count
+                    self.bad += 1
+                    continue
             self.add(t, stamp, names, pos, vel, eff)
         self.raw, self.raw_t = [], []
         return None
@@ -396,25 +408,32 @@ def _concat_scalars(parts: list) -> Scalar:
     return Scalar(t, v, st)
 
 
-def _float64_series(t_ns: list, raws: list, decode) -> Scalar:
+def _float64_series(t_ns: list, raws: list, decode, skip) -> Scalar:
     """Float64 messages (log times, CDR bytes) as a Scalar: columnar where all are plain 12-byte
-    little-endian CDR, else one by one (``decode``: the bag's decoder for the rest)."""
+    little-endian CDR, else one by one (``decode``: the bag's decoder for the rest; a message
+    neither reads is dropped and ``skip()`` called)."""
     t = np.asarray(t_ns, dtype=np.int64)
     if all(len(r) == 12 and r[1] & 1 for r in raws):
         v = np.frombuffer(b''.join(raws), dtype=np.uint8).reshape(-1, 12)[:, 4:].copy() \
             .view('<f8')[:, 0]
     else:
         v = np.empty(len(raws))
+        ok = np.ones(len(raws), dtype=bool)
         for i, r in enumerate(raws):
             try:
                 v[i] = cdr.float64(r)
-            except struct.error:
-                v[i] = float(decode(r).data)
+            except cdr.CdrError:
+                try:
+                    v[i] = float(decode(r).data)
+                except Exception:  # noqa: BLE001 - any decoder failure: skip and count
+                    ok[i] = False
+                    skip()
+        t, v = t[ok], v[ok]
     t, v = _sorted_by(t, v)
     return Scalar(t, v)
 
 
-def _field_series(t_ns: list, raws: list, decode) -> Scalar:
+def _field_series(t_ns: list, raws: list, decode, skip) -> Scalar:
     """MagneticField messages (log times, CDR bytes) as a Scalar of z with stamps."""
     t = np.asarray(t_ns, dtype=np.int64)
     cols = _columns(raws, cdr.magnetic_field_layout)
@@ -423,12 +442,18 @@ def _field_series(t_ns: list, raws: list, decode) -> Scalar:
         z = c['z'][:, 0]
     else:
         z, stamps = np.empty(len(raws)), np.empty(len(raws), dtype=np.int64)
+        ok = np.ones(len(raws), dtype=bool)
         for i, r in enumerate(raws):
             try:
-                z[i], stamps[i] = cdr.magnetic_field(r)[3], _stamp_ns(r)
-            except struct.error:
-                msg = decode(r)
-                z[i], stamps[i] = float(msg.magnetic_field.z), _msg_stamp_ns(msg)
+                z[i], stamps[i] = cdr.magnetic_field(r)[3], cdr.stamp_ns(r)
+            except cdr.CdrError:
+                try:
+                    msg = decode(r)
+                    z[i], stamps[i] = float(msg.magnetic_field.z), _msg_stamp_ns(msg)
+                except Exception:  # noqa: BLE001 - any decoder failure: skip and count
+                    ok[i] = False
+                    skip()
+        t, z, stamps = t[ok], z[ok], stamps[ok]
     t, z, stamps = _sorted_by(t, z, stamps)
     return Scalar(t, z, stamps)
 
@@ -461,8 +486,15 @@ def load_bag(path: str | os.PathLike) -> BagData:
     js, truth = _NamedAcc(expected.get(JOINT_STATES, 0)), _NamedAcc(expected.get(TRUTH, 0))
     states = {c: _NamedAcc(expected.get(state_topic(c), 0)) for c in CLUTCHES}
     stamped_acc = {j: _NamedAcc(expected.get(stamped_setpoint_topic(j), 0)) for j in JOINTS}
+    combined = {t: _NamedAcc(expected.get(t, 0)) for t in (SENSORS, COMMANDS, STATES, SETPOINTS)}
     named = {JOINT_STATES: js, TRUTH: truth, **{state_topic(c): states[c] for c in CLUTCHES},
-             **{stamped_setpoint_topic(j): stamped_acc[j] for j in JOINTS}}
+             **{stamped_setpoint_topic(j): stamped_acc[j] for j in JOINTS}, **combined}
+    undecodable = {}
+
+    def skipper(topic):
+        def skip():
+            undecodable[topic] = undecodable.get(topic, 0) + 1
+        return skip
     # scalar topics: topic -> [log times, CDR bytes, column segments, decode into a Scalar]
     scalars = {**{field_topic(c): [[], [], _Rows(expected.get(field_topic(c), 0)), _field_series]
                   for c in CLUTCHES},
@@ -490,7 +522,7 @@ def load_bag(path: str | os.PathLike) -> BagData:
             acc.flush(decoder(topic))
         for topic, (ts, raws, seg, series) in scalars.items():
             if raws:
-                sc = series(ts, raws, decoder(topic))
+                sc = series(ts, raws, decoder(topic), skipper(topic))
                 cols = (sc.t_ns, sc.value) if sc.stamp_ns is None else \
                     (sc.t_ns, sc.value, sc.stamp_ns)
                 seg.add(len(cols), cols, sc)
@@ -524,7 +556,11 @@ def load_bag(path: str | os.PathLike) -> BagData:
             sc[0].append(t)
             sc[1].append(data)
         elif topic == DIAGNOSTICS:
-            msg = reader.decode(BagMessage(*msg_tuple))
+            try:
+                msg = reader.decode(BagMessage(*msg_tuple))
+            except Exception:  # noqa: BLE001 - any decoder failure: skip and count
+                skipper(topic)()
+                continue
             for st in msg.status:
                 if str(st.name) == 'arm_sim: plant' and (sim_diag_t is None or t >= sim_diag_t):
                     sim_diag, sim_diag_t = {kv.key: kv.value for kv in st.values}, t
@@ -546,6 +582,7 @@ def load_bag(path: str | os.PathLike) -> BagData:
                    log_lag_ms=np.concatenate(lag_parts) if lag_parts else np.empty(0))
     data.joint_states = js.result(decoder(JOINT_STATES))
     data.truth = truth.result(decoder(TRUTH))
+    results = {t: a.result(decoder(t)) for t, a in combined.items()}
     concat = {topic: r for topic, sc in scalars.items()
               if (r := _scalar_result(sc[2])) is not None}
     data.setpoints = {j: concat[setpoint_topic(j)] for j in JOINTS if setpoint_topic(j) in concat}
@@ -561,9 +598,67 @@ def load_bag(path: str | os.PathLike) -> BagData:
             ok = np.isfinite(v)
             t, v = _sorted_by(sp.stamp_ns[ok], v[ok])
             stamped[j] = Scalar(t, v)
+    stamped.update(_combined_layout(data, results))
+    for topic, acc in named.items():
+        if acc.bad:
+            undecodable[topic] = undecodable.get(topic, 0) + acc.bad
+    data.undecodable = undecodable
     if stamped:
         _to_stamp_time(data, stamped)
     return data
+
+
+def _combined_layout(data: BagData, r: dict) -> dict:
+    """The combined messages (interface.py) into the per-clutch and per-joint series the
+    analysis reads, as the per-topic layout gave them; returns the stamped setpoints (joint ->
+    Scalar) of a lockstep run."""
+    sn = r[SENSORS]
+    if sn is not None:
+        pos = sn.position
+        col = {n: i for i, n in enumerate(sn.names)}
+
+        def c(name):
+            return pos[:, col[name]] if name in col else np.full(sn.t_ns.size, np.nan)
+        for k in CLUTCHES:
+            data.fields[k] = Scalar(sn.t_ns, c(f'{k}_field'), sn.stamp_ns)
+        nan = np.full(sn.t_ns.size, np.nan)
+        data.joint_states = Named(
+            sn.t_ns, ('joint1', 'joint2', 'motor'),
+            np.column_stack([c('joint1_position'), c('joint2_position'), c('motor_position')]),
+            np.column_stack([c('joint1_velocity'), c('joint2_velocity'), c('motor_velocity')]),
+            np.column_stack([c('joint1_load_cell'), c('joint2_load_cell'), nan]),
+            stamp_ns=sn.stamp_ns)
+    cm = r[COMMANDS]
+    if cm is not None:
+        for k in CLUTCHES:
+            if k in cm.names:
+                v = cm.col(k, 'effort')
+                ok = np.isfinite(v)
+                data.currents[k] = Scalar(cm.t_ns[ok], v[ok])
+    st = r[STATES]
+    if st is not None:
+        for k in CLUTCHES:
+            idx = [i for i, n in enumerate(st.names) if n.startswith(k + '/')]
+            if idx:
+                vals = st.position[:, idx]
+                nan = np.full_like(vals, np.nan)
+                data.states[k] = Named(st.t_ns, tuple(st.names[i][len(k) + 1:] for i in idx),
+                                       vals, nan, nan.copy(), stamp_ns=st.stamp_ns)
+    sp = r[SETPOINTS]
+    stamped = {}
+    if sp is not None:
+        sim_time = sp.stamp_ns.size and int(sp.stamp_ns.max()) < SIM_TIME_MAX_NS
+        for j in JOINTS:
+            if j not in sp.names:
+                continue
+            v = sp.col(j, 'effort')
+            ok = np.isfinite(v)
+            if sim_time:
+                t, v = _sorted_by(sp.stamp_ns[ok], v[ok])
+                stamped[j] = Scalar(t, v)
+            else:
+                data.setpoints[j] = Scalar(sp.t_ns[ok], v[ok])
+    return stamped
 
 
 def _to_stamp_time(data: BagData, stamped: dict) -> None:

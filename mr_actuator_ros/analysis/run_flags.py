@@ -72,6 +72,9 @@ def run_flags(data, limits_a, window=None) -> dict:
         'lockstep_faults': _int(sim, 'lockstep_faults'),
         'recorder_lag_ok': lag_ok,
         'error_reports': dict(data.diagnostics_errors),
+        'undecodable_messages': dict(getattr(data, 'undecodable', {}) or {}),
+        'refused_inputs': max([_int(v, 'refused_messages') for v in ctl.values()]
+                              + [_int(sim, 'refused_messages')], default=0),
     }
     problems = []
     if flags['clutch_at_limit']:
@@ -88,6 +91,11 @@ def run_flags(data, limits_a, window=None) -> dict:
         problems.append(f"{flags['lockstep_faults']} lockstep faults")
     if lag_ok is False:
         problems.append('the recorder lagged (log times suspect)')
+    if flags['undecodable_messages']:
+        problems.append('undecodable messages in the bag (skipped): ' + ', '.join(
+            f'{t} {n}' for t, n in sorted(flags['undecodable_messages'].items())))
+    if flags['refused_inputs']:
+        problems.append(f"{flags['refused_inputs']} malformed messages refused by the nodes")
     flags['problems'] = problems
     flags['run_ok'] = not problems
     return flags

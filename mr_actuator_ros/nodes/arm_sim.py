@@ -1,17 +1,20 @@
 """arm_sim: the simulated 2-DOF MR-clutch arm as ROS 2 hardware (thin shell over model.ArmPlant).
 
-Publishes, every step (1 kHz of simulated time):
-  /mr_arm/clutch/<clutch>/field   sensor_msgs/MagneticField  Hall reading, T (z = gap axis)
-  /joint_states                   sensor_msgs/JointState     joint1, joint2: position rad, velocity
-                                                             rad/s, effort = load cell N*m;
-                                                             motor: position, velocity (effort NaN)
-  /mr_arm/ground_truth/effort     sensor_msgs/JointState     simulation ground truth (evaluation only):
-                                                             true joint and clutch torques, N*m
-  /clock                          rosgraph_msgs/Clock        simulated time (``timing: lockstep``)
-  /diagnostics                    diagnostic_msgs/DiagnosticArray, 1 Hz (wall clock)
+Publishes (interface.py has the layouts):
+  mr_arm/sensors              sensor_msgs/JointState  every step: the controller's inputs in one
+                                                      named array (positions rad, velocities rad/s,
+                                                      load cells N*m, Hall fields T)
+  /joint_states               sensor_msgs/JointState  every joint_states_divider steps: joint1,
+                                                      joint2 (effort = load cell N*m), motor
+  mr_arm/ground_truth/effort  sensor_msgs/JointState  every step, simulation ground truth
+                                                      (evaluation only): joint and clutch torques
+  /clock                      rosgraph_msgs/Clock     lockstep: every clock_divider steps
+  /diagnostics                diagnostic_msgs/DiagnosticArray, 1 Hz (wall clock)
 Subscribes:
-  /mr_arm/clutch/<clutch>/current_command  std_msgs/Float64  coil current, A. Non-finite: refused and
-      counted; outside the amplifier's range: clipped and counted.
+  mr_arm/current_command      sensor_msgs/JointState  name = clutches, effort = coil current, A
+  mr_arm/clutch/<c>/current_command  std_msgs/Float64 one clutch's current, A (by hand)
+  Non-finite: refused and counted; outside the amplifier's range: clipped and counted; a
+  payload that does not parse or names no clutch: refused and counted per topic.
 
 ``timing``: ``realtime`` steps on the wall clock (hardware-like; a clutch with no command for
 ``command_timeout_s`` gets 0 A). ``lockstep`` owns the simulated clock and waits for every
@@ -34,9 +37,9 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState, MagneticField
 from std_msgs.msg import Float64
 
-from mr_actuator_ros import cdr
+from mr_actuator_ros import cdr, interface
 from mr_actuator_ros.model import CLUTCHES, load_plant_params
-from mr_actuator_ros.nodes.common import declare_parameters, run, status
+from mr_actuator_ros.nodes.common import RawInputs, declare_parameters, run, status
 from mr_actuator_ros.runtime.simulator import SimRuntime
 
 SENSOR_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -69,30 +72,32 @@ class ArmSim(Node):
             real_time_factor=float(p['real_time_factor']), end_time_s=float(p['end_time_s']))
         self.plant = self.rt.plant
 
-        self.field_pubs = [self.create_publisher(MagneticField, f'mr_arm/clutch/{c}/field',
-                                                 PUB_QOS) for c in CLUTCHES]
-        self.js_pub = self.create_publisher(JointState, 'joint_states', PUB_QOS)
-        self.truth_pub = self.create_publisher(JointState, 'mr_arm/ground_truth/effort', PUB_QOS)
+        self.sensors_pub = self.create_publisher(JointState, interface.SENSORS, PUB_QOS)
+        self.js_pub = self.create_publisher(JointState, interface.JOINT_STATES, PUB_QOS)
+        self.truth_pub = self.create_publisher(JointState, interface.GROUND_TRUTH, PUB_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
-        self.cmd_subs = [self.create_subscription(Float64, f'mr_arm/clutch/{c}/current_command',
-                                                  self._command_cb(k), SENSOR_QOS, raw=True)
-                         for k, c in enumerate(CLUTCHES)]
+        self.js_divider = int(p['joint_states_divider'])
+        self.clock_divider = int(p['clock_divider'])
+        self.inputs = RawInputs(self)
+        self.cmd_reader = cdr.NamedReader()
+        self.cmd_subs = [self.inputs.subscribe(JointState, interface.CURRENT_COMMAND,
+                                               self._commands_cb, SENSOR_QOS)]
+        self.cmd_subs += [self.inputs.subscribe(Float64, interface.clutch_command_topic(c),
+                                                self._command_cb(k), SENSOR_QOS)
+                          for k, c in enumerate(CLUTCHES)]
+        self.clutch_index = {c: k for k, c in enumerate(CLUTCHES)}
 
         # every message is serialized once and then patched in place (cdr.Template): no Python
         # message object is built or converted per sample
-        self.field_tpl = []
-        sigma = self.plant.hall_noise_std_t()
-        for k, c in enumerate(CLUTCHES):
-            m = MagneticField()
-            m.header.frame_id = f'{c}_hall'
-            m.magnetic_field_covariance = [0.0] * 9
-            m.magnetic_field_covariance[8] = float(sigma[k]) ** 2  # z: the sensed (gap) axis
-            self.field_tpl.append(_template(m, cdr.magnetic_field_layout))
+        self.sensors_tpl = _template(JointState(name=list(interface.SENSOR_NAMES),
+                                                position=[0.0] * len(interface.SENSOR_NAMES)),
+                                     cdr.joint_state_layout)
         self.js_tpl = _template(JointState(name=['joint1', 'joint2', 'motor'], position=[0.0] * 3,
                                            velocity=[0.0] * 3, effort=[0.0] * 3),
                                 cdr.joint_state_layout)
         self.truth_tpl = _template(JointState(name=TRUTH_NAMES, effort=[0.0] * len(TRUTH_NAMES)),
                                    cdr.joint_state_layout)
+        self.steps_published = 0
         self.rt.start_clock(time.monotonic())
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         if self.lockstep:
@@ -128,31 +133,50 @@ class ArmSim(Node):
             self.plant.set_motor_speed(changes['motor_speed_rad_s'])
         if 'publish_ground_truth' in changes:
             self.publish_truth = changes['publish_ground_truth']
+        if 'joint_states_divider' in changes:
+            self.js_divider = changes['joint_states_divider']
 
     # ------------------------------------------------------------------ commands
     def _command_cb(self, k: int):
-        clutch = CLUTCHES[k]
-
+        """A Float64 current command of one clutch (by hand)."""
         def cb(raw: bytes):
-            value = cdr.float64(raw)
-            note, ready = self.rt.command(k, value, time.monotonic())
-            if note == 'refused':
-                self.get_logger().warn(f'{clutch}: refused non-finite current command {value}',
-                                       throttle_duration_sec=1.0)
-            if ready:
+            if self._command(k, cdr.float64(raw)):
                 self._advance()
         return cb
+
+    def _commands_cb(self, raw: bytes):
+        """The controller's combined command: every clutch it names, then at most one step.
+        In lockstep a stamp other than the awaited step's (a late answer, or a command by hand:
+        use the Float64 topics) is not applied, and counted."""
+        stamp, index, _, _, effort = self.cmd_reader.read(raw)
+        if len(effort) != len(index) or not index or any(c not in self.clutch_index for c in index):
+            raise ValueError(f'names {sorted(index)} / {len(effort)} efforts: '
+                             f'expected some of {list(CLUTCHES)}, one effort each')
+        if self.lockstep and not self.rt.awaits(stamp):
+            self.rt.stale_commands += 1
+            return
+        ready = False
+        for name, i in index.items():
+            ready |= self._command(self.clutch_index[name], effort[i])
+        if ready:
+            self._advance()
+
+    def _command(self, k: int, value: float) -> bool:
+        note, ready = self.rt.command(k, value, time.monotonic())
+        if note == 'refused':
+            self.get_logger().warn(f'{CLUTCHES[k]}: refused non-finite current command {value}',
+                                   throttle_duration_sec=1.0)
+        return ready
 
     # ------------------------------------------------------------------ lockstep
     def _lockstep_start(self):
         """Step 0 goes out once every sample topic has ``wait_for_subscribers`` subscribers,
-        /clock ``wait_for_clock_subscribers`` and every command topic a publisher, steadily for
+        /clock ``wait_for_clock_subscribers`` and a command topic a publisher, steadily for
         0.3 s (both ends of each match settled). A torque_reference whose /clock reader matches
         late streams only its first lead_steps setpoints, and the controller stalls there."""
-        ok = all(pub.get_subscription_count() >= self.wait_subs
-                 for pub in self.field_pubs + [self.js_pub]) and \
+        ok = self.sensors_pub.get_subscription_count() >= self.wait_subs and \
             self.clock_pub.get_subscription_count() >= self.wait_clock_subs and \
-            all(sub.get_publisher_count() >= 1 for sub in self.cmd_subs)
+            any(sub.get_publisher_count() >= 1 for sub in self.cmd_subs)
         now = time.monotonic()
         if not ok:
             self.ready_since = None
@@ -166,7 +190,9 @@ class ArmSim(Node):
     def _publish_step(self):
         stamp_ns, rearmed = self.rt.begin_step(time.monotonic())
         self._publish(stamp_ns)
-        self.clock_pub.publish(self.clock_tpl.fill(stamp_ns))
+        k = self.rt.k
+        if k % self.clock_divider == 0 or k + 1 == self.rt.end_step:
+            self.clock_pub.publish(self.clock_tpl.fill(stamp_ns))
         for j in rearmed:
             self.get_logger().info(f'joint{j + 1}: commands are back, lockstep re-armed')
 
@@ -204,14 +230,17 @@ class ArmSim(Node):
     # ------------------------------------------------------------------ publishing
     def _publish(self, stamp_ns: int):
         m = self.plant.measure()
-        z = m.field_t[0].tolist()
-        for k, pub in enumerate(self.field_pubs):
-            pub.publish(self.field_tpl[k].fill(stamp_ns, z=z[k]))
         q, qd = m.joint_pos_rad[0].tolist(), m.joint_vel_rad_s[0].tolist()
+        qm, qdm = float(m.motor_pos_rad[0]), float(m.motor_vel_rad_s[0])
         lc = m.load_cell_nm[0].tolist()
-        self.js_pub.publish(self.js_tpl.fill(
-            stamp_ns, position=(q[0], q[1], float(m.motor_pos_rad[0])),
-            velocity=(qd[0], qd[1], float(m.motor_vel_rad_s[0])), effort=(lc[0], lc[1], math.nan)))
+        self.sensors_pub.publish(self.sensors_tpl.fill(
+            stamp_ns, position=(q[0], q[1], qm, qd[0], qd[1], qdm, lc[0], lc[1],
+                                *m.field_t[0].tolist())))
+        if self.steps_published % self.js_divider == 0:
+            self.js_pub.publish(self.js_tpl.fill(
+                stamp_ns, position=(q[0], q[1], qm), velocity=(qd[0], qd[1], qdm),
+                effort=(lc[0], lc[1], math.nan)))
+        self.steps_published += 1
         if self.publish_truth:
             t = self.plant.truth()
             self.truth_pub.publish(self.truth_tpl.fill(
@@ -223,9 +252,14 @@ class ArmSim(Node):
         arr.header.stamp = self.get_clock().now().to_msg()
         (level, text, values), clutches = self.rt.diagnostics(time.monotonic())
         values.update({'scheduling': getattr(self, 'scheduling', 'SCHED_OTHER'),
-                       'publish_ground_truth': self.publish_truth})
+                       'publish_ground_truth': self.publish_truth,
+                       'joint_states_divider': self.js_divider, **self.inputs.values()})
+        if self.lockstep:
+            values['stale_commands'] = self.rt.stale_commands
         arr.status.append(status('arm_sim: plant', 'arm_sim', level, text, values))
+        sigma = self.plant.hall_noise_std_t()
         for k, (lvl, msg, vals) in enumerate(clutches):
+            vals['hall_noise_variance_t2'] = float(sigma[k]) ** 2
             arr.status.append(status(f'arm_sim: clutch {CLUTCHES[k]}', CLUTCHES[k], lvl, msg, vals))
         self.diag_pub.publish(arr)
 

@@ -186,3 +186,32 @@ def status(name: str, hardware_id: str, level, message: str, values: dict) -> Di
                             message=message,
                             values=[KeyValue(key=k, value=fmt(v)) for k, v in values.items()])
 
+
+
+class RawInputs:
+    """Raw subscriptions that survive any bytes: a payload the callback cannot parse
+    (cdr.CdrError) or that the callback refuses (ValueError with the reason) is dropped, counted
+    per topic and logged once a second; the node runs on. ``values()`` for /diagnostics."""
+
+    def __init__(self, node):
+        self.node = node
+        self.refused: dict[str, int] = {}
+
+    def subscribe(self, msg_type, topic: str, callback, qos):
+        name = topic
+
+        def guarded(raw: bytes):
+            try:
+                callback(raw)
+            except ValueError as e:          # cdr.CdrError included
+                self.refused[name] = self.refused.get(name, 0) + 1
+                self.node.get_logger().warning(f'{name}: message refused: {e}',
+                                               throttle_duration_sec=1.0)
+        sub = self.node.create_subscription(msg_type, topic, guarded, qos, raw=True)
+        name = sub.topic_name               # resolved (namespace), as the diagnostics name it
+        return sub
+
+    def values(self) -> dict:
+        out = {'refused_messages': sum(self.refused.values())}
+        out.update({f'refused_messages {t}': n for t, n in sorted(self.refused.items())})
+        return out

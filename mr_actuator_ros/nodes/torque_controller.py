@@ -1,25 +1,26 @@
 """torque_controller: one torque loop per MR clutch at 1 kHz (thin shell over control.ArmTorqueLoop).
 
-Subscribes (raw CDR, parsed without building message objects):
-  /mr_arm/clutch/<clutch>/field          sensor_msgs/MagneticField  T
-  /joint_states                          sensor_msgs/JointState     joint and motor velocities (slip),
-                                                                    load-cell efforts (PID mode)
-  /mr_arm/joint1/torque_setpoint,
-  /mr_arm/joint2/torque_setpoint         std_msgs/Float64           N*m (non-finite: refused)
+Subscribes (raw CDR, parsed without building message objects; interface.py has the layouts):
+  mr_arm/sensors                       sensor_msgs/JointState  the hardware sample: Hall fields T,
+                                                               velocities rad/s (slip), load cells N*m
+  mr_arm/torque_setpoint               sensor_msgs/JointState  name = joints, effort = N*m at the
+                                                               stamp (lockstep: the step it applies at)
+  mr_arm/joint1/torque_setpoint,
+  mr_arm/joint2/torque_setpoint        std_msgs/Float64        N*m, by hand (non-finite: refused)
 Publishes:
-  /mr_arm/clutch/<clutch>/current_command   std_msgs/Float64  A, every tick
-  /mr_arm/clutch/<clutch>/controller_state  sensor_msgs/JointState used as a stamped named array:
-      name = torque_desired, torque_estimate, error, current_command, v_hat, alpha_0..alpha_m;
-      position = the values (N*m, N*m, N*m, A, A*s/T, T/s per T^i)
-  /diagnostics                              per loop: rate, period jitter, field age, saturation
-Service: ~/reset_adaptation (std_srvs/Trigger): adapted parameters back to their priors.
+  mr_arm/current_command      sensor_msgs/JointState  name = clutches, effort = A, every sample
+  mr_arm/controller_state     sensor_msgs/JointState  a stamped named array, <clutch>/<quantity>:
+      torque_desired, torque_estimate, error, current_command, v_hat, alpha_0..alpha_m;
+      position = the values (N*m, N*m, N*m, A, A*s/T, T/s per T^i); every state_publish_divider
+  /diagnostics                per loop: rate, period jitter, field age, saturation, refused input
+Service: ~/reset_adaptation, ~/rearm (std_srvs/Trigger).
 
 Timing (runtime/controller.py): with ``use_sim_time`` false (realtime) a 1 kHz wall-clock timer
 ticks the loops; with it true (arm_sim ``timing: lockstep``) one control sample per simulation
-step, once that step's samples are all in, with the setpoint of that step where a stamped stream
-gives one (``mr_arm/<joint>/torque_setpoint_stamped``, sensor_msgs/JointState, effort = N*m at
-the header's stamp). A wall-clock watchdog (``sim_watchdog_timeout_s``) gives ERROR and 0 A when
-the simulation stops answering. One timer serves the three loops (one batched kernel call).
+step, once that step's sample is in, with the setpoint of that step where a stamped stream gives
+one. A wall-clock watchdog (``sim_watchdog_timeout_s``) gives ERROR and 0 A when the simulation
+stops answering. One timer serves the three loops (one batched kernel call). Every subscription
+refuses and counts bytes it cannot parse (nodes.common.RawInputs).
 """
 from __future__ import annotations
 
@@ -31,14 +32,14 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
-from sensor_msgs.msg import JointState, MagneticField
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
-from mr_actuator_ros import cdr
+from mr_actuator_ros import cdr, interface
 from mr_actuator_ros.control.calibration import load_calibration
 from mr_actuator_ros.model import CLUTCHES
-from mr_actuator_ros.nodes.common import declare_parameters, run, status
+from mr_actuator_ros.nodes.common import RawInputs, declare_parameters, run, status
 from mr_actuator_ros.runtime.controller import ControllerRuntime, LoopFactory
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -65,32 +66,30 @@ class TorqueController(Node):
             max_catch_up_steps=int(p['max_catch_up_steps']), field_timeout_s=p['field_timeout_s'],
             setpoint_timeout_s=p['setpoint_timeout_s'], watchdog_s=float(p['sim_watchdog_timeout_s']),
             start_s=time.monotonic())
-        self.cmd_pubs = [self.create_publisher(Float64, f'mr_arm/clutch/{c}/current_command',
-                                               PUB_QOS) for c in CLUTCHES]
-        self.state_pubs = [self.create_publisher(JointState, f'mr_arm/clutch/{c}/controller_state',
-                                                 PUB_QOS) for c in CLUTCHES]
+        self.cmd_pub = self.create_publisher(JointState, interface.CURRENT_COMMAND, PUB_QOS)
+        self.state_pub = self.create_publisher(JointState, interface.CONTROLLER_STATE, PUB_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
         m = self.factory.ctrl.adaptive.m
         self.n_alpha = m + 1
-        self.state_names = (['torque_desired', 'torque_estimate', 'error', 'current_command',
-                             'v_hat'] + [f'alpha_{i}' for i in range(m + 1)])
-        raw = serialize_message(JointState(name=list(self.state_names),
-                                           position=[0.0] * len(self.state_names)))
-        self.state_tpl = [cdr.Template(raw, cdr.joint_state_layout(raw)) for _ in CLUTCHES]
+        names = interface.state_names(self.n_alpha)
+        raw = serialize_message(JointState(name=names, position=[0.0] * len(names)))
+        self.state_tpl = cdr.Template(raw, cdr.joint_state_layout(raw))
+        raw = serialize_message(JointState(name=list(CLUTCHES), effort=[0.0] * len(CLUTCHES)))
+        self.cmd_tpl = cdr.Template(raw, cdr.joint_state_layout(raw))
+        self.sensors_reader, self.setpoint_reader = cdr.NamedReader(), cdr.NamedReader()
+        self.sensor_index = None
         self.create_service(Trigger, '~/reset_adaptation', self._reset_cb)
         self.create_service(Trigger, '~/rearm', self._rearm_cb)
         self.tripped_reported = False
         self.trip_stamp_s = math.nan           # time of the last trip (ROS time), s
         # subscriptions last: a simulator waiting for this node starts once the loops are warm
-        for k, c in enumerate(CLUTCHES):
-            self.create_subscription(MagneticField, f'mr_arm/clutch/{c}/field', self._field_cb(k), QOS, raw=True)
-        self.create_subscription(JointState, 'joint_states', self._js_cb, QOS, raw=True)
-        for j, joint in enumerate(('joint1', 'joint2')):
-            self.create_subscription(Float64, f'mr_arm/{joint}/torque_setpoint',
-                                     self._setpoint_cb(j), QOS, raw=True)
-            if self.sim_time:
-                self.create_subscription(JointState, f'mr_arm/{joint}/torque_setpoint_stamped',
-                                         self._stamped_setpoint_cb(j), STAMPED_QOS, raw=True)
+        self.inputs = RawInputs(self)
+        self.inputs.subscribe(JointState, interface.SENSORS, self._sensors_cb, QOS)
+        self.inputs.subscribe(JointState, interface.TORQUE_SETPOINT, self._setpoints_cb,
+                              STAMPED_QOS if self.sim_time else QOS)
+        for j, joint in enumerate(interface.JOINTS):
+            self.inputs.subscribe(Float64, interface.joint_setpoint_topic(joint),
+                                  self._setpoint_cb(j), QOS)
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         if self.sim_time:
             self.create_timer(0.1, self._watchdog, clock=wall)
@@ -142,44 +141,50 @@ class TorqueController(Node):
                                     'until ~/rearm or ~/reset_adaptation')
 
     # ------------------------------------------------------------------ inputs
-    def _field_cb(self, k: int):
-        def cb(raw: bytes):
-            stamp, _, _, z = cdr.magnetic_field(raw)
-            if self.rt.field(k, z, stamp, cdr.stamp_ns(raw), time.monotonic()) and self.sim_time:
-                self._lockstep_tick()
-        return cb
+    def _sensors_cb(self, raw: bytes):
+        stamp_ns, index, pos, _, _ = self.sensors_reader.read(raw)
+        if self.sensor_index is None or index is not self.sensor_index[0]:
+            try:
+                self.sensor_index = (index, [index[n] for n in interface.SENSOR_NAMES])
+            except KeyError as e:
+                self.sensor_index = None
+                raise ValueError(f'no {e} in its names') from None
+        idx = self.sensor_index[1]
+        if len(pos) != len(index):
+            raise ValueError(f'{len(pos)} values for {len(index)} names')
+        v = [pos[i] for i in idx]
+        self.rt.sensors(v[interface.FIELD], v[interface.VELOCITY], v[interface.LOAD_CELL],
+                        stamp_ns * 1e-9, stamp_ns, time.monotonic())
+        if self.sim_time:
+            self._lockstep_tick()
 
-    def _js_cb(self, raw: bytes):
-        stamp, names, _, vel, eff = cdr.joint_state(raw)
-        if not self.rt.joint_state(names, vel, eff, stamp, cdr.stamp_ns(raw), time.monotonic()):
-            self.get_logger().error(f'/joint_states without joint1/joint2/motor: {names}',
-                                    throttle_duration_sec=5.0)
-        elif self.sim_time:
+    def _setpoints_cb(self, raw: bytes):
+        """A JointState of joint setpoints. In lockstep its stamp is the step it applies at (a
+        joint that has one is then waited for at every step: by hand, use the Float64 topics)."""
+        stamp_ns, index, _, _, effort = self.setpoint_reader.read(raw)
+        if len(effort) != len(index) or not index or any(n not in interface.JOINTS for n in index):
+            raise ValueError(f'names {sorted(index)} / {len(effort)} efforts: expected some of '
+                             f'{list(interface.JOINTS)}, one effort each')
+        for name, i in index.items():
+            j = interface.JOINTS.index(name)
+            if self.sim_time:
+                ok = self.rt.stamped_setpoint(j, stamp_ns, effort[i])
+            else:
+                ok = self.rt.setpoint_in(j, effort[i], time.monotonic())
+            if not ok:
+                self.get_logger().error(f'{name}: refused non-finite torque setpoint {effort[i]}',
+                                        throttle_duration_sec=1.0)
+        if self.sim_time:
             self._lockstep_tick()
 
     def _setpoint_cb(self, j: int):
-        joint = ('joint1', 'joint2')[j]
+        joint = interface.JOINTS[j]
 
         def cb(raw: bytes):
             value = cdr.float64(raw)
             if not self.rt.setpoint_in(j, value, time.monotonic()):
                 self.get_logger().error(f'{joint}: refused non-finite torque setpoint {value}',
                                         throttle_duration_sec=1.0)
-        return cb
-
-    def _stamped_setpoint_cb(self, j: int):
-        joint = ('joint1', 'joint2')[j]
-
-        def cb(raw: bytes):
-            _, names, _, _, eff = cdr.joint_state(raw)
-            value = eff[names.index(joint)] if joint in names and len(eff) == len(names) else \
-                (eff[0] if len(eff) == 1 else math.nan)
-            if not self.rt.stamped_setpoint(j, cdr.stamp_ns(raw), value):
-                self.get_logger().error(f'{joint}: refused stamped setpoint without a finite '
-                                        f'effort for {joint}: {names} {eff}',
-                                        throttle_duration_sec=1.0)
-                return
-            self._lockstep_tick()
         return cb
 
     # ------------------------------------------------------------------ timing
@@ -203,9 +208,7 @@ class TorqueController(Node):
         if not was_tripped:
             self.get_logger().error(f'no samples from the simulation for {self.rt.watchdog_s:g} s '
                                     '(sim_watchdog_timeout_s): commanding 0 A')
-        zero = cdr.float64_bytes(0.0)
-        for pub in self.cmd_pubs:
-            pub.publish(zero)
+        self.cmd_pub.publish(self.cmd_tpl.fill(time.time_ns(), effort=(0.0,) * len(CLUTCHES)))
 
     def _tick(self):
         """Realtime: the control samples due since the last callback, then one command."""
@@ -221,13 +224,12 @@ class TorqueController(Node):
     # ------------------------------------------------------------------ outputs
     def _publish(self, current, stamp_ns: int):
         """The commands; the supervisor's trip logged once; controller_state every divider."""
-        for k, value in enumerate(current[0].tolist()):
-            self.cmd_pubs[k].publish(cdr.float64_bytes(value))
+        self.cmd_pub.publish(self.cmd_tpl.fill(stamp_ns, effort=current[0].tolist()))
         self._check_supervisor(stamp_ns)
         if self.rt.ticks % self.divider == 0:
             stamp = stamp_ns if self.sim_time else self.get_clock().now().nanoseconds
-            for k, row in enumerate(self.rt.state_rows(current, self.n_alpha)):
-                self.state_pubs[k].publish(self.state_tpl[k].fill(stamp, position=row))
+            row = [v for r in self.rt.state_rows(current, self.n_alpha) for v in r]
+            self.state_pub.publish(self.state_tpl.fill(stamp, position=row))
 
     def _diagnostics(self):
         arr = DiagnosticArray()
@@ -236,7 +238,8 @@ class TorqueController(Node):
             values.update({'gain_set': self.p['gain_set'],
                            'calibration': self.p['calibration_file'] or 'none (datasheet curve)',
                            'state_publish_divider': self.divider,
-                           'scheduling': getattr(self, 'scheduling', 'SCHED_OTHER')})
+                           'scheduling': getattr(self, 'scheduling', 'SCHED_OTHER'),
+                           **self.inputs.values()})
             if self.rt.loop.supervisor is not None:
                 values['supervisor_tripped_at_s'] = self.trip_stamp_s
             arr.status.append(status(f'torque_controller: loop {CLUTCHES[k]}', CLUTCHES[k],

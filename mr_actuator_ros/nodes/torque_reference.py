@@ -1,15 +1,17 @@
 """torque_reference: publish one of the core's reference trajectories as a joint torque setpoint.
 
-Realtime (``use_sim_time`` false): std_msgs/Float64 (N*m) on ``/mr_arm/<joint>/torque_setpoint``
-at ``rate_hz`` from a thread paced on absolute times, the trajectory's value at the wall-clock time
-of each sample (t = 0 once ``wait_for_subscribers`` subscribers are matched).
+On ``mr_arm/torque_setpoint`` (sensor_msgs/JointState: name = [joint], effort = [N*m]; several
+references, one per joint, share the topic).
+
+Realtime (``use_sim_time`` false): at ``rate_hz`` from a thread paced on absolute times, the
+trajectory's value at the wall-clock time of each sample, stamped with it (t = 0 once
+``wait_for_subscribers`` subscribers are matched).
 
 Simulated time (``use_sim_time`` true, arm_sim ``timing: lockstep``): the setpoint is part of the
-step. Each sample goes out stamped with the simulated time it applies at, on
-``/mr_arm/<joint>/torque_setpoint_stamped`` (sensor_msgs/JointState: name = [joint], effort =
-[N*m]), ``lead_steps`` steps ahead of ``/clock`` as its messages say (transient-local, so a late subscriber gets them
-too): the controller takes, at step k, the setpoint stamped t_k, whatever the processes' timing.
-t = simulated time (t = 0 at the simulation's step 0). The trajectories are those of
+step. Each sample goes out stamped with the simulated time it applies at, ``lead_steps`` steps
+ahead of ``/clock`` as its messages say (transient-local, so a late subscriber gets them too): the
+controller takes, at step k, the setpoint stamped t_k, whatever the processes' timing. t =
+simulated time (t = 0 at the simulation's step 0). The trajectories are those of
 ``mr_actuator_ros.control.trajectories`` (the offline experiments use the same objects).
 """
 from __future__ import annotations
@@ -22,13 +24,13 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
 
-from mr_actuator_ros import cdr
+from mr_actuator_ros import cdr, interface
 from mr_actuator_ros.config import ConfigError, Section
 from mr_actuator_ros.control import trajectories
-from mr_actuator_ros.nodes.common import declare_parameters, run
+from mr_actuator_ros.nodes.common import RawInputs, declare_parameters, run, status
 
 TRAJECTORY_KEYS = ('type', 'amplitude_nm', 'offset_nm', 'frequency_hz', 'phase_rad', 'f_min_hz',
                    'f_max_hz', 'n_freq', 'times_s', 'levels_nm', 't0_s', 't1_s', 'v0_nm',
@@ -61,29 +63,31 @@ class TorqueReference(Node):
         self.samples = 0
         self.period_s = 1.0 / float(p['rate_hz'])
         self.sim_time = bool(self.get_parameter('use_sim_time').value)
+        topic = interface.TORQUE_SETPOINT
+        self.inputs = RawInputs(self)
+        self.diag_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
+        self.create_timer(1.0, self._diagnostics, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        raw = serialize_message(JointState(name=[p['joint']], effort=[0.0]))
+        self.tpl = cdr.Template(raw, cdr.joint_state_layout(raw))
         if self.sim_time:
-            topic = f"mr_arm/{p['joint']}/torque_setpoint_stamped"
             self.pub = self.create_publisher(JointState, topic, QoSProfile(
                 depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                 durability=DurabilityPolicy.TRANSIENT_LOCAL))
-            raw = serialize_message(JointState(name=[p['joint']], effort=[0.0]))
-            self.tpl = cdr.Template(raw, cdr.joint_state_layout(raw))
             self.period_ns = round(self.period_s * 1e9)
             self.lead = int(p['lead_steps'])
             self.next_k = 0                   # the next step to publish a setpoint for
             # driven by /clock itself (each step's time, reliable): a sim-time timer was seen
             # not to fire at times, which stalled the lockstep until its timeout
             # (transient-local, as arm_sim offers it: a late match still gets the newest clocks)
-            self.create_subscription(ClockMsg, '/clock', self._on_clock, QoSProfile(
+            self.inputs.subscribe(ClockMsg, '/clock', self._on_clock, QoSProfile(
                 depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                durability=DurabilityPolicy.TRANSIENT_LOCAL), raw=True)
+                durability=DurabilityPolicy.TRANSIENT_LOCAL))
             self.sim_now_ns = 0
             self._start = self.create_timer(0.01, self._sim_start,
                                             clock=Clock(clock_type=ClockType.STEADY_TIME))
         else:
-            topic = f"mr_arm/{p['joint']}/torque_setpoint"
             self.pub = self.create_publisher(
-                Float64, topic, QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+                JointState, topic, QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
             # a thread on absolute times: an executor timer that starts late drops the period
             # (gaps the controller's prefilter has to bridge; docs/measurements.md)
             self._stop = threading.Event()
@@ -119,6 +123,8 @@ class TorqueReference(Node):
             self._sim_stream()
 
     def _on_clock(self, raw: bytes):
+        if len(raw) < 12:
+            raise cdr.CdrError(f'a Clock of {len(raw)} bytes')
         self.sim_now_ns = cdr.stamp_ns(raw)
         self._sim_stream()
 
@@ -129,7 +135,9 @@ class TorqueReference(Node):
         k_now = self.sim_now_ns // self.period_ns
         if self.next_k > k_now + self.lead // 2:
             return
-        while self.next_k <= k_now + self.lead:
+        # at most lead_steps + 1 per call: a bogus far-future clock cannot start a flood
+        end = min(k_now + self.lead, self.next_k + self.lead)
+        while self.next_k <= end:
             k = self.next_k
             self.pub.publish(self.tpl.fill(k * self.period_ns, effort=(self._value(k * self.period_s),)))
             self.next_k += 1
@@ -144,7 +152,7 @@ class TorqueReference(Node):
                 self.t0 = now
                 self.get_logger().info('torque_reference: trajectory started (t = 0)')
             if self.t0 is not None:
-                self.pub.publish(cdr.float64_bytes(self._value(now - self.t0)))
+                self.pub.publish(self.tpl.fill(time.time_ns(), effort=(self._value(now - self.t0),)))
                 self.samples += 1
             t_next += self.period_s
             wait = t_next - time.monotonic()
@@ -152,6 +160,15 @@ class TorqueReference(Node):
                 time.sleep(wait)
             else:
                 t_next = time.monotonic()        # fell behind: skip the lost periods, no burst
+
+    def _diagnostics(self):
+        arr = DiagnosticArray()
+        arr.header.stamp = self.get_clock().now().to_msg()
+        arr.status.append(status(f'torque_reference: {self.joint}', self.joint,
+                                 DiagnosticStatus.OK, 'streaming' if self.t0 is not None else
+                                 'waiting for subscribers',
+                                 {'samples': self.samples, **self.inputs.values()}))
+        self.diag_pub.publish(arr)
 
     def close(self):
         if not self.sim_time:

@@ -117,7 +117,9 @@ class ControllerRuntime:
         # the load cells (PID feedback, supervisor input) resampled at the tick from their stamps:
         # a tick seeing one sample twice then two new ones spikes the PID's derivative at 88 Hz
         self.lc_stream = SetpointStream(2, step_nm=1e3, max_extrapolation_s=dt_s)
-        self.barrier = SampleSetBarrier(nc + 1, 2)   # sources: the fields, then /joint_states
+        self.barrier = SampleSetBarrier(1, 2)   # one source: interface.SENSORS
+        self.non_finite_inputs = 0              # sensor values not taken (held)
+        self.stale_samples = 0                  # lockstep: samples of steps already answered
         self.held_nm = [0.0, 0.0]               # Float64 setpoints, applied from the next step
         self.watchdog_s = watchdog_s
         self.last_sample_s = None               # wall time of the newest sample (watchdog), s
@@ -127,45 +129,47 @@ class ControllerRuntime:
         self.ticks = 0
         self.refused_setpoints = 0
         self.stats = [LoopStats() for _ in CLUTCHES]
-        self._js_index = None
         self._last_rate = (start_s, 0)
 
     # ------------------------------------------------------------------ inputs
-    def field(self, k: int, z_t: float, stamp_s: float, stamp_ns: int, now_s: float) -> bool:
-        """A Hall sample of clutch k; False (and ignored) if not finite."""
-        if not math.isfinite(z_t):
-            return False
-        self.field_t[0, k] = z_t
-        self.stale_hold.receive(k, now_s)
-        self.field_stamp_s[k] = stamp_s
+    def sensors(self, field_t, vel, load_cell_nm, stamp_s: float, stamp_ns: int,
+                now_s: float) -> int:
+        """One hardware sample (interface.SENSORS): each clutch's field (T), the joint1, joint2
+        and motor velocities (rad/s), the two load cells (N*m). A value that is not finite is
+        not taken (the last one is held; a clutch's field then goes stale in realtime);
+        returns how many were not. In lockstep the sample completes its step either way, and a
+        sample of a step already answered is not taken at all (-1: a second publisher)."""
+        if self.lockstep and stamp_ns <= self.barrier.last:
+            self.stale_samples += 1
+            return -1
+        bad = 0
+        for k in range(len(CLUTCHES)):
+            z = field_t[k]
+            if math.isfinite(z):
+                self.field_t[0, k] = z
+                self.stale_hold.receive(k, now_s)
+                self.field_stamp_s[k] = stamp_s
+            else:
+                bad += 1
+        if all(math.isfinite(v) for v in vel):
+            wm, q = vel[2], (vel[0], vel[1])
+            for k, (d, j) in enumerate(_SLIP):
+                self.slip[0, k] = wm - d * q[j]
+        else:
+            bad += 1
+        for j in (0, 1):
+            v = load_cell_nm[j]
+            if not math.isfinite(v):
+                bad += 1
+            elif self.lockstep:
+                self.load_cell[0, j] = v
+            else:
+                self.lc_stream.receive(j, v, stamp_s)
         if self.lockstep:
-            self.barrier.sample(k, stamp_ns)
-        return True
-
-    def joint_state(self, names: list, vel, eff, stamp_s: float, stamp_ns: int, now_s: float) -> bool:
-        """A /joint_states sample: slips from the motor and joint velocities, the load cells from
-        the efforts. False if it lacks joint1/joint2/motor."""
-        if self._js_index is None or names != self._js_index[3]:
-            try:
-                self._js_index = (names.index('joint1'), names.index('joint2'),
-                                  names.index('motor'), names)
-            except ValueError:
-                self._js_index = None
-                return False
-        i1, i2, im, _ = self._js_index
-        wm, q = vel[im], (vel[i1], vel[i2])
-        for k, (d, j) in enumerate(_SLIP):
-            self.slip[0, k] = wm - d * q[j]
-        has_effort = len(eff) > max(i1, i2)
-        if self.lockstep:
-            if has_effort:
-                self.load_cell[0, 0], self.load_cell[0, 1] = eff[i1], eff[i2]
             self.last_sample_s = now_s
-            self.barrier.sample(len(CLUTCHES), stamp_ns)
-        elif has_effort:
-            self.lc_stream.receive(0, eff[i1], stamp_s)
-            self.lc_stream.receive(1, eff[i2], stamp_s)
-        return True
+            self.barrier.sample(0, stamp_ns)
+        self.non_finite_inputs += bad
+        return bad
 
     def setpoint_in(self, j: int, value_nm: float, now_s: float) -> bool:
         """A Float64 setpoint of joint j; False (refused, counted) if not finite."""
@@ -288,6 +292,9 @@ class ControllerRuntime:
             values = {'mode': self.loop.mode, 'timing': 'lockstep' if self.lockstep else 'realtime'}
             values.update({key.replace('age_', 'field_age_'): v for key, v in s.items()})
             values['refused_setpoints'] = self.refused_setpoints
+            values['non_finite_inputs'] = self.non_finite_inputs
+            if self.lockstep:
+                values['stale_samples'] = self.stale_samples
             values.update(self.loop.gains)          # read back from the running loop
             values['field_timeout_s'] = self.stale_hold.timeout_s
             values['setpoint_timeout_s'] = self.setpoint_timeout_s

@@ -47,6 +47,8 @@ class SimRuntime:
         self.timeouts = [0] * n
         self.timed_out = [True] * n
         self.last_stamp_ns = 0                 # the last sample's stamp
+        self.end_step = None
+        self.stale_commands = 0                # lockstep: stamped answers to another step
         if lockstep:
             self.barrier = StepBarrier(JOINT_OF_CLUTCH, lockstep_timeout_s)
             self.rtf = real_time_factor
@@ -89,6 +91,10 @@ class SimRuntime:
         ready = (self.k >= 0 and not self.finished and self.barrier.receive(k, value_a)
                  and self.barrier.ready())
         return note, ready
+
+    def awaits(self, stamp_ns: int) -> bool:
+        """Lockstep: a command stamped ``stamp_ns`` answers the step whose samples are out."""
+        return self.k >= 0 and stamp_ns == step_stamp_ns(self.k, self.dt_ns)
 
     # ------------------------------------------------------------------ realtime
     def check_timeouts(self, now_s: float) -> list[int]:

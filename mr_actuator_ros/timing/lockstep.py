@@ -119,10 +119,11 @@ class SampleSetBarrier:
         self.stamp[source] = int(stamp_ns)
 
     def setpoint(self, j: int, stamp_ns: int, value_nm: float) -> None:
-        """A stamped setpoint (applies at the step stamped ``stamp_ns``)."""
-        self.stamped[j] = True
+        """A stamped setpoint (applies at the step stamped ``stamp_ns``). One for a step already
+        answered is dropped and does not make the joint's stream a stamped one."""
         buf = self.setpoints[j]
         if int(stamp_ns) > self.last:
+            self.stamped[j] = True
             buf[int(stamp_ns)] = float(value_nm)
             if len(buf) > self.max_buffered:        # a stream far ahead of the simulator
                 del buf[min(buf)]

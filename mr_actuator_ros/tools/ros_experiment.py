@@ -231,9 +231,9 @@ def _start_lockstep(procs, probe, scenario, controller, duration, seed, compress
                     params={**sim, 'scenario': scenario.name, 'joint': joint,
                             'duration_s': duration, 'wait_for_subscribers': 2},
                     nice=OFF_PATH_NICE)
-    _wait(lambda: all(probe.subscribers(f'/mr_arm/{j}/torque_setpoint_stamped') >= 2
-                      for j in joints) and
-          all(probe.subscribers(f'/mr_arm/clutch/{c}/controller_state') >= 1 for c in CLUTCHES),
+    _wait(lambda: probe.subscribers('/mr_arm/torque_setpoint') >= 2 and
+          probe.publishers('/mr_arm/torque_setpoint') >= len(joints) and
+          probe.subscribers('/mr_arm/controller_state') >= 1,
           CONNECT_TIMEOUT_S, 'torque_controller, bag_recorder and torque_reference to connect',
           procs)
     procs.start('arm_sim', params={'seed': seed, 'mode': 'blocked', 'timing': 'lockstep',
@@ -251,8 +251,8 @@ def _start_realtime(procs, probe, scenario, controller, duration, seed, compress
                                              **(controller_params or {})})
     procs.start('bag_recorder', params={'output': str(bag), 'compression': compression,
                                         'custom_data': custom})
-    _wait(lambda: probe.subscribers('/joint_states') >= 2 and all(
-        probe.subscribers(f'/mr_arm/clutch/{c}/controller_state') >= 1 for c in CLUTCHES),
+    _wait(lambda: probe.subscribers('/mr_arm/sensors') >= 2 and
+          probe.subscribers('/mr_arm/controller_state') >= 1,
         CONNECT_TIMEOUT_S, 'arm_sim, torque_controller and bag_recorder to connect', procs)
     procs.start('torque_reference', params={'scenario': scenario.name, 'duration_s': duration,
                                             'wait_for_subscribers': 2})
@@ -262,8 +262,8 @@ def _start_realtime(procs, probe, scenario, controller, duration, seed, compress
                             'duration_s': duration, 'wait_for_subscribers': 2},
                     node_name='torque_reference_joint2')
     # the reference starts its trajectory (t = 0) once the controller and the recorder match
-    _wait(lambda: probe.publishers('/mr_arm/joint1/torque_setpoint') >= 1 and
-          probe.subscribers('/mr_arm/joint1/torque_setpoint') >= 2,
+    _wait(lambda: probe.publishers('/mr_arm/torque_setpoint') >= 1 + int(joint2_streamed) and
+          probe.subscribers('/mr_arm/torque_setpoint') >= 2,
           CONNECT_TIMEOUT_S, 'torque_reference', procs)
 
 
