@@ -82,6 +82,11 @@ arm_sim:
     default: true
     read_only: false
     description: publish /mr_arm/ground_truth/effort (simulation-only truth) every step
+  failed_hall_sensors:
+    type: string_array
+    default: []
+    read_only: false
+    description: fault injection, the clutches (joint1_pos, joint1_neg, joint2) whose Hall sensor reads NaN in mr_arm/sensors while listed, as a failed sensor would
   joint_states_divider:
     type: integer
     default: 10

@@ -154,3 +154,19 @@ def test_raw_messages_equal_messages_on_a_split_bag_cut_short(tmp_path):
     raw = [(m[0], m[2], m[4]) for m in r.raw_messages()]
     ref = [(m.topic, m.log_time_ns, m.data) for m in r.messages()]
     assert sorted(raw) == sorted(ref) and len(set(raw)) == len(raw) and len(raw) > 2000
+
+
+def test_undecodable_messages_are_skipped_and_counted():
+    good = serialization.serialize_message(Float64(data=2.0))
+    skipped = []
+
+    def refuse(raw):
+        raise ValueError('no schema reads this')
+    c = _float64_series([1, 2, 3], [good, b'\x00\x01\x00\x00', good[:7]], refuse,
+                        lambda: skipped.append(1))
+    np.testing.assert_array_equal(c.t_ns, [1]) and np.testing.assert_array_equal(c.value, [2.0])
+    assert len(skipped) == 2
+    acc = _NamedAcc()
+    acc.add_raw(1, b'\x00\x01\x00\x00\xff')
+    acc.flush(refuse)
+    assert acc.bad == 1 and acc.result(refuse) is None

@@ -1,15 +1,16 @@
-"""The joint-level fail-safe over ROS: one field of joint 1 failing (a relay in the test forwards
-mr_arm/sensors with joint1_neg's field NaN) takes both joint-1 clutches to 0 A, and joint 1 falls to within 0.2 N*m of
+"""The joint-level fail-safe over ROS: one Hall sensor of joint 1 failing (arm_sim's fault
+injection, `failed_hall_sensors`, set for 1 s through rclpy's parameter client: its field reads
+NaN in mr_arm/sensors) takes both joint-1 clutches to 0 A, and joint 1 falls to within 0.2 N*m of
 the remanent torque `mr_arm characterize` reports at zero current; joint 2 keeps its loop.
 
-The relay is a process of its own (field_relay.py). The silence is judged by the relayed
-messages' own stamps (the last one forwarded before it, the first after), not by when the test's
-thread got there: the truth samples the plant stamped inside the gap are the ones the fail-safe
-governs."""
-import signal
+The failure is judged on the truth samples the plant stamped inside it (realtime stamps are the
+system clock), not on when the test's probe received them: a probe behind a loaded host catches
+up first."""
 import time
 
 import numpy as np
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
 from rosutil import clutch_currents, needs_install
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
@@ -19,24 +20,27 @@ from mr_actuator_ros.experiments.characterize import characterize
 from mr_actuator_ros.model import load_plant_params
 
 pytestmark = needs_install
-SENSORS = '/mr_arm/sensors'
-RELAY = '/relay/sensors'
-SILENCE_S = 1.0
+FAILED_S = 1.0
 CATCH_UP_S = 60.0     # a probe starved on a loaded host falls seconds behind the plant
-LAG_MARGIN_S = 0.3     # how late the relay may forward on a loaded host
+LAG_MARGIN_S = 0.3     # how late the controller may see a sample on a loaded host
 
 
-def test_one_silenced_field_leaves_joint1_passive(ros):
+def _set(probe, client, value):
+    fut = client.set_parameters([Parameter('failed_hall_sensors', Parameter.Type.STRING_ARRAY,
+                                           value)])
+    assert probe.spin_until(fut.done, 10.0) and fut.result().results[0].successful
+
+
+def test_one_failed_hall_sensor_leaves_joint1_passive(ros):
     procs, probe = ros
     remanent = max(characterize(load_plant_params(), c, freqs_hz=[1.0])[0][0]['remanent_torque_nm']
                    for c in ('joint1_pos', 'joint1_neg'))
     truth = probe.collect(JointState, '/mr_arm/ground_truth/effort', 20000, raw=True)
     currents = probe.collect(JointState, '/mr_arm/current_command', 20000, raw=True)
-    procs.start('field_relay', SENSORS, RELAY, 'joint1_neg_field', str(SILENCE_S),
-                python_module='field_relay')
     procs.start('arm_sim')
-    procs.start('torque_controller', '--ros-args', '-r', f'{SENSORS}:={RELAY}',
-                params={'supervisor': False})
+    procs.start('torque_controller', params={'supervisor': False})
+    sim = AsyncParameterClient(probe.node, 'arm_sim')
+    assert sim.wait_for_services(timeout_sec=30.0)
     sp = probe.publisher(Float64, '/mr_arm/joint1/torque_setpoint')
     sp2 = probe.publisher(Float64, '/mr_arm/joint2/torque_setpoint')
     ctl_log = procs.log_dir / 'torque_controller.log'
@@ -60,17 +64,20 @@ def test_one_silenced_field_leaves_joint1_passive(ros):
         return float(np.mean(j[(t > end - 0.3) & (t <= end), 0]))
     assert abs(joint1_after(2.0) - 6.0) < 1.0                      # carrying 6 N*m
     n_cur = len(currents)
-    procs.procs['field_relay'].send_signal(signal.SIGUSR1)
-    log = procs.log_dir / 'field_relay.log'
-    assert probe.spin_until(lambda: 'gap ' in log.read_text(), 10.0), 'the relay did not resume'
-    line = next(ln for ln in log.read_text().splitlines() if ln.startswith('gap '))
-    last_ns, resumed_ns = (int(x) for x in line.split()[1:])
+    # the failure's window on the plant's clock (realtime stamps are the system clock): from
+    # the set call's answer (arm_sim applies the parameter before it answers) to the clearing
+    # call's start
+    _set(probe, sim, ['joint1_neg'])
+    last_ns = time.time_ns()
+    probe.spin_for(FAILED_S)
+    resumed_ns = time.time_ns()
+    _set(probe, sim, [])
     assert probe.spin_until(lambda: cdr.stamp_ns(truth[-1]) > resumed_ns + 500_000_000, CATCH_UP_S)
     t, j = joints(truth)
     gap_s = (resumed_ns - last_ns) * 1e-9
-    assert gap_s > SILENCE_S - 0.05, gap_s
-    # stale field_timeout_s (0.1 s) after the last relayed sample arrived, plus the clutch's decay
-    # (0.1 s); passive until the first relayed sample after the gap
+    assert gap_s > FAILED_S - 0.05, gap_s
+    # stale field_timeout_s (0.1 s) after the last intact sample arrived, plus the clutch's decay
+    # (0.1 s); passive until the sensor is back
     since = t - last_ns * 1e-9
     passive = (since > 0.1 + 0.1 + LAG_MARGIN_S) & (since < gap_s)
     assert passive.sum() > 100, passive.sum()

@@ -408,7 +408,7 @@ def _concat_scalars(parts: list) -> Scalar:
     return Scalar(t, v, st)
 
 
-def _float64_series(t_ns: list, raws: list, decode, skip) -> Scalar:
+def _float64_series(t_ns: list, raws: list, decode, skip=lambda: None) -> Scalar:
     """Float64 messages (log times, CDR bytes) as a Scalar: columnar where all are plain 12-byte
     little-endian CDR, else one by one (``decode``: the bag's decoder for the rest; a message
     neither reads is dropped and ``skip()`` called)."""
@@ -433,7 +433,7 @@ def _float64_series(t_ns: list, raws: list, decode, skip) -> Scalar:
     return Scalar(t, v)
 
 
-def _field_series(t_ns: list, raws: list, decode, skip) -> Scalar:
+def _field_series(t_ns: list, raws: list, decode, skip=lambda: None) -> Scalar:
     """MagneticField messages (log times, CDR bytes) as a Scalar of z with stamps."""
     t = np.asarray(t_ns, dtype=np.int64)
     cols = _columns(raws, cdr.magnetic_field_layout)

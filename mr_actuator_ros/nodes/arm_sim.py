@@ -77,6 +77,7 @@ class ArmSim(Node):
         self.truth_pub = self.create_publisher(JointState, interface.GROUND_TRUTH, PUB_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
         self.js_divider = int(p['joint_states_divider'])
+        self.failed_hall = self._failed(p['failed_hall_sensors'])
         self.clock_divider = int(p['clock_divider'])
         self.inputs = RawInputs(self)
         self.cmd_reader = cdr.NamedReader()
@@ -135,6 +136,16 @@ class ArmSim(Node):
             self.publish_truth = changes['publish_ground_truth']
         if 'joint_states_divider' in changes:
             self.js_divider = changes['joint_states_divider']
+        if 'failed_hall_sensors' in changes:
+            self.failed_hall = self._failed(changes['failed_hall_sensors'])
+
+    @staticmethod
+    def _failed(names) -> tuple:
+        """failed_hall_sensors as clutch indices; ValueError naming an unknown clutch."""
+        bad = [n for n in names if n not in CLUTCHES]
+        if bad:
+            raise ValueError(f'failed_hall_sensors: {bad} not among {list(CLUTCHES)}')
+        return tuple(CLUTCHES.index(n) for n in names)
 
     # ------------------------------------------------------------------ commands
     def _command_cb(self, k: int):
@@ -233,9 +244,11 @@ class ArmSim(Node):
         q, qd = m.joint_pos_rad[0].tolist(), m.joint_vel_rad_s[0].tolist()
         qm, qdm = float(m.motor_pos_rad[0]), float(m.motor_vel_rad_s[0])
         lc = m.load_cell_nm[0].tolist()
+        z = m.field_t[0].tolist()
+        for k in self.failed_hall:
+            z[k] = math.nan
         self.sensors_pub.publish(self.sensors_tpl.fill(
-            stamp_ns, position=(q[0], q[1], qm, qd[0], qd[1], qdm, lc[0], lc[1],
-                                *m.field_t[0].tolist())))
+            stamp_ns, position=(q[0], q[1], qm, qd[0], qd[1], qdm, lc[0], lc[1], *z)))
         if self.steps_published % self.js_divider == 0:
             self.js_pub.publish(self.js_tpl.fill(
                 stamp_ns, position=(q[0], q[1], qm), velocity=(qd[0], qd[1], qdm),
