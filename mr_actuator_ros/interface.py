@@ -35,7 +35,6 @@ SENSOR_NAMES = (('joint1_position', 'joint2_position', 'motor_position',
                  'joint1_load_cell', 'joint2_load_cell')
                 + tuple(f'{c}_field' for c in CLUTCHES))
 # indices into SENSOR_NAMES
-POSITION = slice(0, 3)
 VELOCITY = slice(3, 6)
 LOAD_CELL = slice(6, 8)
 FIELD = slice(8, 8 + len(CLUTCHES))

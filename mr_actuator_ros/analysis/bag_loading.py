@@ -458,12 +458,6 @@ def _field_series(t_ns: list, raws: list, decode, skip=lambda: None) -> Scalar:
     return Scalar(t, z, stamps)
 
 
-def _stamp_ns(buf: bytes) -> int:
-    """Header stamp (ns) of a CDR message that starts with std_msgs/Header."""
-    sec, nsec = struct.unpack_from(('<' if buf[1] & 1 else '>') + 'iI', buf, 4)
-    return sec * 1_000_000_000 + nsec
-
-
 def _msg_stamp_ns(msg) -> int:
     return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
 

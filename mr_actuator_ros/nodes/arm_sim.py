@@ -34,7 +34,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import JointState, MagneticField
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from mr_actuator_ros import cdr, interface
