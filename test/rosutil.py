@@ -13,6 +13,7 @@ import pytest
 import rclpy  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 
 from mr_actuator_ros.experiments.processes import (ProcessSet, executable,  # noqa: E402
                                                    pick_domain_id, ros_env)
@@ -55,15 +56,23 @@ class RosProbe:
         self.subs: dict = {}
         self.times: dict[str, list] = {}
 
-    def collect(self, msg_type, topic: str, depth: int = 100, raw: bool = False):
-        """Keep every message of ``topic`` (serialized bytes with ``raw``: cheaper at 1 kHz)."""
+    def collect(self, msg_type, topic: str, depth: int = 100, raw: bool = False,
+                lossy: bool = False):
+        """Keep the messages of ``topic`` (serialized bytes with ``raw``: cheaper at 1 kHz).
+
+        ``lossy``: best effort, keeping the newest ``depth``. A Python probe behind a loaded host
+        takes a 1 kHz stream slower than it comes; a reliable, deep queue then delivers samples
+        ever later (seconds), and makes the publisher repair for it. Lossy, it keeps up with a
+        bounded lag and misses samples instead, for checks that judge windows, not counts.
+        """
         self.msgs[topic] = []
         self.times[topic] = []
 
         def cb(msg):
             self.msgs[topic].append(msg)
             self.times[topic].append(time.monotonic())
-        self.subs[topic] = self.node.create_subscription(msg_type, topic, cb, depth, raw=raw)
+        qos = QoSProfile(depth=depth, reliability=ReliabilityPolicy.BEST_EFFORT) if lossy else depth
+        self.subs[topic] = self.node.create_subscription(msg_type, topic, cb, qos, raw=raw)
         return self.msgs[topic]
 
     def uncollect(self, topic: str):

@@ -180,7 +180,7 @@ def test_every_run_time_parameter_takes_effect(arm):
     _diag(probe, diags, 'arm_sim: plant', 'command_timeout_s', '0.3')
 
     # torque_reference: each trajectory parameter changes the setpoint stream
-    sp = probe.collect(JointState, '/mr_arm/torque_setpoint', 5000, raw=True)
+    sp = probe.collect(JointState, '/mr_arm/torque_setpoint', 200, raw=True, lossy=True)
 
     def setpoint(raw):
         return cdr.joint_state(raw)[4][0]
@@ -188,7 +188,7 @@ def test_every_run_time_parameter_takes_effect(arm):
     def stream(check, **values):
         """Set atomically (one callback, one new trajectory, as a params file would), then the
         stream until a 0.4 s window of it passes ``check``: the samples are unstamped, and a
-        probe behind a loaded host first receives the old trajectory's backlog."""
+        probe behind a loaded host first receives the old trajectory's last (lossy) samples."""
         res = _wait(probe, ref.set_parameters_atomically(
             [Parameter(k, value=v) for k, v in values.items()])).result
         assert res.successful, (values, res.reason)
