@@ -1,7 +1,8 @@
 """Benchmark: bag_recorder CPU share and losses at the experiment's full load.
 
-Load (synthetic for now, the topic set of README "Topics" at 1 kHz, from two processes like the
-real arm_sim and torque_controller): 3 x /mr_arm/clutch/<c>/field (MagneticField), /joint_states,
+Load (synthetic, the per-clutch topic set the nodes published before the combined messages of
+issue 20, at 1 kHz, from two processes like arm_sim and torque_controller: a heavier load than
+today's 3 messages per step): 3 x /mr_arm/clutch/<c>/field (MagneticField), /joint_states,
 /mr_arm/ground_truth/effort (JointState), 3 x /mr_arm/clutch/<c>/current_command (Float64),
 3 x /mr_arm/clutch/<c>/controller_state (JointState) = 11 topics, 11 000 messages/s.
 

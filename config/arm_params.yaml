@@ -35,7 +35,7 @@
     pid_gains_file: ''  # pid_gains.yaml path ('' = shipped; written by `mr_arm tune-pid`)
     calibration_file: ''  # calibration YAML of `mr_arm calibrate --plant arm` ('' = none, the datasheet curve and raw Hall readings)
     pid_scenario: 2dof_sine_1hz  # the scenario whose tuned PID gains (pid_gains.yaml) the PID gains default to; a key with ':' (ros:...) is taken as it is
-    gain_set: ''  # one of: , paper, realtime; the gains' defaults; paper (the paper's platform, lockstep and offline), realtime (robust to wall-clock jitter), '' = paper with use_sim_time, else realtime
+    # gain_set: <resolved>  # one of: paper, realtime; the gains' defaults; paper (the paper's platform, lockstep and offline), realtime (robust to wall-clock jitter); default paper with use_sim_time, else realtime
     sim_watchdog_timeout_s: 2.0  # > 0 and <= 3600 s; use_sim_time, wall-clock time without samples from the simulation before ERROR and 0 A on every clutch
     supervisor: true  # settable at run time; trip every loop to 0 A (ERROR, re-armed by ~/rearm or ~/reset_adaptation) on a load cell or estimate beyond the joint's capacity or a sustained oscillation (control/supervisor.py)
     # a_per_s: <resolved>  # > 0 and <= 100000 1/s; settable at run time; eq. 12 error gain a; default the gain set's (controller.yaml arm.adaptive for paper, arm.realtime_gains for realtime)

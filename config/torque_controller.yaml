@@ -64,9 +64,9 @@ torque_controller:
     description: the scenario whose tuned PID gains (pid_gains.yaml) the PID gains default to; a key with ':' (ros:...) is taken as it is
   gain_set:
     type: string
-    default: ''
-    choices: ['', paper, realtime]
-    description: the gains' defaults; paper (the paper's platform, lockstep and offline), realtime (robust to wall-clock jitter), '' = paper with use_sim_time, else realtime
+    default: null
+    choices: [paper, realtime]
+    description: the gains' defaults; paper (the paper's platform, lockstep and offline), realtime (robust to wall-clock jitter); default paper with use_sim_time, else realtime
   sim_watchdog_timeout_s:
     type: double
     default: 2.0

@@ -11,7 +11,7 @@
   <arg name="plant_mode" default="blocked" description="arm_sim mode: blocked (outputs on load cells, the paper's experiments) or free (the arm moves)"/>
   <arg name="params_file" default="$(find-pkg-share mr_actuator_ros)/config/arm_params.yaml" description="ROS 2 params file for all four nodes (the shipped defaults: config/arm_params.yaml)"/>
 
-  <!-- simulated time follows timing, and so does the controller's gain set (gain_set '') -->
+  <!-- simulated time follows timing, and so does the controller's gain set (gain_set, unless given) -->
   <let name="use_sim_time" value="$(eval '\'$(var timing)\' == \'lockstep\'')"/>
   <let name="n_rec" value="$(eval '1 if \'$(var record)\' == \'true\' else 0')"/>
   <let name="n_ref" value="$(eval '0 if \'$(var scenario)\' == \'\' else 1')"/>

@@ -218,6 +218,18 @@ class NamedReader:
         self._gaps = ()          # (start, bytes) of every stretch outside the stamp and doubles
         self._structs = ()
         self._index = {}
+        self._checked = None     # the index named_efforts last found valid
+
+    def named_efforts(self, raw: bytes, allowed) -> tuple:
+        """(stamp_ns, {name: index}, effort) of a JointState naming some of ``allowed``, one
+        effort each (a command or setpoint array); CdrError naming what is wrong otherwise."""
+        stamp, index, _, _, effort = self.read(raw)
+        if index is not self._checked:
+            if len(effort) != len(index) or not index or any(n not in allowed for n in index):
+                raise CdrError(f'names {sorted(index)} / {len(effort)} efforts: expected some of '
+                               f'{list(allowed)}, one effort each')
+            self._checked = index
+        return stamp, index, effort
 
     def read(self, raw: bytes):
         if len(raw) == self._size and all(raw[a:a + len(b)] == b for a, b in self._gaps):

@@ -1,7 +1,8 @@
-"""bag_recorder as a ROS process: records the 1 kHz topics of README "Topics" from two publisher
-processes (one started later: new topics are picked up), stops cleanly on SIGINT, and its bag
-holds exactly what it received and what was published; every message decodes in rosbags and
-mcap_ros2. An output path that exists is refused.
+"""bag_recorder as a ROS process: records 11 topics at 1 kHz (the per-clutch set the nodes
+published before issue 20: more than the combined messages) from two publisher processes (one
+started later: new topics are picked up), stops cleanly on SIGINT, and its bag holds exactly what
+it received and what was published; every message decodes in rosbags and mcap_ros2. An output
+path that exists is refused.
 
 DDS isolation: own ROS_DOMAIN_ID, localhost discovery; every process started is ended by pid.
 """

@@ -1,5 +1,6 @@
 """The raw-CDR field readers agree with rclpy's own serializer."""
 import math
+import re
 
 import pytest
 
@@ -181,3 +182,17 @@ def test_big_endian_cdr_from_another_writer():
     stamp, names, pos, vel, eff = cdr.joint_state(b'\x00\x00\x00\x00' + body)
     assert names == ['a'] and pos == () and vel == () and eff == (7.5,)
     assert cdr.NamedReader().read(b'\x00\x00\x00\x00' + body)[0] == 3_000_000_005
+
+
+def test_named_efforts_takes_some_of_the_names_one_effort_each():
+    serialize_message = serialization.serialize_message
+    r = cdr.NamedReader()
+    ok = serialize_message(JointState(name=['joint2'], effort=[1.5]))
+    for bad, why in ((JointState(name=['nobody'], effort=[1.0]), "['nobody']"),
+                     (JointState(name=['joint1', 'joint2'], effort=[1.0]), '1 efforts'),
+                     (JointState(), '[] / 0 efforts')):
+        with pytest.raises(cdr.CdrError, match=re.escape(why)):
+            r.named_efforts(serialize_message(bad), ('joint1', 'joint2'))
+        for _ in range(2):                  # the full parse, then the same layout's fast path
+            _, index, effort = r.named_efforts(ok, ('joint1', 'joint2'))
+            assert index == {'joint2': 0} and list(effort) == [1.5]

@@ -4,6 +4,7 @@ every run-time parameter taking effect on the running node. Then the loop under 
 service traffic: every call answered, the mode switched there and back (the loop's timing under
 it is benchmarks/bench_param_traffic.py's)."""
 import math
+import os
 import time
 
 import numpy as np
@@ -91,7 +92,9 @@ def test_described_ranged_and_read_only_as_declared(arm):
                 [(ok, reason)] = _set(probe, client, **{d.name: value})
                 assert not ok and 'read-only' in reason, (node, d.name, reason)
     tc = clients['torque_controller']
-    # a gain's default is its value, shown as such (gain_set realtime: controller.yaml)
+    # the gain set in use, and a gain's default its value (gain_set realtime: controller.yaml)
+    gs = _wait(probe, tc.get_parameters(['gain_set'])).values[0].string_value
+    assert gs == 'realtime', gs
     a, kappa = (v.double_value for v in _wait(probe, tc.get_parameters(['a_per_s', 'kappa'])).values)
     assert (a, kappa) == (600.0, 100.0)
     [(ok, reason)] = _set(probe, tc, a_per_s=-5.0)
@@ -264,3 +267,31 @@ def test_parameter_and_service_traffic_does_not_reach_the_loop(arm, tmp_path):
     for name, log in (('torque_controller', ctl), ('arm_sim', sim), ('torque_reference', ref)):
         startup = [line for line in log.splitlines() if 'scheduling' in line or 'parameter' in line]
         assert not any('[WARN]' in line or '[ERROR]' in line for line in startup), (name, startup)
+
+
+@pytest.mark.parametrize('sim_time, given, gain_set, a_per_s', [
+    (False, None, 'realtime', 600.0), (True, None, 'paper', 1500.0), (False, 'paper', 'paper', 1500.0)])
+def test_a_resolved_parameter_shows_the_value_in_use(sim_time, given, gain_set, a_per_s):
+    """torque_controller's gain_set, resolved from the timing unless given, reads back as the set
+    the gains' defaults came from (``ros2 param get`` shows what runs)."""
+    import rclpy
+    from rclpy.node import Node
+
+    from mr_actuator_ros.experiments.processes import pick_domain_id
+    from mr_actuator_ros.nodes.common import declare_parameters
+    from mr_actuator_ros.runtime.controller import LoopFactory
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    ctx = rclpy.Context()
+    ctx.init(domain_id=pick_domain_id())
+    overrides = [Parameter('use_sim_time', value=sim_time)]
+    if given is not None:
+        overrides.append(Parameter('gain_set', value=given))
+    node = Node('torque_controller', context=ctx, parameter_overrides=overrides)
+    try:
+        p = declare_parameters(node, 'torque_controller',
+                               resolve=lambda v: LoopFactory(v, sim_time).default_gains())
+        assert p['gain_set'] == node.get_parameter('gain_set').value == gain_set
+        assert p['a_per_s'] == node.get_parameter('a_per_s').value == a_per_s
+    finally:
+        node.destroy_node()
+        ctx.shutdown()

@@ -93,3 +93,4 @@ def test_params_file_and_readme_tables_match_the_declarations(capsys):
         assert set(given) == {n for n, d in decls.items() if d.default is not None}
         for name, value in given.items():
             assert decls[name].check(value) == decls[name].default, (node, name)
+

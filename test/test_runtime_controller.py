@@ -99,12 +99,12 @@ def test_setpoint_timeout_and_held_float_setpoints_in_lockstep():
 
 def test_loop_factory_refuses_a_mode_switch_while_tripped():
     from mr_actuator_ros.runtime.controller import LoopFactory
-    p = {'gain_set': '', 'plant_config': '', 'controller_config': '', 'pid_scenario': '2dof_sine_1hz',
+    p = {'plant_config': '', 'controller_config': '', 'pid_scenario': '2dof_sine_1hz',
          'pid_gains_file': '', 'mode': 'adaptive', 'supervisor': True, 'field_timeout_s': 0.1,
          'setpoint_timeout_s': 0.0}
     f = LoopFactory(p, lockstep=True)
-    assert p['gain_set'] == 'paper'
     p.update(f.default_gains())
+    assert p['gain_set'] == 'paper'
     rt = _runtime(True)
     rt.loop = f.warm(p, DT, None)
     assert rt.loop.gains['a_per_s'] == p['a_per_s']

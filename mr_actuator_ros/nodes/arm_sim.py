@@ -159,10 +159,7 @@ class ArmSim(Node):
         """The controller's combined command: every clutch it names, then at most one step.
         In lockstep a stamp other than the awaited step's (a late answer, or a command by hand:
         use the Float64 topics) is not applied, and counted."""
-        stamp, index, _, _, effort = self.cmd_reader.read(raw)
-        if len(effort) != len(index) or not index or any(c not in self.clutch_index for c in index):
-            raise ValueError(f'names {sorted(index)} / {len(effort)} efforts: '
-                             f'expected some of {list(CLUTCHES)}, one effort each')
+        stamp, index, effort = self.cmd_reader.named_efforts(raw, CLUTCHES)
         if self.lockstep and not self.rt.awaits(stamp):
             self.rt.stale_commands += 1
             return

@@ -26,7 +26,9 @@ def declare_parameters(node, stem: str, resolve=None, apply=None) -> dict:
 
     ``ros2 param describe`` shows each one's description, unit, range and read-only flag. A
     parameter declared without a default takes ``resolve(values so far)[name]`` (the gains of a
-    gain set, the plant file's motor speed). ``-p x:=700`` for a double is taken as 700.0, at
+    gain set, the plant file's motor speed); a resolved parameter given another value (``-p
+    gain_set:=paper``) is in the values the next ones resolve from, so the parameter shows the
+    value in use. ``-p x:=700`` for a double is taken as 700.0, at
     start-up and at run time. ``ros2 param set`` goes through the declaration's check, then
     ``apply({name: value})``, which applies the changes or raises ValueError with the reason;
     read-only ones rclpy refuses itself. The defaults are those of ``<stem>`` whatever the node
@@ -59,6 +61,8 @@ def declare_parameters(node, stem: str, resolve=None, apply=None) -> dict:
             values[name] = d.check(value)
         except ParameterValueError as exc:
             raise ConfigError(f'{node.get_name()}: parameter {exc}') from None
+        if d.default is None and values[name] != default:
+            resolved = None                 # overridden: later defaults follow the given value
 
     def pre_set(params):
         return [Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))

@@ -145,15 +145,17 @@ class TorqueController(Node):
         stamp_ns, index, pos, _, _ = self.sensors_reader.read(raw)
         if self.sensor_index is None or index is not self.sensor_index[0]:
             try:
-                self.sensor_index = (index, [index[n] for n in interface.SENSOR_NAMES])
+                i = [index[n] for n in interface.SENSOR_NAMES]
             except KeyError as e:
                 self.sensor_index = None
                 raise ValueError(f'no {e} in its names') from None
-        idx = self.sensor_index[1]
+            # (field, velocity, load cell) index groups of this layout
+            self.sensor_index = (index, i[interface.FIELD], i[interface.VELOCITY],
+                                 i[interface.LOAD_CELL])
         if len(pos) != len(index):
             raise ValueError(f'{len(pos)} values for {len(index)} names')
-        v = [pos[i] for i in idx]
-        self.rt.sensors(v[interface.FIELD], v[interface.VELOCITY], v[interface.LOAD_CELL],
+        _, fi, vi, li = self.sensor_index
+        self.rt.sensors([pos[k] for k in fi], [pos[k] for k in vi], [pos[k] for k in li],
                         stamp_ns * 1e-9, stamp_ns, time.monotonic())
         if self.sim_time:
             self._lockstep_tick()
@@ -161,10 +163,7 @@ class TorqueController(Node):
     def _setpoints_cb(self, raw: bytes):
         """A JointState of joint setpoints. In lockstep its stamp is the step it applies at (a
         joint that has one is then waited for at every step: by hand, use the Float64 topics)."""
-        stamp_ns, index, _, _, effort = self.setpoint_reader.read(raw)
-        if len(effort) != len(index) or not index or any(n not in interface.JOINTS for n in index):
-            raise ValueError(f'names {sorted(index)} / {len(effort)} efforts: expected some of '
-                             f'{list(interface.JOINTS)}, one effort each')
+        stamp_ns, index, effort = self.setpoint_reader.named_efforts(raw, interface.JOINTS)
         for name, i in index.items():
             j = interface.JOINTS.index(name)
             if self.sim_time:

@@ -37,16 +37,16 @@ class LoopFactory:
     ArmTorqueLoop per mode, the parameters' run-time changes."""
 
     def __init__(self, p: dict, lockstep: bool):
-        """Resolves ``gain_set`` '' in ``p`` (lockstep: paper, else realtime)."""
-        if p['gain_set'] == '':
-            p['gain_set'] = 'paper' if lockstep else 'realtime'
+        """``p``: the parameters declared so far; ``gain_set`` missing = the timing's (lockstep:
+        paper, else realtime)."""
+        p = {**p, 'gain_set': p.get('gain_set') or ('paper' if lockstep else 'realtime')}
         self.arm = load_plant_params(p['plant_config'] or None).arm
         self.ctrl = load_controller_params(p['controller_config'] or None, plant='arm')
         self.p = p
         self.dt_s = self.calibration = None
 
     def default_gains(self) -> dict:
-        """The gain set's values in controller.yaml and pid_gains.yaml."""
+        """The gain set (``gain_set``) and its values in controller.yaml and pid_gains.yaml."""
         p, ad = self.p, self.ctrl.adaptive
         gains = {'a_per_s': ad.a_per_s, 'nu': ad.nu, 'kappa': ad.kappa}
         if p['gain_set'] == 'realtime':
@@ -54,7 +54,7 @@ class LoopFactory:
         pid = load_pid_gains(pid_key_for(p['pid_scenario'], p['gain_set']), p['pid_gains_file'] or None)
         gains.update(kp_a_per_nm=pid.kp_a_per_nm, ki_a_per_nm_s=pid.ki_a_per_nm_s,
                      kd_a_s_per_nm=pid.kd_a_s_per_nm)
-        return {k: float(v) for k, v in gains.items()}
+        return {'gain_set': p['gain_set'], **{k: float(v) for k, v in gains.items()}}
 
     def warm(self, p: dict, dt_s: float, calibration) -> ArmTorqueLoop:
         """Compile every kernel either mode can reach (arm_loop.warm_up), then a fresh loop of
