@@ -45,10 +45,10 @@ class JointTracking:
 def joint_tracking(data: BagData, joint: str, settle_s: float) -> JointTracking:
     """Load cell (and ground truth) against the desired torque of ``joint`` (rule: :mod:`.alignment`)."""
     if data.joint_states is None:
-        raise AnalysisError(f'{data.path}: no {JOINT_STATES}')
+        raise AnalysisError(f'{data.path}: no {data.namespace}{JOINT_STATES}')
     sp = data.setpoints.get(joint)
     if sp is None:
-        raise AnalysisError(f'{data.path}: no {setpoint_topic(joint)}')
+        raise AnalysisError(f'{data.path}: no {setpoint_topic(joint, data.namespace)}')
     t0 = data.t0_ns
     js = data.joint_states
     lc = js.col(joint, 'effort')
@@ -137,6 +137,7 @@ class BagAnalysis:
     def to_json(self) -> dict:
         return {
             'path': self.data.path,
+            'namespace': self.data.namespace,
             'scenario': self.scenario,
             'controller': self.controller,
             'duration_s': self.data.duration_s,
@@ -167,15 +168,17 @@ class BagAnalysis:
 
 def analyze_bag(path: str | os.PathLike, settle_s: float | None = None,
                 scenario: str | None = None, controller: str | None = None,
-                scenarios_path=None, estimate_align: str = 'log') -> BagAnalysis:
+                scenarios_path=None, estimate_align: str = 'log',
+                namespace: str | None = None) -> BagAnalysis:
     """Load a bag and compute its metrics (module docstring). ``scenario``/``controller`` are
-    fallbacks for a bag without custom_data; ``settle_s`` overrides the scenario's."""
-    data = load_bag(path)
+    fallbacks for a bag without custom_data; ``settle_s`` overrides the scenario's; ``namespace``
+    the arm's, in a bag of several (bag_loading.pick_namespace)."""
+    data = load_bag(path, namespace)
     scen = data.scenario or scenario
     ctrl = data.controller or controller
     s, src = resolve_settle_s(scen, settle_s, scenarios_path)
     joints = {j: joint_tracking(data, j, s) for j in JOINTS if j in data.setpoints}
     if not joints:
-        raise AnalysisError(f'{path}: no torque setpoint recorded')
+        data.t0_ns                          # AnalysisError naming the topics looked for
     clutches = {c: estimate_error(data, c, s, estimate_align) for c in CLUTCHES}
     return BagAnalysis(data, scen, ctrl, s, src, joints, clutches)

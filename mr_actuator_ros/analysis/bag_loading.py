@@ -60,24 +60,57 @@ STATE_NAMES_FIXED = ('torque_desired', 'torque_estimate', 'error', 'current_comm
 LOG_LAG_WARN_MS = 5.0
 
 
-def setpoint_topic(joint: str) -> str:
-    return f'/mr_arm/{joint}/torque_setpoint'
+def setpoint_topic(joint: str, ns: str = '') -> str:
+    return f'{ns}/mr_arm/{joint}/torque_setpoint'
 
 
-def stamped_setpoint_topic(joint: str) -> str:
-    return f'/mr_arm/{joint}/torque_setpoint_stamped'
+def stamped_setpoint_topic(joint: str, ns: str = '') -> str:
+    return f'{ns}/mr_arm/{joint}/torque_setpoint_stamped'
 
 
-def field_topic(clutch: str) -> str:
-    return f'/mr_arm/clutch/{clutch}/field'
+def field_topic(clutch: str, ns: str = '') -> str:
+    return f'{ns}/mr_arm/clutch/{clutch}/field'
 
 
-def current_topic(clutch: str) -> str:
-    return f'/mr_arm/clutch/{clutch}/current_command'
+def current_topic(clutch: str, ns: str = '') -> str:
+    return f'{ns}/mr_arm/clutch/{clutch}/current_command'
 
 
-def state_topic(clutch: str) -> str:
-    return f'/mr_arm/clutch/{clutch}/controller_state'
+def state_topic(clutch: str, ns: str = '') -> str:
+    return f'{ns}/mr_arm/clutch/{clutch}/controller_state'
+
+
+# the topics of one arm (either layout), without its namespace: what marks an arm in a bag
+ARM_TOPICS = (JOINT_STATES, TRUTH, SENSORS, COMMANDS, STATES, SETPOINTS,
+              *(f(j) for j in JOINTS for f in (setpoint_topic, stamped_setpoint_topic)),
+              *(f(c) for c in CLUTCHES for f in (field_topic, current_topic, state_topic)))
+
+
+def arm_namespaces(topics) -> list[str]:
+    """The namespaces of the arms whose topics are among ``topics`` ('' = the root), sorted: an
+    arm launched under ``<push_ros_namespace namespace="arm2"/>`` records /arm2/joint_states..."""
+    found = set()
+    for t in topics:
+        for suffix in ARM_TOPICS:
+            if t.endswith(suffix) and (t == suffix or t[:-len(suffix)].startswith('/')):
+                found.add(t[:-len(suffix)])
+    return sorted(found)
+
+
+def pick_namespace(path, topics, namespace: str | None) -> str:
+    """The arm to analyse: ``namespace`` ('/arm2' or 'arm2'; '' or '/' = the root) if the bag
+    holds it, else the bag's only arm; AnalysisError naming the choices otherwise."""
+    found = arm_namespaces(topics)
+    if namespace is not None:
+        ns = '/' + namespace.strip('/') if namespace.strip('/') else ''
+        if ns not in found:
+            raise AnalysisError(f'{path}: no arm in namespace {ns or "/"!r} (the bag holds: '
+                                f'{", ".join(repr(n or "/") for n in found) or "none"})')
+        return ns
+    if len(found) > 1:
+        raise AnalysisError(f'{path}: the bag holds {len(found)} arms, in namespaces '
+                            f'{", ".join(repr(n or "/") for n in found)}: name one (--namespace)')
+    return found[0] if found else ''
 
 
 def truth_name(clutch: str) -> str:
@@ -136,6 +169,7 @@ class BagData:
     controller_diagnostics: dict = field(default_factory=dict)  # loop name -> last key/values
     diagnostics_errors: dict = field(default_factory=dict)      # status name -> ERROR reports
     undecodable: dict = field(default_factory=dict)  # topic -> messages skipped (no decoder read them)
+    namespace: str = ''                             # the arm's ('' = root; '/arm2': /arm2/joint_states)
 
     def recording_timing(self) -> dict:
         """How late the recorder logged the messages (log time - the publisher's source
@@ -161,8 +195,10 @@ class BagData:
         """Start of the reference: log time of the first torque setpoint (either joint)."""
         firsts = [int(s.t_ns[0]) for s in self.setpoints.values() if s.t_ns.size]
         if not firsts:
+            ns = self.namespace
             raise AnalysisError(f'{self.path}: no torque setpoint recorded '
-                                f'({", ".join(setpoint_topic(j) for j in JOINTS)})')
+                                f'({", ".join(setpoint_topic(j, ns) for j in JOINTS)}, '
+                                f'{ns}{SETPOINTS})')
         return min(firsts)
 
     @property
@@ -462,27 +498,28 @@ def _msg_stamp_ns(msg) -> int:
     return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
 
 
-def load_bag(path: str | os.PathLike) -> BagData:
+def load_bag(path: str | os.PathLike, namespace: str | None = None) -> BagData:
     """Read the package's topics of a bag into :class:`BagData` (one pass over the messages).
 
+    ``namespace``: the arm's (:func:`pick_namespace`: needed only when the bag holds several).
     JointState, MagneticField and Float64 are read from their CDR bytes with
     :mod:`mr_actuator_ros.cdr` (checked against rclpy's serializer); a message those helpers cannot
     parse is decoded with the bag's own schema (``BagReader.decode``). /diagnostics is decoded.
     """
     reader = BagReader(path)
     custom = dict((reader.metadata or {}).get('custom_data') or {})
-    setp = {setpoint_topic(j): j for j in JOINTS}
-    stamped = {stamped_setpoint_topic(j): j for j in JOINTS}
-    fld = {field_topic(c): c for c in CLUTCHES}
-    cur = {current_topic(c): c for c in CLUTCHES}
-    sta = {state_topic(c): c for c in CLUTCHES}
     expected = {n: t.message_count for n, t in reader.topics.items()}
-    js, truth = _NamedAcc(expected.get(JOINT_STATES, 0)), _NamedAcc(expected.get(TRUTH, 0))
-    states = {c: _NamedAcc(expected.get(state_topic(c), 0)) for c in CLUTCHES}
-    stamped_acc = {j: _NamedAcc(expected.get(stamped_setpoint_topic(j), 0)) for j in JOINTS}
-    combined = {t: _NamedAcc(expected.get(t, 0)) for t in (SENSORS, COMMANDS, STATES, SETPOINTS)}
-    named = {JOINT_STATES: js, TRUTH: truth, **{state_topic(c): states[c] for c in CLUTCHES},
-             **{stamped_setpoint_topic(j): stamped_acc[j] for j in JOINTS}, **combined}
+    ns = pick_namespace(path, expected, namespace)
+    diagnostics = ns + DIAGNOSTICS if ns + DIAGNOSTICS in expected else DIAGNOSTICS
+    js = _NamedAcc(expected.get(ns + JOINT_STATES, 0))
+    truth = _NamedAcc(expected.get(ns + TRUTH, 0))
+    states = {c: _NamedAcc(expected.get(state_topic(c, ns), 0)) for c in CLUTCHES}
+    stamped_acc = {j: _NamedAcc(expected.get(stamped_setpoint_topic(j, ns), 0)) for j in JOINTS}
+    combined = {t: _NamedAcc(expected.get(ns + t, 0)) for t in (SENSORS, COMMANDS, STATES, SETPOINTS)}
+    named = {ns + JOINT_STATES: js, ns + TRUTH: truth,
+             **{state_topic(c, ns): states[c] for c in CLUTCHES},
+             **{stamped_setpoint_topic(j, ns): stamped_acc[j] for j in JOINTS},
+             **{ns + t: acc for t, acc in combined.items()}}
     undecodable = {}
 
     def skipper(topic):
@@ -490,12 +527,12 @@ def load_bag(path: str | os.PathLike) -> BagData:
             undecodable[topic] = undecodable.get(topic, 0) + 1
         return skip
     # scalar topics: topic -> [log times, CDR bytes, column segments, decode into a Scalar]
-    scalars = {**{field_topic(c): [[], [], _Rows(expected.get(field_topic(c), 0)), _field_series]
-                  for c in CLUTCHES},
-               **{setpoint_topic(j): [[], [], _Rows(expected.get(setpoint_topic(j), 0)),
-                                      _float64_series] for j in JOINTS},
-               **{current_topic(c): [[], [], _Rows(expected.get(current_topic(c), 0)),
-                                     _float64_series] for c in CLUTCHES}}
+    scalars = {**{field_topic(c, ns): [[], [], _Rows(expected.get(field_topic(c, ns), 0)),
+                                       _field_series] for c in CLUTCHES},
+               **{setpoint_topic(j, ns): [[], [], _Rows(expected.get(setpoint_topic(j, ns), 0)),
+                                          _float64_series] for j in JOINTS},
+               **{current_topic(c, ns): [[], [], _Rows(expected.get(current_topic(c, ns), 0)),
+                                         _float64_series] for c in CLUTCHES}}
     modes = []
     ctl_diag, errors = {}, {}
     sim_diag = None
@@ -549,7 +586,7 @@ def load_bag(path: str | os.PathLike) -> BagData:
         if sc is not None:
             sc[0].append(t)
             sc[1].append(data)
-        elif topic == DIAGNOSTICS:
+        elif topic == diagnostics:
             try:
                 msg = reader.decode(BagMessage(*msg_tuple))
             except Exception:  # noqa: BLE001 - any decoder failure: skip and count
@@ -574,19 +611,20 @@ def load_bag(path: str | os.PathLike) -> BagData:
                    sim_diagnostics=sim_diag, controller_diagnostics=ctl_diag,
                    diagnostics_errors=errors,
                    log_lag_ms=np.concatenate(lag_parts) if lag_parts else np.empty(0))
-    data.joint_states = js.result(decoder(JOINT_STATES))
-    data.truth = truth.result(decoder(TRUTH))
-    results = {t: a.result(decoder(t)) for t, a in combined.items()}
-    concat = {topic: r for topic, sc in scalars.items()
+    data.namespace = ns
+    data.joint_states = js.result(decoder(ns + JOINT_STATES))
+    data.truth = truth.result(decoder(ns + TRUTH))
+    results = {t: a.result(decoder(ns + t)) for t, a in combined.items()}
+    concat = {topic[len(ns):]: r for topic, sc in scalars.items()
               if (r := _scalar_result(sc[2])) is not None}
     data.setpoints = {j: concat[setpoint_topic(j)] for j in JOINTS if setpoint_topic(j) in concat}
     data.fields = {c: concat[field_topic(c)] for c in CLUTCHES if field_topic(c) in concat}
     data.currents = {c: concat[current_topic(c)] for c in CLUTCHES if current_topic(c) in concat}
     data.states = {c: n for c, a in states.items()
-                   if (n := a.result(decoder(state_topic(c)))) is not None}
+                   if (n := a.result(decoder(state_topic(c, ns)))) is not None}
     stamped = {}
     for j, acc in stamped_acc.items():
-        sp = acc.result(decoder(stamped_setpoint_topic(j)))
+        sp = acc.result(decoder(stamped_setpoint_topic(j, ns)))
         if sp is not None and j in sp.names:
             v = sp.col(j, 'effort')
             ok = np.isfinite(v)

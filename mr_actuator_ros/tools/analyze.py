@@ -7,6 +7,9 @@ With several bags, prints the joint-1 comparison adaptive vs PID per scenario (1
 the paper's figures (section V-B). PNGs: ``DIR/<scenario>_<joint>_tracking.png`` (all bags of
 the scenario, like Figs. 7-8) and ``DIR/<scenario>_<controller>_parameters.png`` (adapted v_hat, alpha_hat).
 
+A bag of several arms (launched under ``push_ros_namespace``: /arm1/joint_states, ...) gives one
+analysis per arm, or the one ``--namespace`` names.
+
 Scenario and controller come from metadata.yaml ``custom_data`` (keys ``scenario``,
 ``controller``); else ``--scenario`` / the /diagnostics ``mode``. The settle window is the
 scenario's ``settle_s`` (config/scenarios.yaml) unless ``--settle-s`` is given; the alignment rule
@@ -20,9 +23,9 @@ import sys
 from pathlib import Path
 
 from mr_actuator_ros.analysis.bag_analysis import adapted_parameters, analyze_bag
-from mr_actuator_ros.analysis.bag_loading import LOG_LAG_WARN_MS, AnalysisError
+from mr_actuator_ros.analysis.bag_loading import LOG_LAG_WARN_MS, AnalysisError, arm_namespaces
 from mr_actuator_ros.analysis.paper_comparison import comparison_rows, format_comparison
-from mr_actuator_ros.bag.reader import BagError
+from mr_actuator_ros.bag.reader import BagError, BagReader
 from mr_actuator_ros.config import ConfigError
 from mr_actuator_ros.model import CLUTCHES
 
@@ -44,6 +47,8 @@ def run_labels(analyses: list) -> list[str]:
     for a in analyses:
         base = (f'{a.scenario}_{a.controller}' if a.scenario and a.controller
                 else bag_label(a.data.path))
+        if a.data.namespace:
+            base += '_' + a.data.namespace.strip('/').replace('/', '_')
         seen[base] = seen.get(base, 0) + 1
         labels.append(base if seen[base] == 1 else f'{base}_{seen[base]}')
     return labels
@@ -91,6 +96,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--estimate-align', choices=('log', 'stamp'), default='log',
                     help='sensorless-estimate error: truth held at the controller_state log time '
                          '(default) or header stamp')
+    ap.add_argument('--namespace', default=None,
+                    help="the arm's namespace in a bag of several ('/arm2'; default: every arm)")
     ap.add_argument('--zoom-s', type=float, default=1.0, help='zoomed window of the plots, s')
     ap.add_argument('--no-plots', action='store_true', help='write analysis.json only')
     args = ap.parse_args(argv)
@@ -98,10 +105,14 @@ def main(argv: list[str] | None = None) -> int:
     analyses = []
     for b in args.bags:
         try:
-            analyses.append(analyze_bag(b, args.settle_s, args.scenario, args.controller,
-                                         estimate_align=args.estimate_align))
+            arms = ([args.namespace] if args.namespace is not None
+                    else arm_namespaces(BagReader(b).topics) or [None])
+            for ns in arms:
+                analyses.append(analyze_bag(b, args.settle_s, args.scenario, args.controller,
+                                             estimate_align=args.estimate_align, namespace=ns))
         except (AnalysisError, BagError, ConfigError) as exc:
-            print(f'mr_arm analyze: {b}: {exc}', file=sys.stderr)
+            where = '' if str(exc).startswith(str(b)) else f'{b}: '
+            print(f'mr_arm analyze: {where}{exc}', file=sys.stderr)
             return 2
     results = [a.to_json() for a in analyses]
     try:
@@ -114,7 +125,8 @@ def main(argv: list[str] | None = None) -> int:
                                                   indent=2, allow_nan=False) + '\n')
     for r in results:
         j = r['joints']
-        print(f"{r['path']}: scenario {r['scenario']}, controller {r['controller']}, "
+        arm = f" (arm {r['namespace']})" if r['namespace'] else ''
+        print(f"{r['path']}{arm}: scenario {r['scenario']}, controller {r['controller']}, "
               f"{r['duration_s']:.2f} s, settle {r['settle_s']:g} s ({r['settle_source']})")
         for name, v in j.items():
             print(f"  {name}: RMSE load cell {_fmt(v['rmse_nm'])} N*m, true "

@@ -250,6 +250,8 @@ def _f(x, p=4):
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='mr_arm replay', description=__doc__.split('\n')[0])
     ap.add_argument('bag', help='bag directory (or .mcap/.db3 file)')
+    ap.add_argument('--namespace', default=None,
+                    help="the arm's namespace, in a bag of several arms ('/arm2')")
     ap.add_argument('--curve', choices=CURVES, default='datasheet',
                     help="base yield-stress curve: the controllers' datasheet curve (default) or "
                          "the simulated plant's true fluid")
@@ -288,7 +290,7 @@ def main(argv: list[str] | None = None) -> int:
             return 2
     try:
         params = load_plant_params(args.plant_config)
-        data = load_bag(args.bag)
+        data = load_bag(args.bag, args.namespace)
         cl = params.arm.clutches
         if args.calibration:
             from ..analysis.bag_loading import Scalar
@@ -310,9 +312,11 @@ def main(argv: list[str] | None = None) -> int:
     except (AnalysisError, BagError, ConfigError, ValueError) as exc:
         print(f'mr_arm replay: {exc}', file=sys.stderr)
         return 2
-    rep.update(path=str(args.bag), align=args.align, curve=args.curve, fluid_scale=args.fluid_scale,
-               fluid_b_scale=args.fluid_b_scale, calibration=args.calibration)
-    print(f'{args.bag}: eq. 6 estimate with the {args.curve} curve x{args.fluid_scale:g} '
+    rep.update(path=str(args.bag), namespace=data.namespace, align=args.align, curve=args.curve,
+               fluid_scale=args.fluid_scale, fluid_b_scale=args.fluid_b_scale,
+               calibration=args.calibration)
+    arm = f' (arm {data.namespace})' if data.namespace else ''
+    print(f'{args.bag}{arm}: eq. 6 estimate with the {args.curve} curve x{args.fluid_scale:g} '
           f'(B x{args.fluid_b_scale:g}), {rep["n_window"]} samples after {args.settle_s:g} s')
     for j, s in rep['joints'].items():
         print(f'  {j}: estimate - load cell: RMSE {_f(s["rmse_nm"])} N*m, bias '
