@@ -13,6 +13,7 @@
     lockstep_timeout_s: 2.0  # > 0 and <= 3600 s; lockstep, wall-clock time without a joint's commands of a step before that joint's clutches go to 0 A (ERROR) and the simulation steps on
     wait_for_subscribers: 1  # >= 0 and <= 100; lockstep, step 0 goes out once every sample topic has this many subscribers (the controller; 2 with a recorder)
     wait_for_clock_subscribers: 0  # >= 0 and <= 100; lockstep, ... and /clock this many (every node on simulated time, controller, recorder, each torque_reference)
+    wait_for_setpoint_streams: 0  # >= 0 and <= 2; lockstep, ... and the stamped setpoint streams of this many joints begun (a sample of each on mr_arm/torque_setpoint; a torque_reference starts once its subscribers, this node's among them, are matched); 0 = none awaited
     end_time_s: 0.0  # >= 0 and <= 1e+06 s; lockstep, stop stepping at this simulated time; 0 = run on
     rate_hz: 1000.0  # >= 1 and <= 10000 Hz; step and publish rate (the paper's 2-DOF experiment, 1 kHz)
     command_timeout_s: 0.1  # > 0 and <= 10 s; settable at run time; realtime, time without a current command on any clutch of a joint before every clutch of that joint goes to 0 A

@@ -52,6 +52,11 @@ arm_sim:
     default: 0
     range: [0, 100]
     description: lockstep, ... and /clock this many (every node on simulated time, controller, recorder, each torque_reference)
+  wait_for_setpoint_streams:
+    type: integer
+    default: 0
+    range: [0, 2]
+    description: lockstep, ... and the stamped setpoint streams of this many joints begun (a sample of each on mr_arm/torque_setpoint; a torque_reference starts once its subscribers, this node's among them, are matched); 0 = none awaited
   end_time_s:
     type: double
     default: 0.0

@@ -14,6 +14,7 @@
   <!-- simulated time follows timing, and so does the controller's gain set (gain_set, unless given) -->
   <let name="use_sim_time" value="$(eval '\'$(var timing)\' == \'lockstep\'')"/>
   <let name="n_rec" value="$(eval '1 if \'$(var record)\' == \'true\' else 0')"/>
+  <let name="n_sim" value="$(eval '1 if \'$(var timing)\' == \'lockstep\' else 0')"/>
   <let name="n_ref" value="$(eval '0 if \'$(var scenario)\' == \'\' else 1')"/>
   <!-- Fast DDS writer heartbeats every 50 ms (reliable repair at 1 kHz), unless the user set a profile -->
   <set_env name="FASTRTPS_DEFAULT_PROFILES_FILE" value="$(env FASTRTPS_DEFAULT_PROFILES_FILE '$(find-pkg-share mr_actuator_ros)/config/fastdds_profiles.xml')"/>
@@ -34,7 +35,8 @@
     <param name="use_sim_time" value="$(var use_sim_time)"/>
     <param name="scenario" value="$(var scenario)"/>
     <param name="joint" value="joint1"/>
-    <param name="wait_for_subscribers" value="$(eval '1 + $(var n_rec)')"/>
+    <!-- the controller, the recorder, and in lockstep arm_sim (it starts once the stream has) -->
+    <param name="wait_for_subscribers" value="$(eval '1 + $(var n_rec) + $(var n_sim)')"/>
   </node>
   <node pkg="mr_actuator_ros" exec="arm_sim" name="arm_sim" output="screen">
     <param from="$(var params_file)"/>
@@ -42,5 +44,6 @@
     <param name="mode" value="$(var plant_mode)"/>
     <param name="wait_for_subscribers" value="$(eval '1 + $(var n_rec)')"/>
     <param name="wait_for_clock_subscribers" value="$(eval '1 + $(var n_rec) + $(var n_ref)')"/>
+    <param name="wait_for_setpoint_streams" value="$(var n_ref)"/>
   </node>
 </launch>

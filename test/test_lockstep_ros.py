@@ -160,3 +160,54 @@ def test_lockstep_killed_simulator_trips_the_controller_watchdog(ros, tmp_path):
     assert probe.spin_until(zeros_last, 20.0), [clutch_currents(r) for r in cmds[-5:]]
     assert procs.stop('torque_controller') == 0
     assert procs.stop('bag_recorder') == 0
+
+
+def _log_time(log, text) -> float:
+    """The epoch stamp of the first line of a process log holding ``text``."""
+    line = next(line for line in log.read_text().splitlines() if text in line)
+    return float(line.split('] [', 1)[1].split(']', 1)[0])
+
+
+def test_a_reference_that_begins_late_holds_step_0(ros, tmp_path):
+    """The start-up race of issue 21 (1 launch in 5: the stream began 2.3 s after step 0). Here
+    the reference's stream begins late on purpose: it awaits a fourth subscriber, the test's,
+    which comes 2 s after everything else is up. arm_sim (wait_for_setpoint_streams 1) holds
+    step 0 until the stream has begun, so the bag holds it from step 0, nothing is lost, and the
+    RMSE is the offline runner's."""
+    from mr_actuator_ros.analysis.bag_analysis import analyze_bag
+    procs, probe = ros
+    offline = run_deployed(SCENARIO, 'adaptive', 'paper', seed=0, duration_s=DURATION_S).summary()
+    sim = {'use_sim_time': True}
+    procs.start('torque_controller', params={**sim, 'mode': 'adaptive', 'pid_scenario': SCENARIO})
+    procs.start('bag_recorder', params={**sim, 'output': str(tmp_path / 'bag'),
+                                        'custom_data': [f'scenario={SCENARIO}', 'controller=adaptive']})
+    procs.start('torque_reference', params={**sim, 'scenario': SCENARIO, 'joint': 'joint1',
+                                            'duration_s': DURATION_S, 'wait_for_subscribers': 4})
+    procs.start('arm_sim', params={'seed': 0, 'mode': 'blocked', 'timing': 'lockstep',
+                                   'end_time_s': DURATION_S, 'wait_for_subscribers': 2,
+                                   'wait_for_clock_subscribers': 3, 'wait_for_setpoint_streams': 1})
+    node, logs = probe.node, procs.log_dir
+    # every other start condition met: the sample topics' and /clock's readers, the commands
+    assert probe.spin_until(lambda: node.count_subscribers('/mr_arm/sensors') >= 2
+                            and node.count_subscribers('/clock') >= 3
+                            and node.count_publishers('/mr_arm/current_command') >= 1
+                            and node.count_subscribers('/mr_arm/torque_setpoint') >= 3, 60.0)
+    probe.spin_for(2.0)
+    assert 'lockstep started' not in (logs / 'arm_sim.log').read_text(), 'step 0 held'
+    assert 'stamped stream started' not in (logs / 'torque_reference.log').read_text()
+    probe.collect(JointState, '/mr_arm/torque_setpoint', 100, raw=True, lossy=True)
+    assert probe.spin_until(lambda: 'end_time_s reached' in (logs / 'arm_sim.log').read_text(),
+                            120.0), 'the lockstep ran to its end'
+    began = _log_time(logs / 'torque_reference.log', 'stamped stream started')
+    assert _log_time(logs / 'arm_sim.log', 'lockstep started') > began
+    probe.spin_for(1.5)                   # the recorder takes the last steps
+    for key in ('torque_reference', 'bag_recorder', 'torque_controller', 'arm_sim'):
+        assert procs.stop(key, timeout_s=20.0) == 0, key
+    meta = yaml.safe_load((tmp_path / 'bag' / 'metadata.yaml').read_text())
+    custom = meta['rosbag2_bagfile_information']['custom_data']
+    for key in ('recorder_dropped', 'recorder_lost_upstream'):
+        assert sum(json.loads(custom[key]).values()) == 0, (key, custom[key])
+    result = analyze_bag(tmp_path / 'bag')
+    assert result.data.setpoints['joint1'].t_ns[0] == 0, 'the stream from step 0'
+    rmse = result.to_json()['joints']['joint1']['rmse_nm']
+    assert abs(rmse - offline['rmse_nm']) < EXACT_NM, (rmse, offline['rmse_nm'])

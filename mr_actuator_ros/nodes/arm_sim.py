@@ -13,6 +13,8 @@ Publishes (interface.py has the layouts):
 Subscribes:
   mr_arm/current_command      sensor_msgs/JointState  name = clutches, effort = coil current, A
   mr_arm/clutch/<c>/current_command  std_msgs/Float64 one clutch's current, A (by hand)
+  mr_arm/torque_setpoint      sensor_msgs/JointState  lockstep with wait_for_setpoint_streams,
+                                                      until step 0: which streams have begun
   Non-finite: refused and counted; outside the amplifier's range: clipped and counted; a
   payload that does not parse or names no clutch: refused and counted per topic.
 
@@ -111,6 +113,13 @@ class ArmSim(Node):
             self.wait_subs = int(p['wait_for_subscribers'])
             self.wait_clock_subs = int(p['wait_for_clock_subscribers'])
             self.ready_since = None
+            # the setpoint streams that must have begun before step 0 (read until it goes out)
+            self.wait_streams = int(p['wait_for_setpoint_streams'])
+            self.streams_begun, self.setpoint_reader = set(), cdr.NamedReader()
+            self._setpoint_sub = None if not self.wait_streams else self.inputs.subscribe(
+                JointState, interface.TORQUE_SETPOINT, self._setpoint_seen, QoSProfile(
+                    depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                    durability=DurabilityPolicy.TRANSIENT_LOCAL))
             self._start_timer = self.create_timer(0.02, self._lockstep_start, clock=wall)
             self.create_timer(0.01, self._lockstep_watchdog, clock=wall)
         else:
@@ -177,13 +186,21 @@ class ArmSim(Node):
         return ready
 
     # ------------------------------------------------------------------ lockstep
+    def _setpoint_seen(self, raw: bytes):
+        """Before step 0: which joints' stamped setpoint streams have begun."""
+        _, index, _ = self.setpoint_reader.named_efforts(raw, interface.JOINTS)
+        self.streams_begun.update(index)
+
     def _lockstep_start(self):
         """Step 0 goes out once every sample topic has ``wait_for_subscribers`` subscribers,
-        /clock ``wait_for_clock_subscribers`` and a command topic a publisher, steadily for
-        0.3 s (both ends of each match settled). A torque_reference whose /clock reader matches
-        late streams only its first lead_steps setpoints, and the controller stalls there."""
+        /clock ``wait_for_clock_subscribers``, ``wait_for_setpoint_streams`` joints' setpoint
+        streams have begun and a command topic has a publisher, steadily for 0.3 s (both ends of
+        each match settled). A torque_reference whose /clock reader matches late streams only
+        its first lead_steps setpoints, and the controller stalls there; one that begins after
+        step 0 leaves the steps before it without their setpoints."""
         ok = self.sensors_pub.get_subscription_count() >= self.wait_subs and \
             self.clock_pub.get_subscription_count() >= self.wait_clock_subs and \
+            len(self.streams_begun) >= self.wait_streams and \
             any(sub.get_publisher_count() >= 1 for sub in self.cmd_subs)
         now = time.monotonic()
         if not ok:
@@ -192,7 +209,12 @@ class ArmSim(Node):
             self.ready_since = now
         elif now - self.ready_since >= 0.3:
             self._start_timer.cancel()
-            self.get_logger().info('arm_sim: lockstep started (t = 0)')
+            if self._setpoint_sub is not None:       # the step's loop does not pay for it
+                self.destroy_subscription(self._setpoint_sub)
+                self._setpoint_sub = None
+            began = f", setpoint streams of {', '.join(sorted(self.streams_begun))} begun" \
+                if self.wait_streams else ''
+            self.get_logger().info(f'arm_sim: lockstep started (t = 0){began}')
             self._publish_step()
 
     def _publish_step(self):

@@ -212,7 +212,8 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
 def _start_lockstep(procs, probe, scenario, controller, duration, seed, compression,
                     controller_params, custom, bag, joint2_streamed, rtf):
     """Controller, recorder and references first (all on simulated time); arm_sim last, which
-    sends step 0 once the controller and the recorder subscribe to every sample topic."""
+    sends step 0 once the controller and the recorder subscribe to every sample topic and every
+    reference's stream has begun."""
     sim = {'use_sim_time': True}
     procs.start('torque_controller', params={**sim, 'mode': controller,
                                              'pid_scenario': scenario.name,
@@ -228,8 +229,9 @@ def _start_lockstep(procs, probe, scenario, controller, duration, seed, compress
     for joint in joints:
         key = 'torque_reference' if joint == 'joint1' else 'torque_reference_joint2'
         procs.start('torque_reference', key=key, node_name=key,
+                    # the controller, the recorder and arm_sim (which awaits the stream)
                     params={**sim, 'scenario': scenario.name, 'joint': joint,
-                            'duration_s': duration, 'wait_for_subscribers': 2},
+                            'duration_s': duration, 'wait_for_subscribers': 3},
                     nice=OFF_PATH_NICE)
     _wait(lambda: probe.subscribers('/mr_arm/torque_setpoint') >= 2 and
           probe.publishers('/mr_arm/torque_setpoint') >= len(joints) and
@@ -240,6 +242,7 @@ def _start_lockstep(procs, probe, scenario, controller, duration, seed, compress
                                    'end_time_s': duration, 'wait_for_subscribers': 2,
                                    # the controller's and recorder's TimeSource, the references
                                    'wait_for_clock_subscribers': 2 + len(joints),
+                                   'wait_for_setpoint_streams': len(joints),
                                    'real_time_factor': float(rtf)})
 
 
