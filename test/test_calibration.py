@@ -1,6 +1,6 @@
 """Calibration before sensorless control: the fit from samples (control/calibration.py), the
-procedure on the plant (experiments/calibrate.py), the file, and what calibrated controllers do.
-No ROS processes here."""
+procedure step by step (control/calibration_procedure.py) and on the plant
+(experiments/calibrate.py), the file, and what calibrated controllers do. No ROS processes here."""
 from __future__ import annotations
 
 import numpy as np
@@ -173,3 +173,41 @@ def test_older_plant_file_without_shape_or_held_out_still_loads(tmp_path):
     pp = load_plant_params(old)
     assert pp.arm.clutches[0].fluid_true.shape is None
     assert pp.fluid_held_out['tau_scale'] == 1.0
+
+
+def test_the_procedure_runs_step_by_step_as_a_node_would_drive_it():
+    """control/calibration_procedure.py one step at a time, its sample from the plant each step
+    (as torque_controller gets it over topics): the phases in order per clutch, progress to
+    1.0, only the commanded clutch ramped, and the same calibration calibrate() gives."""
+    from mr_actuator_ros.control.calibration_procedure import CalibrationProcedure
+    from mr_actuator_ros.model import ArmPlant, load_plant_params
+    from mr_actuator_ros.model.clutch import CLUTCH_DIR, CLUTCH_JOINT
+    settings = dict(ramp_s=2.0, demag_s=0.5, zero_s=0.1)
+    arm = load_plant_params().arm
+    plant = ArmPlant(arm, n=1, seed=4, mode='blocked')
+    proc = CalibrationProcedure(arm.clutches, CLUTCH_JOINT, CLUTCH_DIR, plant.dt_s, **settings)
+    seen, last = [], -1.0
+    with pytest.raises(RuntimeError, match='not done'):
+        proc.result()
+    while not proc.done:
+        if not seen or seen[-1] != (proc.clutch, proc.phase):
+            seen.append((proc.clutch, proc.phase))
+        i = proc.command()
+        if proc.phase == 'ramp':          # the others at 0 A
+            k = [c.name for c in arm.clutches].index(proc.clutch)
+            assert np.all(np.delete(i, k) == 0.0) and 0.0 <= i[k] <= arm.clutches[k].current_limit_a
+        plant.step(i[None, :])
+        m = plant.measure()
+        proc.observe(m.field_t[0], m.load_cell_nm[0])
+        assert proc.fraction_done > last
+        last = proc.fraction_done
+    assert last == 1.0 and proc.phase == 'done'
+    assert seen == [(c.name, ph) for c in arm.clutches for ph in ('demagnetise', 'zero', 'ramp')]
+    with pytest.raises(RuntimeError, match='done'):
+        proc.command()
+    ours, offline = proc.result(seed=4), calibrate('arm', seed=4, **settings)
+    for c in arm.clutches:
+        a, b = ours.clutches[c.name], offline.clutches[c.name]
+        assert a.hall_zero_t == b.hall_zero_t and np.array_equal(a.tau_pa, b.tau_pa)
+    with pytest.raises(ValueError, match='ramp_s must be > 0'):
+        CalibrationProcedure(arm.clutches, CLUTCH_JOINT, CLUTCH_DIR, 1e-3, ramp_s=0.0)
