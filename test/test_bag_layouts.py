@@ -68,3 +68,19 @@ def test_replay_reads_both(tmp_path):
         out[name] = json.loads((tmp_path / f'{name}.json').read_text())
     for c in CLUTCHES:
         assert out['old']['clutches'][c] == out['new']['clutches'][c]
+
+
+def test_an_uncalibrated_sensorless_run_is_marked(tmp_path, capsys):
+    """The committed run is adaptive on the datasheet curve (custom_data calibration ''): the
+    analysis says so and flags it, beside its figures (not a fault: run_ok stays true)."""
+    from mr_actuator_ros.tools import analyze
+    for bag in (OLD, NEW):
+        a = analyze_bag(bag).to_json()
+        assert a['calibration']['source'] == 'none'
+        assert a['flags']['uncalibrated_sensorless'] is True and a['flags']['run_ok'] is True
+    data = load_bag(NEW)
+    del data.custom_data['calibration']          # the controller's /diagnostics say it too
+    assert data.calibration['source'] == 'none'
+    assert analyze.main([str(NEW), '--out', str(tmp_path), '--no-plots']) == 0
+    out = capsys.readouterr().out
+    assert 'calibration: none (datasheet curve' in out and 'ran uncalibrated' in out

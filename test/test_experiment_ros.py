@@ -158,3 +158,28 @@ def test_replay_with_the_calibration_reproduces_the_controllers_estimate(run, tm
     plain = tmp_path / 'plain.json'
     assert replay.main([str(out / 'bag'), '--json', str(plain)]) == 0
     assert json.loads(plain.read_text())['clutches']['joint1_pos']['vs_recorded_estimate_rmse_nm'] > 1e-3
+
+
+def test_the_bag_says_which_calibration_ran(run, capsys):
+    """The run's bag names the calibration (file, SHA-256, fit residual per clutch): from
+    custom_data, and the same from the controller's recorded /diagnostics alone (a recording
+    by hand carries no custom_data); `mr_arm analyze` prints it."""
+    from mr_actuator_ros.analysis.bag_loading import load_bag
+    from mr_actuator_ros.control.calibration import file_sha256
+    from mr_actuator_ros.tools import analyze
+    out, s, cal = run
+    path = (out / 'calibration.yaml').resolve()
+    data = load_bag(out / 'bag')
+    c = data.calibration
+    assert c['source'] == 'file' and c['file'] == str(path) and c['sha256'] == file_sha256(path)
+    for name, cc in cal.clutches.items():
+        assert c['fit_residual_nm'][name] == pytest.approx(cc.figures['fit_residual_nm'], rel=1e-12)
+    for key in [k for k in data.custom_data if k.startswith('calibration')]:
+        del data.custom_data[key]
+    d = data.calibration
+    assert d['source'] == 'file' and d['file'] == str(path) and d['sha256'] == c['sha256']
+    for name, cc in cal.clutches.items():      # /diagnostics carries 6 significant digits
+        assert d['fit_residual_nm'][name] == pytest.approx(cc.figures['fit_residual_nm'], rel=1e-5)
+    assert analyze.main([str(out / 'bag'), '--out', str(out / 'cal_analysis'), '--no-plots']) == 0
+    printed = capsys.readouterr().out
+    assert f'calibration: {path} (sha256 {c["sha256"][:12]}' in printed and 'uncalibrated' not in printed

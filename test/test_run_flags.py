@@ -8,7 +8,8 @@ import numpy as np
 from mr_actuator_ros.analysis.run_flags import AT_LIMIT_S, longest_run_s, run_flags
 
 
-def _data(at_limit_s=0.0, trips=0, dropped=0, lost=0, given_up=0, lag_ok=True, faults=0):
+def _data(at_limit_s=0.0, trips=0, dropped=0, lost=0, given_up=0, lag_ok=True, faults=0,
+          controller='adaptive', calibration='file'):
     t = np.arange(2000, dtype=np.int64) * 1_000_000            # 2 s at 1 kHz
     cur = np.full(2000, 1.0)
     cur[500:500 + int(round(at_limit_s * 1000))] = 3.0          # at the 3 A limit
@@ -22,7 +23,8 @@ def _data(at_limit_s=0.0, trips=0, dropped=0, lost=0, given_up=0, lag_ok=True, f
         sim_diagnostics={'lockstep_faults': str(faults), 'overruns': '0'},
         custom_data={'recorder_dropped': json.dumps({'/joint_states': dropped}),
                      'recorder_lost_upstream': json.dumps({'/joint_states': lost})},
-        diagnostics_errors={}, recording_timing=lambda: {'recorder_lag_ok': lag_ok})
+        diagnostics_errors={}, recording_timing=lambda: {'recorder_lag_ok': lag_ok},
+        controller=controller, calibration={'source': calibration})
 
 
 LIMITS = [3.0, 3.0, 3.0]
@@ -62,3 +64,12 @@ def test_longest_run():
     at = np.array([0, 1, 1, 0, 1, 1, 1, 1, 0, 1], dtype=bool)
     assert abs(longest_run_s(at, t) - 0.003) < 1e-12
     assert longest_run_s(np.zeros(10, dtype=bool), t) == 0.0
+
+
+def test_a_sensorless_run_without_calibration_is_marked_not_failed():
+    assert run_flags(_data(calibration='none'), LIMITS)['uncalibrated_sensorless'] is True
+    for kw in (dict(), dict(controller='pid', calibration='none'), dict(calibration='unknown')):
+        f = run_flags(_data(**kw), LIMITS)
+        assert f['uncalibrated_sensorless'] is False and f['run_ok'], kw
+    f = run_flags(_data(calibration='none'), LIMITS)
+    assert f['run_ok'] and f['problems'] == []

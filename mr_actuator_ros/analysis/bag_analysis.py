@@ -138,6 +138,7 @@ class BagAnalysis:
         return {
             'path': self.data.path,
             'namespace': self.data.namespace,
+            'calibration': self.data.calibration,
             'scenario': self.scenario,
             'controller': self.controller,
             'duration_s': self.data.duration_s,

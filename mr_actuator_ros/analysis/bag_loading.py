@@ -32,6 +32,8 @@ Experiment identity: ``metadata.yaml`` ``rosbag2_bagfile_information.custom_data
 """
 from __future__ import annotations
 
+import json
+import math
 import os
 import struct
 from dataclasses import dataclass, field
@@ -210,6 +212,38 @@ class BagData:
         if len(modes) == 1:
             return modes[0]
         return 'mixed:' + '+'.join(modes) if modes else None
+
+    @property
+    def calibration(self) -> dict:
+        """The curve the controller ran: {'source': 'file' | 'none' | 'unknown', 'file', 'sha256',
+        'fit_residual_nm': {clutch: N*m}}, from custom_data (``mr_arm experiment``) or else the
+        controller's recorded /diagnostics (any recording of the node)."""
+        cd = self.custom_data
+        if 'calibration' in cd:
+            if not cd['calibration']:
+                return {'source': 'none', 'file': None, 'sha256': None, 'fit_residual_nm': {}}
+            try:
+                resid = json.loads(cd.get('calibration_fit_residual_nm') or '{}')
+            except ValueError:
+                resid = {}
+            return {'source': 'file', 'file': str(cd['calibration']),
+                    'sha256': cd.get('calibration_sha256'), 'fit_residual_nm': resid}
+        loops = {name.rsplit(' ', 1)[-1]: v for name, v in self.controller_diagnostics.items()
+                 if name.startswith('torque_controller: loop ')}
+        if not loops or any('calibration' not in v for v in loops.values()):
+            return {'source': 'unknown', 'file': None, 'sha256': None, 'fit_residual_nm': {}}
+        files = {v['calibration'] for v in loops.values()}
+        if files == {'none (datasheet curve)'}:
+            return {'source': 'none', 'file': None, 'sha256': None, 'fit_residual_nm': {}}
+        resid = {}
+        for c, v in loops.items():
+            try:
+                resid[c] = float(v.get('calibration_fit_residual_nm', 'nan'))
+            except ValueError:
+                resid[c] = math.nan
+        return {'source': 'file', 'file': sorted(files)[0],
+                'sha256': next((v.get('calibration_sha256') for v in loops.values()), None),
+                'fit_residual_nm': resid}
 
     @property
     def scenario(self) -> str | None:

@@ -75,6 +75,10 @@ def run_flags(data, limits_a, window=None) -> dict:
         'undecodable_messages': dict(getattr(data, 'undecodable', {}) or {}),
         'refused_inputs': max([_int(v, 'refused_messages') for v in ctl.values()]
                               + [_int(sim, 'refused_messages')], default=0),
+        # the sensorless (adaptive) controller on the datasheet curve and raw Hall readings: a
+        # setup to report beside the figures, not a fault of the run
+        'uncalibrated_sensorless': data.controller == 'adaptive'
+                                   and data.calibration['source'] == 'none',
     }
     problems = []
     if flags['clutch_at_limit']:

@@ -106,6 +106,12 @@ class Calibration:
             + yaml.safe_dump(doc, sort_keys=False, width=100, default_flow_style=None))
 
 
+def file_sha256(path) -> str:
+    """The hex SHA-256 of a file's bytes: which calibration a run used, in its diagnostics and bag."""
+    import hashlib
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
 def load_calibration(path, plant: str | None = None) -> Calibration:
     """Read a calibration YAML; a malformed file is a ValueError naming the file and the key."""
     where = str(path)

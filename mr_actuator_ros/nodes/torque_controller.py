@@ -37,7 +37,7 @@ from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from mr_actuator_ros import cdr, interface
-from mr_actuator_ros.control.calibration import load_calibration
+from mr_actuator_ros.control.calibration import file_sha256, load_calibration
 from mr_actuator_ros.model import CLUTCHES
 from mr_actuator_ros.nodes.common import RawInputs, declare_parameters, run, status
 from mr_actuator_ros.runtime.controller import ControllerRuntime, LoopFactory
@@ -60,6 +60,7 @@ class TorqueController(Node):
         # `mr_arm calibrate --plant arm`: per-clutch curves and Hall zeros (ValueError if malformed)
         self.calibration = (load_calibration(p['calibration_file'], 'arm')
                             if p['calibration_file'] else None)
+        self.calibration_values = self._calibration_values()
         self.divider = p['state_publish_divider']
         self.rt = ControllerRuntime(
             self.factory.warm(p, self.dt_s, self.calibration), self.dt_s, lockstep=self.sim_time,
@@ -230,12 +231,21 @@ class TorqueController(Node):
             row = [v for r in self.rt.state_rows(current, self.n_alpha) for v in r]
             self.state_pub.publish(self.state_tpl.fill(stamp, position=row))
 
+    def _calibration_values(self) -> list:
+        """Per clutch, what /diagnostics says of the curve in use: the file, its SHA-256 and the
+        clutch's fit residual (N*m), or that the datasheet curve runs uncalibrated."""
+        if self.calibration is None:
+            return [{'calibration': 'none (datasheet curve)'} for _ in CLUTCHES]
+        sha = file_sha256(self.p['calibration_file'])
+        return [{'calibration': self.p['calibration_file'], 'calibration_sha256': sha,
+                 'calibration_fit_residual_nm': cc.figures.get('fit_residual_nm', math.nan)}
+                for cc in self.calibration.for_clutches(CLUTCHES)]
+
     def _diagnostics(self):
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
         for k, (level, text, values) in enumerate(self.rt.diagnostics(time.monotonic())):
-            values.update({'gain_set': self.p['gain_set'],
-                           'calibration': self.p['calibration_file'] or 'none (datasheet curve)',
+            values.update({'gain_set': self.p['gain_set'], **self.calibration_values[k],
                            'state_publish_divider': self.divider,
                            'scheduling': getattr(self, 'scheduling', 'SCHED_OTHER'),
                            **self.inputs.values()})

@@ -128,6 +128,16 @@ def main(argv: list[str] | None = None) -> int:
         arm = f" (arm {r['namespace']})" if r['namespace'] else ''
         print(f"{r['path']}{arm}: scenario {r['scenario']}, controller {r['controller']}, "
               f"{r['duration_s']:.2f} s, settle {r['settle_s']:g} s ({r['settle_source']})")
+        cal = r['calibration']
+        if cal['source'] == 'file':
+            resid = ', '.join(f'{c} {v:.4f}' for c, v in cal['fit_residual_nm'].items()
+                              if v is not None)
+            print(f"  calibration: {cal['file']} (sha256 {str(cal['sha256'])[:12]}; fit "
+                  f"residual N*m: {resid or '-'})")
+        elif cal['source'] == 'none':
+            print('  calibration: none (datasheet curve, raw Hall readings)')
+        else:
+            print('  calibration: not recorded')
         for name, v in j.items():
             print(f"  {name}: RMSE load cell {_fmt(v['rmse_nm'])} N*m, true "
                   f"{_fmt(v['rmse_true_nm'])} N*m ({v['n_samples']} samples); load cell below "
@@ -143,6 +153,9 @@ def main(argv: list[str] | None = None) -> int:
                   f"late (p99 {rec['log_lag_p99_ms']:.1f} ms > {LOG_LAG_WARN_MS:g} ms): signals are "
                   "aligned on log times, so this bag's RMSE is suspect", file=sys.stderr)
         flags = r['flags']
+        if flags['uncalibrated_sensorless']:
+            print('  note: the sensorless controller ran uncalibrated (`mr_arm calibrate`, '
+                  'calibration_file): its figures are not the paper\'s calibrated ones')
         print(f"  run_ok: {str(flags['run_ok']).lower()}"
               + ''.join(f'\n  warning: {p}' for p in flags['problems']
                         if not p.startswith('the recorder lagged')))

@@ -146,6 +146,12 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
     custom = [f'scenario={scenario_name}', f'controller={controller}', f'seed={seed}',
               f'duration_s={duration:g}', f'settle_s={scenario.settle_s:g}', f'timing={timing}',
               f'calibration={calibration or ""}']
+    if calibration is not None:
+        from mr_actuator_ros.control.calibration import file_sha256
+        residuals = {n: c.figures.get('fit_residual_nm')
+                     for n, c in load_calibration(calibration, 'arm').clutches.items()}
+        custom += [f'calibration_sha256={file_sha256(calibration)}',
+                   f'calibration_fit_residual_nm={json.dumps(residuals)}']
     j2 = scenario.joint2_reference
     # the controller holds joint 2 at 0 N*m without a setpoint; anything else is streamed
     joint2_streamed = not (isinstance(j2, Constant) and j2.value_nm == 0.0)
