@@ -29,6 +29,7 @@ def test_a_malformed_scenarios_file_is_an_error_naming_the_key(tmp_path, monkeyp
     with pytest.raises(ConfigError, match='duration_s'):
         comparison_rows([_result('2dof_sine_5hz', 'pid', 0.5)], scenarios_path=bad)
     # the CLI says so and fails, without a traceback
+    monkeypatch.setattr(analyze, '_arms', lambda bag, ns: [None])       # no bag to read
     monkeypatch.setattr(analyze, 'analyze_bag', lambda *a, **k: _Stub())
     monkeypatch.setattr(analyze, 'comparison_rows',
                         lambda results: comparison_rows(results, scenarios_path=bad))

@@ -82,6 +82,14 @@ def write_plots(out: Path, analyses: list, zoom_s: float = 1.0) -> list[Path]:
     return written
 
 
+def _arms(bag, namespace: str | None) -> list:
+    """The arms to analyse in ``bag``: the one named, else each of several (None: the only one)."""
+    if namespace is not None:
+        return [namespace]
+    found = arm_namespaces(BagReader(bag).topics)
+    return found if len(found) > 1 else [None]
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='mr_arm analyze', description=__doc__.split('\n')[0])
     ap.add_argument('bags', nargs='+', metavar='BAG', help='bag directories (or .mcap/.db3 files)')
@@ -105,9 +113,7 @@ def main(argv: list[str] | None = None) -> int:
     analyses = []
     for b in args.bags:
         try:
-            arms = ([args.namespace] if args.namespace is not None
-                    else arm_namespaces(BagReader(b).topics) or [None])
-            for ns in arms:
+            for ns in _arms(b, args.namespace):
                 analyses.append(analyze_bag(b, args.settle_s, args.scenario, args.controller,
                                              estimate_align=args.estimate_align, namespace=ns))
         except (AnalysisError, BagError, ConfigError) as exc:
