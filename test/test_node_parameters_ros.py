@@ -122,22 +122,10 @@ def test_every_run_time_parameter_takes_effect(arm):
                        ('field_timeout_s', 0.25), ('setpoint_timeout_s', 5.0)):
         assert _set(probe, tc, **{key: value}) == [(True, '')], key
         _diag(probe, diags, LOOP, key, f'{value:.6g}')
-    # controller_state every N ticks: read back from the running node, and the states per
-    # second of their own stamps (publish times: a probe behind a loaded host does not change it)
-    states = probe.collect(JointState, '/mr_arm/controller_state', 5000, raw=True)
-
-    def states_per_s():
-        t0 = time.time() + 0.3
-        assert probe.spin_until(lambda: len(states) and cdr.joint_state(states[-1])[0] > t0 + 1.2,
-                                20.0)
-        stamps = np.array([cdr.joint_state(m)[0] for m in states])
-        return float(np.sum((stamps >= t0) & (stamps < t0 + 1.0)))
-    rate10 = states_per_s()
+    # controller_state every N ticks: read back from the running node (its effect on the stream
+    # is judged in lockstep, where ticks are steps: test_state_publish_divider_takes_effect)
     assert _set(probe, tc, state_publish_divider=4) == [(True, '')]
     _diag(probe, diags, LOOP, 'state_publish_divider', '4')
-    rate4 = states_per_s()
-    assert rate4 > 1.6 * rate10, (rate10, rate4)                 # 10 -> 4: 2.5x at a steady rate
-    probe.uncollect('/mr_arm/controller_state')
     assert _set(probe, tc, mode='pid') == [(True, '')]
     _diag(probe, diags, LOOP, 'mode', 'pid')
     for key, value in (('kp_a_per_nm', 1.0e-4), ('ki_a_per_nm_s', 20.0), ('kd_a_s_per_nm', 1.0e-8)):
@@ -228,6 +216,35 @@ def test_every_run_time_parameter_takes_effect(arm):
     assert not res.successful and 'levels' in res.reason, res.reason
     x = _values(probe, sp, 0.4, setpoint)
     assert x.max() > 5.0
+
+
+def test_state_publish_divider_takes_effect(ros):
+    """``state_publish_divider`` set at run time: controller_state every 10th control sample,
+    then every 4th. In lockstep a control sample is a simulation step and the states are stamped
+    with it, so the spacing is exact whatever the host does (in realtime a loaded host gives up
+    samples, and the states per second are its own)."""
+    procs, probe = ros
+    diags = probe.collect(DiagnosticArray, '/diagnostics', 200)
+    states = probe.collect(JointState, '/mr_arm/controller_state', 5000, raw=True)
+    procs.start('torque_controller', params={'use_sim_time': True})
+    procs.start('arm_sim', params={'timing': 'lockstep', 'real_time_factor': 1.0,
+                                   'wait_for_subscribers': 1, 'wait_for_clock_subscribers': 1})
+    tc = AsyncParameterClient(probe.node, 'torque_controller')
+    assert tc.wait_for_services(timeout_sec=30.0)
+
+    def spaced(ms, n=100):
+        """The newest ``n`` states received, each ``ms`` after the one before (a probe behind
+        the host first takes what was in flight)."""
+        def ok():
+            if len(states) <= n:
+                return False
+            stamps = np.array([cdr.stamp_ns(m) for m in states[-n - 1:]])
+            return bool(np.all(np.diff(stamps) == round(ms * 1e6)))
+        return probe.spin_until(ok, 30.0)
+    assert spaced(10.0)
+    assert _set(probe, tc, state_publish_divider=4) == [(True, '')]
+    _diag(probe, diags, LOOP, 'state_publish_divider', '4')
+    assert spaced(4.0)
 
 
 def test_parameter_and_service_traffic_does_not_reach_the_loop(arm, tmp_path):
