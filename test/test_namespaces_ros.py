@@ -13,11 +13,14 @@ def _start_arm(procs, ns, amplitude, freq):
     remap = ['--ros-args', '-r', f'__ns:={ns}', '-r', f'/clock:={ns}/clock']
     procs.start('torque_controller', *remap, key=f'controller{ns[1:]}',
                 params={'use_sim_time': True})
+    # as the launch file starts them: the reference begins once the controller and arm_sim
+    # subscribe, and arm_sim holds step 0 until it has (a stream begun late loses its start)
     procs.start('torque_reference', *remap, key=f'reference{ns[1:]}',
-                params={'use_sim_time': True, 'amplitude_nm': amplitude, 'frequency_hz': freq})
+                params={'use_sim_time': True, 'amplitude_nm': amplitude, 'frequency_hz': freq,
+                        'wait_for_subscribers': 2})
     procs.start('arm_sim', *remap, key=f'sim{ns[1:]}',
                 params={'timing': 'lockstep', 'real_time_factor': 1.0,
-                        'wait_for_clock_subscribers': 2})
+                        'wait_for_clock_subscribers': 2, 'wait_for_setpoint_streams': 1})
 
 
 def test_two_namespaced_arms_without_crosstalk(ros):
