@@ -120,6 +120,9 @@ def truth_name(clutch: str) -> str:
     return f'{clutch}_clutch'
 
 
+_UNCALIBRATED = {'source': 'none', 'file': None, 'sha256': None, 'fit_residual_nm': {}}
+
+
 class AnalysisError(ValueError):
     """The bag lacks what an analysis needs; the message says what."""
 
@@ -221,7 +224,7 @@ class BagData:
         cd = self.custom_data
         if 'calibration' in cd:
             if not cd['calibration']:
-                return {'source': 'none', 'file': None, 'sha256': None, 'fit_residual_nm': {}}
+                return dict(_UNCALIBRATED)
             try:
                 resid = json.loads(cd.get('calibration_fit_residual_nm') or '{}')
             except ValueError:
@@ -231,10 +234,10 @@ class BagData:
         loops = {name.rsplit(' ', 1)[-1]: v for name, v in self.controller_diagnostics.items()
                  if name.startswith('torque_controller: loop ')}
         if not loops or any('calibration' not in v for v in loops.values()):
-            return {'source': 'unknown', 'file': None, 'sha256': None, 'fit_residual_nm': {}}
+            return {**_UNCALIBRATED, 'source': 'unknown'}
         files = {v['calibration'] for v in loops.values()}
         if files == {'none (datasheet curve)'}:
-            return {'source': 'none', 'file': None, 'sha256': None, 'fit_residual_nm': {}}
+            return dict(_UNCALIBRATED)
         resid = {}
         for c, v in loops.items():
             try:

@@ -122,7 +122,7 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
     scenario = get_scenario(scenario_name)
     if calibration is not None:
         from mr_actuator_ros.control.calibration import load_calibration
-        load_calibration(calibration, 'arm')          # a bad file fails here, clearly
+        cal = load_calibration(calibration, 'arm')    # a bad file fails here, clearly
         calibration = str(Path(calibration).resolve())
         controller_params = {**(controller_params or {}), 'calibration_file': calibration}
     if scenario.plant != 'arm':
@@ -149,7 +149,7 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
     if calibration is not None:
         from mr_actuator_ros.control.calibration import file_sha256
         residuals = {n: c.figures.get('fit_residual_nm')
-                     for n, c in load_calibration(calibration, 'arm').clutches.items()}
+                     for n, c in cal.clutches.items()}
         custom += [f'calibration_sha256={file_sha256(calibration)}',
                    f'calibration_fit_residual_nm={json.dumps(residuals)}']
     j2 = scenario.joint2_reference
