@@ -8,7 +8,7 @@ VPY := $(VENV)/bin/python
 VENV_STAMP := $(VENV)/.requirements-installed
 BUILD_STAMP := install/.colcon-built
 SOURCES := $(shell find mr_actuator_ros config launch -type f \( -name '*.py' -o -name '*.yaml' -o -name '*.xml' \)) \
-           setup.py setup.cfg package.xml
+           setup.py setup.cfg package.xml $(wildcard mr_actuator_interfaces/*.* mr_actuator_interfaces/action/*)
 OUT ?= out/demo
 # the installed executable, where `ros2 run mr_actuator_ros mr_arm` finds it
 MR_ARM := install/mr_actuator_ros/lib/mr_actuator_ros/mr_arm
@@ -26,8 +26,10 @@ $(VENV_STAMP): requirements.txt
 venv: $(VENV_STAMP)
 
 $(BUILD_STAMP): $(VENV_STAMP) $(SOURCES)
-	source $(VENV)/bin/activate && colcon build --packages-select mr_actuator_ros \
-	    --event-handlers console_cohesion- >/dev/null
+	@# two packages: this one (ament_python) and mr_actuator_interfaces (ament_cmake, the action);
+	@# CMake finds the ROS wheels' ament index through AMENT_PREFIX_PATH
+	source $(VENV)/bin/activate && AMENT_PREFIX_PATH=$(CURDIR)/$(VENV) \
+	    colcon build --paths . mr_actuator_interfaces --event-handlers console_cohesion- >/dev/null
 	@# numba's cache=True does not see edits of functions a kernel inlines: start clean
 	find install mr_actuator_ros -name '*.nbi' -delete -o -name '*.nbc' -delete
 	touch $@
