@@ -34,7 +34,8 @@
     plant_config: ''  # plant.yaml path ('' = shipped); clutch geometry p1, p2 and the datasheet fluid curve
     controller_config: ''  # controller.yaml path ('' = shipped)
     pid_gains_file: ''  # pid_gains.yaml path ('' = shipped; written by `mr_arm tune-pid`)
-    calibration_file: ''  # calibration YAML of `mr_arm calibrate --plant arm` ('' = none, the datasheet curve and raw Hall readings)
+    calibration_file: ''  # settable at run time; calibration YAML of `mr_arm calibrate --plant arm` or of the ~/calibrate action ('' = none, the datasheet curve and raw Hall readings); set at run time, the loops restart on it from their priors (the action sets it to the file it wrote)
+    outputs: arm_sim  # one of: arm_sim, blocked, free; settable at run time; whether the joint outputs are blocked on their load cells, which the ~/calibrate action requires; arm_sim = as arm_sim reports its mode on /diagnostics, blocked or free = as the lab sets it (hardware)
     pid_scenario: 2dof_sine_1hz  # the scenario whose tuned PID gains (pid_gains.yaml) the PID gains default to; a key with ':' (ros:...) is taken as it is
     # gain_set: <resolved>  # one of: paper, realtime; the gains' defaults; paper (the paper's platform, lockstep and offline), realtime (robust to wall-clock jitter); default paper with use_sim_time, else realtime
     sim_watchdog_timeout_s: 2.0  # > 0 and <= 3600 s; use_sim_time, wall-clock time without samples from the simulation before ERROR and 0 A on every clutch

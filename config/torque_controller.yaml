@@ -57,7 +57,14 @@ torque_controller:
   calibration_file:
     type: string
     default: ''
-    description: calibration YAML of `mr_arm calibrate --plant arm` ('' = none, the datasheet curve and raw Hall readings)
+    read_only: false
+    description: calibration YAML of `mr_arm calibrate --plant arm` or of the ~/calibrate action ('' = none, the datasheet curve and raw Hall readings); set at run time, the loops restart on it from their priors (the action sets it to the file it wrote)
+  outputs:
+    type: string
+    default: arm_sim
+    choices: [arm_sim, blocked, free]
+    read_only: false
+    description: whether the joint outputs are blocked on their load cells, which the ~/calibrate action requires; arm_sim = as arm_sim reports its mode on /diagnostics, blocked or free = as the lab sets it (hardware)
   pid_scenario:
     type: string
     default: 2dof_sine_1hz

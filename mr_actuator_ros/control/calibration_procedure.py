@@ -11,6 +11,11 @@ With the outputs blocked on their load cells, for each clutch in turn (the other
 4. ``fit`` its yield-stress curve (control/calibration.fit_curve): the yield stress of each
    sample is the torque change over the geometry factor p1 (eq. 5), both ramp branches averaged.
 
+Each clutch's figures, from its samples only: the fit's RMS torque residual over the ramp's field
+range (``fit_residual_nm``) and, given an operating torque, the field where the fitted curve
+gives it (``op_field_t``) and the RMS residual of the samples within ``OP_BAND_T`` of that field
+(``op_residual_nm``).
+
 The procedure sees only what a controller sees (Hall and load-cell samples) and is told what
 the controllers are told (p1, the current limit, the clutch's joint and direction). It is driven
 the same way offline (experiments/calibrate.py, on the plant) and over topics: ``command()``
@@ -18,12 +23,28 @@ gives the coil currents of the next step, ``observe()`` takes the sample that st
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .calibration import Calibration, ClutchCalibration, fit_curve
 
 DEFAULTS = {'demag_s': 4.0, 'demag_hz': 5.0, 'zero_s': 0.5, 'ramp_s': 20.0}
 PHASES = ('demagnetise', 'zero', 'ramp')
+OP_TORQUE_NM = {'arm': 3.0, 'bench': 35.0}    # the scenarios' mean desired clutch torque, N*m
+OP_BAND_T = 0.02     # the samples within this of the operating field give its residual, T
+
+
+def operating_point(b_t, tau_pa, grid_t, table_pa, p1_m3: float, op_torque_nm: float) -> dict:
+    """The field |B| (T) where the fitted table gives the yield torque p1 * tau_y =
+    ``op_torque_nm`` (eq. 5), and the RMS torque residual (N*m) of the samples within OP_BAND_T
+    of it (NaN if none)."""
+    b_op = float(np.interp(op_torque_nm / p1_m3, table_pa, grid_t))
+    b = np.abs(np.asarray(b_t, dtype=float))
+    near = np.abs(b - b_op) <= OP_BAND_T
+    err = p1_m3 * (np.asarray(tau_pa, dtype=float)[near] - np.interp(b[near], grid_t, table_pa))
+    return {'op_torque_nm': float(op_torque_nm), 'op_field_t': b_op,
+            'op_residual_nm': float(np.sqrt(np.mean(err ** 2))) if err.size else math.nan}
 
 
 def check_settings(settings: dict) -> dict:
@@ -52,11 +73,13 @@ class CalibrationProcedure:
 
     Per step: ``command()`` -> currents (A, one per clutch), then ``observe(hall_t,
     load_cell_nm)`` with the sample that command produced, until ``done``; then ``result()``.
-    ``phase``, ``clutch`` and ``fraction_done`` say where it is (feedback)."""
+    ``phase``, ``clutch`` and ``fraction_done`` say where it is (feedback). ``op_torque_nm``:
+    the operating torque of the figures (N*m; None: none)."""
 
     def __init__(self, clutches, clutch_joint, clutch_dir, dt_s: float, plant: str = 'arm',
-                 **settings):
+                 op_torque_nm: float | None = None, **settings):
         self.cfg = check_settings(settings)
+        self.op_torque_nm = op_torque_nm
         self.clutches = list(clutches)
         self.cjoint, self.cdir = np.asarray(clutch_joint), np.asarray(clutch_dir, dtype=float)
         self.dt_s, self.plant = float(dt_s), plant
@@ -123,9 +146,10 @@ class CalibrationProcedure:
             tau = self.cdir[k] * (np.asarray(self._lc) - self._base) / c.p1_m3   # yield stress, Pa
             rising = np.arange(2 * self.half) < self.half
             grid, table, bmax, resid = fit_curve(b, tau, rising, c.fluid_datasheet)
-            self.fitted[c.name] = ClutchCalibration(
-                c.name, self._zero, grid, table, bmax,
-                {'fit_residual_nm': resid * c.p1_m3, 'ramp_samples': int(2 * self.half)})
+            figures = {'fit_residual_nm': resid * c.p1_m3, 'ramp_samples': int(2 * self.half)}
+            if self.op_torque_nm is not None:
+                figures.update(operating_point(b, tau, grid, table, c.p1_m3, self.op_torque_nm))
+            self.fitted[c.name] = ClutchCalibration(c.name, self._zero, grid, table, bmax, figures)
 
     def result(self, **procedure) -> Calibration:
         """The Calibration (``procedure``: what else to record of how it ran, e.g. the seed)."""

@@ -14,7 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..control.calibration import Calibration, ClutchCalibration
-from ..control.calibration_procedure import DEFAULTS, CalibrationProcedure, check_settings
+from ..control.calibration_procedure import (DEFAULTS, OP_TORQUE_NM, CalibrationProcedure,
+                                             check_settings)
 from ..model import ArmPlant, BenchPlant, load_plant_params
 from ..model.clutch import CLUTCH_DIR, CLUTCH_JOINT
 
@@ -31,12 +32,15 @@ def _plant(plant: str, params, seed: int):
     raise ValueError(f"plant: must be 'arm' or 'bench', got {plant!r}")
 
 
-def calibrate(plant: str = 'arm', *, seed: int = 0, plant_params=None, **settings) -> Calibration:
-    """Run the procedure on a fresh plant of ``seed``; returns the Calibration."""
+def calibrate(plant: str = 'arm', *, seed: int = 0, plant_params=None,
+              op_torque_nm: float | None = None, **settings) -> Calibration:
+    """Run the procedure on a fresh plant of ``seed``; returns the Calibration (its figures at
+    ``op_torque_nm``, N*m, default the scenarios' operating torque)."""
     check_settings(settings)
     pp = plant_params or load_plant_params()
     p, clutches, cjoint, cdir = _plant(plant, pp, seed)
-    proc = CalibrationProcedure(clutches, cjoint, cdir, p.dt_s, plant, **settings)
+    op = OP_TORQUE_NM[plant] if op_torque_nm is None else op_torque_nm
+    proc = CalibrationProcedure(clutches, cjoint, cdir, p.dt_s, plant, op_torque_nm=op, **settings)
     while not proc.done:
         p.step(proc.command()[None, :])
         m = p.measure()

@@ -28,6 +28,7 @@ import time
 import numpy as np
 
 from ..control import load_pid_gains
+from ..control.calibration_procedure import OP_TORQUE_NM
 from ..model import load_plant_params
 from .calibrate import field_at_torque
 from .offline import run_closed_loop
@@ -36,7 +37,6 @@ from ..scenarios import get_scenario
 AXES = {'damping': (0.03, 0.05, 0.1, 0.2),
         'stiffness': (0.5, 0.75, 1.0, 1.5),
         'curve_error': (0.0, 0.005, 0.01, 0.02, 0.04, 0.08)}
-OP_TORQUE_NM = {'arm': 3.0, 'bench': 35.0}    # the scenarios' mean desired clutch torque
 
 
 def operating_field_t(clutch, op_torque_nm: float) -> float:

@@ -12,8 +12,13 @@ Publishes:
   mr_arm/controller_state     sensor_msgs/JointState  a stamped named array, <clutch>/<quantity>:
       torque_desired, torque_estimate, error, current_command, v_hat, alpha_0..alpha_m;
       position = the values (N*m, N*m, N*m, A, A*s/T, T/s per T^i); every state_publish_divider
-  /diagnostics                per loop: rate, period jitter, field age, saturation, refused input
-Service: ~/reset_adaptation, ~/rearm (std_srvs/Trigger).
+  /diagnostics                per loop: rate, period jitter, field age, saturation, refused input,
+                              the calibration in use and the calibrate action's state
+Also subscribes to /diagnostics (arm_sim's mode: are the outputs blocked?).
+Services: ~/reset_adaptation, ~/rearm (std_srvs/Trigger).
+Action: ~/calibrate (mr_actuator_interfaces/action/Calibrate): the clutch calibration through
+these topics, with the outputs blocked (runtime/calibration.py); on success the loops restart on
+the new curve (the ``calibration_file`` parameter is set to the file written).
 
 Timing (runtime/controller.py): with ``use_sim_time`` false (realtime) a 1 kHz wall-clock timer
 ticks the loops; with it true (arm_sim ``timing: lockstep``) one control sample per simulation
@@ -28,10 +33,15 @@ import math
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
+from pathlib import Path
+
+from rclpy.action import ActionServer, CancelResponse
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
+from rclpy.task import Future
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
@@ -40,6 +50,8 @@ from mr_actuator_ros import cdr, interface
 from mr_actuator_ros.control.calibration import file_sha256, load_calibration
 from mr_actuator_ros.model import CLUTCHES
 from mr_actuator_ros.nodes.common import RawInputs, declare_parameters, run, status
+from mr_actuator_ros.runtime.calibration import (CalibrationRun, default_output, figures,
+                                                 goal_settings, refusal)
 from mr_actuator_ros.runtime.controller import ControllerRuntime, LoopFactory
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -60,7 +72,7 @@ class TorqueController(Node):
         # `mr_arm calibrate --plant arm`: per-clutch curves and Hall zeros (ValueError if malformed)
         self.calibration = (load_calibration(p['calibration_file'], 'arm')
                             if p['calibration_file'] else None)
-        self.calibration_values = self._calibration_values()
+        self.calibration_values = self._calibration_values(p['calibration_file'])
         self.divider = p['state_publish_divider']
         self.rt = ControllerRuntime(
             self.factory.warm(p, self.dt_s, self.calibration), self.dt_s, lockstep=self.sim_time,
@@ -83,6 +95,9 @@ class TorqueController(Node):
         self.create_service(Trigger, '~/rearm', self._rearm_cb)
         self.tripped_reported = False
         self.trip_stamp_s = math.nan           # time of the last trip (ROS time), s
+        self.arm_mode = None                   # arm_sim's mode from /diagnostics
+        self.calibrate_state = 'idle'
+        self._calibrate_server()
         # subscriptions last: a simulator waiting for this node starts once the loops are warm
         self.inputs = RawInputs(self)
         self.inputs.subscribe(JointState, interface.SENSORS, self._sensors_cb, QOS)
@@ -91,6 +106,8 @@ class TorqueController(Node):
         for j, joint in enumerate(interface.JOINTS):
             self.inputs.subscribe(Float64, interface.joint_setpoint_topic(joint),
                                   self._setpoint_cb(j), QOS)
+        self.inputs.subscribe(DiagnosticArray, 'diagnostics', self._diagnostics_in,
+                              QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         if self.sim_time:
             self.create_timer(0.1, self._watchdog, clock=wall)
@@ -110,7 +127,13 @@ class TorqueController(Node):
         the running loops, or ValueError with the reason and nothing changed."""
         p = {**self.p, **changes}
         if self.factory.apply(self.rt, p, changes):
-            self.get_logger().info(f"torque_controller: mode switched to {p['mode']}")
+            if 'calibration_file' in changes:
+                self.calibration = self.factory.calibration
+                self.calibration_values = self._calibration_values(p['calibration_file'])
+                self.get_logger().info('torque_controller: loops restarted on the calibration '
+                                       f"{p['calibration_file'] or 'none (datasheet curve)'}")
+            else:
+                self.get_logger().info(f"torque_controller: mode switched to {p['mode']}")
         self.divider = p['state_publish_divider']
 
     def _reset_cb(self, request, response):
@@ -140,6 +163,99 @@ class TorqueController(Node):
             self.trip_stamp_s = stamp_ns * 1e-9
             self.get_logger().error(f'supervisor tripped: {sup.reason()}: every clutch at 0 A '
                                     'until ~/rearm or ~/reset_adaptation')
+
+    # ------------------------------------------------------------------ calibrate action
+    def _calibrate_server(self):
+        """~/calibrate, if mr_actuator_interfaces is installed (it is built beside this package)."""
+        try:
+            from mr_actuator_interfaces.action import Calibrate
+        except ImportError:
+            self.get_logger().warning('mr_actuator_interfaces is not installed: no ~/calibrate '
+                                      'action (build it with this package, README)')
+            return
+        self.Calibrate = Calibrate
+        self.cal_handle = self.cal_future = None
+        self.cal_server = ActionServer(self, Calibrate, '~/calibrate', self._calibrate,
+                                       cancel_callback=lambda _: CancelResponse.ACCEPT)
+
+    async def _calibrate(self, handle):
+        """A goal: refused with the reason (aborted, success false), or run sample by sample
+        (_calibration_progress) until it succeeds, is canceled or aborts."""
+        g = handle.request
+        try:
+            settings = goal_settings(g.ramp_s, g.demag_s, g.zero_s)
+            out = Path(g.output_file).expanduser().resolve() if g.output_file else default_output()
+            reason = refusal(self.rt, self.p['outputs'], self.arm_mode, out,
+                             self.rt.calibration is not None or self.cal_future is not None)
+        except ValueError as exc:
+            reason = str(exc)
+        if reason:
+            self.get_logger().warning(f'calibrate: refused: {reason}')
+            handle.abort()
+            return self.Calibrate.Result(success=False, message=f'refused: {reason}')
+        run = CalibrationRun(self.factory.arm, self.dt_s, out,
+                             non_finite_inputs=self.rt.non_finite_inputs, **settings)
+        self.cal_handle, self.cal_future = handle, Future()
+        self.rt.calibration = run
+        self.calibrate_state = 'running'
+        self.get_logger().info(f'calibrate: started ({run.proc.total_steps} control samples), '
+                               f'writing {out}')
+        outcome, result = await self.cal_future
+        self.cal_handle = self.cal_future = None
+        getattr(handle, outcome)()                  # succeed, canceled or abort
+        self.calibrate_state = f'idle (last: {outcome}: {result.message})'
+        (self.get_logger().info if outcome == 'succeed' else self.get_logger().warning)(
+            f'calibrate: {result.message}')
+        return result
+
+    def _calibration_progress(self):
+        """After each control sample: cancel, feedback, or the end of the run."""
+        run = self.rt.calibration
+        if run is not None:
+            if self.cal_handle.is_cancel_requested:
+                run.abort_reason = 'canceled'
+                self.rt.calibration, self.rt.calibration_ended = None, run
+            elif run.feedback_due():
+                p = run.proc
+                self.cal_handle.publish_feedback(self.Calibrate.Feedback(
+                    phase=p.phase, clutch=p.clutch, fraction_done=p.fraction_done,
+                    elapsed_s=run.samples * self.dt_s))
+                self.calibrate_state = f'running: {p.phase} {p.clutch}, ' \
+                                       f'{100 * p.fraction_done:.0f} %'
+        run, self.rt.calibration_ended = self.rt.calibration_ended, None
+        if run is not None and self.cal_future is not None:
+            self.cal_future.set_result(self._calibration_outcome(run))
+
+    def _calibration_outcome(self, run) -> tuple:
+        R = self.Calibrate.Result
+        kept = f"the loops keep their curve ({self.p['calibration_file'] or 'datasheet'})"
+        if run.abort_reason == 'canceled':
+            return 'canceled', R(success=False, message=f'canceled: {kept}')
+        if run.abort_reason:
+            return 'abort', R(success=False, message=f'aborted: {run.abort_reason}: {kept}')
+        try:
+            cal, sha = run.finish(dt_s=self.dt_s)
+            done = self.set_parameters([Parameter('calibration_file', value=str(run.output))])[0]
+        except (ValueError, OSError) as exc:
+            return 'abort', R(success=False, message=f'aborted: {exc}: {kept}')
+        if not done.successful:
+            return 'abort', R(success=False, file=str(run.output), sha256=sha,
+                              message=f'wrote {run.output} but did not apply it: {done.reason}')
+        return 'succeed', R(success=True, file=str(run.output), sha256=sha,
+                            message=f'wrote {run.output}; the loops run on it',
+                            clutches=list(CLUTCHES), **figures(cal, CLUTCHES))
+
+    def _diagnostics_in(self, raw: bytes):
+        """arm_sim's mode (blocked or free) from its /diagnostics status."""
+        try:
+            arr = deserialize_message(raw, DiagnosticArray)
+        except RuntimeError:
+            raise ValueError('not a DiagnosticArray') from None
+        for st in arr.status:
+            if st.hardware_id == 'arm_sim' and st.name == 'arm_sim: plant':
+                for kv in st.values:
+                    if kv.key == 'mode':
+                        self.arm_mode = kv.value
 
     # ------------------------------------------------------------------ inputs
     def _sensors_cb(self, raw: bytes):
@@ -198,6 +314,7 @@ class TorqueController(Node):
             self.get_logger().info('simulation answering again: loops resumed')
         current, stamp_ns = out
         self._publish(current, stamp_ns)
+        self._calibration_progress()
 
     def _watchdog(self):
         """Lockstep, on the wall clock: no sample for ``sim_watchdog_timeout_s`` -> ERROR and 0 A
@@ -208,6 +325,11 @@ class TorqueController(Node):
         if not was_tripped:
             self.get_logger().error(f'no samples from the simulation for {self.rt.watchdog_s:g} s '
                                     '(sim_watchdog_timeout_s): commanding 0 A')
+        run = self.rt.calibration
+        if run is not None:
+            run.abort_reason = 'the simulation stopped answering (no samples)'
+            self.rt.calibration, self.rt.calibration_ended = None, run
+            self._calibration_progress()
         self.cmd_pub.publish(self.cmd_tpl.fill(time.time_ns(), effort=(0.0,) * len(CLUTCHES)))
 
     def _tick(self):
@@ -220,6 +342,7 @@ class TorqueController(Node):
         for k in back:
             self.get_logger().info(f'{CLUTCHES[k]}: field data fresh again')
         self._publish(current, time.time_ns())
+        self._calibration_progress()
 
     # ------------------------------------------------------------------ outputs
     def _publish(self, current, stamp_ns: int):
@@ -231,13 +354,13 @@ class TorqueController(Node):
             row = [v for r in self.rt.state_rows(current, self.n_alpha) for v in r]
             self.state_pub.publish(self.state_tpl.fill(stamp, position=row))
 
-    def _calibration_values(self) -> list:
+    def _calibration_values(self, path: str) -> list:
         """Per clutch, what /diagnostics says of the curve in use: the file, its SHA-256 and the
         clutch's fit residual (N*m), or that the datasheet curve runs uncalibrated."""
         if self.calibration is None:
             return [{'calibration': 'none (datasheet curve)'} for _ in CLUTCHES]
-        sha = file_sha256(self.p['calibration_file'])
-        return [{'calibration': self.p['calibration_file'], 'calibration_sha256': sha,
+        sha = file_sha256(path)
+        return [{'calibration': path, 'calibration_sha256': sha,
                  'calibration_fit_residual_nm': cc.figures.get('fit_residual_nm', math.nan)}
                 for cc in self.calibration.for_clutches(CLUTCHES)]
 
@@ -246,6 +369,8 @@ class TorqueController(Node):
         arr.header.stamp = self.get_clock().now().to_msg()
         for k, (level, text, values) in enumerate(self.rt.diagnostics(time.monotonic())):
             values.update({'gain_set': self.p['gain_set'], **self.calibration_values[k],
+                           'calibrate': self.calibrate_state, 'outputs': self.p['outputs'],
+                           'arm_sim_mode': self.arm_mode or 'unknown',
                            'state_publish_divider': self.divider,
                            'scheduling': getattr(self, 'scheduling', 'SCHED_OTHER'),
                            **self.inputs.values()})

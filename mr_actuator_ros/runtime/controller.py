@@ -7,6 +7,9 @@ by the latest samples, on either timing.
 - lockstep (simulated time): one control sample once a step's samples are all in
   (timing.SampleSetBarrier), :meth:`ControllerRuntime.lockstep_sample`.
 
+While a calibration runs (:attr:`ControllerRuntime.calibration`, runtime/calibration.py) its
+procedure gives the currents of each control sample instead of the loops, which are not stepped.
+
 Times: ``now_s`` monotonic wall time, ``wall_s`` the system clock (the samples' stamps), s.
 """
 from __future__ import annotations
@@ -17,6 +20,7 @@ import numpy as np
 
 from ..control import load_controller_params, load_pid_gains
 from ..control.arm_loop import ArmTorqueLoop, warm_up
+from ..control.calibration import load_calibration
 from ..control.pid import PidGains
 from ..control.setpoint_stream import SetpointStream
 from ..experiments.deployment import pid_key_for, realtime_adaptive_gains
@@ -74,12 +78,20 @@ class LoopFactory:
 
     def apply(self, rt: 'ControllerRuntime', p: dict, changes: dict) -> bool:
         """Run-time changes (``p`` the parameters after them) applied to the running runtime;
-        True if the mode switched. ValueError, nothing changed: no switch while tripped."""
+        True if the loops restarted (a mode switch, another calibration file). ValueError,
+        nothing changed: no restart while tripped or calibrating, a malformed calibration."""
         loop = rt.loop
-        if p['mode'] != loop.mode:
+        recal = 'calibration_file' in changes
+        if p['mode'] != loop.mode or recal:
+            what = 'calibration_file' if recal else 'mode'
             if loop.supervisor is not None and loop.supervisor.tripped.any():
-                raise ValueError('mode: not switched while the supervisor is tripped '
+                raise ValueError(f'{what}: not changed while the supervisor is tripped '
                                  f'({loop.supervisor.reason()}); call ~/rearm first')
+            if rt.calibration is not None:
+                raise ValueError(f'{what}: not changed while a calibration runs')
+            if recal:
+                path = p['calibration_file']
+                self.calibration = load_calibration(path, 'arm') if path else None
             loop = self.make(p['mode'], p)      # kernels warm: no compile here
         else:
             mine = ADAPTIVE_GAINS if loop.mode == 'adaptive' else PID_GAINS
@@ -130,6 +142,37 @@ class ControllerRuntime:
         self.refused_setpoints = 0
         self.stats = [LoopStats() for _ in CLUTCHES]
         self._last_rate = (start_s, 0)
+        self.calibration = None                 # the running CalibrationRun, if any
+        self.calibration_ended = None           # the run that ended at the last sample
+
+    def stale_sensors(self) -> str:
+        """Why the sensors are not usable now ('' if they are): the simulation stopped answering
+        (lockstep; before its first sample they are awaited), or a field or the load cells
+        stale or never received (realtime, as of the last tick)."""
+        if self.lockstep:
+            return 'the simulation stopped answering (no samples)' if self.watchdog_tripped else ''
+        stale = [CLUTCHES[k] for k, st in enumerate(self.stale_hold.stale) if st]
+        if stale:
+            return f'field data stale (> {self.stale_hold.timeout_s:g} s): {", ".join(stale)}'
+        if not all(math.isfinite(t) for t in self.lc_stream.t_last):
+            return 'no load-cell samples yet'
+        return ''
+
+    def _calibration_step(self):
+        """The running calibration's currents (1, nc) of this sample, or None (none running, or
+        it ended at this sample: :attr:`calibration_ended`, the loops answer)."""
+        run = self.calibration
+        if run is None:
+            return None
+        if not self.lockstep and not run.abort_reason:
+            stale = self.stale_sensors()
+            if stale:
+                run.abort_reason = stale
+        cur = run.step(self.field_t[0], self.load_cell[0], self.non_finite_inputs)
+        if cur is None:
+            self.calibration, self.calibration_ended = None, run
+            return None
+        return np.asarray(cur, dtype=float).reshape(1, -1)
 
     # ------------------------------------------------------------------ inputs
     def sensors(self, field_t, vel, load_cell_nm, stamp_s: float, stamp_ns: int,
@@ -197,7 +240,9 @@ class ControllerRuntime:
             return None
         self.watchdog_tripped = False
         self.setpoint[0, :] = self.barrier.take(s, self.held_nm)
-        current = self.loop.step(self.setpoint, self.field_t, self.slip, self.load_cell)
+        current = self._calibration_step()
+        if current is None:
+            current = self.loop.step(self.setpoint, self.field_t, self.slip, self.load_cell)
         self.samples += 1
         self.ticks += 1
         sat = self.loop.saturated
@@ -233,7 +278,9 @@ class ControllerRuntime:
         self.load_cell[0, 0] = self.lc_stream.sample(0, wall_s)
         self.load_cell[0, 1] = self.lc_stream.sample(1, wall_s)
         prev = self.setpoint.copy() if due > 1 else None
-        for i in range(1, due + 1):
+        # a calibration takes one procedure step per callback: each command then has its sample
+        current = self._calibration_step()
+        for i in range(1, due + 1 if current is None else 1):
             if prev is None:
                 self.setpoint[:] = self.setpoint_now
             else:

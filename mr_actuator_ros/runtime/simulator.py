@@ -166,7 +166,7 @@ class SimRuntime:
     # ------------------------------------------------------------------ diagnostics
     def diagnostics(self, now_s: float) -> tuple[tuple[int, str, dict], list[tuple[int, str, dict]]]:
         """(the plant's (level, message, values), each clutch's)."""
-        values = {'motor_speed_rad_s': self.plant.motor_speed_rad_s,
+        values = {'mode': self.plant.mode, 'motor_speed_rad_s': self.plant.motor_speed_rad_s,
                   'command_timeout_s': self.timeout_s}
         if self.lockstep:
             b = self.barrier

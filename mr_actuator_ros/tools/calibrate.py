@@ -14,7 +14,7 @@ import json
 import sys
 from pathlib import Path
 
-from ..experiments.sensitivity import OP_TORQUE_NM   # the scenarios' mean clutch torque, N*m
+from ..control.calibration_procedure import OP_TORQUE_NM   # the scenarios' mean clutch torque, N*m
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -47,6 +47,20 @@ def report(cal, plant: str, op_torque_nm: float) -> dict:
     return {'plant': plant, 'held_out': pp.fluid_held_out, 'clutches': out}
 
 
+def residual_table(cal) -> str:
+    """The fit's residuals from the samples alone (what the torque_controller's calibrate action
+    reports too): per clutch, RMS over the ramp's field range and near the operating field, N*m."""
+    lines = ['fit residual from the samples (N*m; RMS over the field range | near the operating '
+             'field)', f'{"clutch":<11} {"Hall zero mT":>12} {"range":>9} {"op. field T":>11} '
+             f'{"near it":>9}']
+    for name, c in cal.clutches.items():
+        f = c.figures
+        lines.append(f'{name:<11} {1e3 * c.hall_zero_t:12.3f} {f["fit_residual_nm"]:9.4f} '
+                     f'{f.get("op_field_t", float("nan")):11.4f} '
+                     f'{f.get("op_residual_nm", float("nan")):9.4f}')
+    return '\n'.join(lines)
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     from ..experiments.calibrate import calibrate
@@ -54,16 +68,17 @@ def main(argv=None) -> int:
     if out.exists():
         print(f'mr_arm calibrate: {out} exists (not overwritten)', file=sys.stderr)
         return 2
+    op = args.op_torque if args.op_torque is not None else OP_TORQUE_NM[args.plant]
     try:
-        cal = calibrate(args.plant, seed=args.seed, ramp_s=args.ramp_s)
+        cal = calibrate(args.plant, seed=args.seed, ramp_s=args.ramp_s, op_torque_nm=op)
     except ValueError as exc:
         print(f'mr_arm calibrate: {exc}', file=sys.stderr)
         return 2
-    op = args.op_torque if args.op_torque is not None else OP_TORQUE_NM[args.plant]
     rep = report(cal, args.plant, op)
     out.parent.mkdir(parents=True, exist_ok=True)
     cal.save(out)
     print(f'wrote {out}')
+    print(residual_table(cal))
     print(f'torque error of the controller\'s curve against the true fluid (N*m; RMS over the '
           f'field range | at {op:g} N*m), held-out fluid: {rep["held_out"]["name"]}')
     print(f'{"clutch":<11} {"Hall zero mT":>12} {"calibrated":>19} {"uncalibrated":>19} '
