@@ -17,6 +17,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 from rosutil import needs_install
 
+from mr_actuator_ros.control.calibration import load_calibration
 from mr_actuator_ros.experiments.calibrate import calibrate
 from mr_actuator_ros.model import CLUTCHES
 from mr_actuator_ros.experiments.offline import run_deployed
@@ -35,16 +36,28 @@ CONTRACT_TOPICS = {
 }
 
 
+CALIBRATION = {'ramp_s': 6.0, 'demag_s': 1.0, 'zero_s': 0.2}    # 21.6 s simulated
+
+
 @pytest.fixture(scope='module')
 def run(tmp_path_factory):
-    """What a lab does: calibrate once (`mr_arm calibrate --plant arm`), then run over ROS with
-    the calibration file."""
+    """What a lab does: calibrate through the controller's ~/calibrate action, then run over
+    ROS on that calibration (``calibration='auto'``). The file equals `mr_arm calibrate`'s."""
     out = tmp_path_factory.mktemp('ros_run')
-    cal = calibrate('arm')
-    cal.save(out / 'calibration.yaml')
-    summary = run_over_ros('2dof_sine_1hz', 'adaptive', 6.5, out,
-                           calibration=str(out / 'calibration.yaml'))
+    summary = run_over_ros('2dof_sine_1hz', 'adaptive', 6.5, out, calibration='auto',
+                           calibration_settings=CALIBRATION)
+    cal = calibrate('arm', **CALIBRATION)
     return out, summary, cal
+
+
+def test_the_calibration_over_ros_is_the_offline_one(run):
+    out, _, cal = run
+    ours = load_calibration(out / 'calibration.yaml', 'arm')
+    assert ours.procedure['source'] == 'torque_controller calibrate action'
+    for name, c in cal.clutches.items():
+        assert ours.clutches[name].hall_zero_t == c.hall_zero_t
+        np.testing.assert_allclose(ours.clutches[name].tau_pa, c.tau_pa, rtol=0,
+                                   atol=1e-9 * c.tau_pa.max())
 
 
 def test_summary_keys_and_tracking(run):
@@ -60,8 +73,8 @@ def test_summary_keys_and_tracking(run):
     # the bag reproduces the offline run on the paper's platform (same seed, gains, calibration)
     twin = run_deployed('2dof_sine_1hz', 'adaptive', 'paper', duration_s=6.5,
                         calibration=cal).summary()
-    assert abs(s['rmse_nm'] - twin['rmse_nm']) < 1e-6, (s['rmse_nm'], twin['rmse_nm'])
-    assert abs(s['rmse_true_nm'] - twin['rmse_true_nm']) < 1e-6
+    assert s['rmse_nm'] == twin['rmse_nm'], (s['rmse_nm'], twin['rmse_nm'])
+    assert s['rmse_true_nm'] == twin['rmse_true_nm']
     assert 0 < s['max_abs_current_a'] <= 3.0
     assert 0 < s['rmse_nm'] < 0.3, s
     uncal = run_deployed('2dof_sine_1hz', 'adaptive', 'paper', duration_s=6.5).summary()

@@ -159,8 +159,10 @@ class ControllerRuntime:
         return ''
 
     def _calibration_step(self):
-        """The running calibration's currents (1, nc) of this sample, or None (none running, or
-        it ended at this sample: :attr:`calibration_ended`, the loops answer)."""
+        """The running calibration's currents (1, nc) of this sample, or None (none running).
+        The sample it ends at (its last observation, or an abort) answers 0 A and sets
+        :attr:`calibration_ended`; the loops answer from the next one, on whatever curve the
+        node applies in between (deterministic in lockstep)."""
         run = self.calibration
         if run is None:
             return None
@@ -171,7 +173,7 @@ class ControllerRuntime:
         cur = run.step(self.field_t[0], self.load_cell[0], self.non_finite_inputs)
         if cur is None:
             self.calibration, self.calibration_ended = None, run
-            return None
+            return np.zeros((1, len(CLUTCHES)))
         return np.asarray(cur, dtype=float).reshape(1, -1)
 
     # ------------------------------------------------------------------ inputs

@@ -7,6 +7,10 @@ trajectory; runs for the duration; stops them in order with SIGINT (reference, r
 controller, simulator); and computes the summary from the recorded bag with the same analysis
 ``mr_arm analyze`` uses. Writes DIR/summary.json (the keys of the offline run), DIR/bag/ and
 DIR/logs/.
+
+``calibrate_over_ros`` is the lab's calibration before it: torque_controller's ~/calibrate
+action on a blocked arm_sim in lockstep, from step 0 (the same calibration as ``mr_arm
+calibrate`` offline with that seed); ``run_over_ros(..., calibration='auto')`` runs it first.
 """
 from __future__ import annotations
 
@@ -102,6 +106,88 @@ def _wait(predicate, timeout_s: float, what: str, procs: ProcessSet, memory: dic
     raise TimeoutError(f'timed out after {timeout_s:g} s waiting for {what}')
 
 
+def calibrate_over_ros(out_file, seed: int = 0, log_dir=None, **settings) -> dict:
+    """The arm's calibration through torque_controller's ~/calibrate action (rclpy's action
+    client, as ``ros2 action send_goal``): arm_sim (blocked, lockstep, ``seed``) and
+    torque_controller on a domain of their own; the goal is accepted before step 0 (arm_sim
+    waits for this client's reader of the samples). ``settings``: the goal's ramp_s, demag_s,
+    zero_s (s; default the procedure's). Writes ``out_file`` (never overwritten); returns the
+    action's result as a dict. RuntimeError with the action's message if it fails."""
+    import rclpy
+    from action_msgs.msg import GoalStatus
+    from rclpy.action import ActionClient
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import JointState
+    from mr_actuator_interfaces.action import Calibrate
+    from mr_actuator_ros.control.calibration_procedure import CalibrationProcedure
+    from mr_actuator_ros.model import load_plant_params
+    from mr_actuator_ros.model.clutch import CLUTCH_DIR, CLUTCH_JOINT
+
+    out_file = Path(out_file).resolve()
+    if out_file.exists():
+        raise FileExistsError(f'{out_file}: exists; a calibration is never overwritten')
+    arm = load_plant_params().arm
+    sim_s = CalibrationProcedure(arm.clutches, CLUTCH_JOINT, CLUTCH_DIR, arm.dt_s,
+                                 **settings).total_steps * arm.dt_s
+    with ProcessSet(log_dir=log_dir) as procs:
+        ctx = rclpy.Context()
+        ctx.init(domain_id=procs.domain_id)
+        node = Node('mr_arm_calibrate', context=ctx)
+        executor = SingleThreadedExecutor(context=ctx)
+        executor.add_node(node)
+
+        def spin_until(predicate, timeout_s: float, what: str):
+            end = time.monotonic() + timeout_s
+            while not predicate():
+                for key in procs.procs:
+                    if not procs.alive(key):
+                        raise RuntimeError(f'{key} exited while waiting for {what}'
+                                           + (f' (its log in {procs.log_dir})' if log_dir else ''))
+                if time.monotonic() > end:
+                    raise TimeoutError(f'timed out after {timeout_s:g} s waiting for {what}')
+                executor.spin_once(timeout_sec=0.05)
+        try:
+            procs.start('torque_controller', params={'use_sim_time': True})
+            procs.start('arm_sim', params={'seed': seed, 'mode': 'blocked', 'timing': 'lockstep',
+                                           'wait_for_subscribers': 2})
+            client = ActionClient(node, Calibrate, '/torque_controller/calibrate')
+            spin_until(client.server_is_ready, CONNECT_TIMEOUT_S, 'the ~/calibrate action')
+            goal = Calibrate.Goal(output_file=str(out_file), **{k: float(v) for k, v in settings.items()})
+            for _ in range(int(CONNECT_TIMEOUT_S / 0.5)):
+                sent = client.send_goal_async(goal)
+                spin_until(sent.done, CONNECT_TIMEOUT_S, 'the goal to be accepted')
+                result = sent.result().get_result_async()
+                end = time.monotonic() + 0.5
+                spin_until(lambda: result.done() or time.monotonic() > end, 1.0, 'the goal')
+                if not result.done():
+                    break                               # running: it waits for step 0
+                message = result.result().result.message
+                if 'no mode from arm_sim' not in message:   # arm_sim's first /diagnostics
+                    raise RuntimeError(f'calibration over ROS: {message}')
+            node.create_subscription(JointState, '/mr_arm/sensors', lambda _: None, QoSProfile(
+                depth=1, reliability=ReliabilityPolicy.BEST_EFFORT), raw=True)
+            spin_until(result.done, CONNECT_TIMEOUT_S + LOCKSTEP_MAX_WALL_PER_SIM * sim_s,
+                       f'the calibration ({sim_s:g} s simulated)')
+            r = result.result()
+            if r.status != GoalStatus.STATUS_SUCCEEDED:
+                raise RuntimeError(f'calibration over ROS: {r.result.message}')
+            for key in ('torque_controller', 'arm_sim'):
+                procs.stop(key, timeout_s=20.0)
+        finally:
+            executor.shutdown()
+            node.destroy_node()
+            ctx.shutdown()
+    res = r.result
+    return {'file': res.file, 'sha256': res.sha256, 'message': res.message, 'seed': seed,
+            'op_torque_nm': res.op_torque_nm, 'clutches': {
+                name: {'hall_zero_t': res.hall_zero_t[k], 'b_fit_max_t': res.b_fit_max_t[k],
+                       'fit_residual_nm': res.fit_residual_nm[k], 'op_field_t': res.op_field_t[k],
+                       'op_residual_nm': res.op_residual_nm[k]}
+                for k, name in enumerate(res.clutches)}}
+
+
 TIMINGS = ('lockstep', 'realtime')
 OFF_PATH_NICE = 10
 # a lockstep run slower than this many wall seconds per simulated second (plus start-up) is
@@ -112,14 +198,24 @@ LOCKSTEP_MAX_WALL_PER_SIM = 20.0
 def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, out_dir,
                  seed: int = 0, record: bool = True, compression: str = 'none',
                  controller_params: dict | None = None, timing: str = 'lockstep',
-                 real_time_factor: float = 0.0, calibration: str | None = None) -> dict:
+                 real_time_factor: float = 0.0, calibration: str | None = None,
+                 calibration_settings: dict | None = None) -> dict:
     """Run one scenario over ROS; returns the summary dict (also written to summary.json).
     ``timing``: ``lockstep`` (simulated time: arm_sim owns /clock and waits for the
     controller's answer to every step; the paper's platform and gains, deterministic) or
     ``realtime`` (wall clocks; the realtime gain set). ``controller_params``: extra
     torque_controller parameters (e.g. gains to try). ``calibration``: a calibration YAML of
-    ``mr_arm calibrate --plant arm``, handed to the controller (``calibration_file``)."""
+    ``mr_arm calibrate --plant arm``, handed to the controller (``calibration_file``), or
+    ``'auto'``: calibrate over ROS first (:func:`calibrate_over_ros`, same seed) into
+    DIR/calibration.yaml (``calibration_settings``: the goal's ramp_s, demag_s, zero_s)."""
     scenario = get_scenario(scenario_name)
+    if calibration == 'auto':
+        if scenario.plant != 'arm':
+            raise ValueError(f'scenario {scenario_name!r}: over ROS only the arm is simulated')
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
+        calibration = calibrate_over_ros(Path(out_dir) / 'calibration.yaml', seed=seed,
+                                         log_dir=Path(out_dir) / 'logs_calibration',
+                                         **(calibration_settings or {}))['file']
     if calibration is not None:
         from mr_actuator_ros.control.calibration import load_calibration
         cal = load_calibration(calibration, 'arm')    # a bad file fails here, clearly
