@@ -35,6 +35,9 @@
     controller_config: ''  # controller.yaml path ('' = shipped)
     pid_gains_file: ''  # pid_gains.yaml path ('' = shipped; written by `mr_arm tune-pid`)
     calibration_file: ''  # settable at run time; calibration YAML of `mr_arm calibrate --plant arm` or of the ~/calibrate action ('' = none, the datasheet curve and raw Hall readings); set at run time, the loops restart on it from their priors (the action sets it to the file it wrote)
+    calibrate_at_start: false  # calibrate at the first control sample (the ~/calibrate action's procedure at its defaults, 73.5 s), then run the loops on the result; refused (loops uncalibrated, ERROR) for the action's reasons
+    calibration_output: ''  # the file calibrate_at_start writes ('' = $ROS_HOME/mr_actuator_ros/calibration_<UTC time>.yaml; never overwritten)
+    await_setpoint_streams: 0  # >= 0 and <= 2; lockstep with calibrate_at_start, the loops' first sample after the calibration waits for the stamped setpoint streams of this many joints (joint1, then joint2; torque_reference start_after_calibration begins there)
     outputs: arm_sim  # one of: arm_sim, blocked, free; settable at run time; whether the joint outputs are blocked on their load cells, which the ~/calibrate action requires; arm_sim = as arm_sim reports its mode on /diagnostics, blocked or free = as the lab sets it (hardware)
     pid_scenario: 2dof_sine_1hz  # the scenario whose tuned PID gains (pid_gains.yaml) the PID gains default to; a key with ':' (ros:...) is taken as it is
     # gain_set: <resolved>  # one of: paper, realtime; the gains' defaults; paper (the paper's platform, lockstep and offline), realtime (robust to wall-clock jitter); default paper with use_sim_time, else realtime
@@ -68,6 +71,7 @@
     value_nm: 0.0  # N*m; settable at run time; the constant trajectory's value
     rate_hz: 1000.0  # >= 1 and <= 10000 Hz; publish rate (the controller's 1 kHz, followed sample by sample)
     duration_s: 0.0  # >= 0 and <= 1e+06 s; settable at run time; seconds of trajectory, then its end value is held; 0 = run until stopped
+    start_after_calibration: false  # the trajectory's t = 0 after the torque_controller's calibrate_at_start (its duration at the procedure's defaults, 73.501 s); lockstep, the stream begins at that step; realtime, that long after the stream would have started
     lead_steps: 40  # >= 2 and <= 100000; use_sim_time, stamped setpoints go out up to this many steps ahead of /clock, in batches of half of it, so the controller never waits for them (more than twice arm_sim's clock_divider)
     wait_for_subscribers: 1  # >= 0 and <= 100; start the trajectory's clock (t = 0) once the setpoint topic has this many subscribers (0 = at once)
     thread_priority: 0  # >= 0 and <= 99; SCHED_FIFO priority of all the node's threads, 1..99; 0 = time-shared (the default); on a real-time kernel 40, as ros2_control; refused without CAP_SYS_NICE (time-shared, a warning)

@@ -59,6 +59,19 @@ torque_controller:
     default: ''
     read_only: false
     description: calibration YAML of `mr_arm calibrate --plant arm` or of the ~/calibrate action ('' = none, the datasheet curve and raw Hall readings); set at run time, the loops restart on it from their priors (the action sets it to the file it wrote)
+  calibrate_at_start:
+    type: bool
+    default: false
+    description: calibrate at the first control sample (the ~/calibrate action's procedure at its defaults, 73.5 s), then run the loops on the result; refused (loops uncalibrated, ERROR) for the action's reasons
+  calibration_output:
+    type: string
+    default: ''
+    description: the file calibrate_at_start writes ('' = $ROS_HOME/mr_actuator_ros/calibration_<UTC time>.yaml; never overwritten)
+  await_setpoint_streams:
+    type: integer
+    default: 0
+    range: [0, 2]
+    description: lockstep with calibrate_at_start, the loops' first sample after the calibration waits for the stamped setpoint streams of this many joints (joint1, then joint2; torque_reference start_after_calibration begins there)
   outputs:
     type: string
     default: arm_sim

@@ -123,6 +123,10 @@ torque_reference:
     range: [0.0, 1.0e6]
     read_only: false
     description: seconds of trajectory, then its end value is held; 0 = run until stopped
+  start_after_calibration:
+    type: bool
+    default: false
+    description: the trajectory's t = 0 after the torque_controller's calibrate_at_start (its duration at the procedure's defaults, 73.501 s); lockstep, the stream begins at that step; realtime, that long after the stream would have started
   lead_steps:
     type: integer
     default: 40

@@ -9,13 +9,18 @@
   <arg name="record" default="false" description="true: record the arm's topics with bag_recorder"/>
   <arg name="bag" default="" description="bag directory for record:=true; empty: rosbag2_DATE-TIME in the working directory"/>
   <arg name="plant_mode" default="blocked" description="arm_sim mode: blocked (outputs on load cells, the paper's experiments) or free (the arm moves)"/>
+  <arg name="calibration" default="auto" description="auto: the controller calibrates first (calibrate_at_start, 73.5 s with the outputs blocked) and the reference starts after it; none: the datasheet curve, raw Hall readings; or a calibration YAML (of the ~/calibrate action or mr_arm calibrate)"/>
   <arg name="params_file" default="$(find-pkg-share mr_actuator_ros)/config/arm_params.yaml" description="ROS 2 params file for all four nodes (the shipped defaults: config/arm_params.yaml)"/>
 
   <!-- simulated time follows timing, and so does the controller's gain set (gain_set, unless given) -->
   <let name="use_sim_time" value="$(eval '\'$(var timing)\' == \'lockstep\'')"/>
   <let name="n_rec" value="$(eval '1 if \'$(var record)\' == \'true\' else 0')"/>
   <let name="n_sim" value="$(eval '1 if \'$(var timing)\' == \'lockstep\' else 0')"/>
+  <let name="cal_auto" value="$(eval '\'$(var calibration)\' == \'auto\'')"/>
+  <let name="calibration_file" value="$(eval '\'\' if \'$(var calibration)\' == \'none\' or \'$(var calibration)\' == \'auto\' else \'$(var calibration)\'')"/>
   <let name="n_ref" value="$(eval '0 if \'$(var scenario)\' == \'\' else 1')"/>
+  <!-- arm_sim reads the setpoint stream before step 0 unless it begins after a calibration -->
+  <let name="n_sim_streams" value="$(eval '0 if $(var cal_auto) else $(var n_ref)')"/>
   <!-- Fast DDS writer heartbeats every 50 ms (reliable repair at 1 kHz), unless the user set a profile -->
   <set_env name="FASTRTPS_DEFAULT_PROFILES_FILE" value="$(env FASTRTPS_DEFAULT_PROFILES_FILE '$(find-pkg-share mr_actuator_ros)/config/fastdds_profiles.xml')"/>
 
@@ -23,6 +28,11 @@
     <param from="$(var params_file)"/>
     <param name="use_sim_time" value="$(var use_sim_time)"/>
     <param name="mode" value="$(var controller)"/>
+    <param name="calibration_file" value="$(var calibration_file)"/>
+    <!-- auto: calibrate at step 0, with arm_sim's mode as the outputs' state; then wait for the reference -->
+    <param name="calibrate_at_start" value="$(var cal_auto)"/>
+    <param name="outputs" value="$(var plant_mode)"/>
+    <param name="await_setpoint_streams" value="$(eval '$(var n_ref) if $(var cal_auto) else 0')"/>
   </node>
   <node pkg="mr_actuator_ros" exec="bag_recorder" name="bag_recorder" output="screen" if="$(var record)">
     <param from="$(var params_file)"/>
@@ -35,8 +45,9 @@
     <param name="use_sim_time" value="$(var use_sim_time)"/>
     <param name="scenario" value="$(var scenario)"/>
     <param name="joint" value="joint1"/>
+    <param name="start_after_calibration" value="$(var cal_auto)"/>
     <!-- the controller, the recorder, and in lockstep arm_sim (it starts once the stream has) -->
-    <param name="wait_for_subscribers" value="$(eval '1 + $(var n_rec) + $(var n_sim)')"/>
+    <param name="wait_for_subscribers" value="$(eval '1 + $(var n_rec) + $(var n_sim) * $(var n_sim_streams)')"/>
   </node>
   <node pkg="mr_actuator_ros" exec="arm_sim" name="arm_sim" output="screen">
     <param from="$(var params_file)"/>
@@ -44,6 +55,7 @@
     <param name="mode" value="$(var plant_mode)"/>
     <param name="wait_for_subscribers" value="$(eval '1 + $(var n_rec)')"/>
     <param name="wait_for_clock_subscribers" value="$(eval '1 + $(var n_rec) + $(var n_ref)')"/>
-    <param name="wait_for_setpoint_streams" value="$(var n_ref)"/>
+    <!-- auto: the stream begins after the calibration (the controller awaits it there) -->
+    <param name="wait_for_setpoint_streams" value="$(var n_sim_streams)"/>
   </node>
 </launch>

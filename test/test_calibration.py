@@ -211,3 +211,22 @@ def test_the_procedure_runs_step_by_step_as_a_node_would_drive_it():
         assert a.hall_zero_t == b.hall_zero_t and np.array_equal(a.tau_pa, b.tau_pa)
     with pytest.raises(ValueError, match='ramp_s must be > 0'):
         CalibrationProcedure(arm.clutches, CLUTCH_JOINT, CLUTCH_DIR, 1e-3, ramp_s=0.0)
+
+
+def test_the_lab_day_twin_calibrates_its_own_plant_as_calibrate_does():
+    """run_closed_loop(calibrate_first=...): the procedure on the run's plant (as the
+    torque_controller's calibrate_at_start) gives calibrate()'s calibration, and the plant
+    is left for the run; procedure_steps counts the procedure's samples."""
+    from mr_actuator_ros.control.calibration_procedure import CalibrationProcedure, procedure_steps
+    from mr_actuator_ros.experiments.offline import calibrate_on
+    from mr_actuator_ros.model import ArmPlant, load_plant_params
+    from mr_actuator_ros.model.clutch import CLUTCH_DIR, CLUTCH_JOINT
+    settings = {'ramp_s': 1.0, 'demag_s': 0.2, 'zero_s': 0.1}
+    arm = load_plant_params().arm
+    proc = CalibrationProcedure(arm.clutches, CLUTCH_JOINT, CLUTCH_DIR, arm.dt_s, **settings)
+    assert proc.total_steps == procedure_steps(3, arm.dt_s, **settings) == 3 * 1300
+    plant = ArmPlant(arm, n=1, seed=7, mode='blocked')
+    ours, theirs = calibrate_on(plant, arm.clutches, **settings), calibrate('arm', seed=7, **settings)
+    for name, c in theirs.clutches.items():
+        assert ours.clutches[name].hall_zero_t == c.hall_zero_t
+        assert np.array_equal(ours.clutches[name].tau_pa, c.tau_pa)

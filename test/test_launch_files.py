@@ -86,7 +86,8 @@ def test_every_argument_value_the_description_names_is_accepted():
     root = ET.parse(LAUNCH / 'arm.launch.xml').getroot()
     args = {a.get('name'): a.get('default') for a in root.iter('arg')}
     cases = [{'controller': 'pid'}, {'timing': 'realtime'}, {'record': 'true', 'bag': 'b'},
-             {'plant_mode': 'free'}, {'scenario': ''}, {'scenario': '2dof_sine_5hz'}]
+             {'plant_mode': 'free'}, {'scenario': ''}, {'scenario': '2dof_sine_5hz'},
+             {'calibration': 'calibration.yaml'}]
     for case in cases:
         env = {**args, **case}
         for let in root.iter('let'):

@@ -86,6 +86,25 @@ def test_sample_set_barrier_waits_for_every_source_and_the_stamped_setpoint():
     assert b.setpoints[0] == {}
 
 
+def test_a_stream_that_begins_ahead_holds_no_step_before_its_first():
+    """A reference that begins after a calibration (its first setpoint stamped ahead) leaves
+    the steps before it to the held value; awaited from a step on (await_stream), that step
+    waits for it."""
+    b = SampleSetBarrier(n_sources=1, n_joints=2)
+    b.setpoint(0, 5_000_000, 2.0)          # the stream begins at t = 5 ms
+    for k in range(5):
+        b.sample(0, k * 1_000_000)
+        assert b.due() == k * 1_000_000 and b.take(k * 1_000_000, [0.0, 0.0]) == [0.0, 0.0]
+    b.sample(0, 5_000_000)
+    assert b.take(b.due(), [0.0, 0.0]) == [2.0, 0.0]
+    b.await_stream(1)                      # joint 2's stream awaited from the next step
+    b.sample(0, 6_000_000)
+    b.setpoint(0, 6_000_000, 3.0)
+    assert b.due() is None                 # joint 2's setpoint of 6 ms not in yet
+    b.setpoint(1, 6_000_000, -1.0)
+    assert b.take(b.due(), [0.0, 0.0]) == [3.0, -1.0]
+
+
 def test_catch_up_counts_due_steps_and_gives_up_beyond_the_bound():
     c = CatchUp(0.001, max_steps=1, lead=1)
     assert c.due(10.0) == 1 and c.done == 1          # sample 0 at the first call

@@ -59,6 +59,14 @@ def check_settings(settings: dict) -> dict:
     return cfg
 
 
+def procedure_steps(n_clutches: int, dt_s: float, **settings) -> int:
+    """The control samples the procedure commands (its ``total_steps``), from its settings."""
+    cfg = check_settings(settings)
+    per_clutch = int(round(cfg['demag_s'] / dt_s)) + int(round(cfg['zero_s'] / dt_s)) + \
+        2 * int(round(cfg['ramp_s'] / 2 / dt_s))
+    return n_clutches * per_clutch
+
+
 def demag_schedule(limits_a, dt_s: float, seconds: float, hz: float) -> np.ndarray:
     """(steps, nc): every clutch driven by limit * (1 - t/T) * sin(2 pi f t), A."""
     t = np.arange(int(round(seconds / dt_s))) * dt_s

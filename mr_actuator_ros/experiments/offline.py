@@ -15,6 +15,11 @@ Per sample k (t_k = k*dt), exactly what the ROS controller node does:
 The error at t_k is the desired joint torque at t_k against the torque at t_k (the reading the
 controller had), like a bag's stamped setpoint and load-cell messages. Deterministic for a seed.
 Batched: n independent plants (e.g. n PID gain sets) run in one loop.
+
+``calibrate_first`` (the arm, n = 1): the lab's day in one run, as torque_controller's
+``calibrate_at_start`` does it: the calibration procedure on this plant first (its sample 0 read
+only, one procedure step per sample, its last sample at 0 A; :func:`calibrate_on`), then the
+loops on its result from the next sample, which is the experiment's t = 0.
 """
 from __future__ import annotations
 
@@ -131,10 +136,32 @@ def _tile_clutch(values, n):
     return np.tile(np.asarray(values, dtype=float), n)
 
 
+def calibrate_on(plant, clutches, **settings):
+    """The calibration procedure on ``plant`` (ArmPlant, n = 1) as the torque_controller runs
+    it over topics (runtime/calibration.py): its first sample read only, then each sample
+    observed before the next command, the sample it ends at answered with 0 A. Returns the
+    Calibration; the plant is left at the loops' first sample."""
+    from ..control.calibration_procedure import OP_TORQUE_NM, CalibrationProcedure
+    from ..model.clutch import CLUTCH_DIR, CLUTCH_JOINT
+    proc = CalibrationProcedure(clutches, CLUTCH_JOINT, CLUTCH_DIR, plant.dt_s, 'arm',
+                                op_torque_nm=OP_TORQUE_NM['arm'], **settings)
+    m, started = plant.measure(), False
+    while True:
+        if started:
+            proc.observe(m.field_t[0], m.load_cell_nm[0])
+        started = True
+        done = proc.done
+        plant.step((np.zeros(len(clutches)) if done else proc.command())[None, :])
+        m = plant.measure()
+        if done:
+            return proc.result(source='calibrate_first (offline lab day)')
+
+
 def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n: int = 1,
                     seed: int = 0, duration_s: float | None = None, pid_gains: PidGains | None = None,
                     plant_params=None, controller_params=None, record_params: bool = True,
-                    param_decimation: int = 10, calibration=None) -> RunResult:
+                    param_decimation: int = 10, calibration=None,
+                    calibrate_first: dict | None = None) -> RunResult:
     """Run ``n`` copies of the scenario's closed loop; see the module docstring."""
     sc = get_scenario(scenario) if isinstance(scenario, str) else scenario
     if controller not in CONTROLLERS:
@@ -145,6 +172,10 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
     if sc.plant == 'arm':
         plant = ArmPlant(pp.arm, n=n, seed=seed, mode='blocked')
         clutches = pp.arm.clutches
+        if calibrate_first is not None:
+            if n != 1 or calibration is not None:
+                raise ValueError('calibrate_first: one arm (n = 1), and no calibration given')
+            calibration = calibrate_on(plant, clutches, **calibrate_first)
     else:
         # the bench is sampled and commanded at the scenario's control rate
         plant = BenchPlant(replace(pp.bench, dt_s=sc.dt_s), n=n, seed=seed)
@@ -261,6 +292,7 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
             'duration_s': steps * dt}
     info['current_limits_a'] = [c.current_limit_a for c in clutches]
     info['clutch_names'] = [c.name for c in clutches]
+    info['calibrate_first'] = calibrate_first is not None
     if sc.plant == 'arm' and loop.supervisor is not None:
         info['supervisor_tripped_all'] = loop.supervisor.tripped.tolist()
     # from every command, not only the logged ones
@@ -284,12 +316,15 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
                                   'robust': a.robust.enabled}
         info['final_v_hat'] = np.asarray(ctl.v_hat).tolist()
         info['final_alpha'] = ctl.alpha.tolist()
-    return RunResult(sc, controller, t, ref1, des_f, meas, true, cur, sat, cdes, ctrue, est,
-                     vh, al, t_params, wall, info)
+    res = RunResult(sc, controller, t, ref1, des_f, meas, true, cur, sat, cdes, ctrue, est,
+                    vh, al, t_params, wall, info)
+    res.calibration = calibration           # the one made here with calibrate_first
+    return res
 
 
 def run_deployed(scenario: str, controller: str, deployment: str = 'paper', *, seed: int = 0,
-                 duration_s=None, pid_gains_path=None, n: int = 1, calibration=None) -> RunResult:
+                 duration_s=None, pid_gains_path=None, n: int = 1, calibration=None,
+                 calibrate_first: dict | None = None) -> RunResult:
     """run_closed_loop in a deployment's loop (experiments/deployment.py: the paper's platform
     or the ROS deployment's twin), with the controllers calibrated if ``calibration``
     (control.calibration.Calibration) is given."""
@@ -301,6 +336,7 @@ def run_deployed(scenario: str, controller: str, deployment: str = 'paper', *, s
     gains = (load_pid_gains(dep.pid_key(scenario, deployment), pid_gains_path)
              if controller == 'pid' else None)
     res = run_closed_loop(sc, controller, n=n, seed=seed, duration_s=duration_s,
-                          pid_gains=gains, controller_params=cp, calibration=calibration)
+                          pid_gains=gains, controller_params=cp, calibration=calibration,
+                          calibrate_first=calibrate_first)
     res.info['deployment'] = deployment
     return res

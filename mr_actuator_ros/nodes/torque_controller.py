@@ -97,6 +97,9 @@ class TorqueController(Node):
         self.trip_stamp_s = math.nan           # time of the last trip (ROS time), s
         self.arm_mode = None                   # arm_sim's mode from /diagnostics
         self.calibrate_state = 'idle'
+        self.cal_handle = self.cal_future = None
+        self.Calibrate = None
+        self.calibrate_at_start = bool(p['calibrate_at_start'])
         self._calibrate_server()
         # subscriptions last: a simulator waiting for this node starts once the loops are warm
         self.inputs = RawInputs(self)
@@ -174,7 +177,6 @@ class TorqueController(Node):
                                       'action (build it with this package, README)')
             return
         self.Calibrate = Calibrate
-        self.cal_handle = self.cal_future = None
         self.cal_server = ActionServer(self, Calibrate, '~/calibrate', self._calibrate,
                                        cancel_callback=lambda _: CancelResponse.ACCEPT)
 
@@ -193,13 +195,8 @@ class TorqueController(Node):
             self.get_logger().warning(f'calibrate: refused: {reason}')
             handle.abort()
             return self.Calibrate.Result(success=False, message=f'refused: {reason}')
-        run = CalibrationRun(self.factory.arm, self.dt_s, out,
-                             non_finite_inputs=self.rt.non_finite_inputs, **settings)
         self.cal_handle, self.cal_future = handle, Future()
-        self.rt.calibration = run
-        self.calibrate_state = 'running'
-        self.get_logger().info(f'calibrate: started ({run.proc.total_steps} control samples), '
-                               f'writing {out}')
+        self._start_run(out, **settings)
         outcome, result = await self.cal_future
         self.cal_handle = self.cal_future = None
         getattr(handle, outcome)()                  # succeed, canceled or abort
@@ -208,10 +205,42 @@ class TorqueController(Node):
             f'calibrate: {result.message}')
         return result
 
+    def _start_run(self, out: Path, await_streams: int = 0, **settings):
+        run = CalibrationRun(self.factory.arm, self.dt_s, out, await_streams=await_streams,
+                             non_finite_inputs=self.rt.non_finite_inputs, **settings)
+        self.rt.calibration = run
+        self.calibrate_state = 'running'
+        self.get_logger().info(f'calibrate: started ({run.proc.total_steps} control samples), '
+                               f'writing {out}')
+
+    def _calibrate_now(self):
+        """calibrate_at_start: once the sensors are usable (lockstep: before sample 0 is
+        answered, so the run starts there), the procedure at its defaults, or ERROR and the
+        loops uncalibrated, with the reason."""
+        if self.rt.stale_sensors():
+            return
+        self.calibrate_at_start = False
+        out = Path(self.p['calibration_output']).expanduser().resolve() \
+            if self.p['calibration_output'] else default_output()
+        reason = refusal(self.rt, self.p['outputs'], self.arm_mode, out, False)
+        if reason:
+            self.calibrate_state = f'idle (calibrate_at_start refused: {reason})'
+            self.get_logger().error(f'calibrate_at_start: refused: {reason}: the loops run '
+                                    'uncalibrated')
+            for j in range(int(self.p['await_setpoint_streams'])):
+                self.rt.barrier.await_stream(j)
+            return
+        self._start_run(out, await_streams=int(self.p['await_setpoint_streams']))
+
     def _calibration_progress(self):
         """After each control sample: cancel, feedback, or the end of the run."""
         run = self.rt.calibration
-        if run is not None:
+        if run is not None and self.cal_handle is None:
+            if run.feedback_due():
+                p = run.proc
+                self.calibrate_state = f'running: {p.phase} {p.clutch}, ' \
+                                       f'{100 * p.fraction_done:.0f} %'
+        elif run is not None:
             if self.cal_handle.is_cancel_requested:
                 run.abort_reason = 'canceled'
                 self.rt.calibration, self.rt.calibration_ended = None, run
@@ -223,11 +252,18 @@ class TorqueController(Node):
                 self.calibrate_state = f'running: {p.phase} {p.clutch}, ' \
                                        f'{100 * p.fraction_done:.0f} %'
         run, self.rt.calibration_ended = self.rt.calibration_ended, None
-        if run is not None and self.cal_future is not None:
-            self.cal_future.set_result(self._calibration_outcome(run))
+        if run is None:
+            return
+        outcome, result = self._calibration_outcome(run)
+        if self.cal_future is not None:
+            self.cal_future.set_result((outcome, result))
+        else:                                   # calibrate_at_start: no goal to answer
+            self.calibrate_state = f'idle (last: {outcome}: {result.message})'
+            (self.get_logger().info if outcome == 'succeed' else self.get_logger().error)(
+                f'calibrate_at_start: {result.message}')
 
     def _calibration_outcome(self, run) -> tuple:
-        R = self.Calibrate.Result
+        R = self.Calibrate.Result if self.Calibrate is not None else _Result
         kept = f"the loops keep their curve ({self.p['calibration_file'] or 'datasheet'})"
         if run.abort_reason == 'canceled':
             return 'canceled', R(success=False, message=f'canceled: {kept}')
@@ -235,6 +271,7 @@ class TorqueController(Node):
             return 'abort', R(success=False, message=f'aborted: {run.abort_reason}: {kept}')
         try:
             cal, sha = run.finish(dt_s=self.dt_s)
+            self.factory.preloaded = (str(run.output), cal)      # applied as it is, not re-read
             done = self.set_parameters([Parameter('calibration_file', value=str(run.output))])[0]
         except (ValueError, OSError) as exc:
             return 'abort', R(success=False, message=f'aborted: {exc}: {kept}')
@@ -306,6 +343,8 @@ class TorqueController(Node):
     # ------------------------------------------------------------------ timing
     def _lockstep_tick(self):
         """One control sample once the step's samples (and stamped setpoints) are all in."""
+        if self.calibrate_at_start:
+            self._calibrate_now()
         was_tripped = self.rt.watchdog_tripped
         out = self.rt.lockstep_sample(time.monotonic())
         if out is None:
@@ -334,6 +373,8 @@ class TorqueController(Node):
 
     def _tick(self):
         """Realtime: the control samples due since the last callback, then one command."""
+        if self.calibrate_at_start:
+            self._calibrate_now()
         current, went, back = self.rt.tick(time.monotonic(), time.time())
         for k in went:
             self.get_logger().error(f'{CLUTCHES[k]}: field data stale (> '
@@ -379,6 +420,14 @@ class TorqueController(Node):
             arr.status.append(status(f'torque_controller: loop {CLUTCHES[k]}', CLUTCHES[k],
                                      level, text, values))
         self.diag_pub.publish(arr)
+
+
+class _Result:
+    """The action's result fields, where mr_actuator_interfaces is not installed."""
+
+    def __init__(self, **fields):
+        self.__dict__.update(fields)
+        self.message = fields.get('message', '')
 
 
 def main(args=None) -> int:

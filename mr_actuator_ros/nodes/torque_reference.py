@@ -11,7 +11,8 @@ Simulated time (``use_sim_time`` true, arm_sim ``timing: lockstep``): the setpoi
 step. Each sample goes out stamped with the simulated time it applies at, ``lead_steps`` steps
 ahead of ``/clock`` as its messages say (transient-local, so a late subscriber gets them too): the
 controller takes, at step k, the setpoint stamped t_k, whatever the processes' timing. t =
-simulated time (t = 0 at the simulation's step 0). The trajectories are those of
+simulated time (t = 0 at the simulation's step 0, or with ``start_after_calibration`` at the
+controller's first loop sample after its start-up calibration, where the stream begins). The trajectories are those of
 ``mr_actuator_ros.control.trajectories`` (the offline experiments use the same objects).
 """
 from __future__ import annotations
@@ -31,6 +32,7 @@ from mr_actuator_ros import cdr, interface
 from mr_actuator_ros.config import ConfigError, Section
 from mr_actuator_ros.control import trajectories
 from mr_actuator_ros.nodes.common import RawInputs, declare_parameters, run, status
+from mr_actuator_ros.runtime.calibration import startup_calibration_samples
 
 TRAJECTORY_KEYS = ('type', 'amplitude_nm', 'offset_nm', 'frequency_hz', 'phase_rad', 'f_min_hz',
                    'f_max_hz', 'n_freq', 'times_s', 'levels_nm', 't0_s', 't1_s', 'v0_nm',
@@ -62,6 +64,9 @@ class TorqueReference(Node):
         self.t0 = None
         self.samples = 0
         self.period_s = 1.0 / float(p['rate_hz'])
+        # the trajectory's t = 0: sample start_k of the stream (after a start-up calibration)
+        self.start_k = startup_calibration_samples(self.period_s) \
+            if p['start_after_calibration'] else 0
         self.sim_time = bool(self.get_parameter('use_sim_time').value)
         topic = interface.TORQUE_SETPOINT
         self.inputs = RawInputs(self)
@@ -75,7 +80,7 @@ class TorqueReference(Node):
                 durability=DurabilityPolicy.TRANSIENT_LOCAL))
             self.period_ns = round(self.period_s * 1e9)
             self.lead = int(p['lead_steps'])
-            self.next_k = 0                   # the next step to publish a setpoint for
+            self.next_k = self.start_k        # the next step to publish a setpoint for
             # driven by /clock itself (each step's time, reliable): a sim-time timer was seen
             # not to fire at times, which stalled the lockstep until its timeout
             # (transient-local, as arm_sim offers it: a late match still gets the newest clocks)
@@ -139,7 +144,8 @@ class TorqueReference(Node):
         end = min(k_now + self.lead, self.next_k + self.lead)
         while self.next_k <= end:
             k = self.next_k
-            self.pub.publish(self.tpl.fill(k * self.period_ns, effort=(self._value(k * self.period_s),)))
+            t = (k - self.start_k) * self.period_s
+            self.pub.publish(self.tpl.fill(k * self.period_ns, effort=(self._value(t),)))
             self.next_k += 1
             self.samples += 1
 
@@ -149,9 +155,12 @@ class TorqueReference(Node):
         while not self._stop.is_set():
             now = time.monotonic()
             if self.t0 is None and self.pub.get_subscription_count() >= self.wait:
-                self.t0 = now
-                self.get_logger().info('torque_reference: trajectory started (t = 0)')
-            if self.t0 is not None:
+                self.t0 = now + self.start_k * self.period_s
+                self.get_logger().info('torque_reference: trajectory started (t = 0)'
+                                       if not self.start_k else
+                                       f'torque_reference: trajectory starts in '
+                                       f'{self.start_k * self.period_s:g} s (after the calibration)')
+            if self.t0 is not None and now >= self.t0:
                 self.pub.publish(self.tpl.fill(time.time_ns(), effort=(self._value(now - self.t0),)))
                 self.samples += 1
             t_next += self.period_s

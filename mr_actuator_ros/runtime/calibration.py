@@ -19,11 +19,20 @@ from pathlib import Path
 import numpy as np
 
 from ..control.calibration import Calibration, file_sha256
-from ..control.calibration_procedure import OP_TORQUE_NM, CalibrationProcedure, check_settings
+from ..control.calibration_procedure import (OP_TORQUE_NM, CalibrationProcedure, check_settings,
+                                             procedure_steps)
+from ..model import CLUTCHES
 from ..model.clutch import CLUTCH_DIR, CLUTCH_JOINT
 
 OUTPUTS = ('arm_sim', 'blocked', 'free')    # torque_controller's ``outputs`` parameter
 FEEDBACK_EVERY = 100                         # control samples between two feedback messages
+
+
+def startup_calibration_samples(dt_s: float) -> int:
+    """The control samples a calibration at start-up (torque_controller ``calibrate_at_start``,
+    the procedure's defaults) takes, its last one (0 A) included: the loops' first sample after
+    it, where a reference with ``start_after_calibration`` begins (lockstep: exactly)."""
+    return procedure_steps(len(CLUTCHES), dt_s) + 1
 
 
 def default_output(now: datetime.datetime | None = None) -> Path:
@@ -80,8 +89,11 @@ class CalibrationRun:
     ``output``; ``settings`` as the procedure's (demag_s, zero_s, ramp_s...)."""
 
     def __init__(self, arm, dt_s: float, output: Path, op_torque_nm: float | None = None,
-                 non_finite_inputs: int = 0, **settings):
+                 non_finite_inputs: int = 0, await_streams: int = 0, **settings):
         self.output = Path(output)
+        # lockstep: the loops' first sample after the run waits for this many joints' stamped
+        # setpoint streams (joint1, then joint2), which begin there
+        self.await_streams = int(await_streams)
         self.proc = CalibrationProcedure(
             arm.clutches, CLUTCH_JOINT, CLUTCH_DIR, dt_s, 'arm',
             op_torque_nm=OP_TORQUE_NM['arm'] if op_torque_nm is None else op_torque_nm,

@@ -48,6 +48,7 @@ class LoopFactory:
         self.ctrl = load_controller_params(p['controller_config'] or None, plant='arm')
         self.p = p
         self.dt_s = self.calibration = None
+        self.preloaded = None                   # (path, Calibration) just written: not re-read
 
     def default_gains(self) -> dict:
         """The gain set (``gain_set``) and its values in controller.yaml and pid_gains.yaml."""
@@ -91,7 +92,9 @@ class LoopFactory:
                 raise ValueError(f'{what}: not changed while a calibration runs')
             if recal:
                 path = p['calibration_file']
-                self.calibration = load_calibration(path, 'arm') if path else None
+                pre, self.preloaded = self.preloaded, None
+                self.calibration = pre[1] if pre is not None and pre[0] == path else (
+                    load_calibration(path, 'arm') if path else None)
             loop = self.make(p['mode'], p)      # kernels warm: no compile here
         else:
             mine = ADAPTIVE_GAINS if loop.mode == 'adaptive' else PID_GAINS
@@ -173,6 +176,8 @@ class ControllerRuntime:
         cur = run.step(self.field_t[0], self.load_cell[0], self.non_finite_inputs)
         if cur is None:
             self.calibration, self.calibration_ended = None, run
+            for j in range(run.await_streams):
+                self.barrier.await_stream(j)
             return np.zeros((1, len(CLUTCHES)))
         return np.asarray(cur, dtype=float).reshape(1, -1)
 

@@ -106,14 +106,25 @@ class StepBarrier:
 class SampleSetBarrier:
     """The controller's side: a control sample is due at stamp S once every sample source has
     delivered stamp S (S newer than the last one answered) and every joint with a stamped
-    setpoint stream has its setpoint for S. Stamps are int ns."""
+    setpoint stream begun at or before S has its setpoint for S (a stream that begins ahead,
+    after a calibration, holds no step before its first). Stamps are int ns."""
 
     def __init__(self, n_sources: int, n_joints: int, max_buffered: int = 10000):
         self.stamp = [-1] * n_sources
         self.last = -1                                  # the last stamp answered
         self.setpoints = [dict() for _ in range(n_joints)]   # stamp -> N*m
         self.stamped = [False] * n_joints               # joint has a stamped stream
+        self.first = [None] * n_joints                  # the stamp its stream is awaited from
         self.max_buffered = int(max_buffered)
+
+    def await_stream(self, j: int) -> None:
+        """Joint j's stamped stream is awaited from the next step on (before its first
+        setpoint arrives: a reference that begins there)."""
+        self.stamped[j] = True
+        self.first[j] = self.last + 1 if self.first[j] is None else min(self.first[j], self.last + 1)
+
+    def _awaited(self, j: int, s: int) -> bool:
+        return self.stamped[j] and s >= self.first[j]
 
     def sample(self, source: int, stamp_ns: int) -> None:
         self.stamp[source] = int(stamp_ns)
@@ -124,6 +135,8 @@ class SampleSetBarrier:
         buf = self.setpoints[j]
         if int(stamp_ns) > self.last:
             self.stamped[j] = True
+            if self.first[j] is None or int(stamp_ns) < self.first[j]:
+                self.first[j] = int(stamp_ns)
             buf[int(stamp_ns)] = float(value_nm)
             if len(buf) > self.max_buffered:        # a stream far ahead of the simulator
                 del buf[min(buf)]
@@ -134,7 +147,7 @@ class SampleSetBarrier:
         if s <= self.last or any(x != s for x in self.stamp):
             return None
         for j, buf in enumerate(self.setpoints):
-            if self.stamped[j] and s not in buf:
+            if self._awaited(j, s) and s not in buf:
                 return None
         return s
 
@@ -144,7 +157,7 @@ class SampleSetBarrier:
         self.last = int(s)
         out = []
         for j, buf in enumerate(self.setpoints):
-            if self.stamped[j]:
+            if self._awaited(j, s):
                 out.append(buf.pop(s))
                 for old in [t for t in buf if t < s]:
                     del buf[old]

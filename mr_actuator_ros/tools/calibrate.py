@@ -6,6 +6,10 @@ parameter load, and prints the calibration's torque error against the plant's tr
 held-out fluid (config/plant.yaml fluid.held_out), calibrated and not.
 
     mr_arm calibrate --plant arm --out calib_arm.yaml [--seed 0] [--ramp-s 20] [--json F]
+        [--over-ros]
+
+``--over-ros`` runs it through the torque_controller's ~/calibrate action instead (arm_sim and
+the controller as processes, lockstep, from step 0: the same file as offline for the seed).
 """
 from __future__ import annotations
 
@@ -26,6 +30,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--op-torque', type=float, default=None,
                    help='operating torque of the report, N*m (default: the scenarios\')')
     p.add_argument('--json', default=None, help='write the report here')
+    p.add_argument('--over-ros', action='store_true',
+                   help='through the torque_controller\'s ~/calibrate action (arm only)')
     return p
 
 
@@ -61,6 +67,25 @@ def residual_table(cal) -> str:
     return '\n'.join(lines)
 
 
+def _over_ros(args, out: Path, op: float) -> int:
+    from ..control.calibration import load_calibration
+    from .ros_experiment import calibrate_over_ros
+    if args.plant != 'arm' or args.op_torque is not None:
+        print('mr_arm calibrate: --over-ros calibrates the arm (arm_sim) at the scenarios\' '
+              'operating torque', file=sys.stderr)
+        return 2
+    try:
+        res = calibrate_over_ros(out, seed=args.seed, ramp_s=args.ramp_s)
+    except (ValueError, RuntimeError, TimeoutError) as exc:
+        print(f'mr_arm calibrate: {exc}', file=sys.stderr)
+        return 2
+    print(f"wrote {res['file']} (sha256 {res['sha256']}) through the ~/calibrate action")
+    print(residual_table(load_calibration(out, 'arm')))
+    if args.json:
+        Path(args.json).write_text(json.dumps(res, indent=2) + '\n')
+    return 0
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     from ..experiments.calibrate import calibrate
@@ -69,6 +94,8 @@ def main(argv=None) -> int:
         print(f'mr_arm calibrate: {out} exists (not overwritten)', file=sys.stderr)
         return 2
     op = args.op_torque if args.op_torque is not None else OP_TORQUE_NM[args.plant]
+    if args.over_ros:
+        return _over_ros(args, out, op)
     try:
         cal = calibrate(args.plant, seed=args.seed, ramp_s=args.ramp_s, op_torque_nm=op)
     except ValueError as exc:

@@ -3,7 +3,8 @@
 1. characterise one clutch of the plant (hysteresis loops at 0.1, 1, 2, 5 Hz);
 2. the paper's table offline (both controllers, all scenarios, without and with a calibration,
    plots; the paper's delay-free platform);
-3. the arm's calibration (``mr_arm calibrate --plant arm``), then the two 2-DOF scenarios with
+3. the arm's calibration through the torque_controller's ~/calibrate action (``mr_arm calibrate
+   --plant arm --over-ros``: arm_sim blocked, lockstep), then the two 2-DOF scenarios with
    both controllers over ROS, calibrated (separate processes on a domain of their own), each
    recorded as a rosbag2 MCAP bag, beside the same run offline: in lockstep
    (``--timing lockstep``, the default) the paper deployment, which the bag must reproduce
@@ -63,8 +64,8 @@ def main(argv: list[str] | None = None) -> int:
     from mr_actuator_ros.tools.ros_experiment import run_over_ros
     from mr_actuator_ros.experiments.offline import run_deployed
     cal_file = run / 'calibration_arm.yaml'
-    print(f'\n== 3/4 calibrating the arm -> {cal_file}', flush=True)
-    if calibrate.main(['--plant', 'arm', '--out', str(cal_file)]) != 0:
+    print(f'\n== 3/4 calibrating the arm over ROS (~/calibrate action) -> {cal_file}', flush=True)
+    if calibrate.main(['--plant', 'arm', '--out', str(cal_file), '--over-ros']) != 0:
         return 1
     cal = load_calibration(cal_file, 'arm')
     print('\n   over ROS, calibrated: arm_sim + torque_controller + torque_reference + '

@@ -63,7 +63,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--pid-gains', default=None, help='PID gains YAML (default config/pid_gains.yaml)')
     p.add_argument('--calibration', default=None, metavar='FILE',
                    help='calibration YAML of `mr_arm calibrate` (curves and Hall zeros for the '
-                        'controllers); default: the datasheet curve, raw Hall readings')
+                        'controllers); over ROS also `auto`: calibrate first through the '
+                        'controller\'s ~/calibrate action (DIR/calibration.yaml); default: the '
+                        'datasheet curve, raw Hall readings')
     p.add_argument('--plots', default=None, help='directory for PNG plots of this run')
     p.add_argument('--paper-table', action='store_true',
                    help='all scenarios x both controllers, table beside the paper, PNG plots')
@@ -106,6 +108,9 @@ def run_offline(args) -> int:
     """The --offline path: one scenario/controller, or the --paper-table."""
     from ..config import ConfigError
     try:
+        if args.calibration == 'auto':
+            raise ValueError('--calibration auto: over ROS only (it calibrates through the '
+                             'controller\'s action); offline, give a file of `mr_arm calibrate`')
         if args.calibration and (args.paper_table or args.sensitivity):
             raise ValueError('--calibration: not with --paper-table (it makes its own) or '
                              '--sensitivity (it runs uncalibrated curves)')
