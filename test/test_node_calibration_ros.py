@@ -1,13 +1,13 @@
 """torque_controller's calibration_file, as a ROS user meets it: a malformed file stops the node
-at start with an error naming the file and the problem; a good one is reported on /diagnostics
-and cannot be swapped at run time (rclpy's parameter client, what `ros2 param set` uses)."""
-import time
-
+at start with an error naming the file and the problem; a good one is reported on /diagnostics;
+at run time (rclpy's parameter client, what `ros2 param set` uses) a file that does not load is
+refused with the reason and the curve in use stays, a good one is applied and reported."""
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rosutil import latest_status, needs_install
 
+from mr_actuator_ros.control.calibration import file_sha256
 from mr_actuator_ros.experiments.calibrate import calibrate
 
 pytestmark = needs_install
@@ -30,7 +30,7 @@ def test_malformed_calibration_file_stops_the_controller(ros, tmp_path):
     assert "'bench' plant, not of the 'arm'" in (procs.log_dir / 'c2.log').read_text()
 
 
-def test_calibration_reported_and_fixed_at_start(ros, tmp_path):
+def test_calibration_reported_and_swapped_at_run_time(ros, tmp_path):
     procs, probe = ros
     good = tmp_path / 'cal.yaml'
     calibrate('arm', ramp_s=2.0).save(good)
@@ -51,9 +51,13 @@ def test_calibration_reported_and_fixed_at_start(ros, tmp_path):
     fut = client.set_parameters([Parameter('calibration_file', value=str(tmp_path / 'x.yaml'))])
     assert probe.spin_until(fut.done, 20.0)
     result = fut.result().results[0]
-    assert not result.successful and 'read-only' in result.reason
+    assert not result.successful and 'x.yaml: cannot read the calibration' in result.reason
     fut = client.get_parameters(['calibration_file'])
     assert probe.spin_until(fut.done, 20.0)
     assert fut.result().values[0].string_value == str(good)
-    time.sleep(0.1)
-    assert latest_status(diags, status().name) is not None
+    other = tmp_path / 'other.yaml'
+    calibrate('arm', ramp_s=2.0, seed=1).save(other)
+    fut = client.set_parameters([Parameter('calibration_file', value=str(other))])
+    assert probe.spin_until(fut.done, 20.0) and fut.result().results[0].successful
+    assert probe.spin_until(lambda: {kv.key: kv.value for kv in latest_status(
+        diags, status().name).values}.get('calibration_sha256') == file_sha256(other), 10.0)

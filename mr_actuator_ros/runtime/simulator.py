@@ -191,7 +191,8 @@ class SimRuntime:
             self._overruns_reported = c.overruns
             values.update({'timing': 'realtime', 'steps': c.done,
                            'real_time_factor': c.done * self.dt_s / max(now_s - self.t0_s, 1e-9),
-                           'overruns': c.overruns, 'overruns_last_window': recent})
+                           'overruns': c.overruns, 'overruns_last_window': recent,
+                           'steps_given_up': c.skipped})
             plant = (WARN, f'{recent} overruns in the last second') if recent else (OK, 'OK')
         clutches = []
         for k in range(len(CLUTCHES)):
