@@ -92,8 +92,14 @@ def test_arm_sim_topics_commands_and_timeout(ros):
           'given up around it (host-dependent: reported)')
     assert np.all(np.diff(stamps) > 0), 'stamps strictly increasing: no sample twice'
     assert abs(np.median(np.diff(window)) - 1e-3) < 2e-5, 'one sample per 1 ms step'
+    # /joint_states is every 10th step: judged by the steps' own stamps, not by wall-clock
+    # spacing (steps given up on a loaded host stretch it: 11.2 ms in a fresh-clone run)
     js_stamps = np.array([cdr.joint_state(raw)[0] for raw in js_raw])
-    assert abs(np.median(np.diff(js_stamps)) - 1e-2) < 2e-4, '/joint_states every 10th step'
+    js_in = js_stamps[(js_stamps >= stamps[0]) & (js_stamps <= stamps[-1])]
+    idx = np.minimum(np.searchsorted(stamps, js_in), len(stamps) - 1)
+    found = stamps[idx] == js_in                  # (a sample the probe missed is not judged)
+    assert len(js_in) > 20 and found.mean() > 0.9, 'a /joint_states sample is a step'
+    assert np.median(np.diff(idx[found])) == 10, '/joint_states every 10th step'
     assert list(sensors[-1].name) == list(interface.SENSOR_NAMES)
     assert js[-1].name == ['joint1', 'joint2', 'motor']
     assert js[-1].velocity[2] > 1.0, 'motor turning'
