@@ -1,0 +1,66 @@
+"""Benchmark: the work of arm_sim and torque_controller per lockstep step without DDS.
+
+Both nodes are built as they run (lockstep, ``use_sim_time``) in one process, their publishers
+replaced by a capture of the bytes; then ``torque_controller._sensors_cb(sensors)`` and
+``arm_sim._commands_cb(command)`` take turns, one simulated step each. Prints µs per step and
+cProfile's heaviest functions: the part of a step that is the nodes' own Python and numba,
+against the DDS floor of benchmarks/lockstep_floor.py.
+
+    python benchmarks/bench_node_work.py [--steps 20000] [--profile]
+"""
+from __future__ import annotations
+
+import argparse
+import cProfile
+import pstats
+import time
+
+import rclpy
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    ap.add_argument('--steps', type=int, default=20000)
+    ap.add_argument('--profile', action='store_true', help='also print cProfile of the steps')
+    a = ap.parse_args(argv)
+    rclpy.init(args=['--ros-args', '-p', 'timing:=lockstep', '-p', 'use_sim_time:=true',
+                     '--log-level', 'warn'])
+    from mr_actuator_ros.nodes.arm_sim import ArmSim
+    from mr_actuator_ros.nodes.torque_controller import TorqueController
+    sim, ctl = ArmSim(), TorqueController()
+    box = {}
+
+    def capture(name):
+        def publish(raw):
+            box[name] = raw
+        return publish
+
+    for name, pub in (('sensors', sim.sensors_pub), ('truth', sim.truth_pub),
+                      ('js', sim.js_pub), ('clock', sim.clock_pub), ('cmd', ctl.cmd_pub),
+                      ('state', ctl.state_pub)):
+        pub.publish = capture(name)
+    sim._publish_step()
+
+    def run(n):
+        for _ in range(n):
+            ctl._sensors_cb(box['sensors'])
+            sim._commands_cb(box['cmd'])
+
+    run(2000)
+    t = time.perf_counter()
+    run(a.steps)
+    us = 1e6 * (time.perf_counter() - t) / a.steps
+    print(f'{time.strftime("%Y-%m-%d %H:%M")}: arm_sim + torque_controller work, no DDS: '
+          f'{us:.1f} us per simulated step ({a.steps} steps)')
+    if a.profile:
+        prof = cProfile.Profile()
+        prof.runcall(run, a.steps)
+        pstats.Stats(prof).sort_stats('tottime').print_stats(15)
+    sim.destroy_node()
+    ctl.destroy_node()
+    rclpy.shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
