@@ -8,7 +8,7 @@
     mode: blocked  # one of: blocked, free; blocked, the outputs held against load cells (paper sec. V); free, the arm moves
     # motor_speed_rad_s: <resolved>  # >= -1000 and <= 1000 rad/s; settable at run time; clutch input (motor) speed; default plant.yaml's arm.motor_speed_rad_s
     seed: 0  # >= 0; seed of the sensor noise; the plant is deterministic for a seed
-    timing: realtime  # one of: realtime, lockstep; realtime steps on the wall clock, as hardware; lockstep owns /clock (simulated time) and waits for every clutch's command of each step (README "Simulated time")
+    timing: realtime  # one of: realtime, lockstep; realtime steps on the wall clock, as hardware; lockstep owns /clock (simulated time) and waits for every clutch's command of each step (docs/usage.md "Simulated time")
     real_time_factor: 0.0  # >= 0 and <= 100; lockstep, 0 = as fast as the loop goes; 1 = no faster than the wall clock
     lockstep_timeout_s: 2.0  # > 0 and <= 3600 s; lockstep, wall-clock time without a joint's commands of a step before that joint's clutches go to 0 A (ERROR) and the simulation steps on
     wait_for_subscribers: 1  # >= 0 and <= 100; lockstep, step 0 goes out once every sample topic has this many subscribers (the controller; 2 with a recorder)
@@ -22,7 +22,7 @@
     failed_hall_sensors: []  # settable at run time; fault injection, the clutches (joint1_pos, joint1_neg, joint2) whose Hall sensor reads NaN in mr_arm/sensors while listed, as a failed sensor would
     joint_states_divider: 10  # >= 1 and <= 100000; settable at run time; publish /joint_states every this many steps (10 = 100 Hz at 1 kHz; the controller reads mr_arm/sensors every step)
     clock_divider: 10  # >= 1 and <= 1000; lockstep, publish /clock every this many steps (the loop steps on the samples' stamps; every reader of /clock pays for each one); torque_reference's lead_steps must exceed twice this
-    thread_priority: 0  # >= 0 and <= 99; SCHED_FIFO priority of all the node's threads, 1..99; 0 = time-shared (the default; SCHED_FIFO measured worse on this 2-core VM, README); on a real-time kernel 60, as ros2_control; refused without CAP_SYS_NICE (time-shared, a warning)
+    thread_priority: 0  # >= 0 and <= 99; SCHED_FIFO priority of all the node's threads, 1..99; 0 = time-shared (the default; SCHED_FIFO measured worse on this 2-core VM, docs/measurements.md); on a real-time kernel 60, as ros2_control; refused without CAP_SYS_NICE (time-shared, a warning)
 /**/torque_controller:
   ros__parameters:
     mode: adaptive  # one of: adaptive, pid; settable at run time; adaptive (paper sec. IV, no torque sensor) or pid (load-cell feedback); switching restarts the loops from their priors
@@ -49,7 +49,7 @@
     # kp_a_per_nm: <resolved>  # >= 0 and <= 100 A/(N*m); settable at run time; PID proportional gain; default pid_gains.yaml's <pid_scenario> (paper) or ros:<pid_scenario> (realtime)
     # ki_a_per_nm_s: <resolved>  # >= 0 and <= 100000 A/(N*m*s); settable at run time; PID integral gain; default as kp_a_per_nm
     # kd_a_s_per_nm: <resolved>  # >= 0 and <= 1 A*s/(N*m); settable at run time; PID derivative gain; default as kp_a_per_nm
-    thread_priority: 0  # >= 0 and <= 99; SCHED_FIFO priority of all the node's threads, 1..99; 0 = time-shared (the default; SCHED_FIFO measured worse on this 2-core VM, README); on a real-time kernel 50, as ros2_control; refused without CAP_SYS_NICE (time-shared, a warning)
+    thread_priority: 0  # >= 0 and <= 99; SCHED_FIFO priority of all the node's threads, 1..99; 0 = time-shared (the default; SCHED_FIFO measured worse on this 2-core VM, docs/measurements.md); on a real-time kernel 50, as ros2_control; refused without CAP_SYS_NICE (time-shared, a warning)
 /**/torque_reference:
   ros__parameters:
     joint: joint1  # one of: joint1, joint2; the setpoint topic /mr_arm/<joint>/torque_setpoint

@@ -29,7 +29,7 @@ arm_sim:
     type: string
     default: realtime
     choices: [realtime, lockstep]
-    description: realtime steps on the wall clock, as hardware; lockstep owns /clock (simulated time) and waits for every clutch's command of each step (README "Simulated time")
+    description: realtime steps on the wall clock, as hardware; lockstep owns /clock (simulated time) and waits for every clutch's command of each step (docs/usage.md "Simulated time")
   real_time_factor:
     type: double
     default: 0.0
@@ -107,4 +107,4 @@ arm_sim:
     type: integer
     default: 0
     range: [0, 99]
-    description: SCHED_FIFO priority of all the node's threads, 1..99; 0 = time-shared (the default; SCHED_FIFO measured worse on this 2-core VM, README); on a real-time kernel 60, as ros2_control; refused without CAP_SYS_NICE (time-shared, a warning)
+    description: SCHED_FIFO priority of all the node's threads, 1..99; 0 = time-shared (the default; SCHED_FIFO measured worse on this 2-core VM, docs/measurements.md); on a real-time kernel 60, as ros2_control; refused without CAP_SYS_NICE (time-shared, a warning)

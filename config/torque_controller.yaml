@@ -144,4 +144,4 @@ torque_controller:
     type: integer
     default: 0
     range: [0, 99]
-    description: SCHED_FIFO priority of all the node's threads, 1..99; 0 = time-shared (the default; SCHED_FIFO measured worse on this 2-core VM, README); on a real-time kernel 50, as ros2_control; refused without CAP_SYS_NICE (time-shared, a warning)
+    description: SCHED_FIFO priority of all the node's threads, 1..99; 0 = time-shared (the default; SCHED_FIFO measured worse on this 2-core VM, docs/measurements.md); on a real-time kernel 50, as ros2_control; refused without CAP_SYS_NICE (time-shared, a warning)

@@ -23,7 +23,7 @@ COMMANDS = {
     'replay': ('mr_actuator_ros.tools.replay',
                'what-if: re-run the sensorless torque estimator on a recorded bag'),
     'params': ('mr_actuator_ros.tools.params',
-               "the nodes' parameters: the params file (config/arm_params.yaml), README tables"),
+               "the nodes' parameters: the params file (config/arm_params.yaml), docs/parameters.md's tables"),
     'bag': ('mr_actuator_ros.tools.bag', 'bag utilities: `mr_arm bag repair DIR`, `mr_arm bag info DIR`'),
 }
 

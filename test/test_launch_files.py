@@ -101,18 +101,17 @@ def test_every_argument_value_the_description_names_is_accepted():
 
 
 def test_readme_argument_table_is_the_launch_files():
-    readme = (Path(ROOT) / 'README.md').read_text()
+    from _markdown import table
+    rows = table((Path(ROOT) / 'README.md').read_text(), ['argument', 'default', 'meaning'])
+    printed = {r['argument'].strip('`'): (r['default'][1:-1], r['meaning']) for r in rows}
     root = ET.parse(LAUNCH / 'arm.launch.xml').getroot()
-    rows = re.findall(r'^\| `(\w+)` \| `([^`]*)` \| (.+) \|$', readme.split('arm.launch.xml arguments')[1]
-                      .split('\n\n')[1], re.M)
-    table = {name: (default, desc) for name, default, desc in rows}
     for a in root.iter('arg'):
-        assert a.get('name') in table, a.get('name')
-        default, desc = table[a.get('name')]
+        assert a.get('name') in printed, a.get('name')
+        default, desc = printed[a.get('name')]
         assert default == a.get('default').replace('$(find-pkg-share mr_actuator_ros)',
                                                    '<share>'), (a.get('name'), default)
         assert desc == a.get('description'), a.get('name')
-    assert len(table) == len(list(root.iter('arg')))
+    assert len(printed) == len(list(root.iter('arg')))
 
 
 @needs_install

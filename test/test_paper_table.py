@@ -1,11 +1,12 @@
-"""The README's result tables, pinned: the offline paper table (deterministic by seed) and the
-calibration residuals are recomputed and compared with what README.md prints, to its printed
-precision (+-1 in the last digit: numba compiles for the host's CPU); and the ranking the paper claims is asserted where it must hold (after calibration:
-adaptive/PID <= 0.85 on both arm scenarios, within 1.5x of the PID on the bench at 1 kHz)."""
+"""The printed result tables, pinned: the offline paper table (deterministic by seed) and the
+calibration residuals are recomputed and compared with what docs/results.md prints, and the
+README's calibrated table with docs/results.md's rows, to the printed precision (+-1 in the last
+digit: numba compiles for the host's CPU). The tables are read by structure (test/_markdown.py).
+The ranking the paper claims is asserted where it must hold (after calibration: adaptive/PID
+<= 0.85 on both arm scenarios, within 1.5x of the PID on the bench at 1 kHz)."""
 from __future__ import annotations
 
 import json
-import re
 from pathlib import Path
 
 import pytest
@@ -14,8 +15,12 @@ from mr_actuator_ros.experiments.calibrate import calibrate, evaluate, held_out_
 from mr_actuator_ros.model import load_plant_params
 from mr_actuator_ros.tools import experiment
 
-README = Path(__file__).resolve().parents[1] / 'README.md'
-NUM = r'([+-]?\d+\.\d+)'
+from _markdown import numbers, table as md_table
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS, README = ROOT / 'docs' / 'results.md', ROOT / 'README.md'
+PAPER_HEADER = ['scenario', 'calibrated', 'adaptive RMSE (bias / dynamic)',
+                'PID RMSE (bias / dynamic)', 'adaptive / PID']
 
 
 @pytest.fixture(scope='module')
@@ -26,15 +31,16 @@ def table(tmp_path_factory):
     return json.loads((out / 't.json').read_text())
 
 
-def readme_rows():
-    """{(scenario, calibrated): (adaptive, bias, dyn, pid, bias, dyn, ratio)} from README."""
-    pat = re.compile(r'^\| `(\w+)` \([^)]*\) \| (no|yes) \| ' + NUM + r' \(' + NUM + ' / ' + NUM
-                     + r'\) \| ' + NUM + r' \(' + NUM + ' / ' + NUM + r'\) \| \*\*' + NUM + r'\*\*')
+def paper_rows(path: Path) -> dict:
+    """{(scenario, calibrated): (adaptive, bias, dyn, pid, bias, dyn, ratio)} as printed."""
     rows = {}
-    for line in README.read_text().splitlines():
-        m = pat.match(line)
-        if m:
-            rows[(m.group(1), m.group(2) == 'yes')] = tuple(m.group(i) for i in range(3, 10))
+    for r in md_table(path.read_text(), PAPER_HEADER):
+        name = r['scenario'].split('`')[1]
+        assert r['calibrated'] in ('no', 'yes'), r
+        printed = numbers(r['adaptive RMSE (bias / dynamic)']) + \
+            numbers(r['PID RMSE (bias / dynamic)']) + numbers(r['adaptive / PID'])
+        assert len(printed) == 7, r
+        rows[(name, r['calibrated'] == 'yes')] = tuple(printed)
     return rows
 
 
@@ -46,8 +52,8 @@ def test_the_ranking_holds_after_calibration(table):
         assert s['adaptive_calibrated']['rmse_nm'] < 0.5 * s['adaptive']['rmse_nm'], name
 
 
-def test_readme_paper_table_matches_to_its_printed_digits(table):
-    rows = readme_rows()
+def test_printed_paper_table_matches_to_its_digits(table):
+    rows = paper_rows(RESULTS)
     assert len(rows) == 2 * len(table['scenarios']), sorted(rows)
     for (name, cal), printed in rows.items():
         s = table['scenarios'][name]
@@ -60,14 +66,17 @@ def test_readme_paper_table_matches_to_its_printed_digits(table):
             assert abs(v - float(text)) <= 1.5 * unit, (name, cal, text, v)
 
 
-def test_readme_calibration_residuals_match():
+def test_readme_table_is_the_calibrated_rows_of_the_results():
+    full, short = paper_rows(RESULTS), paper_rows(README)
+    assert short and all(cal for _, cal in short), sorted(short)
+    assert short == {k: v for k, v in full.items() if k[1]}
+
+
+def test_printed_calibration_residuals_match():
     pp = load_plant_params()
     rows = {}
-    pat = re.compile(r'^\| (joint1_pos|joint1_neg|joint2|bench) \| ' + r' \| '.join([NUM + '(?: N·m)?'] * 4))
-    for line in README.read_text().splitlines():
-        m = pat.match(line)
-        if m:
-            rows[m.group(1)] = m.groups()[1:]
+    for r in md_table(RESULTS.read_text(), ['clutch', 'calibrated', 'uncalibrated']):
+        rows[r['clutch']] = [numbers(c)[0] for c in list(r.values())[1:]]
     assert sorted(rows) == ['bench', 'joint1_neg', 'joint1_pos', 'joint2']
     cals = {'arm': calibrate('arm'), 'bench': calibrate('bench')}
     for c in pp.arm.clutches + (pp.bench.clutch,):

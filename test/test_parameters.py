@@ -1,5 +1,5 @@
 """The nodes' parameter declarations (config/<node>.yaml, mr_actuator_ros.parameters): each one
-complete, its rules enforced, and the params file and README tables generated from them."""
+complete, its rules enforced, and the params file and docs/parameters.md tables generated from them."""
 import math
 
 import pytest
@@ -82,7 +82,7 @@ def test_a_malformed_declaration_names_the_key(tmp_path, monkeypatch):
             declarations('arm_sim')
 
 
-def test_params_file_and_readme_tables_match_the_declarations(capsys):
+def test_params_file_and_parameter_tables_match_the_declarations(capsys):
     assert params_tool.main(['--check']) == 0, capsys.readouterr().err
     data = yaml.safe_load(open(params_tool.config_path('arm_params.yaml')))
     assert set(data) == {f'/**/{n}' for n in NODES}

@@ -1,7 +1,7 @@
 """Loading a recorded experiment: a rosbag2 bag as numpy columns (:class:`BagData`).
 
 Pure (no rclpy). Reads any bag :class:`mr_actuator_ros.bag.reader.BagReader` opens (ours,
-rosbag2's, ``rosbags``'), MCAP or sqlite3. Topics (README "Topics"):
+rosbag2's, ``rosbags``'), MCAP or sqlite3. Topics (docs/interfaces.md):
 
   /joint_states                         joint1, joint2 effort = load cell (N*m); velocities rad/s
   /mr_arm/ground_truth/effort           true joint torques and clutch torques T_c (N*m)

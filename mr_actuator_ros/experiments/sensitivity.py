@@ -74,7 +74,7 @@ def plant_for(pp, plant: str, *, errors, damping=None, stiffness=1.0):
 
 
 # |net error| of every clutch on the mount axes: a calibrated clutch (mr_arm calibrate leaves
-# 0.1-0.3 % at the arm's operating point, README; 0.5 % allows for some drift), chosen here
+# 0.1-0.3 % at the arm's operating point, docs/results.md; 0.5 % allows for some drift), chosen here
 BASE_ERROR = 0.005
 
 

@@ -2,8 +2,8 @@
 
 Thin rclpy shell over :mod:`mr_actuator_ros.bag.writer` (the bag format lives there).
 
-Parameters: config/bag_recorder.yaml (type, default, unit, range, description of each; README
-tables). ``topics`` are names or prefixes (``mr_arm`` selects ``mr_arm/...``; ``/`` everything),
+Parameters: config/bag_recorder.yaml (type, default, unit, range, description of each; docs/
+parameters.md). ``topics`` are names or prefixes (``mr_arm`` selects ``mr_arm/...``; ``/`` everything),
 resolved in the node's namespace: the default (``mr_arm``, ``joint_states``, ``diagnostics``)
 records the arm of its namespace; the ``poll`` executor takes every pending message of every
 subscription each ``poll_period_s`` in one batch (the cheapest at 1 kHz x 11 topics,

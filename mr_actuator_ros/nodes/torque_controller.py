@@ -174,7 +174,7 @@ class TorqueController(Node):
             from mr_actuator_interfaces.action import Calibrate
         except ImportError:
             self.get_logger().warning('mr_actuator_interfaces is not installed: no ~/calibrate '
-                                      'action (build it with this package, README)')
+                                      'action (build it with this package, docs/usage.md)')
             return
         self.Calibrate = Calibrate
         self.cal_server = ActionServer(self, Calibrate, '~/calibrate', self._calibrate,

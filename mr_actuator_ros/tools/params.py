@@ -1,10 +1,10 @@
 """``mr_arm params``: the nodes' parameter declarations (config/<node>.yaml) as a ROS 2 params file
-(config/arm_params.yaml) or as the README's tables.
+(config/arm_params.yaml) or as the tables of docs/parameters.md.
 
     mr_arm params                 # print the params file of all four nodes
-    mr_arm params --write         # (re)write config/arm_params.yaml and the README's tables
-    mr_arm params --markdown      # the README's parameter tables
-    mr_arm params --check         # exit 1 if config/arm_params.yaml or README.md is stale
+    mr_arm params --write         # (re)write config/arm_params.yaml and docs/parameters.md's tables
+    mr_arm params --markdown      # the parameter tables
+    mr_arm params --check         # exit 1 if config/arm_params.yaml or docs/parameters.md is stale
 """
 from __future__ import annotations
 
@@ -51,39 +51,40 @@ def _show(v) -> str:
     return str(v)
 
 
-def readme_section(readme: str) -> str | None:
-    if BEGIN not in readme or END not in readme:
+def tables_section(doc: str) -> str | None:
+    """The generated part of docs/parameters.md (between the markers), or None."""
+    if BEGIN not in doc or END not in doc:
         return None
-    return readme.split(BEGIN, 1)[1].split(END, 1)[0].strip('\n') + '\n'
+    return doc.split(BEGIN, 1)[1].split(END, 1)[0].strip('\n') + '\n'
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog='mr_arm params', description=__doc__.splitlines()[0])
     g = ap.add_mutually_exclusive_group()
     g.add_argument('--write', action='store_true', help='write config/arm_params.yaml')
-    g.add_argument('--markdown', action='store_true', help="print the README's tables")
+    g.add_argument('--markdown', action='store_true', help='print the parameter tables')
     g.add_argument('--check', action='store_true',
-                   help='exit 1 if config/arm_params.yaml or README.md differs from the declarations')
+                   help='exit 1 if config/arm_params.yaml or docs/parameters.md differs from the declarations')
     args = ap.parse_args(argv)
     text = params_file_text()
     target = config_path('arm_params.yaml')
-    readme = Path(__file__).resolve().parents[2] / 'README.md'
+    doc = Path(__file__).resolve().parents[2] / 'docs' / 'parameters.md'
     if args.write:
         Path(target).write_text(text)
         print(f'wrote {target}')
-        if readme.exists() and readme_section(readme.read_text()) is not None:
-            r = readme.read_text()
+        if doc.exists() and tables_section(doc.read_text()) is not None:
+            r = doc.read_text()
             a, b = r.index(BEGIN) + len(BEGIN), r.index(END)
-            readme.write_text(r[:a] + '\n' + markdown() + r[b:])
-            print(f'wrote the parameter tables of {readme}')
+            doc.write_text(r[:a] + '\n' + markdown() + r[b:])
+            print(f'wrote the parameter tables of {doc}')
     elif args.markdown:
         print(markdown(), end='')
     elif args.check:
         stale = []
         if not Path(target).exists() or Path(target).read_text() != text:
             stale.append(f'{target} (run `mr_arm params --write`)')
-        if readme.exists() and readme_section(readme.read_text()) != markdown():
-            stale.append(f'{readme} parameter tables (paste `mr_arm params --markdown`)')
+        if doc.exists() and tables_section(doc.read_text()) != markdown():
+            stale.append(f'{doc} parameter tables (run `mr_arm params --write`)')
         for s in stale:
             print(f'stale: {s}', file=sys.stderr)
         return 1 if stale else 0
