@@ -13,7 +13,7 @@ OUT ?= out/demo
 # the installed executable, where `ros2 run mr_actuator_ros mr_arm` finds it
 MR_ARM := install/mr_actuator_ros/lib/mr_actuator_ros/mr_arm
 
-.PHONY: all venv build test test-oldest demo bench clean
+.PHONY: all venv build test test-oldest demo bench lint clean
 
 all: build
 
@@ -49,7 +49,7 @@ demo: $(BUILD_STAMP)
 # tree is imported directly (no colcon build); numba caches apart from .venv's.
 VENV_OLD := .venv-oldest
 OLD_STAMP := $(VENV_OLD)/.requirements-installed
-CORE_TESTS := $(filter-out %_ros.py test/test_realtime.py test/test_node_% test/test_launch_files.py,$(wildcard test/test_*.py))
+CORE_TESTS := $(filter-out %_ros.py test/test_realtime.py test/test_node_% test/test_launch_files.py test/test_lint.py,$(wildcard test/test_*.py))
 
 $(OLD_STAMP): requirements-oldest.txt
 	@test -x $(VENV_OLD)/bin/python || $(PYTHON) -m venv $(VENV_OLD)
@@ -60,6 +60,10 @@ $(OLD_STAMP): requirements-oldest.txt
 test-oldest: $(OLD_STAMP)
 	PYTHONPATH=$(CURDIR) NUMBA_CACHE_DIR=$(CURDIR)/$(VENV_OLD)/numba-cache \
 	    $(VENV_OLD)/bin/python -m pytest -q -p no:cacheprovider -k 'not over_ros' $(CORE_TESTS)
+
+# ruff over the whole tree (ruff.toml); test/test_lint.py runs the same in `make test`
+lint: $(VENV_STAMP)
+	$(VENV)/bin/ruff check .
 
 bench: $(BUILD_STAMP)
 	source $(VENV)/bin/activate && source install/local_setup.bash && \

@@ -93,13 +93,13 @@ def kind_of(frames: list[tuple[str, str]], cb_index: int) -> str:
             return 'publish'
         if func in ('take_message', '_take_subscription'):
             return 'take'
-    for func, path in frames:
+    for _func, path in frames:
         if 'bag/writer.py' in path:
             return 'mcap writing'
-    for func, path in frames:
+    for _func, path in frames:
         if '/msg/_' in path:
             return 'message objects'
-    for func, path in frames:
+    for _func, path in frames:
         if any(f'mr_actuator_ros/{p}/' in path for p in ('model', 'control', 'timing')):
             return 'core'
     return 'other'

@@ -11,7 +11,8 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
+from collections.abc import Mapping
 
 import yaml
 
@@ -92,7 +93,7 @@ class Section:
     def has(self, key: str) -> bool:
         return key in self.data
 
-    def section(self, key: str) -> 'Section':
+    def section(self, key: str) -> Section:
         if key not in self.data:
             raise self.error(key, 'missing key')
         return Section(self.data[key], self._key(key), self.source)

@@ -111,7 +111,7 @@ def test_record_sigint_counts_and_decoding(tmp_path, procs):
     n = 0
     with AnyReader([bag], default_typestore=TS) as ar:
         assert {c.topic: c.msgcount for c in ar.connections} == in_bag
-        for conn, t, raw in ar.messages():
+        for conn, _t, raw in ar.messages():
             ar.deserialize(raw, conn.msgtype)
             n += 1
     assert n == sum(in_bag.values())

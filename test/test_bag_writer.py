@@ -136,7 +136,7 @@ def test_bag_opens_in_rosbags_and_mcap(tmp_path, compression):
             assert load_qos_list(ch.metadata['offered_qos_profiles'])[0]['depth'] == 10
         assert summ.statistics.message_count == sum(counts.values())
         n = 0
-        for schema, channel, m, dec in rd.iter_decoded_messages(log_time_order=True):
+        for schema, _channel, m, dec in rd.iter_decoded_messages(log_time_order=True):
             assert index_of(schema.name, dec) == (m.log_time - T0) // 1_000_000
             assert m.publish_time == m.log_time - 7
             n += 1

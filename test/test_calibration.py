@@ -155,7 +155,7 @@ def test_calibrated_arm_loop_batches_lane_by_clutch(plant):
     for _ in range(5):
         a = one.step(sp, field, slip).copy()
         b = two.step(np.vstack([sp, sp]), np.vstack([field, field]), np.vstack([slip, slip])).copy()
-        r = raw.step(sp, field, slip).copy()
+        raw.step(sp, field, slip)
     np.testing.assert_array_equal(b[0], a[0])
     np.testing.assert_array_equal(b[1], a[0])
     np.testing.assert_array_equal(two.estimate_nm[1], one.estimate_nm[0])

@@ -5,11 +5,9 @@ begins at the loops' first sample after it (start_after_calibration; the control
 it there), and the recorded bag analyses, from the reference's start, to the RMSE of the offline
 twin that calibrates the same plant first (run_closed_loop calibrate_first) to the last digit.
 The calibration file is that twin's, bit for bit."""
-import time
 import xml.etree.ElementTree as ET
 
 import numpy as np
-import pytest
 from rosgraph_msgs.msg import Clock
 from rosutil import ROOT, needs_install
 

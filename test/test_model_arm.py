@@ -98,7 +98,7 @@ def test_blocked_output_rings_on_the_load_cell_at_the_predicted_mode(params):
     assert abs(np.sqrt(kt / j11) / (2 * np.pi) - mnt.frequencies_hz[0]) < 0.05 * mnt.frequencies_hz[0]
     assert 50.0 < mnt.frequencies_hz[0] < 150.0 and mnt.frequencies_hz[1] > 2 * mnt.frequencies_hz[0]
     t, eta, lct, tauj = [], [], [], []
-    for k in range(5000):
+    for _k in range(5000):
         p.step([2.0, 0.0, 0.0])
         tr = p.truth()
         t.append(p.t)
@@ -127,7 +127,7 @@ def test_blocked_second_mode_and_bench_mode(params):
     d0 = p._dq[0].copy()
     p._dq[0] = d0 + 1e-5 * mnt.modes[:, 1] / np.abs(mnt.modes[:, 1]).max()
     t, eta = [], []
-    for k in range(1500):
+    for _k in range(1500):
         p.step([0.0, 0.0, 0.0])
         tr = p.truth()
         t.append(p.t)
@@ -148,7 +148,7 @@ def test_blocked_second_mode_and_bench_mode(params):
     np.testing.assert_allclose(tr.load_cell_torque_nm, tr.joint_torque_nm, rtol=1e-3)
     b._dq[0, 0] += 1e-6                            # then a small deflection, released
     t, x = [], []
-    for k in range(1000):
+    for _k in range(1000):
         b.step([[1.0]])
         tr = b.truth()
         t.append(b.t)

@@ -180,6 +180,6 @@ def analyze_bag(path: str | os.PathLike, settle_s: float | None = None,
     s, src = resolve_settle_s(scen, settle_s, scenarios_path)
     joints = {j: joint_tracking(data, j, s) for j in JOINTS if j in data.setpoints}
     if not joints:
-        data.t0_ns                          # AnalysisError naming the topics looked for
+        _ = data.t0_ns                      # raises AnalysisError naming the topics looked for
     clutches = {c: estimate_error(data, c, s, estimate_align) for c in CLUTCHES}
     return BagAnalysis(data, scen, ctrl, s, src, joints, clutches)

@@ -292,7 +292,7 @@ def _sorted_by(t: np.ndarray, *arrays):
     return (t[order], *(None if a is None else a[order] for a in arrays))
 
 
-def _merge_named(parts: list) -> 'Named':
+def _merge_named(parts: list) -> Named:
     """One Named from segments (names united in order of appearance, NaN where a segment lacks
     a name), sorted by time; each segment is released once copied (the peak stays near the
     result's size)."""
@@ -379,7 +379,7 @@ class _NamedAcc:
             self.segments.add(nm.names, (nm.t_ns, nm.stamp_ns, nm.position, nm.velocity,
                                          nm.effort), nm)
 
-    def result(self, decode) -> 'Named | None':
+    def result(self, decode) -> Named | None:
         self.flush(decode)
         seg, self.segments = self.segments, _Rows(0)
         parts = seg.overflow
@@ -402,10 +402,10 @@ class _NamedAcc:
             stamps, c = cols
             k = len(names)
             arrs = []
-            for field in ('position', 'velocity', 'effort'):
+            for kind in ('position', 'velocity', 'effort'):
                 a = np.full((len(self.raw), k), np.nan)
-                m = min(k, c[field].shape[1])
-                a[:, :m] = c[field][:, :m]
+                m = min(k, c[kind].shape[1])
+                a[:, :m] = c[kind][:, :m]
                 arrs.append(a)
             t = np.asarray(self.raw_t, dtype=np.int64)
             order = np.argsort(t, kind='stable')

@@ -73,7 +73,7 @@ def _find_file(type_name: str, ext: str) -> Path:
         '(set AMENT_PREFIX_PATH to the install prefix that holds the package)')
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _msg_text(type_name: str) -> str:
     return _find_file(type_name, '.msg').read_text(encoding='utf-8')
 
@@ -88,7 +88,7 @@ def _dependencies(text: str, package: str) -> list[str]:
     return sorted(deps)   # std::set<std::string> order, as rosbag2
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def message_definition(type_name: str) -> str:
     """Full ``ros2msg`` text of ``type_name`` with its dependencies, as rosbag2 writes it."""
     root = normalize_type(type_name)
@@ -108,7 +108,7 @@ def message_definition(type_name: str) -> str:
     return append(root, 50)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def type_hash(type_name: str) -> str:
     """REP-2011 hash ``RIHS01_<hex>`` of ``type_name`` from rosidl's ``<Type>.json``."""
     full = normalize_type(type_name)

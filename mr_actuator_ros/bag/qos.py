@@ -12,7 +12,8 @@ object with the same attributes) into one without importing rclpy.
 """
 from __future__ import annotations
 
-from typing import Any, Iterable
+from typing import Any
+from collections.abc import Iterable
 
 import yaml
 

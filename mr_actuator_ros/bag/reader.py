@@ -20,7 +20,8 @@ import sqlite3
 import struct
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Iterator, NamedTuple
+from typing import Any, NamedTuple
+from collections.abc import Iterable, Iterator
 
 import yaml
 
@@ -161,7 +162,7 @@ class BagReader:
         self._decoders: dict[tuple[str, str], Any] = {}
         self._typestore = None
 
-    def __enter__(self) -> 'BagReader':
+    def __enter__(self) -> BagReader:
         return self
 
     def __exit__(self, *exc: Any) -> None:

@@ -389,7 +389,7 @@ class BagWriter:
         self.write_metadata()
         self.closed = True
 
-    def __enter__(self) -> 'BagWriter':
+    def __enter__(self) -> BagWriter:
         return self
 
     def __exit__(self, *exc: Any) -> None:

@@ -98,13 +98,13 @@ class FluidCurve:
         """(b_grid_t, tau_grid_pa, dtau_grid_pa_t): uniform ascending B >= 0 grid, float64 copies."""
         return self._b.copy(), self._tau.copy(), self._dtau.copy()
 
-    def scaled(self, factor: float) -> 'FluidCurve':
+    def scaled(self, factor: float) -> FluidCurve:
         """The same curve with the yield stress multiplied by ``factor``."""
         return FluidCurve(self.volume_fraction, self.carlson_c, self.tau_scale * factor,
                           self.b_scale, f'{self.name}*{factor:g}', self.shape)
 
     def perturbed(self, tau_scale: float = 1.0, b_scale: float = 1.0,
-                  shape=None) -> 'FluidCurve':
+                  shape=None) -> FluidCurve:
         """tau'(B) = tau_scale * tau(b_scale * B): a fluid differing from this one; ``shape``
         replaces this one's shape factor (default: kept)."""
         return FluidCurve(self.volume_fraction, self.carlson_c, self.tau_scale * tau_scale,

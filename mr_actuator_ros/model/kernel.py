@@ -53,7 +53,7 @@ def plant_step(icmd, cur, hx, he, mirr, bfield, torque, q, qd, mpos, tauj,
     b0 = b_grid[0]
     inv_step = 1.0 / (b_grid[1] - b_grid[0])
     for p in range(n):
-        for s in range(nsub):
+        for _s in range(nsub):
             for c in range(nc):
                 # amplifier: first-order current loop, exact for the held (ZOH) command
                 ic = icmd[p, c]

@@ -39,7 +39,7 @@ def default_output(now: datetime.datetime | None = None) -> Path:
     """Where a goal without ``output_file`` writes: $ROS_HOME (default ~/.ros)/mr_actuator_ros/
     calibration_<UTC time>.yaml."""
     home = Path(os.environ.get('ROS_HOME') or Path.home() / '.ros')
-    now = now or datetime.datetime.now(datetime.timezone.utc)
+    now = now or datetime.datetime.now(datetime.UTC)
     return home / 'mr_actuator_ros' / f'calibration_{now:%Y%m%d-%H%M%S}.yaml'
 
 

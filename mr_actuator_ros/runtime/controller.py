@@ -77,7 +77,7 @@ class LoopFactory:
             loop.supervisor.enabled = p['supervisor']
         return loop
 
-    def apply(self, rt: 'ControllerRuntime', p: dict, changes: dict) -> bool:
+    def apply(self, rt: ControllerRuntime, p: dict, changes: dict) -> bool:
         """Run-time changes (``p`` the parameters after them) applied to the running runtime;
         True if the loops restarted (a mode switch, another calibration file). ValueError,
         nothing changed: no restart while tripped or calibrating, a malformed calibration."""

@@ -160,7 +160,7 @@ def calibrate_over_ros(out_file, seed: int = 0, log_dir=None, **settings) -> dic
                 spin_until(sent.done, CONNECT_TIMEOUT_S, 'the goal to be accepted')
                 result = sent.result().get_result_async()
                 end = time.monotonic() + 0.5
-                spin_until(lambda: result.done() or time.monotonic() > end, 1.0, 'the goal')
+                spin_until(lambda r=result, e=end: r.done() or time.monotonic() > e, 1.0, 'the goal')
                 if not result.done():
                     break                               # running: it waits for step 0
                 message = result.result().result.message
