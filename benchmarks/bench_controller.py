@@ -48,12 +48,17 @@ def main(argv=None):
     s3 = np.array([[20.0, 20.0, 20.0]])
     lc = np.array([[1.0, 0.0]])
     print('per-step cost, n = 1 (us per call, mean of 20000):')
-    print(f'  AdaptiveController.step (1 clutch)        {per_call_us(lambda: ad.step(b, w, td, tdd)):7.2f}')
-    print(f'  PidController.step (1 clutch)             {per_call_us(lambda: pid.step(td, w, td, tdd)):7.2f}')
+    print(f'  AdaptiveController.step (1 clutch)        '
+          f'{per_call_us(lambda: ad.step(b, w, td, tdd)):7.2f}')
+    print(f'  PidController.step (1 clutch)             '
+          f'{per_call_us(lambda: pid.step(td, w, td, tdd)):7.2f}')
     print(f'  SetpointPrefilter.step (2 joints)         {per_call_us(lambda: pf.step(x2)):7.2f}')
-    print(f'  JointTorqueAllocator.allocate             {per_call_us(lambda: al.allocate(1.0, 0.0, 0.0, 0.0)):7.2f}')
-    print(f'  ArmTorqueLoop.step adaptive (3 clutches)  {per_call_us(lambda: loop_a.step(sp, f3, s3)):7.2f}')
-    print(f'  ArmTorqueLoop.step pid (3 clutches)       {per_call_us(lambda: loop_p.step(sp, f3, s3, lc)):7.2f}')
+    print(f'  JointTorqueAllocator.allocate             '
+          f'{per_call_us(lambda: al.allocate(1.0, 0.0, 0.0, 0.0)):7.2f}')
+    print(f'  ArmTorqueLoop.step adaptive (3 clutches)  '
+          f'{per_call_us(lambda: loop_a.step(sp, f3, s3)):7.2f}')
+    print(f'  ArmTorqueLoop.step pid (3 clutches)       '
+          f'{per_call_us(lambda: loop_p.step(sp, f3, s3, lc)):7.2f}')
     if '--no-table' not in argv:
         t0 = time.perf_counter()
         subprocess.run([sys.executable, '-m', 'mr_actuator_ros.cli', 'experiment', '--offline',

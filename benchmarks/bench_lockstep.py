@@ -111,7 +111,8 @@ def main(argv=None) -> int:
     ap.add_argument('--controller', default='adaptive', choices=('adaptive', 'pid'))
     ap.add_argument('--json', help='write the figures to this file')
     ap.add_argument('--profile', type=float, default=0.0, metavar='S',
-                    help='also py-spy arm_sim and torque_controller for S s each (skews the speed)')
+                    help='also py-spy arm_sim and torque_controller for S s each '
+                         '(skews the speed)')
     ap.add_argument('--designs', default='A',
                     help='floor designs of lockstep_floor.py to run first, comma-separated '
                          '(A,B,C,D,BD,CD); the first one is the ratio\'s floor')
@@ -133,7 +134,8 @@ def main(argv=None) -> int:
     r['floor_sim_s_per_wall_s'] = fl
     r['ratio_to_floor'] = r['sim_s_per_wall_s'] / fl
     print(f"lockstep, 4 nodes ({a.scenario}, {a.controller}): {r['sim_s_per_wall_s']:.3f} x real "
-          f"time; floor {a.designs.split(',')[0]} (same run) {fl:.3f} x; ratio {r['ratio_to_floor']:.2f}")
+          f"time; floor {a.designs.split(',')[0]} (same run) {fl:.3f} x; "
+          f"ratio {r['ratio_to_floor']:.2f}")
     for k in r['cpu_us_per_step']:
         print(f"  {k:<20} {r['cpu_us_per_step'][k]:7.0f} us CPU per step "
               f"({r['cpu_percent_of_core'][k]:5.1f} % of a core)")

@@ -119,8 +119,8 @@ def main(argv=None) -> int:
     ap.add_argument('--processes', type=int, default=0,
                     help='also this many get calls, each from a new process')
     ap.add_argument('--process-does', choices=('call', 'wait', 'import'), default='call',
-                    help="the new processes: call; wait for the services only; 'import' rclpy only "
-                    '(the CPU of a start, no DDS participant)')
+                    help="the new processes: call; wait for the services only; 'import' rclpy "
+                    'only (the CPU of a start, no DDS participant)')
     args = ap.parse_args(argv)
     logs = Path(tempfile.mkdtemp(prefix='param_traffic_'))
     with ProcessSet(log_dir=logs) as procs:
@@ -128,7 +128,8 @@ def main(argv=None) -> int:
         probe = Probe(procs.domain_id)
         try:
             procs.start('arm_sim')
-            procs.start('torque_controller', params={'thread_priority': int(os.environ.get('TC_PRIO', '0'))})
+            procs.start('torque_controller',
+                        params={'thread_priority': int(os.environ.get('TC_PRIO', '0'))})
             procs.start('torque_reference', params={'amplitude_nm': 3.0, 'frequency_hz': 1.0})
             probe.spin(8.0)                     # start-up, discovery, warm loops
             t0 = time.monotonic()
@@ -138,8 +139,8 @@ def main(argv=None) -> int:
             if args.processes:
                 env = dict(os.environ, ROS_DOMAIN_ID=str(procs.domain_id))
                 for i in range(args.processes):
-                    subprocess.run([sys.executable, '-c', CLI, str(i), args.process_does], env=env, timeout=60,
-                                   capture_output=True)
+                    subprocess.run([sys.executable, '-c', CLI, str(i), args.process_does],
+                                   env=env, timeout=60, capture_output=True)
                     probe.spin(0.05)
             t2 = time.monotonic()
             probe.spin(args.window)
@@ -158,8 +159,8 @@ def main(argv=None) -> int:
           f'{f" + {args.processes} from new processes" if args.processes else ""} in '
           f'{t2 - t1:.1f} s; logs {logs}')
     for name, w in (('quiet before', quiet), ('during calls', calls), ('quiet after', after)):
-        print(f'  {name:13s}: period p99 {w["period_p99_ms"]:.3f} ms, max {w["period_max_ms"]:.2f} ms '
-              f'({w["reports"]} reports)')
+        print(f'  {name:13s}: period p99 {w["period_p99_ms"]:.3f} ms, '
+              f'max {w["period_max_ms"]:.2f} ms ({w["reports"]} reports)')
     print(f'  p99 during / quiet before: {calls["period_p99_ms"] / quiet["period_p99_ms"]:.3f}; '
           f'max during / quiet before: {calls["period_max_ms"] / quiet["period_max_ms"]:.2f}')
     print(f'  stale-field trips: {stale}; arm_sim command timeouts: '

@@ -41,7 +41,8 @@ def run(plant, n, n_steps, nc=3):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    ap.add_argument('--seconds', type=float, default=2.0, help='wall seconds budget per case (approx)')
+    ap.add_argument('--seconds', type=float, default=2.0,
+                    help='wall seconds budget per case (approx)')
     args = ap.parse_args(argv)
     params = load_plant_params()
     arm = params.arm
@@ -58,7 +59,8 @@ def main(argv=None):
             rate = n * steps * arm.dt_s / w
             rows.append((f'arm {mode}', n, rate))
             label = 'x real time' if n == 1 else 'arm-s per wall-s'
-            print(f'  arm  {mode:8s} n={n:5d}: {rate:9.1f} {label}  ({w / steps * 1e6:.1f} us/step)')
+            print(f'  arm  {mode:8s} n={n:5d}: {rate:9.1f} {label}  '
+                  f'({w / steps * 1e6:.1f} us/step)')
     b = BenchPlant(params.bench, n=1, seed=0)
     steps = 2000
     w = run(b, 1, steps, nc=1)

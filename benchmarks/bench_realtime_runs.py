@@ -56,7 +56,8 @@ def main(argv=None) -> int:
                    'rmse_max_nm': max(rmse), 'trips': sum(r['supervisor_trips'] for r in runs),
                    'runs_with_trips': sum(1 for r in runs if r['supervisor_trips'])}
         report['controllers'][controller] = summary
-        print(f"{controller}: realtime RMSE {summary['rmse_min_nm']:.3f}-{summary['rmse_max_nm']:.3f}"
+        print(f"{controller}: realtime RMSE "
+              f"{summary['rmse_min_nm']:.3f}-{summary['rmse_max_nm']:.3f}"
               f" N*m over {a.runs} runs ({summary['runs_with_trips']} with supervisor trips); "
               f"lockstep twin {twin['rmse_nm']:.4f} N*m", flush=True)
     line = json.dumps(report)

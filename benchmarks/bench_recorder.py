@@ -10,7 +10,8 @@ It starts the recorder (``python -m mr_actuator_ros.nodes.bag_recorder``), the t
 measures the recorder's CPU time (utime+stime from /proc) over the publishing window, stops the
 recorder with SIGINT, and compares per topic: published, received by the recorder, in the bag.
 Prints the figures and a JSON line. ``--floor`` first runs benchmarks/recorder_floor.py (bare raw
-subscriptions, the same takes, nothing kept) under the same load, and reports the ratio. DDS isolation: its own ROS_DOMAIN_ID, localhost discovery.
+subscriptions, the same takes, nothing kept) under the same load, and reports the ratio. DDS
+isolation: its own ROS_DOMAIN_ID, localhost discovery.
 
     python benchmarks/bench_recorder.py [--duration 10] [--executor single|events]
                                         [--compression none|zstd] [--floor] [--json F]
@@ -144,8 +145,10 @@ def threads_cpu_s(pid: int) -> dict[str, float]:
                 fields = f.read().rsplit(')', 1)[1].split()
         except FileNotFoundError:
             continue
-        key = name.split('.')[0] + '.' + name.split('.')[1] if name.startswith('dds.') else 'python'
-        out[key] = out.get(key, 0.0) + (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+        key = (name.split('.')[0] + '.' + name.split('.')[1] if name.startswith('dds.')
+               else 'python')
+        out[key] = (out.get(key, 0.0)
+                    + (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK'))
     return out
 
 
@@ -231,7 +234,8 @@ def run(duration_s: float, executor: str, compression: str, out_dir: Path,
 
 def threads_text(res: dict) -> str:
     return ', '.join(f'{k} {100 * v:.1f}' for k, v in
-                     sorted(res['threads_cpu_share_of_core'].items(), key=lambda kv: -kv[1]) if v > 0.002)
+                     sorted(res['threads_cpu_share_of_core'].items(), key=lambda kv: -kv[1])
+                     if v > 0.002)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -258,13 +262,15 @@ def main(argv: list[str] | None = None) -> int:
     if a.floor:
         with tempfile.TemporaryDirectory(prefix='bench_recorder_floor_') as d:
             floor = run(a.duration, a.executor, a.compression, Path(d), a.depth, floor=True)
-        print(f"floor (recorder_floor.py, same load): {100 * floor['recorder_cpu_share_of_core']:.1f} "
-              f"% of one core ({threads_text(floor)}), took {floor['taken']} of {floor['published']}")
+        print(f"floor (recorder_floor.py, same load): "
+              f"{100 * floor['recorder_cpu_share_of_core']:.1f} % of one core "
+              f"({threads_text(floor)}), took {floor['taken']} of {floor['published']}")
     with tempfile.TemporaryDirectory(prefix='bench_recorder_') as d:
         res = run(a.duration, a.executor, a.compression, Path(d), a.depth, params=a.params)
     if floor is not None:
         res['floor'] = floor
-        res['ratio_to_floor'] = res['recorder_cpu_share_of_core'] / floor['recorder_cpu_share_of_core']
+        res['ratio_to_floor'] = (res['recorder_cpu_share_of_core']
+                                 / floor['recorder_cpu_share_of_core'])
     print(f"bag_recorder at {res['messages_per_s']:.0f} msg/s (11 topics, publishers at "
           f"{', '.join(f'{x:.0f}' for x in res['publisher_rate_hz'])} Hz), "
           f"executor={res['executor']}, compression={res['compression']}")

@@ -58,8 +58,8 @@ def run_floor(duration: float, warmup: float, design: str = 'A') -> dict:
         rates = {}
         for k in procs.procs:
             text = (procs.log_dir / f'{k}.log').read_text()
-            rates[k] = float(text.split('ticks_per_s ', 1)[1].split()[0]) if 'ticks_per_s' in text \
-                else float('nan')
+            rates[k] = (float(text.split('ticks_per_s ', 1)[1].split()[0])
+                        if 'ticks_per_s' in text else float('nan'))
     return {'cpu_share_of_one_core': cpu, 'ticks_per_s': rates}
 
 
@@ -130,7 +130,8 @@ def main(argv=None) -> int:
             while time.monotonic() < end:
                 ex.spin_once(timeout_sec=0.05)
 
-        ok = wait_until(lambda: (spin(0.1), any(k.startswith('torque_controller') for k in last))[1], 30)
+        ok = wait_until(lambda: (spin(0.1),
+                                 any(k.startswith('torque_controller') for k in last))[1], 30)
         if not ok:
             print('controller did not report on /diagnostics', file=sys.stderr)
             return 1
@@ -181,10 +182,13 @@ def main(argv=None) -> int:
         result['floors'] = floors
         result['ratio_to_floor'] = {k: cpu[k] / fc[k] for k in fc if k in cpu}
         timer = floor['ticks_per_s']['torque_controller']
-        result['commands_vs_floor_timer'] = {c: f['rate_hz'] / timer for c, f in result['loops'].items()}
-        print('floor (same run, bare nodes): ' + ', '.join(f'{k} {100 * v:.1f} %' for k, v in fc.items())
+        result['commands_vs_floor_timer'] = {c: f['rate_hz'] / timer
+                                             for c, f in result['loops'].items()}
+        print('floor (same run, bare nodes): '
+              + ', '.join(f'{k} {100 * v:.1f} %' for k, v in fc.items())
               + f"; floor controller timer {timer:.1f} Hz")
-        print('ratio to floor: ' + ', '.join(f'{k} {v:.2f}x' for k, v in result['ratio_to_floor'].items())
+        print('ratio to floor: '
+              + ', '.join(f'{k} {v:.2f}x' for k, v in result['ratio_to_floor'].items())
               + '; commands vs floor timer: ' + ', '.join(
                   f'{c} {v:.4f}' for c, v in result['commands_vs_floor_timer'].items()))
     if args.json:

@@ -43,7 +43,8 @@ def main(argv=None) -> int:
             v = np.abs(st.col('v_hat', 'position'))
             a = np.stack([st.col(f'alpha_{i}', 'position') for i in range(ad.m + 1)], axis=1)
             finite &= bool(np.all(np.isfinite(v)) and np.all(np.isfinite(a)))
-            inside &= bool(np.all((v >= ad.robust.v_hat_min - 1e-9) & (v <= ad.robust.v_hat_max + 1e-9))
+            inside &= bool(np.all((v >= ad.robust.v_hat_min - 1e-9)
+                                  & (v <= ad.robust.v_hat_max + 1e-9))
                            and np.all(np.abs(a) <= np.asarray(ad.robust.alpha_abs_max) + 1e-9))
     f = s['flags']
     print(f'soak over ROS ({time.strftime("%Y-%m-%d")}): {args.scenario} {args.controller}, '

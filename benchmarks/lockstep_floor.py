@@ -60,7 +60,8 @@ def layout(design: str) -> dict:
     loop_pub, loop_sub = (BEST_EFFORT, BEST_EFFORT) if 'C' in design else (RELIABLE, SUB)
     js = serialize_message(JointState(name=['joint1', 'joint2', 'motor'], position=[0.0] * 3,
                                       velocity=[0.0] * 3, effort=[0.0] * 3))
-    truth = serialize_message(JointState(name=['joint1', 'joint2', 'a', 'b', 'c'], effort=[0.0] * 5))
+    truth = serialize_message(JointState(name=['joint1', 'joint2', 'a', 'b', 'c'],
+                                         effort=[0.0] * 5))
     t = {'/mr_arm/ground_truth/effort': (JointState, truth, RELIABLE, SUB),
          '/joint_states': (JointState, js, RELIABLE, SUB)}
     if combined:
@@ -144,7 +145,8 @@ def sim(node, design: str, steps: int, ex):
             clock.publish(clock_bytes[:4] + struct.pack('<iI', *divmod(k * 1_000_000, 10 ** 9)))
 
     def answer(raw):
-        if design != 'A' and struct.unpack_from('<iI', raw, 4) != divmod(state['k'] * 1_000_000, 10 ** 9):
+        if design != 'A' and (struct.unpack_from('<iI', raw, 4)
+                              != divmod(state['k'] * 1_000_000, 10 ** 9)):
             return                                 # an answer to another step (a resend's)
         state['got'] += 1
         if state['got'] == n_cmd:

@@ -126,9 +126,10 @@ def profile(pid: int, seconds: float, rate: int, out: str) -> dict:
     counts over-state busy threads on a loaded machine. Each Python thread's samples are
     therefore scaled to that thread's CPU time from /proc over the same window."""
     c0, t0 = thread_cpu(pid), time.monotonic()
-    subprocess.run([shutil.which('py-spy') or 'py-spy', 'record', '--nonblocking', '--threads', '--gil',
-                    '-r', str(rate), '-d', str(int(seconds)), '-f', 'raw', '-o', out, '-p',
-                    str(pid)], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    subprocess.run([shutil.which('py-spy') or 'py-spy', 'record', '--nonblocking', '--threads',
+                    '--gil', '-r', str(rate), '-d', str(int(seconds)), '-f', 'raw', '-o', out,
+                    '-p', str(pid)], check=True, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.DEVNULL)
     c1, wall = thread_cpu(pid), time.monotonic() - t0
     cpu = {t: c1[t] - c0.get(t, 0.0) for t in c1}
     stacks = collections.defaultdict(list)            # tid -> [(frames, count)]

@@ -82,11 +82,13 @@ def ctl_b(node, count, qos):
 
 
 def sim(node, count):
-    fields = [node.create_publisher(MagneticField, f'/mr_arm/clutch/{c}/field', PUB) for c in CLUTCHES]
+    fields = [node.create_publisher(MagneticField, f'/mr_arm/clutch/{c}/field', PUB)
+              for c in CLUTCHES]
     js = node.create_publisher(JointState, '/joint_states', PUB)
     truth = node.create_publisher(JointState, '/mr_arm/ground_truth/effort', PUB)
     for c in CLUTCHES:
-        node.create_subscription(Float64, f'/mr_arm/clutch/{c}/current_command', nothing, SUB, raw=True)
+        node.create_subscription(Float64, f'/mr_arm/clutch/{c}/current_command', nothing, SUB,
+                                 raw=True)
     fm = MagneticField()
     jm = JointState(name=['joint1', 'joint2', 'motor'], position=[0.0] * 3, velocity=[0.0] * 3,
                     effort=[0.0] * 3)
@@ -103,11 +105,13 @@ def sim(node, count):
 
 def ctl(node, count):
     for c in CLUTCHES:
-        node.create_subscription(MagneticField, f'/mr_arm/clutch/{c}/field', nothing, SUB, raw=True)
+        node.create_subscription(MagneticField, f'/mr_arm/clutch/{c}/field', nothing, SUB,
+                                 raw=True)
     node.create_subscription(JointState, '/joint_states', nothing, SUB, raw=True)
     for j in ('joint1', 'joint2'):
         node.create_subscription(Float64, f'/mr_arm/{j}/torque_setpoint', nothing, SUB, raw=True)
-    cmds = [node.create_publisher(Float64, f'/mr_arm/clutch/{c}/current_command', PUB) for c in CLUTCHES]
+    cmds = [node.create_publisher(Float64, f'/mr_arm/clutch/{c}/current_command', PUB)
+            for c in CLUTCHES]
     states = [node.create_publisher(JointState, f'/mr_arm/clutch/{c}/controller_state', PUB)
               for c in CLUTCHES]
     cm = Float64()

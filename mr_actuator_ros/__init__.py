@@ -3,7 +3,8 @@
 Architecture (a pure core and a thin shell):
 
 - ``model``       the simulated hardware (plant): amplifier, magnetic circuit with rate-dependent
-                  Jiles-Atherton hysteresis, MR fluid, clutch torque, sensors, 2-DOF arm, 1-DOF bench.
+                  Jiles-Atherton hysteresis, MR fluid, clutch torque, sensors, 2-DOF arm,
+                  1-DOF bench.
 - ``control``     the controllers (adaptive, paper section IV; PID baseline), joint-torque
                   allocation and reference trajectories.
 - ``experiments`` the offline closed loop, scenarios, PID tuning, characterisation.

@@ -10,21 +10,25 @@ import sys
 
 COMMANDS = {
     'demo': ('mr_actuator_ros.tools.demo',
-             'the main job end to end: characterisation, paper table offline and over ROS, bags, analysis'),
+             'the main job end to end: characterisation, paper table offline and over ROS, '
+             'bags, analysis'),
     'characterize': ('mr_actuator_ros.tools.characterize',
                      'current sweeps of one clutch: hysteresis loops (PNG, JSON)'),
     'experiment': ('mr_actuator_ros.tools.experiment',
                    "the paper's experiments, offline (--offline) or over ROS"),
     'calibrate': ('mr_actuator_ros.tools.calibrate',
-                  'the load-cell calibration before sensorless control: Hall zeros, torque curves (YAML)'),
+                  'the load-cell calibration before sensorless control: Hall zeros, '
+                  'torque curves (YAML)'),
     'tune-pid': ('mr_actuator_ros.tools.tune_pid',
                  'search PID gains minimising torque RMSE on a scenario (batched simulator)'),
     'analyze': ('mr_actuator_ros.tools.analyze', 'RMSE comparison and plots from bags'),
     'replay': ('mr_actuator_ros.tools.replay',
                'what-if: re-run the sensorless torque estimator on a recorded bag'),
     'params': ('mr_actuator_ros.tools.params',
-               "the nodes' parameters: the params file (config/arm_params.yaml), docs/parameters.md's tables"),
-    'bag': ('mr_actuator_ros.tools.bag', 'bag utilities: `mr_arm bag repair DIR`, `mr_arm bag info DIR`'),
+               "the nodes' parameters: the params file (config/arm_params.yaml), "
+               "docs/parameters.md's tables"),
+    'bag': ('mr_actuator_ros.tools.bag',
+            'bag utilities: `mr_arm bag repair DIR`, `mr_arm bag info DIR`'),
 }
 
 

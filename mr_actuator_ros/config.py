@@ -54,7 +54,8 @@ def config_path(name: str) -> Path:
 
 
 def load_yaml(path: str | os.PathLike) -> dict:
-    """Read a YAML mapping; a missing file, bad YAML or a non-mapping top level is a ConfigError."""
+    """Read a YAML mapping; a missing file, bad YAML or a non-mapping top level is a
+    ConfigError."""
     path = Path(path)
     try:
         text = path.read_text()

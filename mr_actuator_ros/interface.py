@@ -15,8 +15,9 @@ All combined messages are ``sensor_msgs/JointState``. Names are relative (a name
   array, ``<clutch>/<quantity>`` for each clutch and :data:`STATE_QUANTITIES`, value in
   ``position``.
 
-The per-clutch ``mr_arm/clutch/<c>/current_command`` and per-joint ``mr_arm/<joint>/torque_setpoint``
-(std_msgs/Float64) stay as inputs for ``ros2 topic pub`` by hand; nothing publishes on them.
+The per-clutch ``mr_arm/clutch/<c>/current_command`` and per-joint
+``mr_arm/<joint>/torque_setpoint`` (std_msgs/Float64) stay as inputs for ``ros2 topic pub`` by
+hand; nothing publishes on them.
 """
 from __future__ import annotations
 

@@ -49,9 +49,9 @@ class ParamDecl:
     read_only: bool = True
 
     def rule(self) -> str:
+        """The constraint in words, e.g. '> 0 and <= 10 s' or 'one of: adaptive, pid'."""
         def g(v):
             return str(v) if isinstance(v, int) else f'{v:g}'
-        """The constraint in words, e.g. '> 0 and <= 10 s' or 'one of: adaptive, pid'."""
         if self.choices is not None:
             return 'one of: ' + ', '.join(map(str, self.choices))
         parts = []

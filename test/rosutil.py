@@ -1,7 +1,8 @@
 """Test helpers for ROS tests: a fresh domain, an in-process probe node, installed executables.
 
-Each test gets its own ROS domain (``ProcessSet`` picks one; the probe's rclpy context is initialised
-with the same id), discovery limited to localhost, and every process it starts is ended by its pid.
+Each test gets its own ROS domain (``ProcessSet`` picks one; the probe's rclpy context is
+initialised with the same id), discovery limited to localhost, and every process it starts is ended
+by its pid.
 """
 from __future__ import annotations
 
@@ -19,7 +20,8 @@ from mr_actuator_ros.experiments.processes import (ProcessSet, executable,  # no
                                                    pick_domain_id, ros_env)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-TEST_PYTHONPATH = os.pathsep.join([ROOT, os.path.join(ROOT, 'test'), os.environ.get('PYTHONPATH', '')])
+TEST_PYTHONPATH = os.pathsep.join([ROOT, os.path.join(ROOT, 'test'),
+                                   os.environ.get('PYTHONPATH', '')])
 
 
 def isolated_env(_offset: int = 0) -> dict:
@@ -71,7 +73,8 @@ class RosProbe:
         def cb(msg):
             self.msgs[topic].append(msg)
             self.times[topic].append(time.monotonic())
-        qos = QoSProfile(depth=depth, reliability=ReliabilityPolicy.BEST_EFFORT) if lossy else depth
+        qos = QoSProfile(depth=depth,
+                         reliability=ReliabilityPolicy.BEST_EFFORT) if lossy else depth
         self.subs[topic] = self.node.create_subscription(msg_type, topic, cb, qos, raw=raw)
         return self.msgs[topic]
 

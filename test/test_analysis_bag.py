@@ -143,7 +143,8 @@ def write_bag(path: Path, controller: str | None, scenario: str | None = '2dof_s
                                                                        z=float(s['b'][k, ci])),
                                 magnetic_field_covariance=np.zeros(9))))
                 msgs.append((tn + 500, conn(f'/mr_arm/clutch/{c}/current_command',
-                                            'std_msgs/msg/Float64'), f64(data=float(s['i'][k, ci]))))
+                                            'std_msgs/msg/Float64'),
+                             f64(data=float(s['i'][k, ci]))))
                 if k % 2 == 0:
                     est = s['torque'][k, ci] + EST_OFFSET_NM if controller != 'pid' else math.nan
                     vals = [0.0, est, 0.0, s['i'][k, ci], 1.0 / THETA, *ALPHA]
@@ -156,7 +157,8 @@ def write_bag(path: Path, controller: str | None, scenario: str | None = '2dof_s
             for sec in range(int(DURATION_S)):
                 tn = T0_NS + sec * 10**9 + 7
                 st = [ds(level=0, name=f'torque_controller: loop {c}', message='OK',
-                         hardware_id=c, values=[kv(key='mode', value=diag_mode)]) for c in CLUTCHES]
+                         hardware_id=c, values=[kv(key='mode', value=diag_mode)])
+                      for c in CLUTCHES]
                 msgs.append((tn, cd, T['diagnostic_msgs/msg/DiagnosticArray'](
                     header=_header(tn), status=st)))
         msgs.sort(key=lambda m: m[0])
@@ -177,7 +179,8 @@ def rmse_by_hand(bag: Path, joint: str, settle_s: float, measured: str = '/joint
     sp = sorted(topics[f'/mr_arm/{joint}/torque_setpoint'], key=lambda x: x[0])
     t_sp = np.array([t for t, _ in sp])
     v_sp = np.array([m.data for _, m in sp])
-    t0 = min(min(t for t, _ in topics[f'/mr_arm/{j}/torque_setpoint']) for j in ('joint1', 'joint2'))
+    t0 = min(min(t for t, _ in topics[f'/mr_arm/{j}/torque_setpoint'])
+             for j in ('joint1', 'joint2'))
     js = sorted(topics[measured], key=lambda x: x[0])
     t_js = np.array([t for t, _ in js])
     lc = np.array([m.effort[list(m.name).index(joint)] for _, m in js])
@@ -250,9 +253,10 @@ def test_identity_fallbacks(bags, tmp_path, capsys):
     # no custom_data (a plain bag_recorder run): no scenario -> the whole recording, said so
     assert analyze.main([str(bags['bare']), '--out', str(out), '--no-plots']) == 0
     r = json.loads((out / 'analysis.json').read_text())['bags'][0]
-    assert r['settle_s'] == 0.0 and r['settle_source'].startswith('none: the bag names no scenario')
-    assert r['joints']['joint1']['rmse_nm'] == pytest.approx(rmse_by_hand(bags['bare'], 'joint1', 0.0),
-                                                            abs=1e-9)
+    assert (r['settle_s'] == 0.0 and
+            r['settle_source'].startswith('none: the bag names no scenario'))
+    assert r['joints']['joint1']['rmse_nm'] == pytest.approx(
+        rmse_by_hand(bags['bare'], 'joint1', 0.0), abs=1e-9)
     assert 'settle 0 s (none: the bag names no scenario' in capsys.readouterr().out
     assert analyze.main([str(bags['bare']), '--out', str(out), '--no-plots',
                          '--scenario', '2dof_sine_5hz']) == 0
@@ -320,3 +324,22 @@ def test_decoding_in_segments_changes_nothing(bags, monkeypatch):
         pieces = bag_analysis.analyze_bag(bags[which]).to_json()
         monkeypatch.undo()
         assert pieces == whole
+
+
+def test_outputs_default_next_to_the_bag(bags, tmp_path):
+    """One convention for both verbs: ``--out DIR`` optional, by default ``<BAG>_analysis`` /
+    ``<BAG>_replay`` beside the bag, and the JSON is written there."""
+    import shutil
+    bag = tmp_path / 'run1'
+    shutil.copytree(bags['adaptive'], bag)
+    assert analyze.main([str(bag), '--no-plots']) == 0
+    a = json.loads((tmp_path / 'run1_analysis' / 'analysis.json').read_text())
+    assert a['bags'][0]['joints']['joint1']['rmse_nm'] > 0
+    assert replay.main([str(bag)]) == 0
+    r = json.loads((tmp_path / 'run1_replay' / 'replay.json').read_text())
+    assert r['path'] == str(bag) and r['joints']
+    assert replay.main([str(bag), '--out', str(tmp_path / 'elsewhere')]) == 0
+    assert (tmp_path / 'elsewhere' / 'replay.json').exists()
+    mcap = next(bag.glob('*.mcap'))                  # a single-file bag: beside its file
+    assert analyze.main([str(mcap), '--no-plots']) == 0
+    assert (bag / (mcap.stem + '_analysis') / 'analysis.json').exists()

@@ -29,7 +29,8 @@ def _js(k, names=('joint1', 'joint2', 'motor'), n_eff=None):
     n = len(names)
     m.position = [0.1 * k + i for i in range(n)]
     m.velocity = [-0.2 * k - i for i in range(n)]
-    m.effort = [math.nan if i == 2 else 0.3 * k * (i + 1) for i in range(n if n_eff is None else n_eff)]
+    m.effort = [math.nan if i == 2 else 0.3 * k * (i + 1)
+                for i in range(n if n_eff is None else n_eff)]
     return _canonical(serialization.serialize_message(m), cdr.joint_state_layout)
 
 

@@ -135,7 +135,8 @@ def test_bad_bytes_are_refused_and_counted_and_the_loop_runs_on(ros, tmp_path, t
         assert 0 < sim.get(topic, 0) <= sent[topic], (topic, sim)
     if lockstep:
         # its 1 Hz report, once it has taken the payloads (a loaded host delays both)
-        probe.spin_until(lambda: _refused(diags, 'torque_reference: joint1').get('/clock', 0), 20.0)
+        probe.spin_until(lambda: _refused(diags, 'torque_reference: joint1').get('/clock', 0),
+                         20.0)
         ref = _refused(diags, 'torque_reference: joint1')
         assert 0 < ref.get('/clock', 0) <= sent['/clock'], ref
     log = (procs.log_dir / 'torque_controller.log').read_text()

@@ -1,6 +1,6 @@
-"""Both topic layouts of a recorded run analyse alike. test/data holds two lockstep bags of the same
-run (2dof_sine_5hz, adaptive, seed 0, 4.3 simulated s, zstd), recorded on 2026-12-16 by the code
-before issue 20 (per-clutch topics: MagneticField fields, Float64 commands, per-clutch
+"""Both topic layouts of a recorded run analyse alike. test/data holds two lockstep bags of the
+same run (2dof_sine_5hz, adaptive, seed 0, 4.3 simulated s, zstd), recorded on 2026-12-16 by the
+code before issue 20 (per-clutch topics: MagneticField fields, Float64 commands, per-clutch
 controller_state, per-joint stamped setpoints, /joint_states every step) and after it (one
 message per direction: mr_arm/sensors, mr_arm/current_command, mr_arm/torque_setpoint, one
 controller_state, /joint_states every 10th step). The same physics went through both, so every

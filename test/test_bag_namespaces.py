@@ -1,6 +1,6 @@
-"""A bag of an arm launched in a namespace (``<push_ros_namespace namespace="arm2"/>``: its bag holds
-/arm2/joint_states, /arm2/mr_arm/sensors, ...) analyses and replays as the root arm's bag does; a
-bag of two arms analyses each one, or the one named, and refuses to guess for one arm.
+"""A bag of an arm launched in a namespace (``<push_ros_namespace namespace="arm2"/>``: its bag
+holds /arm2/joint_states, /arm2/mr_arm/sensors, ...) analyses and replays as the root arm's bag
+does; a bag of two arms analyses each one, or the one named, and refuses to guess for one arm.
 
 The bags are written here by an independent writer (rosbags) from the committed lockstep bag of
 test_bag_layouts.py, each message under the namespace's topic name, so every figure must equal the
@@ -64,7 +64,8 @@ def test_a_namespaced_arm_analyses_as_the_root_arm(bags):
     assert arm2.data.controller_diagnostics, 'its /arm2/diagnostics read'
     # named explicitly, with or without the leading slash
     assert _figures(analyze_bag(bags['one'], namespace='arm2')) == _figures(root)
-    with pytest.raises(AnalysisError, match=r"no arm in namespace '/arm1' \(the bag holds: '/arm2'\)"):
+    with pytest.raises(AnalysisError,
+                       match=r"no arm in namespace '/arm1' \(the bag holds: '/arm2'\)"):
         load_bag(bags['one'], '/arm1')
 
 
@@ -85,7 +86,8 @@ def test_a_two_arm_bag_analyses_each_arm_or_the_one_named(bags, tmp_path, capsys
     res = json.loads((tmp_path / 'b' / 'analysis.json').read_text())['bags']
     assert [r['namespace'] for r in res] == ['/arm2']
     # a namespace the bag lacks: exit 2, the message names the bag once and the choices
-    assert analyze.main([str(bags['two']), '--out', str(tmp_path / 'c'), '--namespace', 'arm3']) == 2
+    assert analyze.main([str(bags['two']), '--out', str(tmp_path / 'c'), '--namespace',
+                         'arm3']) == 2
     err = capsys.readouterr().err
     assert err.count(str(bags['two'])) == 1 and "'/arm1', '/arm2'" in err, err
 

@@ -367,3 +367,33 @@ def test_batched_writes_equal_single_writes(tmp_path, split):
                for c, t, raw in ar.messages()]
     assert sorted(got) == sorted((n, k) for n in TOPICS for k in range(300)
                                  if n != '/diagnostics' or k % 100 == 0)
+
+
+def test_close_times_out_without_closing_under_a_busy_writer(tmp_path):
+    """close(timeout) while the writer thread is still writing: TimeoutError, and the bag is
+    not closed under it; once the thread is free, close() closes it whole."""
+    import threading
+
+    from mr_actuator_ros.bag.writer import ThreadedBagWriter
+    w = BagWriter(tmp_path / 'busy')
+    gate = threading.Event()
+    write_many = w.write_many
+
+    def slow(items):
+        gate.wait(10.0)                      # the disk stalls until the test lets it go
+        write_many(items)
+    w.write_many = slow
+    tw = ThreadedBagWriter(w, wake_period_s=0.001)
+    tw.add_topic('/x', 'std_msgs/msg/Float64')
+    data = bytes(TS.serialize_cdr(make_msg('std_msgs/msg/Float64', 1), 'std_msgs/msg/Float64'))
+    assert tw.put('/x', T0, data, T0)
+    deadline = time.monotonic() + 10.0
+    while tw.queue_depth and time.monotonic() < deadline:    # the thread has taken it
+        time.sleep(0.001)
+    with pytest.raises(TimeoutError, match='still writing'):
+        tw.close(timeout=0.05)
+    assert not w.closed
+    gate.set()
+    tw.close()
+    assert w.closed and w.counts['/x'] == 1
+    assert is_complete_mcap(next((tmp_path / 'busy').glob('*.mcap')))

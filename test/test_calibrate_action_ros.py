@@ -173,7 +173,8 @@ def test_refusals_name_their_reason(ros, tmp_path):
     # bad bytes on /diagnostics (arm_sim's mode comes that way): refused, counted, still up
     pub = probe.node.create_publisher(DiagnosticArray, '/diagnostics', 10)
     good = serialize_message(DiagnosticArray())
-    for raw in (b'\x00\x01\x00\x00', good[:3], b'\x00\x01\x00\x00' + b'\xff' * 40, bytes(range(97))):
+    for raw in (b'\x00\x01\x00\x00', good[:3], b'\x00\x01\x00\x00' + b'\xff' * 40,
+                bytes(range(97))):
         pub.publish(raw)
         probe.spin_for(0.05)
     assert probe.spin_until(lambda: int(_ctl_values(probe, diags).get(

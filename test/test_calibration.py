@@ -73,7 +73,8 @@ def test_bench_calibration_removes_the_bias(plant, bench_cal):
 
 def test_calibration_is_deterministic_and_survives_its_file(tmp_path, bench_cal):
     again = calibrate('bench', seed=0)
-    np.testing.assert_array_equal(again.clutches['bench'].tau_pa, bench_cal.clutches['bench'].tau_pa)
+    np.testing.assert_array_equal(again.clutches['bench'].tau_pa,
+                                  bench_cal.clutches['bench'].tau_pa)
     path = tmp_path / 'cal.yaml'
     bench_cal.save(path)
     back = load_calibration(path, 'bench')
@@ -86,7 +87,8 @@ def test_calibration_is_deterministic_and_survives_its_file(tmp_path, bench_cal)
 
 
 @pytest.mark.parametrize('change, message', [
-    (lambda t: t.replace('format: mr_actuator_ros/calibration-1', 'format: x'), 'not a calibration'),
+    (lambda t: t.replace('format: mr_actuator_ros/calibration-1', 'format: x'),
+     'not a calibration'),
     (lambda t: t.replace('hall_zero_t:', 'hall_zero:'), 'hall_zero_t'),
     (lambda t: t.replace('tau_pa: [0.0,', 'tau_pa: [.nan,'), 'NaN'),
     (lambda t: t.replace('tau_pa: [0.0,', 'tau_pa: [9.0e+9,'), 'must not decrease'),
@@ -133,7 +135,8 @@ def test_arm_calibration_and_the_cli(tmp_path, capsys, plant):
     text = capsys.readouterr().out
     assert 'joint1_pos' in text and 'held out' in text
     cal = load_calibration(out, 'arm')
-    assert isinstance(cal, Calibration) and sorted(cal.clutches) == ['joint1_neg', 'joint1_pos', 'joint2']
+    assert (isinstance(cal, Calibration) and
+            sorted(cal.clutches) == ['joint1_neg', 'joint1_pos', 'joint2'])
     for c in plant.arm.clutches:
         e = evaluate(cal.clutches[c.name], c, 3.0)
         assert abs(e['op_error_nm']) < 0.03 and e['rms_error_nm'] < 0.05, (c.name, e)
@@ -154,13 +157,15 @@ def test_calibrated_arm_loop_batches_lane_by_clutch(plant):
     sp = np.array([[2.0, 0.0]])
     for _ in range(5):
         a = one.step(sp, field, slip).copy()
-        b = two.step(np.vstack([sp, sp]), np.vstack([field, field]), np.vstack([slip, slip])).copy()
+        b = two.step(np.vstack([sp, sp]), np.vstack([field, field]),
+                     np.vstack([slip, slip])).copy()
         raw.step(sp, field, slip)
     np.testing.assert_array_equal(b[0], a[0])
     np.testing.assert_array_equal(b[1], a[0])
     np.testing.assert_array_equal(two.estimate_nm[1], one.estimate_nm[0])
     assert not np.allclose(one.estimate_nm, raw.estimate_nm)      # the calibration is in use
-    assert one.hall_zero_t.tolist() == [cal.clutches[c.name].hall_zero_t for c in plant.arm.clutches]
+    assert one.hall_zero_t.tolist() == [cal.clutches[c.name].hall_zero_t
+                                        for c in plant.arm.clutches]
 
 
 def test_older_plant_file_without_shape_or_held_out_still_loads(tmp_path):
@@ -195,7 +200,8 @@ def test_the_procedure_runs_step_by_step_as_a_node_would_drive_it():
         i = proc.command()
         if proc.phase == 'ramp':          # the others at 0 A
             k = [c.name for c in arm.clutches].index(proc.clutch)
-            assert np.all(np.delete(i, k) == 0.0) and 0.0 <= i[k] <= arm.clutches[k].current_limit_a
+            assert (np.all(np.delete(i, k) == 0.0) and
+                    0.0 <= i[k] <= arm.clutches[k].current_limit_a)
         plant.step(i[None, :])
         m = plant.measure()
         proc.observe(m.field_t[0], m.load_cell_nm[0])
@@ -226,7 +232,8 @@ def test_the_lab_day_twin_calibrates_its_own_plant_as_calibrate_does():
     proc = CalibrationProcedure(arm.clutches, CLUTCH_JOINT, CLUTCH_DIR, arm.dt_s, **settings)
     assert proc.total_steps == procedure_steps(3, arm.dt_s, **settings) == 3 * 1300
     plant = ArmPlant(arm, n=1, seed=7, mode='blocked')
-    ours, theirs = calibrate_on(plant, arm.clutches, **settings), calibrate('arm', seed=7, **settings)
+    ours, theirs = (calibrate_on(plant, arm.clutches, **settings),
+                    calibrate('arm', seed=7, **settings))
     for name, c in theirs.clutches.items():
         assert ours.clutches[name].hall_zero_t == c.hall_zero_t
         assert np.array_equal(ours.clutches[name].tau_pa, c.tau_pa)

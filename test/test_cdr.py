@@ -36,7 +36,8 @@ def test_joint_state(names):
     m.effort = [] if len(names) == 1 else [-1.5 * i for i in range(len(names))]
     stamp, n, p, v, e = cdr.joint_state(serialization.serialize_message(m))
     assert stamp == 7 and n == names
-    assert list(p) == list(m.position) and list(v) == list(m.velocity) and list(e) == list(m.effort)
+    assert (list(p) == list(m.position) and list(v) == list(m.velocity) and
+            list(e) == list(m.effort))
 
 
 # -- the writers: a template serialized once and patched must equal rclpy's own serialization

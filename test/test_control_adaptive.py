@@ -49,7 +49,8 @@ def test_matches_paper_equations_on_hand_computed_samples():
         i = ctl.step(b, w, td, tdd).copy()
         for j in range(2):
             t_hat, e, i_ref, v_next, a_next = paper_sample(b[j], w[j], wdot[j], td[j], tdd[j],
-                                                           v[j], alpha[j], p.a_per_s, p.nu, p.kappa)
+                                                           v[j], alpha[j], p.a_per_s, p.nu,
+                                                           p.kappa)
             assert ctl.estimate_nm[j] == pytest.approx(t_hat, rel=1e-12)
             assert ctl.error_nm[j] == pytest.approx(e, rel=1e-12, abs=1e-12)
             assert i[j] == pytest.approx(i_ref, rel=1e-6)
@@ -134,7 +135,8 @@ def test_projection_sigma_and_deadzone():
     assert np.all(np.abs(ctl.alpha[0]) <= np.array([2.0, 310.0, 25.0]) + 1e-12)
     # dead zone: |e| below it -> parameters do not move
     rob_dz = RobustParams(enabled=True, projection=False, deadzone_nm=0.5)
-    ctl = AdaptiveController(params(robust=rob_dz), P1, P2, linear_curve(), DT, current_limit_a=1e6)
+    ctl = AdaptiveController(params(robust=rob_dz), P1, P2, linear_curve(), DT,
+                             current_limit_a=1e6)
     ctl.step(np.array([0.5]), np.array([20.0]), np.array([6.3]), np.array([0.0]))   # e = 0.26
     assert ctl.v_hat[0] == 0.0067 and np.all(ctl.alpha[0] == np.array(params().alpha0))
     # sigma: with e = 0 the parameters leak back toward the prior
@@ -146,7 +148,8 @@ def test_projection_sigma_and_deadzone():
 
 
 def test_theta_sign_from_a_step_probe():
-    """Footnote 2: sgn(theta) from a step of current; here a toy circuit dB/dt = theta*i - B/tau."""
+    """Footnote 2: sgn(theta) from a step of current; here a toy circuit
+    dB/dt = theta*i - B/tau."""
     for theta in (+150.0, -150.0):
         p = params(theta_sign='step', probe_current_a=0.5, probe_s=0.01)
         ctl = AdaptiveController(p, P1, P2, linear_curve(), DT, current_limit_a=3.0)
@@ -192,7 +195,8 @@ def toy_params(**kw):
                 alpha0=(0.0, 200.0, 0.0, 0.0), dtau_db_floor_frac=0.02, omega_dot_filter_hz=20.0,
                 current_min_a=-3.0, robust=RobustParams(enabled=True, projection=True,
                                                         v_hat_min=1e-3, v_hat_max=0.05,
-                                                        alpha_abs_max=(200.0, 2000.0, 2000.0, 2000.0),
+                                                        alpha_abs_max=(200.0, 2000.0, 2000.0,
+                                                                       2000.0),
                                                         sigma_per_s=0.0, deadzone_nm=0.0))
     base.update(kw)
     return AdaptiveParams(**base)
@@ -207,7 +211,8 @@ def test_adaptation_reduces_error_over_time_on_unknown_hysteresis():
     late = np.sqrt(np.mean(err[t > 5.0] ** 2))
     assert late < 0.7 * early
     # against the same controller with adaptation off (nu = kappa = 0)
-    fixed = AdaptiveController(toy_params(nu=0.0, kappa=0.0), P1, P2, curve, DT, current_limit_a=3.0)
+    fixed = AdaptiveController(toy_params(nu=0.0, kappa=0.0), P1, P2, curve, DT,
+                               current_limit_a=3.0)
     t, td, tt = toy_plant_run(fixed, 6.0)
     late_fixed = np.sqrt(np.mean((td - tt)[t > 5.0] ** 2))
     assert late < 0.3 * late_fixed

@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 from mr_actuator_ros.config import ConfigError
-from mr_actuator_ros.control import (AllocatorParams, JointTorqueAllocator, PidController, PidGains,
-                                     PidSettings, PrefilterParams, SetpointPrefilter,
+from mr_actuator_ros.control import (AllocatorParams, JointTorqueAllocator, PidController,
+                                     PidGains, PidSettings, PrefilterParams, SetpointPrefilter,
                                      load_controller_params, trajectories)
 
 from _control_helpers import carlson_like_curve
@@ -37,7 +37,8 @@ def test_step_becomes_smooth_transition_with_exact_derivative():
     ys, dys = np.array(ys), np.array(dys)
     assert np.max(np.abs(np.diff(ys))) < 0.1 * 4.0                # no jump in the output
     assert ys[-1] == pytest.approx(4.0) and ys[99] == 0.0
-    assert np.max(np.abs(dys)) < 1.9 * 4.0 / 0.03 * 1.01           # quintic peak 1.875*step/T: no impulse
+    assert np.max(np.abs(dys)) < 1.9 * 4.0 / 0.03 * 1.01           # quintic peak 1.875*step/T: no
+                                                                   # impulse
     # the derivative integrates to the output (exact derivative, not a finite difference of a jump)
     integ = np.cumsum((dys[1:] + dys[:-1]) / 2) * DT
     np.testing.assert_allclose(integ, ys[1:] - ys[0], atol=5e-3)
@@ -51,7 +52,8 @@ def test_allocator_joint1_split_and_joint2_clip():
     tau2 = np.array([0.0, -2.0, 1.0, -5.0])
     out, dout, clip = al.allocate(tau1, dtau1, tau2, np.ones(4))
     out, dout, clip = out.copy(), dout.copy(), clip.copy()
-    np.testing.assert_allclose(out[:, 0] - out[:, 1], tau1, atol=1e-12)   # difference = joint torque
+    np.testing.assert_allclose(out[:, 0] - out[:, 1], tau1, atol=1e-12)   # difference = joint
+                                                                           # torque
     assert np.all(out[:, :2] >= 1.0)                                       # both engaged
     np.testing.assert_allclose(out[1, :2], [1.5, 1.5])                     # floor + bias at 0
     np.testing.assert_allclose(dout[:, 0] - dout[:, 1], dtau1, atol=1e-12)
@@ -102,8 +104,8 @@ def test_pid_law_feedforward_and_antiwindup():
     i = pid.step(np.array([5.0]), np.array([20.0]), np.array([5.0]), np.array([0.0]))   # e = 0
     assert i[0] < 3.0
     # feed-forward = eq. 12 with e = 0 at B_d from the inverted curve, with the prior
-    s = PidSettings(derivative_filter_hz=100.0, feedforward=True, ff_v_hat=0.008, ff_alpha=(0.0, 286.5),
-                    dtau_db_floor_frac=1e-9)
+    s = PidSettings(derivative_filter_hz=100.0, feedforward=True, ff_v_hat=0.008,
+                    ff_alpha=(0.0, 286.5), dtau_db_floor_frac=1e-9)
     pid = PidController(PidGains(0.0, 0.0, 0.0), 3e-4, 2e-3, curve, DT, 3.0, n=1, settings=s)
     td, tdd = 6.0, 40.0
     i = pid.step(np.array([td]), np.array([20.0]), np.array([td]), np.array([tdd]))

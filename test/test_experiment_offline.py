@@ -36,8 +36,10 @@ def test_without_offline_refuses_clearly(capsys):
 
 
 def test_ten_minutes_under_sensor_noise_stay_bounded():
-    r = run_closed_loop('1dof_multisine', 'adaptive', duration_s=600.0, seed=7, param_decimation=1000)
-    assert np.all(np.isfinite(r.current_a)) and np.all(np.isfinite(r.v_hat)) and np.all(np.isfinite(r.alpha))
+    r = run_closed_loop('1dof_multisine', 'adaptive', duration_s=600.0, seed=7,
+                        param_decimation=1000)
+    assert (np.all(np.isfinite(r.current_a)) and np.all(np.isfinite(r.v_hat)) and
+            np.all(np.isfinite(r.alpha)))
     late = r.t_s > 540.0
     early = (r.t_s > 4.0) & (r.t_s < 64.0)
     e = r.desired_nm - r.true_nm[0]

@@ -115,9 +115,9 @@ def test_bag_opens_in_independent_readers(run):
 
 
 def test_rmse_from_bag_by_hand_with_rosbags(run):
-    """The stated rule (analysis.bag_loading) for a lockstep bag: header stamps (one simulated clock);
-    desired = the stamped setpoints interpolated at each mr_arm/sensors stamp (here they fall on
-    the same stamps); window from the first setpoint + settle to the last setpoint."""
+    """The stated rule (analysis.bag_loading) for a lockstep bag: header stamps (one simulated
+    clock); desired = the stamped setpoints interpolated at each mr_arm/sensors stamp (here they
+    fall on the same stamps); window from the first setpoint + settle to the last setpoint."""
     out, s, _ = run
     sp, js = [], []
     with AnyReader([out / 'bag'], default_typestore=TS) as ar:
@@ -170,7 +170,8 @@ def test_replay_with_the_calibration_reproduces_the_controllers_estimate(run, tm
         assert rep['clutches'][c]['vs_recorded_estimate_rmse_nm'] < 1e-6, rep['clutches'][c]
     plain = tmp_path / 'plain.json'
     assert replay.main([str(out / 'bag'), '--json', str(plain)]) == 0
-    assert json.loads(plain.read_text())['clutches']['joint1_pos']['vs_recorded_estimate_rmse_nm'] > 1e-3
+    assert (json.loads(plain.read_text())['clutches']['joint1_pos']['vs_recorded_estimate_rmse_nm']
+            > 1e-3)
 
 
 def test_the_bag_says_which_calibration_ran(run, capsys):
@@ -186,7 +187,8 @@ def test_the_bag_says_which_calibration_ran(run, capsys):
     c = data.calibration
     assert c['source'] == 'file' and c['file'] == str(path) and c['sha256'] == file_sha256(path)
     for name, cc in cal.clutches.items():
-        assert c['fit_residual_nm'][name] == pytest.approx(cc.figures['fit_residual_nm'], rel=1e-12)
+        assert c['fit_residual_nm'][name] == pytest.approx(cc.figures['fit_residual_nm'],
+                                                           rel=1e-12)
     for key in [k for k in data.custom_data if k.startswith('calibration')]:
         del data.custom_data[key]
     d = data.calibration
@@ -195,4 +197,5 @@ def test_the_bag_says_which_calibration_ran(run, capsys):
         assert d['fit_residual_nm'][name] == pytest.approx(cc.figures['fit_residual_nm'], rel=1e-5)
     assert analyze.main([str(out / 'bag'), '--out', str(out / 'cal_analysis'), '--no-plots']) == 0
     printed = capsys.readouterr().out
-    assert f'calibration: {path} (sha256 {c["sha256"][:12]}' in printed and 'uncalibrated' not in printed
+    assert (f'calibration: {path} (sha256 {c["sha256"][:12]}' in printed and
+            'uncalibrated' not in printed)

@@ -32,7 +32,8 @@ def test_net_error_at_the_operating_point_is_the_axis(pp, e):
 def test_plant_for_sets_the_mount(pp):
     v = plant_for(pp, 'arm', errors=[0.02, -0.02, 0.02], damping=0.1, stiffness=0.5)
     assert v.arm.blocked_damping_ratio == 0.1
-    assert v.arm.load_cell.stiffness_nm_rad == pytest.approx(0.5 * pp.arm.load_cell.stiffness_nm_rad)
+    assert v.arm.load_cell.stiffness_nm_rad == pytest.approx(
+        0.5 * pp.arm.load_cell.stiffness_nm_rad)
     assert pp.arm.blocked_damping_ratio == 0.03                     # the shipped one untouched
 
 
@@ -56,9 +57,11 @@ def test_cli_writes_json_and_png(tmp_path, capsys, monkeypatch):
 
 
 def test_cli_refuses_bad_input(tmp_path, capsys):
-    assert experiment.main(['--offline', '--sensitivity', '--draws', '0', '--out', str(tmp_path)]) == 2
+    assert experiment.main(['--offline', '--sensitivity', '--draws', '0', '--out',
+                            str(tmp_path)]) == 2
     assert 'draws' in capsys.readouterr().err
     assert experiment.main(['--offline', '--scenario', 'a', '--scenario', 'b']) == 2
     assert 'one --scenario' in capsys.readouterr().err
-    assert experiment.main(['--sensitivity', '--scenario', '2dof_sine_5hz', '--out', str(tmp_path)]) == 2
+    assert experiment.main(['--sensitivity', '--scenario', '2dof_sine_5hz', '--out',
+                            str(tmp_path)]) == 2
     assert 'offline' in capsys.readouterr().err

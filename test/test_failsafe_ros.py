@@ -84,7 +84,8 @@ def test_one_failed_hall_sensor_leaves_joint1_passive(ros):
     # the probe takes the stream lossy: how many of the window's samples it holds is the host's
     # (77 in a fresh-clone run), so the window must be covered, not counted
     assert passive.sum() >= 20 and np.ptp(t[passive]) > 0.25, (passive.sum(), np.ptp(t[passive]))
-    assert np.max(np.abs(j[passive, 0])) < remanent + 0.2, (np.max(np.abs(j[passive, 0])), remanent)
+    assert np.max(np.abs(j[passive, 0])) < remanent + 0.2, (np.max(np.abs(j[passive, 0])),
+                                                             remanent)
     assert np.min(j[passive, 1]) > 1.0                             # joint 2 still at its 2 N*m
     i_pos = np.array([clutch_currents(m)['joint1_pos'] for m in currents[n_cur:]])
     assert (i_pos == 0.0).sum() >= 20                              # the fresh clutch at 0 A too

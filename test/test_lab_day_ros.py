@@ -33,7 +33,8 @@ def _launch_params(node: str) -> dict:
 
 
 def test_the_launch_file_wires_auto_calibration_so():
-    ctl, ref, sim = (_launch_params(n) for n in ('torque_controller', 'torque_reference', 'arm_sim'))
+    ctl, ref, sim = (_launch_params(n)
+                     for n in ('torque_controller', 'torque_reference', 'arm_sim'))
     assert ctl['calibrate_at_start'] == '$(var cal_auto)' and ctl['outputs'] == '$(var plant_mode)'
     assert 'n_ref' in ctl['await_setpoint_streams']
     assert ref['start_after_calibration'] == '$(var cal_auto)'
@@ -83,5 +84,6 @@ def test_calibrate_then_compare_in_one_run_equals_the_offline_twin(ros, tmp_path
     assert result.data.t0_ns == start_k * round(sc.dt_s * 1e9)
     assert j1['rmse_nm'] == twin.summary()['rmse_nm'], (j1['rmse_nm'], twin.summary()['rmse_nm'])
     assert j1['rmse_nm'] < 0.1
-    assert s['calibration']['source'] == 'file' and s['calibration']['sha256'] == file_sha256(cal_file)
+    assert (s['calibration']['source'] == 'file' and
+            s['calibration']['sha256'] == file_sha256(cal_file))
     assert s['flags']['run_ok'], s['flags']

@@ -54,7 +54,8 @@ def test_lockstep_equals_offline_quiet_and_under_load(tmp_path, controller):
     finally:
         _end(burners)
     print(f"{controller}: offline {offline['rmse_nm']!r}, lockstep {quiet['rmse_nm']!r} (quiet), "
-          f"{loaded['rmse_nm']!r} (2 CPU burners); speed {quiet['lockstep']['real_time_factor']} / "
+          f"{loaded['rmse_nm']!r} (2 CPU burners); speed "
+          f"{quiet['lockstep']['real_time_factor']} / "
           f"{loaded['lockstep']['real_time_factor']} x real time")
     for run, name in ((quiet, 'quiet'), (loaded, 'loaded')):
         meta = yaml.safe_load((tmp_path / name / 'bag' / 'metadata.yaml').read_text())
@@ -180,12 +181,14 @@ def test_a_reference_that_begins_late_holds_step_0(ros, tmp_path):
     sim = {'use_sim_time': True}
     procs.start('torque_controller', params={**sim, 'mode': 'adaptive', 'pid_scenario': SCENARIO})
     procs.start('bag_recorder', params={**sim, 'output': str(tmp_path / 'bag'),
-                                        'custom_data': [f'scenario={SCENARIO}', 'controller=adaptive']})
+                                        'custom_data': [f'scenario={SCENARIO}',
+                                                        'controller=adaptive']})
     procs.start('torque_reference', params={**sim, 'scenario': SCENARIO, 'joint': 'joint1',
                                             'duration_s': DURATION_S, 'wait_for_subscribers': 4})
     procs.start('arm_sim', params={'seed': 0, 'mode': 'blocked', 'timing': 'lockstep',
                                    'end_time_s': DURATION_S, 'wait_for_subscribers': 2,
-                                   'wait_for_clock_subscribers': 3, 'wait_for_setpoint_streams': 1})
+                                   'wait_for_clock_subscribers': 3,
+                                   'wait_for_setpoint_streams': 1})
     node, logs = probe.node, procs.log_dir
     # every other start condition met: the sample topics' and /clock's readers, the commands
     assert probe.spin_until(lambda: node.count_subscribers('/mr_arm/sensors') >= 2

@@ -95,8 +95,10 @@ def test_blocked_output_rings_on_the_load_cell_at_the_predicted_mode(params):
     mnt = p.mounts[0]
     kt = arm.load_cell.stiffness_nm_rad
     j11 = mnt.m[0, 0]
-    assert abs(np.sqrt(kt / j11) / (2 * np.pi) - mnt.frequencies_hz[0]) < 0.05 * mnt.frequencies_hz[0]
-    assert 50.0 < mnt.frequencies_hz[0] < 150.0 and mnt.frequencies_hz[1] > 2 * mnt.frequencies_hz[0]
+    assert (abs(np.sqrt(kt / j11) / (2 * np.pi) - mnt.frequencies_hz[0]) <
+            0.05 * mnt.frequencies_hz[0])
+    assert (50.0 < mnt.frequencies_hz[0] < 150.0 and
+            mnt.frequencies_hz[1] > 2 * mnt.frequencies_hz[0])
     t, eta, lct, tauj = [], [], [], []
     for _k in range(5000):
         p.step([2.0, 0.0, 0.0])
@@ -131,7 +133,8 @@ def test_blocked_second_mode_and_bench_mode(params):
         p.step([0.0, 0.0, 0.0])
         tr = p.truth()
         t.append(p.t)
-        eta.append((mnt.modes.T @ mnt.m @ ((tr.load_cell_torque_nm[0] - tr.joint_torque_nm[0]) / kt))[1])
+        eta.append((mnt.modes.T @ mnt.m @
+                    ((tr.load_cell_torque_nm[0] - tr.joint_torque_nm[0]) / kt))[1])
     f, decay = _ring(np.array(t), np.array(eta))
     w2, z = mnt.omega_rad_s[1], arm.blocked_damping_ratio
     assert f == pytest.approx(w2 * np.sqrt(1 - z * z) / (2 * np.pi), rel=0.01)
@@ -155,7 +158,8 @@ def test_blocked_second_mode_and_bench_mode(params):
         x.append(tr.load_cell_torque_nm[0, 0] - tr.joint_torque_nm[0, 0])
     f, decay = _ring(np.array(t), np.array(x))
     wb = np.sqrt(ktb / bp.output_inertia_kg_m2)
-    assert f == pytest.approx(wb * np.sqrt(1 - bp.blocked_damping_ratio ** 2) / (2 * np.pi), rel=0.01)
+    assert f == pytest.approx(wb * np.sqrt(1 - bp.blocked_damping_ratio ** 2) / (2 * np.pi),
+                              rel=0.01)
     assert decay == pytest.approx(bp.blocked_damping_ratio * wb, rel=0.1)
 
 

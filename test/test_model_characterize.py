@@ -1,4 +1,5 @@
-"""`mr_arm characterize`: writes the loops (PNG) and their figures (JSON) with the physics shown."""
+"""`mr_arm characterize`: writes the loops (PNG) and their figures (JSON) with the physics
+shown."""
 import json
 
 from mr_actuator_ros.tools.characterize import main

@@ -30,7 +30,8 @@ def test_default_loads_with_design_figures():
     assert p.arm.dt_s == 1e-3 and p.bench.dt_s == pytest.approx(1e-3)
     c = p.arm.clutches[0]
     # eq. 5 factors from the geometry
-    assert c.p1_m3 == pytest.approx(4 * c.n_disks * math.pi * (c.r_outer_m ** 3 - c.r_inner_m ** 3) / 3)
+    assert c.p1_m3 == pytest.approx(4 * c.n_disks * math.pi *
+                                    (c.r_outer_m ** 3 - c.r_inner_m ** 3) / 3)
     assert c.p2_nm_s == pytest.approx(c.n_disks * math.pi * c.viscosity_pa_s *
                                       (c.r_outer_m ** 4 - c.r_inner_m ** 4) / c.gap_m)
     assert c.alpha_eff < 0
@@ -78,7 +79,8 @@ def test_fluid_curve_carlson_and_table():
 
 
 def _edited(raw: dict, path: tuple, value):
-    """A deep copy of the plant config with the key at ``path`` set to ``value`` (None: removed)."""
+    """A deep copy of the plant config with the key at ``path`` set to ``value``
+    (None: removed)."""
     import copy
     data = copy.deepcopy(raw)
     node = data
@@ -133,5 +135,7 @@ def test_blocked_mount_keys_validated(tmp_path, raw, path, bad, expect):
 def test_load_cell_torsional_stiffness_is_k_lc_lever_squared(raw):
     p = load_plant_params()
     k_lc = raw['sensors']['load_cell']['axial_stiffness_n_m']
-    assert p.arm.load_cell.stiffness_nm_rad == pytest.approx(k_lc * raw['arm']['load_cell_lever_m'] ** 2)
-    assert p.bench.load_cell.stiffness_nm_rad == pytest.approx(k_lc * raw['bench']['load_cell_lever_m'] ** 2)
+    assert p.arm.load_cell.stiffness_nm_rad == pytest.approx(
+        k_lc * raw['arm']['load_cell_lever_m'] ** 2)
+    assert p.bench.load_cell.stiffness_nm_rad == pytest.approx(
+        k_lc * raw['bench']['load_cell_lever_m'] ** 2)

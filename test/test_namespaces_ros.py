@@ -34,7 +34,7 @@ def test_two_namespaced_arms_without_crosstalk(ros):
     for ns in ARMS:
         for topic, n in (('joint_states', 1), ('mr_arm/sensors', 1), ('mr_arm/current_command', 1),
                          ('mr_arm/torque_setpoint', 1), ('clock', 1),
-                         ('diagnostics', 3)):           # arm_sim, torque_controller, torque_reference
+                         ('diagnostics', 3)):        # arm_sim, torque_controller, torque_reference
             assert node.count_publishers(f'{ns}/{topic}') == n, (ns, topic)
     for topic in ('/joint_states', '/mr_arm/sensors', '/mr_arm/current_command', '/clock',
                   '/mr_arm/clutch/joint1_pos/current_command', '/mr_arm/torque_setpoint'):

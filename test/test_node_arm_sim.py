@@ -153,6 +153,7 @@ def test_arm_sim_topics_commands_and_timeout(ros):
         probe.spin_for(0.002)
     probe.spin_for(1.5)
     released = truth[-1].effort[2]
-    assert released < base_torque + 0.25 * (engaged - base_torque), (base_torque, engaged, released)
+    assert released < base_torque + 0.25 * (engaged - base_torque), (base_torque, engaged,
+                                                                      released)
     assert int(_diag_value(diags, 'arm_sim: clutch joint1_pos', 'timeouts')) >= 1
     assert procs.stop('arm_sim') == 0, 'clean exit on SIGINT'

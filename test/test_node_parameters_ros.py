@@ -95,7 +95,8 @@ def test_described_ranged_and_read_only_as_declared(arm):
     # the gain set in use, and a gain's default its value (gain_set realtime: controller.yaml)
     gs = _wait(probe, tc.get_parameters(['gain_set'])).values[0].string_value
     assert gs == 'realtime', gs
-    a, kappa = (v.double_value for v in _wait(probe, tc.get_parameters(['a_per_s', 'kappa'])).values)
+    a, kappa = (v.double_value
+                for v in _wait(probe, tc.get_parameters(['a_per_s', 'kappa'])).values)
     assert (a, kappa) == (600.0, 100.0)
     [(ok, reason)] = _set(probe, tc, a_per_s=-5.0)
     assert not ok and 'out of range' in reason.lower() or '> 0' in reason, reason
@@ -128,7 +129,8 @@ def test_every_run_time_parameter_takes_effect(arm):
     _diag(probe, diags, LOOP, 'state_publish_divider', '4')
     assert _set(probe, tc, mode='pid') == [(True, '')]
     _diag(probe, diags, LOOP, 'mode', 'pid')
-    for key, value in (('kp_a_per_nm', 1.0e-4), ('ki_a_per_nm_s', 20.0), ('kd_a_s_per_nm', 1.0e-8)):
+    for key, value in (('kp_a_per_nm', 1.0e-4), ('ki_a_per_nm_s', 20.0),
+                       ('kd_a_s_per_nm', 1.0e-8)):
         assert _set(probe, tc, **{key: value}) == [(True, '')], key
         _diag(probe, diags, LOOP, key, f'{value:.6g}')
     assert _set(probe, tc, mode='adaptive') == [(True, '')]
@@ -139,7 +141,8 @@ def test_every_run_time_parameter_takes_effect(arm):
     assert _set(probe, tc, supervisor=False) == [(True, '')]
     _diag(probe, diags, LOOP, 'supervisor', 'off')
 
-    # arm_sim: the motor speed shows in /joint_states, the truth topic stops, the timeout reads back
+    # arm_sim: the motor speed shows in /joint_states, the truth topic stops, the timeout
+    # reads back
     motor = lambda raw: (lambda s: s[3][s[1].index('motor')])(cdr.joint_state(raw))  # noqa: E731
     # (waits on the stream itself, not a fixed time: a probe behind a loaded host lags)
     assert _set(probe, sim, motor_speed_rad_s=12) == [(True, '')]
@@ -196,7 +199,8 @@ def test_every_run_time_parameter_takes_effect(arm):
         (lambda x: np.allclose(x, -1.5), dict(type='ramp', t0_s=0.0, t1_s=0.001, v0_nm=0.0,
                                               v1_nm=-1.5)),
         (lambda x: np.allclose(x, 0.5), dict(v0_nm=0.5, t1_s=2.0e5, t0_s=1.0e5)),  # before it
-        (lambda x: np.allclose(x, 0.75), dict(type='steps', times_s=[0.001], levels_nm=[0.0, 0.75])),
+        (lambda x: np.allclose(x, 0.75), dict(type='steps', times_s=[0.001],
+                                              levels_nm=[0.0, 0.75])),
         (lambda x: np.all(np.abs(x - 1.0) <= 0.3 + 1e-9) and np.ptp(x) > 0.1,
          dict(type='multisine', amplitude_nm=0.3, offset_nm=1.0, f_min_hz=10.0, f_max_hz=40.0,
               n_freq=3)),
@@ -282,12 +286,14 @@ def test_parameter_and_service_traffic_does_not_reach_the_loop(arm, tmp_path):
           f"{sim.count('no current command')} during the calls")
     ref = log_until(procs.log_dir / 'torque_reference.log', end)
     for name, log in (('torque_controller', ctl), ('arm_sim', sim), ('torque_reference', ref)):
-        startup = [line for line in log.splitlines() if 'scheduling' in line or 'parameter' in line]
+        startup = [line for line in log.splitlines()
+                   if 'scheduling' in line or 'parameter' in line]
         assert not any('[WARN]' in line or '[ERROR]' in line for line in startup), (name, startup)
 
 
 @pytest.mark.parametrize('sim_time, given, gain_set, a_per_s', [
-    (False, None, 'realtime', 600.0), (True, None, 'paper', 1500.0), (False, 'paper', 'paper', 1500.0)])
+    (False, None, 'realtime', 600.0), (True, None, 'paper', 1500.0),
+    (False, 'paper', 'paper', 1500.0)])
 def test_a_resolved_parameter_shows_the_value_in_use(sim_time, given, gain_set, a_per_s):
     """torque_controller's gain_set, resolved from the timing unless given, reads back as the set
     the gains' defaults came from (``ros2 param get`` shows what runs)."""

@@ -52,7 +52,8 @@ def _values(st) -> dict:
 
 
 def _start(procs, probe):
-    """arm_sim and torque_controller, connected: (joint_states, diagnostics, setpoint publisher)."""
+    """arm_sim and torque_controller, connected:
+    (joint_states, diagnostics, setpoint publisher)."""
     # lossy: a probe behind a loaded host takes the newest samples, never a backlog of seconds
     js = probe.collect(JointState, '/mr_arm/sensors', 200, raw=True, lossy=True)
     diags = probe.collect(DiagnosticArray, '/diagnostics', 50)
@@ -60,7 +61,8 @@ def _start(procs, probe):
     procs.start('arm_sim', params={'seed': 1})
     # supervisor off: on wall clocks a starved host can ring the loop and trip it (its own tests:
     # test_supervisor*.py); here the timing diagnostics and the fail-safe are under test
-    procs.start('torque_controller', params={'mode': 'adaptive', 'field_timeout_s': FIELD_TIMEOUT_S,
+    procs.start('torque_controller', params={'mode': 'adaptive',
+                                             'field_timeout_s': FIELD_TIMEOUT_S,
                                              'supervisor': False})
     assert probe.spin_until(lambda: len(js) > 100 and sp_pub.get_subscription_count() > 0, 30.0), \
         'sim and controller not connected'
@@ -71,7 +73,8 @@ def _stream(procs, probe) -> float:
     """The sinusoid at 1 kHz from the test's own publisher process (setpoint_streamer.py:
     absolute times, SCHED_FIFO like torque_reference); its t0 on the system clock, the one arm_sim
     stamps its samples with."""
-    procs.start('setpoint_streamer', str(AMPLITUDE_NM), str(FREQ_HZ), python_module='setpoint_streamer')
+    procs.start('setpoint_streamer', str(AMPLITUDE_NM), str(FREQ_HZ),
+                python_module='setpoint_streamer')
     log = procs.log_dir / 'setpoint_streamer.log'
     assert probe.spin_until(lambda: log.exists() and 't0 ' in log.read_text(), 20.0), 'streamer'
     return float(log.read_text().split('t0 ', 1)[1].split()[0])
@@ -95,7 +98,8 @@ def test_a_sinusoid_setpoint_swings_the_joint(ros):
     low, high = band_rms(t_js[keep], eff[keep] - desired, TRACKING_BAND_HZ)
     # enough of the window to see the swing (how many samples arrive is the host's: a loaded
     # machine makes arm_sim give up steps and the probe fall behind)
-    assert keep.sum() > 100 and np.ptp(t_js[keep]) > 0.75 * MEASURE_S, (keep.sum(), np.ptp(t_js[keep]))
+    assert keep.sum() > 100 and np.ptp(t_js[keep]) > 0.75 * MEASURE_S, (keep.sum(),
+                                                                         np.ptp(t_js[keep]))
     print(f"realtime over-ROS RMSE {rmse:.3f} N*m: below / above {TRACKING_BAND_HZ:g} Hz "
           f"{low:.3f} / {high:.3f} (host-dependent: reported, not judged)")
     # the loop is closed and drives the joint (whatever the host's timing does to accuracy)

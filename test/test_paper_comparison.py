@@ -8,7 +8,8 @@ from mr_actuator_ros.tools import analyze
 
 
 def _result(scenario, controller, rmse):
-    return {'scenario': scenario, 'controller': controller, 'joints': {'joint1': {'rmse_nm': rmse}}}
+    return {'scenario': scenario, 'controller': controller,
+            'joints': {'joint1': {'rmse_nm': rmse}}}
 
 
 def test_rows_put_our_mean_beside_the_paper():

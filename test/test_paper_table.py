@@ -57,7 +57,8 @@ def test_printed_paper_table_matches_to_its_digits(table):
     assert len(rows) == 2 * len(table['scenarios']), sorted(rows)
     for (name, cal), printed in rows.items():
         s = table['scenarios'][name]
-        a, p = s['adaptive' + ('_calibrated' if cal else '')], s['pid' + ('_calibrated' if cal else '')]
+        a, p = (s['adaptive' + ('_calibrated' if cal else '')],
+                s['pid' + ('_calibrated' if cal else '')])
         values = (a['rmse_nm'], a['bias_nm'], a['dynamic_rms_nm'], p['rmse_nm'], p['bias_nm'],
                   p['dynamic_rms_nm'], a['rmse_nm'] / p['rmse_nm'])
         for text, v in zip(printed, values):
@@ -83,6 +84,7 @@ def test_printed_calibration_residuals_match():
         cal = cals['bench' if c.name == 'bench' else 'arm'].clutches[c.name]
         ho = held_out_fluid(c, pp)
         got = [evaluate(cal, c, 1.0)['rms_error_nm'], evaluate(None, c, 1.0)['rms_error_nm'],
-               evaluate(cal, c, 1.0, ho)['rms_error_nm'], evaluate(None, c, 1.0, ho)['rms_error_nm']]
+               evaluate(cal, c, 1.0, ho)['rms_error_nm'],
+               evaluate(None, c, 1.0, ho)['rms_error_nm']]
         for v, text in zip(got, rows[c.name]):
             assert abs(v - float(text)) <= 1.5e-3, (c.name, got, rows[c.name])

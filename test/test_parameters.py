@@ -1,5 +1,6 @@
 """The nodes' parameter declarations (config/<node>.yaml, mr_actuator_ros.parameters): each one
-complete, its rules enforced, and the params file and docs/parameters.md tables generated from them."""
+complete, its rules enforced, and the params file and docs/parameters.md tables generated from
+them."""
 import math
 
 import pytest
@@ -69,8 +70,8 @@ def test_a_malformed_declaration_names_the_key(tmp_path, monkeypatch):
                                'ranje': [0, 1]}},
         'type: must be one of': {'x': {'type': 'float', 'default': 1.0, 'description': 'abc'}},
         'description: missing': {'x': {'type': 'double', 'default': 1.0}},
-        'x.default: x: must be >= 0': {'x': {'type': 'double', 'default': -1.0, 'range': [0.0, 1.0],
-                                             'description': 'abc'}},
+        'x.default: x: must be >= 0': {'x': {'type': 'double', 'default': -1.0,
+                                             'range': [0.0, 1.0], 'description': 'abc'}},
         'range: must be a number': {'x': {'type': 'double', 'default': 1.0, 'range': ['a', 1.0],
                                           'description': 'abc'}},
         'choices: a list, for string': {'x': {'type': 'double', 'default': 1.0, 'choices': [1.0],

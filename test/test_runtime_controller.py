@@ -36,7 +36,8 @@ def test_realtime_catch_up_and_stale_hold():
     assert cur[0, 0] > 0.0                              # joint 1 pulls its positive clutch
     rt.tick(0.0045, 0.0045)                             # a late callback takes the missed samples
     assert rt.samples == 5 and rt.caught_up == 3
-    rt.tick(0.05, 0.05)                                 # beyond max_catch_up_steps: dropped, counted
+    rt.tick(0.05, 0.05)                                 # beyond max_catch_up_steps: dropped,
+                                                        # counted
     assert rt.catch_up.overruns == 1 and rt.catch_up.skipped > 0
     # joint1_neg's field stops (NaN, as a failed Hall reads): after field_timeout_s both joint-1
     # clutches are held at 0 A
@@ -90,7 +91,8 @@ def test_setpoint_timeout_and_held_float_setpoints_in_lockstep():
     rt.tick(0.1, 0.1)                                   # no setpoint for > 0.05 s: back to 0 N*m
     assert rt.setpoint[0, 0] == 0.0
     ls = _runtime(True)
-    ls.setpoint_in(1, 1.5, 0.0)                         # a Float64 setpoint: held for the next step
+    ls.setpoint_in(1, 1.5, 0.0)                         # a Float64 setpoint: held for the next
+                                                        # step
     _feed(ls, 0.0, 0)
     ls.stamped_setpoint(0, 0, 2.0)
     ls.lockstep_sample(0.0)

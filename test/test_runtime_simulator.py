@@ -65,18 +65,20 @@ def test_lockstep_non_finite_answers_0_a_and_passive_pacing():
     assert rt.command(2, 2.0, 10.0) == (None, True)
     rt.advance()
     assert rt.command_a[0].tolist() == [0.0, 2.0, 2.0]
-    assert abs(rt.pace_s(10.0) - 0.001) < 1e-9 and rt.pace_s(10.01) == 0.0  # rtf 1: step 1 at +1 ms
+    assert (abs(rt.pace_s(10.0) - 0.001) < 1e-9 and
+            rt.pace_s(10.01) == 0.0)  # rtf 1: step 1 at +1 ms
     rt.begin_step(10.001)
     faulted, steps = rt.check_lockstep(10.3)                     # nobody answers
     assert sorted(faulted) == [0, 1] and steps == 1
     rt.advance()
     rt.begin_step(10.3)
-    assert rt.check_lockstep(10.3055)[1] == 4    # passive, at the wall clock: 5 periods since its first step
+    assert rt.check_lockstep(10.3055)[1] == 4    # passive, at the wall clock: 5 periods since its
+                                                 # first step
     assert rt.command_a[0].tolist() == [0.0, 0.0, 0.0]
 
 
 def test_realtime_refused_command_does_not_count_as_alive():
     rt = _runtime(False)
     rt.command(0, 1.0, 0.0)
-    rt.command(0, math.nan, 0.15)                     # refused: the clutch's commands still stopped
+    rt.command(0, math.nan, 0.15)                    # refused: the clutch's commands still stopped
     assert rt.check_timeouts(0.15) == [0] and rt.timeouts[0] == 1

@@ -80,7 +80,8 @@ def test_thirty_seconds_over_ros_with_all_four_nodes(tmp_path):
         assert np.all(np.isfinite(v_hat)) and np.all(np.isfinite(alpha)), c
         assert _inside_projection(v_hat, alpha, ad), c
         assert np.all(np.isfinite(data.currents[c].value)), c
-    assert np.all(np.isfinite(data.joint_states.effort[:, :2])), 'load cells'   # motor: NaN by definition
+    assert np.all(np.isfinite(data.joint_states.effort[:, :2])), 'load cells'   # motor: NaN by
+                                                                                # definition
     mem = s['memory_mb']
     assert set(mem) >= {'arm_sim', 'torque_controller', 'bag_recorder'}, mem
     for key, m in mem.items():

@@ -39,11 +39,13 @@ class JointTracking:
     n_samples: int
     true_t_s: np.ndarray | None = None
     true_nm: np.ndarray | None = None
-    rmse_band_nm: tuple | None = None   # (below, above) TRACKING_BAND_HZ, load cell: metrics.band_rms
+    rmse_band_nm: tuple | None = None   # (below, above) TRACKING_BAND_HZ, load cell:
+                                        # metrics.band_rms
 
 
 def joint_tracking(data: BagData, joint: str, settle_s: float) -> JointTracking:
-    """Load cell (and ground truth) against the desired torque of ``joint`` (rule: :mod:`.alignment`)."""
+    """Load cell (and ground truth) against the desired torque of ``joint`` (rule:
+    :mod:`.alignment`)."""
     if data.joint_states is None:
         raise AnalysisError(f'{data.path}: no {data.namespace}{JOINT_STATES}')
     sp = data.setpoints.get(joint)

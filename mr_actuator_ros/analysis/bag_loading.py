@@ -168,13 +168,16 @@ class BagData:
     states: dict = field(default_factory=dict)      # clutch -> Named (values in .position)
     modes: list = field(default_factory=list)       # 'mode' values seen in /diagnostics
     topic_counts: dict = field(default_factory=dict)
-    log_lag_ms: np.ndarray | None = None            # log time - publish time per message, ms (float32)
+    log_lag_ms: np.ndarray | None = None            # log time - publish time per message, ms
+                                                    # (float32)
     time_base: str = 'log'                          # 'log' | 'stamp' (simulated time, module doc)
     sim_diagnostics: dict | None = None             # arm_sim's last 'arm_sim: plant' key/values
     controller_diagnostics: dict = field(default_factory=dict)  # loop name -> last key/values
     diagnostics_errors: dict = field(default_factory=dict)      # status name -> ERROR reports
-    undecodable: dict = field(default_factory=dict)  # topic -> messages skipped (no decoder read them)
-    namespace: str = ''                             # the arm's ('' = root; '/arm2': /arm2/joint_states)
+    undecodable: dict = field(default_factory=dict)  # topic -> messages skipped (no decoder read
+                                                     # them)
+    namespace: str = ''                             # the arm's ('' = root; '/arm2':
+                                                    # /arm2/joint_states)
 
     def recording_timing(self) -> dict:
         """How late the recorder logged the messages (log time - the publisher's source
@@ -552,7 +555,8 @@ def load_bag(path: str | os.PathLike, namespace: str | None = None) -> BagData:
     truth = _NamedAcc(expected.get(ns + TRUTH, 0))
     states = {c: _NamedAcc(expected.get(state_topic(c, ns), 0)) for c in CLUTCHES}
     stamped_acc = {j: _NamedAcc(expected.get(stamped_setpoint_topic(j, ns), 0)) for j in JOINTS}
-    combined = {t: _NamedAcc(expected.get(ns + t, 0)) for t in (SENSORS, COMMANDS, STATES, SETPOINTS)}
+    combined = {t: _NamedAcc(expected.get(ns + t, 0))
+                for t in (SENSORS, COMMANDS, STATES, SETPOINTS)}
     named = {ns + JOINT_STATES: js, ns + TRUTH: truth,
              **{state_topic(c, ns): states[c] for c in CLUTCHES},
              **{stamped_setpoint_topic(j, ns): stamped_acc[j] for j in JOINTS},

@@ -57,7 +57,8 @@ def format_comparison(rows: list[dict], joint: str = 'joint1') -> str:
              f' {"ratio":>6} {"paper":>6}']
     for r in rows:
         fz = f'{r["frequency_hz"]:g}' if r['frequency_hz'] is not None else '-'
-        lines.append(f'{str(r["scenario"]):<18} {fz:>5} {f(r["adaptive"])} {f(r["paper_adaptive"])}'
+        lines.append(f'{str(r["scenario"]):<18} {fz:>5} {f(r["adaptive"])}'
+                     f' {f(r["paper_adaptive"])}'
                      f' {f(r["pid"])} {f(r["paper_pid"])} {f(r["ratio"], 6, 2)}'
                      f' {f(r["paper_ratio"], 6, 2)}')
         for k, v in r['other'].items():

@@ -257,10 +257,6 @@ class BagWriter:
         self._register(spec, self._file)
         return spec.id
 
-    def topic_id(self, name: str) -> int | None:
-        s = self._by_name.get(name)
-        return None if s is None else s.id
-
     def _register(self, spec: TopicSpec, f: McapFileWriter) -> None:
         sid = f.add_schema(spec.type, spec.definition_encoding, spec.definition.encode())
         cid = f.add_channel(spec.name, sid, spec.serialization_format,
@@ -466,6 +462,7 @@ class ThreadedBagWriter:
         self.max_depth = 0
         self.wake_period_s = float(wake_period_s)
         self._stop_event = threading.Event()
+        self._drop_lock = threading.Lock()   # dropped is counted by the taker and the writer
         self._in = 0           # messages enqueued (only put_many adds)
         self._out = 0          # messages handled (only the writer thread adds)
         self.error: BaseException | None = None
@@ -495,8 +492,7 @@ class ThreadedBagWriter:
             received[it[0]] += 1
         depth = self._in - self._out
         if depth + n > self.max_queue or self.error is not None:
-            for it in items:
-                self.dropped[it[0]] += 1
+            self._count_dropped(items)
             return False
         if depth > self.max_depth:
             self.max_depth = depth
@@ -522,9 +518,7 @@ class ThreadedBagWriter:
             return
         self._out += len(item)
         if self.topic_errors:
-            for it in item:
-                if it[0] in self.topic_errors:
-                    self.dropped[it[0]] += 1
+            self._count_dropped([it for it in item if it[0] in self.topic_errors])
             item = [it for it in item if it[0] not in self.topic_errors]
         check, last_seq = self.seq_check, self._last_seq
         for topic, _t, _p, _d, seq in item:
@@ -534,6 +528,11 @@ class ThreadedBagWriter:
                     self.lost_upstream[topic] += seq - last - 1
                 last_seq[topic] = seq
         self.writer.write_many(item)
+
+    def _count_dropped(self, items) -> None:
+        with self._drop_lock:
+            for it in items:
+                self.dropped[it[0]] += 1
 
     def _run(self) -> None:
         q = self._q
@@ -575,10 +574,15 @@ class ThreadedBagWriter:
 
     def close(self, timeout: float | None = None, *, record_counts: bool = True) -> None:
         """Drain the queue, join the thread, close the bag whole. ``record_counts`` stores
-        :meth:`counts_report` in the bag's custom_data (call after the last :meth:`put`)."""
+        :meth:`counts_report` in the bag's custom_data (call after the last :meth:`put`).
+        TimeoutError if the thread is still writing after ``timeout`` s: the bag is left to it,
+        not closed under it (after the process ends, ``mr_arm bag repair`` rebuilds it)."""
         self._q.put(self._STOP)
         self._stop_event.set()
         self._thread.join(timeout)
+        if self._thread.is_alive():
+            raise TimeoutError(f'bag writer still writing after {timeout} s '
+                               f'({self.queue_depth} messages queued): the bag is not closed')
         if record_counts:
             self.writer.custom_data.update(self.counts_report())
         if not self.writer.closed:

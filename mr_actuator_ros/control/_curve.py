@@ -1,4 +1,5 @@
-"""Numba helpers on a tabulated fluid curve (the manufacturer/datasheet tau_y(B) given to controllers).
+"""Numba helpers on a tabulated fluid curve (the manufacturer/datasheet tau_y(B) given to
+controllers).
 
 A controller receives a ``FluidCurve`` (model/fluid.py) and uses only its ``table()``:
 ``(b_grid_t, tau_grid_pa, dtau_grid_pa_t)``, ascending in B >= 0. Lookups here are linear
@@ -17,7 +18,8 @@ from ..jit import njit
 def curve_table(fluid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The (b_grid_t, tau_grid_pa, dtau_grid_pa_t) float64 arrays of a FluidCurve, checked."""
     if not hasattr(fluid, 'table'):
-        raise TypeError(f'fluid curve must have a table() method (FluidCurve), got {type(fluid).__name__}')
+        raise TypeError('fluid curve must have a table() method (FluidCurve), '
+                        f'got {type(fluid).__name__}')
     b, tau, dtau = (np.ascontiguousarray(np.asarray(x, dtype=np.float64)) for x in fluid.table())
     if b.ndim != 1 or b.shape != tau.shape or b.shape != dtau.shape or b.size < 2:
         raise ValueError('fluid table(): b, tau, dtau must be 1-D arrays of the same length >= 2')

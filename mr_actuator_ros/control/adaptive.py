@@ -93,7 +93,8 @@ class AdaptiveParams:
             raise ValueError(f'adaptive.robust.alpha_abs_max: needs m+1 = {self.m + 1} values, '
                              f'got {len(self.robust.alpha_abs_max)}')
         if self.theta_sign not in ('+1', '-1', 'step'):
-            raise ValueError(f"adaptive.theta_sign: must be '+1', '-1' or 'step', got {self.theta_sign!r}")
+            raise ValueError("adaptive.theta_sign: must be '+1', '-1' or 'step', "
+                             f'got {self.theta_sign!r}')
         if self.saturation_adaptation not in ('freeze', 'directional'):
             raise ValueError('adaptive.saturation_adaptation: must be freeze or directional')
 
@@ -284,7 +285,8 @@ class AdaptiveController:
         self.alpha = self._alpha0.copy()
         if p.theta_sign == 'step':
             self.theta_sign = np.ones(n)
-            self._probe_left = np.full(n, max(2, int(round(p.probe_s / self.dt_s))), dtype=np.int64)
+            self._probe_left = np.full(n, max(2, int(round(p.probe_s / self.dt_s))),
+                                       dtype=np.int64)
         else:
             self.theta_sign = np.full(n, float(p.theta_sign))
             self._probe_left = np.zeros(n, dtype=np.int64)
@@ -338,9 +340,3 @@ class AdaptiveController:
             self.set_v_hat_sign_from_theta()
             self._v0 = self.theta_sign * np.abs(self._v0)
         return self.current_a
-
-    def state(self) -> dict:
-        """Copy of the logged state: estimate, error, current, v_hat, alpha, saturated."""
-        return {'torque_estimate_nm': self.estimate_nm.copy(), 'error_nm': self.error_nm.copy(),
-                'current_command_a': self.current_a.copy(), 'v_hat': self.v_hat.copy(),
-                'alpha': self.alpha.copy(), 'saturated': self.saturated.copy()}

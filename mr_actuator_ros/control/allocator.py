@@ -1,12 +1,14 @@
 """JointTorqueAllocator: desired joint torques -> desired clutch torque magnitudes (chosen here).
 
-Clutch order CLUTCHES = (joint1_pos, joint1_neg, joint2); tau_1 = T_pos - T_neg, tau_2 = T_j2 - T_spring.
+Clutch order CLUTCHES = (joint1_pos, joint1_neg, joint2); tau_1 = T_pos - T_neg,
+tau_2 = T_j2 - T_spring.
 
 Joint 1 (antagonistic pair), smooth with exact derivatives:
 
     s(tau)  = (tau + sqrt(tau^2 + 4 b^2)) / 2           (s(tau) - s(-tau) = tau, s > 0, C-infinity)
     T_pos   = T_floor + s(tau_1),    T_neg = T_floor + s(-tau_1)
-    dT_pos  = (1 + tau_1/r) / 2 * dtau_1,   dT_neg = -(1 - tau_1/r) / 2 * dtau_1,   r = sqrt(tau_1^2 + 4 b^2)
+    dT_pos  = (1 + tau_1/r) / 2 * dtau_1,   dT_neg = -(1 - tau_1/r) / 2 * dtau_1,
+              r = sqrt(tau_1^2 + 4 b^2)
 
 so T_pos - T_neg = tau_1 exactly, both clutches stay >= T_floor (engaged above their remanent and
 viscous torque) and at tau_1 = 0 each carries T_floor + b (the bias).
@@ -70,9 +72,11 @@ class JointTorqueAllocator:
     def __init__(self, params: AllocatorParams, spring_torque_nm: float, capacity_nm, n: int = 1):
         cap = np.asarray(capacity_nm, dtype=np.float64)
         if cap.shape != (3,) or not np.all(np.isfinite(cap)) or np.any(cap <= 0):
-            raise ValueError(f'capacity_nm: needs 3 positive clutch capacities (N*m), got {capacity_nm!r}')
+            raise ValueError('capacity_nm: needs 3 positive clutch capacities (N*m), '
+                             f'got {capacity_nm!r}')
         if params.joint1_bias_nm <= 0:
-            raise ValueError('allocator.joint1_bias_nm: must be > 0 (the split is smooth only then)')
+            raise ValueError('allocator.joint1_bias_nm: must be > 0 '
+                             '(the split is smooth only then)')
         if params.joint1_floor_nm < 0 or params.joint2_floor_nm < 0:
             raise ValueError('allocator floors must be >= 0')
         if not np.isfinite(spring_torque_nm):
@@ -86,7 +90,8 @@ class JointTorqueAllocator:
         self.clipped = np.zeros((n, 3), dtype=bool)
 
     def allocate(self, tau1_nm, dtau1_nm_s, tau2_nm=0.0, dtau2_nm_s=0.0):
-        """Returns (torque_nm (n,3), torque_dot_nm_s (n,3), clipped (n,3) bool) (reused buffers)."""
+        """Returns (torque_nm (n,3), torque_dot_nm_s (n,3), clipped (n,3) bool) (reused
+        buffers)."""
         n = self.n
         p = self.params
         _alloc_kernel(_lanes(tau1_nm, n), _lanes(dtau1_nm_s, n), _lanes(tau2_nm, n),

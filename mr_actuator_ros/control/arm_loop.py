@@ -143,7 +143,8 @@ class ArmTorqueLoop:
             if load_cell_nm is None:
                 raise ValueError("mode 'pid' needs the load-cell torques")
             meas = JointTorqueAllocator.clutch_measured_from_joint(
-                td.reshape(self.n, 3), np.asarray(load_cell_nm, dtype=np.float64).reshape(self.n, 2),
+                td.reshape(self.n, 3),
+                np.asarray(load_cell_nm, dtype=np.float64).reshape(self.n, 2),
                 self.joint_des_nm, self.spring_torque_nm).reshape(-1)
             if held is not None:    # e = 0 on held lanes: no integration
                 meas[held] = td[held]

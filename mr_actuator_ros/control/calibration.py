@@ -100,14 +100,16 @@ class Calibration:
                 'b_grid_t': [float(x) for x in c.b_grid_t],
                 'tau_pa': [float(x) for x in c.tau_pa]}
         Path(path).write_text(
-            '# mr_arm calibrate: per clutch, the Hall zero (T, subtracted from every reading) and\n'
+            '# mr_arm calibrate: per clutch, the Hall zero (T, subtracted from every '
+            'reading) and\n'
             '# the calibrated yield stress tau_pa (Pa) on b_grid_t (|B|, T), which replaces the\n'
             '# datasheet curve in the controllers (control/calibration.py)\n'
             + yaml.safe_dump(doc, sort_keys=False, width=100, default_flow_style=None))
 
 
 def file_sha256(path) -> str:
-    """The hex SHA-256 of a file's bytes: which calibration a run used, in its diagnostics and bag."""
+    """The hex SHA-256 of a file's bytes: which calibration a run used, in its diagnostics and
+    bag."""
     import hashlib
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 

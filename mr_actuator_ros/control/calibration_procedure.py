@@ -75,8 +75,8 @@ def demag_schedule(limits_a, dt_s: float, seconds: float, hz: float) -> np.ndarr
 
 
 class CalibrationProcedure:
-    """The module's procedure over ``clutches`` (each with ``name``, ``current_limit_a``, ``p1_m3``,
-    ``fluid_datasheet``), clutch k acting on joint ``clutch_joint[k]`` in direction
+    """The module's procedure over ``clutches`` (each with ``name``, ``current_limit_a``,
+    ``p1_m3``, ``fluid_datasheet``), clutch k acting on joint ``clutch_joint[k]`` in direction
     ``clutch_dir[k]``, at ``dt_s`` per step.
 
     Per step: ``command()`` -> currents (A, one per clutch), then ``observe(hall_t,

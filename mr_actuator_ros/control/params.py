@@ -34,7 +34,8 @@ def _floats(sec: Section, key: str, n: int | None = None) -> tuple:
         raise sec.error(key, f'must be a list of numbers, got {raw!r}')
     out = []
     for i, v in enumerate(raw):
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or v != v or v in (float('inf'), float('-inf')):
+        if (isinstance(v, bool) or not isinstance(v, (int, float)) or v != v
+                or v in (float('inf'), float('-inf'))):
             raise sec.error(f'{key}[{i}]', f'must be a finite number, got {v!r}')
         out.append(float(v))
     if n is not None and len(out) != n:
@@ -56,10 +57,12 @@ def _adaptive(sec: Section) -> AdaptiveParams:
     robust = RobustParams(enabled=rob.boolean('enabled'), projection=rob.boolean('projection'),
                           v_hat_min=v_min, v_hat_max=v_max,
                           alpha_abs_max=_floats(rob, 'alpha_abs_max', m + 1),
-                          sigma_per_s=rob.nonneg('sigma_per_s'), deadzone_nm=rob.nonneg('deadzone_nm'))
+                          sigma_per_s=rob.nonneg('sigma_per_s'),
+                          deadzone_nm=rob.nonneg('deadzone_nm'))
     v0 = sec.positive('v_hat0_a_s_t')
     if robust.projection and not (v_min <= v0 <= v_max):
-        raise sec.error('v_hat0_a_s_t', f'must lie inside the projection bounds [{v_min:g}, {v_max:g}]')
+        raise sec.error('v_hat0_a_s_t',
+                        f'must lie inside the projection bounds [{v_min:g}, {v_max:g}]')
     return AdaptiveParams(
         a_per_s=sec.positive('a_per_s'), nu=sec.nonneg('nu'), kappa=sec.nonneg('kappa'), m=m,
         v_hat0=v0, alpha0=_floats(sec, 'alpha0', m + 1), theta_sign=sign,
@@ -98,7 +101,8 @@ def _supervisor(sec: Section) -> SupervisorParams:
                             oscillation_rms_nm=sec.positive('oscillation_rms_nm'))
 
 
-def load_controller_params(path=None, plant: str = 'arm', section: str | None = None) -> ControllerParams:
+def load_controller_params(path=None, plant: str = 'arm',
+                           section: str | None = None) -> ControllerParams:
     """Validated controller parameters for ``plant`` ('arm' or 'bench') from controller.yaml:
     its section ``section`` (default: the plant's name; e.g. 'bench_250hz', the gains of the
     bench controlled at 250 Hz)."""
@@ -118,17 +122,20 @@ def load_controller_params(path=None, plant: str = 'arm', section: str | None = 
         raise ConfigError(f'{top.source}: {section}.{exc}') from exc
     return ControllerParams(plant=plant, adaptive=adaptive, pid=_pid(sec.section('pid'), adaptive),
                             prefilter=_prefilter(sec.section('prefilter')),
-                            allocator=_allocator(sec.section('allocator')) if plant == 'arm' else None,
+                            allocator=_allocator(sec.section('allocator'))
+                            if plant == 'arm' else None,
                             supervisor=_supervisor(sec.section('supervisor'))
                             if plant == 'arm' and sec.has('supervisor') else None)
 
 
 def load_pid_gains(scenario: str, path=None) -> PidGains:
-    """The tuned PID gains of a scenario from config/pid_gains.yaml (written by mr_arm tune-pid)."""
+    """The tuned PID gains of a scenario from config/pid_gains.yaml (written by
+    mr_arm tune-pid)."""
     p = Path(path) if path else config_path('pid_gains.yaml')
     top = load_section(p)
     if not top.has(scenario):
         raise ConfigError(f'{p}: {scenario}: no tuned PID gains for this scenario '
                           f'(run `mr_arm tune-pid --scenario {scenario}`)')
     sec = top.section(scenario)
-    return PidGains(sec.nonneg('kp_a_per_nm'), sec.nonneg('ki_a_per_nm_s'), sec.nonneg('kd_a_s_per_nm'))
+    return PidGains(sec.nonneg('kp_a_per_nm'), sec.nonneg('ki_a_per_nm_s'),
+                    sec.nonneg('kd_a_s_per_nm'))

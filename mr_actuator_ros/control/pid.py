@@ -3,7 +3,8 @@
 Per clutch, per sample:
 
     e      = T_d - T_meas
-    i_ff   = v_hat0 * ( H_hat0(B_d) + dT_d/dt / (p1 * g_r(B_d)) ),   B_d = tau_y^-1((T_d - p2*w)/p1)
+    i_ff   = v_hat0 * ( H_hat0(B_d) + dT_d/dt / (p1 * g_r(B_d)) ),
+             B_d = tau_y^-1((T_d - p2*w)/p1)
     i      = clip(i_ff + kp*e + I + kd*(dT_d/dt - dT_meas/dt|filtered), current_min_a, limit)
     I     += ki*e*dt   unless the output is saturated and e pushes further (conditional
              integration: anti-wind-up)
@@ -152,7 +153,8 @@ class PidController:
         """Advance one sample; returns the (n,) current command (A)."""
         pid_kernel(torque_meas_nm, slip_rad_s, torque_des_nm, torque_des_dot_nm_s,
                    self.p1, self.p2, self.i_min, self.i_max, self.delta, self.kp, self.ki, self.kd,
-                   self.b_grid, self.tau_grid, self.dtau_grid, self.rows, self.settings.feedforward,
+                   self.b_grid, self.tau_grid, self.dtau_grid, self.rows,
+                   self.settings.feedforward,
                    float(self.settings.ff_v_hat), self._ff_alpha, self.dt_s, self._df,
                    self.integral_a, self._tm_prev, self._tmdot, self._started,
                    self.current_a, self.saturated, self.feedforward_a)

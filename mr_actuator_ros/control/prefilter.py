@@ -1,4 +1,5 @@
-"""SetpointPrefilter: a sampled setpoint stream -> (T_d, dT_d/dt) for eq. 12 (the paper leaves it open).
+"""SetpointPrefilter: a sampled setpoint stream -> (T_d, dT_d/dt) for eq. 12 (the paper leaves it
+open).
 
 The controller law (eq. 12) needs dT_d/dt. The setpoint arrives one sample at a time (a ROS topic
 at 1 kHz, or the offline runner feeding the same samples), and may step. Per lane:
@@ -114,7 +115,8 @@ class SetpointPrefilter:
 
     def reset(self, initial_nm=0.0):
         """Start from a resting setpoint ``initial_nm`` (default 0: an idle clutch), so a first
-        sample far from it is a step and gets a smooth transition; None: start at the first sample."""
+        sample far from it is a step and gets a smooth transition; None: start at the first
+        sample."""
         n = self.n
         if initial_nm is None:
             self._count = np.zeros(n, dtype=np.int64)

@@ -80,7 +80,8 @@ class Supervisor:
             raise ValueError(f'clutch_capacity_nm: needs 3 positive capacities, got {cap!r}')
         if not (params.capacity_margin >= 0 and params.oscillation_band_hz > 0 and
                 params.oscillation_window_s > 0 and params.oscillation_rms_nm > 0):
-            raise ValueError(f'supervisor: margins, band, window and threshold must be > 0: {params}')
+            raise ValueError('supervisor: margins, band, window and threshold '
+                             f'must be > 0: {params}')
         if params.oscillation_band_hz >= 0.5 / dt_s:
             raise ValueError(f'supervisor: oscillation_band_hz {params.oscillation_band_hz} must '
                              f'be below the Nyquist frequency {0.5 / dt_s:g} Hz')
@@ -93,7 +94,8 @@ class Supervisor:
         w = math.tan(math.pi * params.oscillation_band_hz * dt_s)    # bilinear, pre-warped
         q = math.sqrt(2.0)
         a0 = 1.0 + q * w + w * w
-        self._b, self._a1, self._a2 = 1.0 / a0, 2.0 * (w * w - 1.0) / a0, (1.0 - q * w + w * w) / a0
+        self._b, self._a1, self._a2 = (1.0 / a0, 2.0 * (w * w - 1.0) / a0,
+                                       (1.0 - q * w + w * w) / a0)
         self._g = min(1.0, dt_s / params.oscillation_window_s)
         self.enabled = True
         self._state = np.zeros((self.n, 2, 4))
@@ -110,7 +112,8 @@ class Supervisor:
         None. Returns the (n,) tripped flags (latched)."""
         before = int(self.tripped.sum())
         est = self._nan3 if estimate_nm is None else np.asarray(estimate_nm, dtype=np.float64)
-        _supervise(np.asarray(desired_nm, dtype=np.float64), np.asarray(load_cell_nm, dtype=np.float64),
+        _supervise(np.asarray(desired_nm, dtype=np.float64),
+                   np.asarray(load_cell_nm, dtype=np.float64),
                    est, self.lc_limit_nm, self.est_limit_nm, self._b, self._a1, self._a2,
                    self._g, self.params.oscillation_rms_nm, self._state, self.band_ms,
                    self.band_ms_peak, self.enabled, self.tripped, self._reason, self._which)
@@ -135,7 +138,8 @@ class Supervisor:
             return (f'joint{w + 1} load cell beyond {self.lc_limit_nm[w]:.1f} N*m '
                     f'({1 + self.params.capacity_margin:g} x capacity)')
         return (f'joint{w + 1} sustained oscillation: error RMS above '
-                f'{self.params.oscillation_band_hz:g} Hz over {self.params.oscillation_window_s:g} s '
+                f'{self.params.oscillation_band_hz:g} Hz over '
+                f'{self.params.oscillation_window_s:g} s '
                 f'beyond {self.params.oscillation_rms_nm:g} N*m')
 
     def rearm(self) -> None:

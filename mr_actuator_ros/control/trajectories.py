@@ -147,5 +147,6 @@ def from_config(sec):
             raise sec.error('times_s', 'times_s and levels_nm must be lists')
         return Steps(tuple(float(x) for x in times), tuple(float(x) for x in levels))
     if kind == 'ramp':
-        return Ramp(sec.number('t0_s'), sec.number('t1_s'), sec.number('v0_nm'), sec.number('v1_nm'))
+        return Ramp(sec.number('t0_s'), sec.number('t1_s'), sec.number('v0_nm'),
+                    sec.number('v1_nm'))
     return Constant(sec.number('value_nm'))

@@ -79,6 +79,8 @@ def evaluate(cal: ClutchCalibration | None, clutch, op_torque_nm: float, true_fl
     err = clutch.p1_m3 * (np.asarray(curve.tau_y(read)) - np.asarray(fluid.tau_y(b)))
     b_op = field_at_torque(clutch, fluid, op_torque_nm, b_top)
     r_op = b_op + clutch.hall_offset_t - (0.0 if cal is None else cal.hall_zero_t)
-    e_op = clutch.p1_m3 * (float(np.asarray(curve.tau_y(r_op))) - float(np.asarray(fluid.tau_y(b_op))))
-    return {'rms_error_nm': float(np.sqrt(np.mean(err ** 2))), 'max_error_nm': float(np.max(np.abs(err))),
+    e_op = clutch.p1_m3 * (float(np.asarray(curve.tau_y(r_op)))
+                           - float(np.asarray(fluid.tau_y(b_op))))
+    return {'rms_error_nm': float(np.sqrt(np.mean(err ** 2))),
+            'max_error_nm': float(np.max(np.abs(err))),
             'op_torque_nm': float(op_torque_nm), 'op_field_t': b_op, 'op_error_nm': e_op}

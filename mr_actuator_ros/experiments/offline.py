@@ -32,10 +32,13 @@ from ..analysis.metrics import TRACKING_BAND_HZ, band_rms, rmse, settle_mask
 from ..analysis.run_flags import AT_LIMIT_S, longest_run_s
 from ..control import (AdaptiveController, PidController, PidGains, SetpointPrefilter,
                        load_controller_params, load_pid_gains)
-from ..model import ArmPlant, BenchPlant, clutch_slip, load_plant_params
-from ..model.params import replace
 from ..control.arm_loop import ArmTorqueLoop
+from ..control.calibration_procedure import OP_TORQUE_NM, CalibrationProcedure
+from ..model import ArmPlant, BenchPlant, clutch_slip, load_plant_params
+from ..model.clutch import CLUTCH_DIR, CLUTCH_JOINT
+from ..model.params import replace
 from ..scenarios import Scenario, get_scenario
+from . import deployment as dep
 
 CONTROLLERS = ('adaptive', 'pid')
 
@@ -70,7 +73,7 @@ class RunResult:
                     self.true_nm, self.scenario.settle_s)
 
     def summary(self, lane: int = 0) -> dict:
-        """The JSON object of issue 3 for one lane."""
+        """One lane's result, the JSON object of summary.json (RMSE, its parts, flags)."""
         sc = self.scenario
         amp = sc.amplitude_nm
         r = float(self.rmse_nm()[lane])
@@ -141,8 +144,6 @@ def calibrate_on(plant, clutches, **settings):
     it over topics (runtime/calibration.py): its first sample read only, then each sample
     observed before the next command, the sample it ends at answered with 0 A. Returns the
     Calibration; the plant is left at the loops' first sample."""
-    from ..control.calibration_procedure import OP_TORQUE_NM, CalibrationProcedure
-    from ..model.clutch import CLUTCH_DIR, CLUTCH_JOINT
     proc = CalibrationProcedure(clutches, CLUTCH_JOINT, CLUTCH_DIR, plant.dt_s, 'arm',
                                 op_torque_nm=OP_TORQUE_NM['arm'], **settings)
     m, started = plant.measure(), False
@@ -158,7 +159,8 @@ def calibrate_on(plant, clutches, **settings):
 
 
 def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n: int = 1,
-                    seed: int = 0, duration_s: float | None = None, pid_gains: PidGains | None = None,
+                    seed: int = 0, duration_s: float | None = None,
+                    pid_gains: PidGains | None = None,
                     plant_params=None, controller_params=None, record_params: bool = True,
                     param_decimation: int = 10, calibration=None,
                     calibrate_first: dict | None = None) -> RunResult:
@@ -187,7 +189,8 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
     nc = len(clutches)
     dur = sc.duration_s if duration_s is None else float(duration_s)
     if not dur > sc.settle_s:
-        raise ValueError(f'duration_s: must exceed the settle window {sc.settle_s:g} s, got {dur:g}')
+        raise ValueError(f'duration_s: must exceed the settle window {sc.settle_s:g} s, '
+                         f'got {dur:g}')
     steps = int(round(dur / dt))
     fluid = clutches[0].fluid_datasheet
     zero = np.zeros(len(clutches))
@@ -258,7 +261,8 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
             ctl = AdaptiveController(cp.adaptive, p1, p2, fluid, dt, n=lanes, current_limit_a=ilim)
         else:
             ctl = PidController(PidGains(*(np.broadcast_to(np.asarray(g, float), (n,)).copy()
-                                           for g in (pid_gains.kp_a_per_nm, pid_gains.ki_a_per_nm_s,
+                                           for g in (pid_gains.kp_a_per_nm,
+                                                     pid_gains.ki_a_per_nm_s,
                                                      pid_gains.kd_a_s_per_nm))),
                                 p1, p2, fluid, dt, ilim, n=lanes, settings=cp.pid)
         pref = SetpointPrefilter(cp.prefilter, dt, n=n)
@@ -328,8 +332,6 @@ def run_deployed(scenario: str, controller: str, deployment: str = 'paper', *, s
     """run_closed_loop in a deployment's loop (experiments/deployment.py: the paper's platform
     or the ROS deployment's twin), with the controllers calibrated if ``calibration``
     (control.calibration.Calibration) is given."""
-    from . import deployment as dep
-    from ..control import load_controller_params, load_pid_gains
     sc = dep.scenario_for(get_scenario(scenario), deployment)
     cp = dep.controller_params_for(load_controller_params(
         plant=sc.plant, section=sc.controller_section or None), deployment)

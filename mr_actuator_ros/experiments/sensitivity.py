@@ -62,19 +62,22 @@ def plant_for(pp, plant: str, *, errors, damping=None, stiffness=1.0):
     if plant == 'arm':
         a = pp.arm
         cl = tuple(clutch_with_net_error(c, e, op) for c, e in zip(a.clutches, errors))
-        lc = dataclasses.replace(a.load_cell, stiffness_nm_rad=a.load_cell.stiffness_nm_rad * stiffness)
+        lc = dataclasses.replace(a.load_cell,
+                                 stiffness_nm_rad=a.load_cell.stiffness_nm_rad * stiffness)
         a = dataclasses.replace(a, clutches=cl, load_cell=lc,
                                 blocked_damping_ratio=damping or a.blocked_damping_ratio)
         return dataclasses.replace(pp, arm=a)
     b = pp.bench
-    lc = dataclasses.replace(b.load_cell, stiffness_nm_rad=b.load_cell.stiffness_nm_rad * stiffness)
+    lc = dataclasses.replace(b.load_cell,
+                             stiffness_nm_rad=b.load_cell.stiffness_nm_rad * stiffness)
     b = dataclasses.replace(b, clutch=clutch_with_net_error(b.clutch, errors[0], op), load_cell=lc,
                             blocked_damping_ratio=damping or b.blocked_damping_ratio)
     return dataclasses.replace(pp, bench=b)
 
 
 # |net error| of every clutch on the mount axes: a calibrated clutch (mr_arm calibrate leaves
-# 0.1-0.3 % at the arm's operating point, docs/results.md; 0.5 % allows for some drift), chosen here
+# 0.1-0.3 % at the arm's operating point, docs/results.md; 0.5 % allows for some
+# drift), chosen here
 BASE_ERROR = 0.005
 
 
@@ -133,7 +136,8 @@ def sensitivity(scenario: str, *, draws: int = 4, seed: int = 0, base_error: flo
                 c.name: operating_field_t(c, op) for c in clutches}},
             'axes_defined': {
                 'damping': 'modal damping ratio of the outputs on their load cells (shipped '
-                           f'{pp0.arm.blocked_damping_ratio if sc.plant == "arm" else pp0.bench.blocked_damping_ratio:g})',
+                           f'''{pp0.arm.blocked_damping_ratio if sc.plant == "arm"
+                                else pp0.bench.blocked_damping_ratio:g})''',
                 'stiffness': 'load-cell stiffness / shipped',
                 'curve_error': 'net error |e| of each clutch\'s torque at the operating point, '
                                'p1*tau_true(B_op) / (p1*tau_curve(B_op + hall_offset)) - 1, sign '

@@ -23,7 +23,8 @@ from ..scenarios import Scenario, get_scenario
 # default search box (log10 bounds) per plant: kp A/(N*m), ki A/(N*m*s), kd A*s/(N*m)
 DEFAULT_BOX = {
     # arm: kp and kd widened downwards (was kp >= 10^-2.5, kd >= 10^-6) once the outputs ring on
-    # the load cells (config/plant.yaml, blocked mode): the optimum then sits at kp ~ 1e-3, kd ~ 5e-6
+    # the load cells (config/plant.yaml, blocked mode): the optimum then sits at kp ~ 1e-3,
+    # kd ~ 5e-6
     'arm': {'kp': (-4.5, 0.5), 'ki': (-1.0, 2.5), 'kd': (-8.0, -2.0)},
     'bench': {'kp': (-3.0, 0.0), 'ki': (-2.0, 1.5), 'kd': (-6.0, -2.5)},
 }
@@ -95,21 +96,32 @@ def write_pid_gains(path, results: dict, command: str, existing: dict | None = N
     entries = dict(existing or {})
     for name, res in results.items():
         entries[name] = res
-    lines = ['# Tuned PID gains of the baseline (paper section V: "optimized to obtain the best result").',
-             '# Written by `mr_arm tune-pid`; the comparison `--controller pid` uses these by default.',
-             '# Each entry: minimum load-cell torque RMSE (after the scenario settle window) found by',
+    lines = ['# Tuned PID gains of the baseline (paper section V: "optimized to obtain the best '
+             'result").',
+             '# Written by `mr_arm tune-pid`; the comparison `--controller pid` uses these by '
+             'default.',
+             '# Each entry: minimum load-cell torque RMSE (after the scenario settle window) '
+             'found by',
              '# the batched random search + box refinement of mr_actuator_ros.experiments.tuning,',
-             '# and the command that produced it. `<scenario>`: the paper deployment (no actuation',
-             '# delay); `ros:<scenario>`: the ROS deployment (experiments/deployment.py), used by the',
+             '# and the command that produced it. `<scenario>`: the paper deployment (no '
+             'actuation',
+             '# delay); `ros:<scenario>`: the ROS deployment (experiments/deployment.py), used by '
+             'the',
              '# torque_controller node.', '']
     for name in sorted(entries):
         e = entries[name]
         lines += [f'{name}:',
-                  f'  command: "{e.get("command", command)}"   # - ; how these gains were produced',
-                  f'  kp_a_per_nm: {e["kp_a_per_nm"]:.6g}        # A/(N*m) ; proportional (tuned, see header)',
-                  f'  ki_a_per_nm_s: {e["ki_a_per_nm_s"]:.6g}      # A/(N*m*s) ; integral (tuned)',
-                  f'  kd_a_s_per_nm: {e["kd_a_s_per_nm"]:.6g}      # A*s/(N*m) ; derivative (tuned)',
-                  f'  rmse_nm: {e["rmse_nm"]:.6g}            # N*m ; RMSE of these gains in the search (informational)',
-                  f'  evaluated: {int(e["evaluated"])}               # - ; gain sets tried (informational)']
+                  f'  command: "{e.get("command", command)}"   # - ; how these gains were '
+                  'produced',
+                  f'  kp_a_per_nm: {e["kp_a_per_nm"]:.6g}        # A/(N*m) ; proportional (tuned, '
+                  'see header)',
+                  f'  ki_a_per_nm_s: {e["ki_a_per_nm_s"]:.6g}      # A/(N*m*s) ; integral '
+                  '(tuned)',
+                  f'  kd_a_s_per_nm: {e["kd_a_s_per_nm"]:.6g}      # A*s/(N*m) ; derivative '
+                  '(tuned)',
+                  f'  rmse_nm: {e["rmse_nm"]:.6g}            # N*m ; RMSE of these gains in the '
+                  'search (informational)',
+                  f'  evaluated: {int(e["evaluated"])}               # - ; gain sets tried '
+                  '(informational)']
     with open(path, 'w') as fh:
         fh.write('\n'.join(lines) + '\n')

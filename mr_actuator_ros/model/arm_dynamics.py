@@ -68,7 +68,8 @@ def arm_accel(q1, q2, qd1, qd2, tau1, tau2, mech, e1=0.0, e2=0.0):
     g2 = 0.0
     if g != 0.0:
         c12 = math.cos(q1 + q2)
-        g1 = (mech[0] * mech[3] + mech[1] * mech[2]) * g * math.cos(q1) + mech[1] * mech[4] * g * c12
+        g1 = ((mech[0] * mech[3] + mech[1] * mech[2]) * g * math.cos(q1)
+              + mech[1] * mech[4] * g * c12)
         g2 = mech[1] * mech[4] * g * c12
     r1 = (tau1 - mech[10] * qd1 + _stop(q1, qd1, mech[12], mech[13], mech[16], mech[17])
           + h * qd2 * (2.0 * qd1 + qd2) - g1)

@@ -1,7 +1,8 @@
 """Clutch slip and transmitted torque (paper eq. 5), and the per-clutch parameter packing.
 
 Each clutch transmits torque in the direction of its slip, in its OWN frame
-(docs/interfaces.md: torques in the clutch's frame): slip ``w_c = motor_speed - dir_c * joint_vel[j_c]`` with dir = (+1, -1, +1),
+(docs/interfaces.md: torques in the clutch's frame): slip
+``w_c = motor_speed - dir_c * joint_vel[j_c]`` with dir = (+1, -1, +1),
 j = (0, 0, 1) for (joint1_pos, joint1_neg, joint2): the antagonistic pair's input shafts
 counter-rotate. Eq. 5 with a smooth sign near zero slip:
 

@@ -1,6 +1,7 @@
 """MR fluid yield stress tau_y(B) (paper section III-B, eq. 3-5) from Carlson's empirical fits.
 
-Carlson (J.D. Carlson, LORD Corp.), field intensity H_f in the fluid (A/m), iron volume fraction phi:
+Carlson (J.D. Carlson, LORD Corp.), field intensity H_f in the fluid (A/m),
+iron volume fraction phi:
 
     tau_y(H_f) = C * 271700 * phi**1.5239 * tanh(6.33e-6 * H_f)          [Pa]
     B(H_f)     = 1.91 * phi**1.133 * (1 - exp(-10.97 * mu0 * H_f)) + mu0 * H_f   [T]
@@ -51,7 +52,8 @@ class FluidCurve:
     def __init__(self, volume_fraction: float, carlson_c: float = 1.0, tau_scale: float = 1.0,
                  b_scale: float = 1.0, name: str = 'fluid', shape=None):
         if not (0.0 < volume_fraction < 1.0):
-            raise ValueError(f'FluidCurve: volume_fraction must be in (0, 1), got {volume_fraction}')
+            raise ValueError('FluidCurve: volume_fraction must be in (0, 1), '
+                             f'got {volume_fraction}')
         for key, v in (('carlson_c', carlson_c), ('tau_scale', tau_scale), ('b_scale', b_scale)):
             if not (np.isfinite(v) and v > 0):
                 raise ValueError(f'FluidCurve: {key} must be > 0, got {v}')
@@ -95,7 +97,8 @@ class FluidCurve:
         return _lookup(np.abs(np.asarray(b_t, dtype=float)), self._b, self._tau, self._dtau)[1]
 
     def table(self):
-        """(b_grid_t, tau_grid_pa, dtau_grid_pa_t): uniform ascending B >= 0 grid, float64 copies."""
+        """(b_grid_t, tau_grid_pa, dtau_grid_pa_t): uniform ascending B >= 0 grid, float64
+        copies."""
         return self._b.copy(), self._tau.copy(), self._dtau.copy()
 
     def scaled(self, factor: float) -> FluidCurve:

@@ -8,11 +8,11 @@ angles:
 
     M(q_held) d'' + C d' + K d = tau,   K = diag(k_lc * lever^2),   load cell reads K d,
 
-tau = clutch torques minus the spring (tau_1 = T_pos - T_neg, tau_2 = T_j2 - T_spring, model/arm.py).
-M is the arm's mass matrix at the held angles (model/arm_dynamics.mass_matrix; its diagonal is joint 1 =
-the whole arm about joint 1 with joint 2 held, joint 2 = link 2 + its actuator), C gives every
-mode the damping ratio zeta (modal damping, C = M Phi diag(2 zeta w_i) Phi' M with the
-mass-normalised modes Phi). The bench: one output inertia J on k_t.
+tau = clutch torques minus the spring (tau_1 = T_pos - T_neg, tau_2 = T_j2 - T_spring,
+model/arm.py). M is the arm's mass matrix at the held angles (model/arm_dynamics.mass_matrix; its
+diagonal is joint 1 = the whole arm about joint 1 with joint 2 held, joint 2 = link 2 + its
+actuator), C gives every mode the damping ratio zeta (modal damping, C = M Phi diag(2 zeta w_i)
+Phi' M with the mass-normalised modes Phi). The bench: one output inertia J on k_t.
 
 The substep update is the EXACT discretisation of this linear system for a torque held over the
 substep (zero-order hold): x+ = Ad x + Bd tau, x = (d, d'), from the matrix exponential of

@@ -61,7 +61,8 @@ class ClutchParams:
 
     @property
     def capacity_datasheet_nm(self) -> float:
-        """Yield torque at the current limit with the datasheet fluid, N*m (what a user would compute)."""
+        """Yield torque at the current limit with the datasheet fluid, N*m (what a user would
+        compute)."""
         return self.p1_m3 * float(self.fluid_datasheet.tau_y(self.b_sat_t))
 
 
@@ -166,7 +167,8 @@ def _fluids(top: Section):
     tp = f.section('true_points')
     h, tau = tp.raw('h_a_m'), tp.raw('tau_pa')
     if not (isinstance(h, list) and isinstance(tau, list) and len(h) == len(tau) >= 1):
-        raise tp.error('tau_pa', f'h_a_m and tau_pa must be lists of one length, got {h!r}, {tau!r}')
+        raise tp.error('tau_pa',
+                       f'h_a_m and tau_pa must be lists of one length, got {h!r}, {tau!r}')
     try:
         shape = shape_through_points(phi, cc, [float(x) for x in h], [float(x) for x in tau])
         FluidCurve(phi, cc, shape=shape)
@@ -257,7 +259,8 @@ def load_plant_params(path=None) -> PlantParams:
     q0 = _vector(a, 'initial_joint_pos_rad', 2)
     for i in range(2):
         if not lims[i][0] <= q0[i] <= lims[i][1]:
-            raise a.error('initial_joint_pos_rad', f'joint {i + 1} start {q0[i]:g} outside its limits')
+            raise a.error('initial_joint_pos_rad',
+                          f'joint {i + 1} start {q0[i]:g} outside its limits')
     com = _vector(links, 'com_m', 2, nonneg=True)
     length = _vector(links, 'length_m', 2, positive=True)
     arm = ArmParams(

@@ -26,7 +26,8 @@ class HallSensors:
         self.offset_t = np.asarray(offsets_t, dtype=float)
 
     def read(self, b_true: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        noisy = b_true + self.offset_t[None, :] + self.noise_std_t * rng.standard_normal(b_true.shape)
+        noisy = (b_true + self.offset_t[None, :]
+                 + self.noise_std_t * rng.standard_normal(b_true.shape))
         return quantise(noisy, self.quantum_t)
 
     def noise_std(self) -> np.ndarray:

@@ -292,7 +292,8 @@ class ArmSim(Node):
         sigma = self.plant.hall_noise_std_t()
         for k, (lvl, msg, vals) in enumerate(clutches):
             vals['hall_noise_variance_t2'] = float(sigma[k]) ** 2
-            arr.status.append(status(f'arm_sim: clutch {CLUTCHES[k]}', CLUTCHES[k], lvl, msg, vals))
+            arr.status.append(status(f'arm_sim: clutch {CLUTCHES[k]}', CLUTCHES[k],
+                                     lvl, msg, vals))
         self.diag_pub.publish(arr)
 
 

@@ -2,29 +2,33 @@
 
 Thin rclpy shell over :mod:`mr_actuator_ros.bag.writer` (the bag format lives there).
 
-Parameters: config/bag_recorder.yaml (type, default, unit, range, description of each; docs/
-parameters.md). ``topics`` are names or prefixes (``mr_arm`` selects ``mr_arm/...``; ``/`` everything),
-resolved in the node's namespace: the default (``mr_arm``, ``joint_states``, ``diagnostics``)
-records the arm of its namespace; the ``poll`` executor takes every pending message of every
-subscription each ``poll_period_s`` in one batch (the cheapest at 1 kHz x 11 topics,
-benchmarks/bench_recorder.py); ``single`` and ``events`` are rclpy's executors (``events`` hands
-no message info, so publish_time = log_time).
+Parameters: config/bag_recorder.yaml (type, default, unit, range and description of each;
+the tables in docs/parameters.md). ``topics`` are names or prefixes (``mr_arm`` selects
+``mr_arm/...``, ``/`` everything), resolved in the node's namespace: the default (``mr_arm``,
+``joint_states``, ``diagnostics``) records the arm of its namespace.
 
 Each matching topic gets a raw subscription (``raw=True``: the CDR bytes as they arrive, never
-deserialized) whose reliability/durability are adapted to what its publishers offer, as
+deserialized) whose reliability and durability are adapted to what its publishers offer, as
 rosbag2 does (:func:`mr_actuator_ros.bag.qos.adapt_request_to_offers`); the offered profiles
-are stored in the bag. The callback only stamps and enqueues; a writer thread does all disk
-I/O. Times (``use_sim_time`` true: log_time = the simulated clock at the take, as
-``ros2 bag record --use-sim-time``; otherwise): log_time = message_info ``received_timestamp`` (the DDS reception time, system
-clock: the receive time rosbag2 logs, unaffected by how late the sample is taken; ``time.time_ns()``
-at the take where the info is missing), publish_time = message_info ``source_timestamp``, sequence = message_info
-``publication_sequence_number``.
+are stored in the bag. The ``poll`` executor (the default, the cheapest measured:
+benchmarks/bench_recorder.py) takes every pending message of every subscription each
+``poll_period_s`` in one batch; ``single`` and ``events`` are rclpy's executors (``events``
+hands no message info, so publish_time = log_time there). A take only stamps and enqueues; a
+writer thread does all disk I/O.
+
+Times of a record:
+- log_time: with ``use_sim_time``, the simulated clock at the take (as ``ros2 bag record
+  --use-sim-time``); otherwise the message info's ``received_timestamp`` (the DDS reception
+  time on the system clock, as rosbag2 logs it, unaffected by how late the sample is taken), or
+  ``time.time_ns()`` at the take where the info is missing;
+- publish_time: the message info's ``source_timestamp``; sequence: its
+  ``publication_sequence_number``.
 
 It publishes ``/diagnostics`` at 1 Hz (received, written, dropped, lost upstream, queue depth)
 and logs a warning whenever it drops messages, sees a gap in a single publisher's sequence
-numbers (messages lost before it could take them) or its queue grows beyond ~2 s of data.
-SIGINT/SIGTERM (nodes.common.run): every message the middleware holds is taken (``drain``), the
-queue drained and the bag closed whole; per-topic counts are logged.
+numbers (messages lost before it could take them) or its queue holds more than 2 s of the
+messages it receives. SIGINT/SIGTERM (nodes.common.run): every message the middleware holds is
+taken (``drain``), the queue drained and the bag closed whole; per-topic counts are logged.
 """
 from __future__ import annotations
 
@@ -80,8 +84,6 @@ class BagRecorder(Node):
         self.qos_depth = p['qos_depth']
         self.executor_kind = p['executor']
         self.poll_period_s = p['poll_period_s']
-        self.thread_priority = p['thread_priority']
-        self.dds_thread_priority = p['dds_thread_priority']
         extra = {}
         for item in p['custom_data']:
             key, sep, value = item.partition('=')
@@ -105,8 +107,7 @@ class BagRecorder(Node):
         self._subs: dict[str, Any] = {}
         self._poll_list: list[tuple[Any, Any, Any]] = []
         self._skipped: set[str] = set()
-        self._warned_at = 0.0
-        self._last = {'dropped': 0, 'lost': 0}
+        self._last = {'dropped': 0, 'lost': 0, 'received': 0, 't': time.monotonic()}
         self.diag_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
         self.discover()
         wall = Clock(clock_type=ClockType.STEADY_TIME)     # also with use_sim_time
@@ -273,18 +274,22 @@ class BagRecorder(Node):
         if s['lost'] > self._last['lost']:
             problems.append(f'{s["lost"] - self._last["lost"]} messages lost before the '
                             'recorder took them (publisher sequence gaps)')
-        rate = max(1, s['topics']) * 1000
-        if s['queue_depth'] > 2 * rate:
-            problems.append(f'writer queue at {s["queue_depth"]} messages: disk too slow')
+        now = time.monotonic()
+        rate = (s['received'] - self._last['received']) / max(now - self._last['t'], 1e-3)
+        if s['queue_depth'] > max(2.0 * rate, 1000):       # > 2 s of what arrives (msg/s)
+            problems.append(f'writer queue at {s["queue_depth"]} messages (over 2 s of the '
+                            f'{rate:.0f} msg/s received): disk too slow')
         if problems and level == DiagnosticStatus.OK:
             level, msg = DiagnosticStatus.WARN, 'cannot keep up: ' + '; '.join(problems)
         if problems:
             self.get_logger().warning(msg)
-        self._last = {'dropped': s['dropped'], 'lost': s['lost']}
+        self._last = {'dropped': s['dropped'], 'lost': s['lost'], 'received': s['received'],
+                      't': now}
         values = dict(s, scheduling=getattr(self, 'scheduling', 'SCHED_OTHER'))
         for name in sorted(self._subs):
             values[name] = (f'received={b.received.get(name, 0)} written={w_count(b, name)} '
-                            f'dropped={b.dropped.get(name, 0)} lost={b.lost_upstream.get(name, 0)}')
+                            f'dropped={b.dropped.get(name, 0)} '
+                            f'lost={b.lost_upstream.get(name, 0)}')
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
         arr.status = [status(f'{NODE_NAME}: {self.output}', '', level, msg, values)]

@@ -76,7 +76,8 @@ def declare_parameters(node, stem: str, resolve=None, apply=None) -> dict:
             if d is None:
                 if p.name == 'use_sim_time':
                     return SetParametersResult(
-                        successful=False, reason='use_sim_time: set at start-up only (restart the node)')
+                        successful=False,
+                        reason='use_sim_time: set at start-up only (restart the node)')
                 continue
             try:
                 changes[p.name] = d.check(p.value)
@@ -186,7 +187,8 @@ def status(name: str, hardware_id: str, level, message: str, values: dict) -> Di
     formatted for humans (floats to 6 significant digits)."""
     def fmt(v):
         return f'{v:.6g}' if isinstance(v, float) else str(v)
-    return DiagnosticStatus(level=level if isinstance(level, bytes) else bytes([level]), name=name, hardware_id=hardware_id,
+    return DiagnosticStatus(level=level if isinstance(level, bytes) else bytes([level]),
+                            name=name, hardware_id=hardware_id,
                             message=message,
                             values=[KeyValue(key=k, value=fmt(v)) for k, v in values.items()])
 

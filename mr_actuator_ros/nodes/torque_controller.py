@@ -1,10 +1,13 @@
-"""torque_controller: one torque loop per MR clutch at 1 kHz (thin shell over control.ArmTorqueLoop).
+"""torque_controller: one torque loop per MR clutch at 1 kHz (thin shell over
+control.ArmTorqueLoop).
 
 Subscribes (raw CDR, parsed without building message objects; interface.py has the layouts):
   mr_arm/sensors                       sensor_msgs/JointState  the hardware sample: Hall fields T,
-                                                               velocities rad/s (slip), load cells N*m
+                                                               velocities rad/s (slip), load cells
+                                                               N*m
   mr_arm/torque_setpoint               sensor_msgs/JointState  name = joints, effort = N*m at the
-                                                               stamp (lockstep: the step it applies at)
+                                                               stamp (lockstep: the step it
+                                                               applies at)
   mr_arm/joint1/torque_setpoint,
   mr_arm/joint2/torque_setpoint        std_msgs/Float64        N*m, by hand (non-finite: refused)
 Publishes:
@@ -58,7 +61,8 @@ QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 # stamped setpoints are published ahead of the simulation; a late subscriber gets them too
 STAMPED_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
-PUB_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)  # as arm_sim's: 1 s of repair
+# as arm_sim's: 1 s of repair
+PUB_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
 
 class TorqueController(Node):
@@ -69,7 +73,8 @@ class TorqueController(Node):
                                apply=self._apply_parameters)
         self.p = p
         self.dt_s = 1.0 / p['control_rate_hz']
-        # `mr_arm calibrate --plant arm`: per-clutch curves and Hall zeros (ValueError if malformed)
+        # `mr_arm calibrate --plant arm`: per-clutch curves and Hall zeros (ValueError if
+        # malformed)
         self.calibration = (load_calibration(p['calibration_file'], 'arm')
                             if p['calibration_file'] else None)
         self.calibration_values = self._calibration_values(p['calibration_file'])
@@ -77,7 +82,8 @@ class TorqueController(Node):
         self.rt = ControllerRuntime(
             self.factory.warm(p, self.dt_s, self.calibration), self.dt_s, lockstep=self.sim_time,
             max_catch_up_steps=int(p['max_catch_up_steps']), field_timeout_s=p['field_timeout_s'],
-            setpoint_timeout_s=p['setpoint_timeout_s'], watchdog_s=float(p['sim_watchdog_timeout_s']),
+            setpoint_timeout_s=p['setpoint_timeout_s'],
+            watchdog_s=float(p['sim_watchdog_timeout_s']),
             start_s=time.monotonic())
         self.cmd_pub = self.create_publisher(JointState, interface.CURRENT_COMMAND, PUB_QOS)
         self.state_pub = self.create_publisher(JointState, interface.CONTROLLER_STATE, PUB_QOS)
@@ -118,7 +124,8 @@ class TorqueController(Node):
             self.create_timer(self.dt_s, self._tick)
         self.create_timer(1.0, self._diagnostics, clock=wall)
         self.get_logger().info(f"torque_controller: mode={p['mode']} gains={p['gain_set']} "
-                               f"{'on simulated time (lockstep)' if self.sim_time else 'at ' + format(p['control_rate_hz'], 'g') + ' Hz'}")
+                               + ('on simulated time (lockstep)' if self.sim_time
+                                  else 'at ' + format(p['control_rate_hz'], 'g') + ' Hz'))
 
     # ------------------------------------------------------------------ parameters, services
     def _default_gains(self, p: dict) -> dict:
@@ -143,7 +150,8 @@ class TorqueController(Node):
         self.rt.loop.reset()
         self.tripped_reported = False
         response.success = True
-        response.message = f'{self.rt.loop.mode}: parameters reset to their priors, supervisor re-armed'
+        response.message = (f'{self.rt.loop.mode}: parameters reset to their priors, '
+                            'supervisor re-armed')
         return response
 
     def _rearm_cb(self, request, response):
@@ -169,7 +177,8 @@ class TorqueController(Node):
 
     # ------------------------------------------------------------------ calibrate action
     def _calibrate_server(self):
-        """~/calibrate, if mr_actuator_interfaces is installed (it is built beside this package)."""
+        """~/calibrate, if mr_actuator_interfaces is installed (it is built beside this
+        package)."""
         try:
             from mr_actuator_interfaces.action import Calibrate
         except ImportError:

@@ -12,8 +12,9 @@ step. Each sample goes out stamped with the simulated time it applies at, ``lead
 ahead of ``/clock`` as its messages say (transient-local, so a late subscriber gets them too): the
 controller takes, at step k, the setpoint stamped t_k, whatever the processes' timing. t =
 simulated time (t = 0 at the simulation's step 0, or with ``start_after_calibration`` at the
-controller's first loop sample after its start-up calibration, where the stream begins). The trajectories are those of
-``mr_actuator_ros.control.trajectories`` (the offline experiments use the same objects).
+controller's first loop sample after its start-up calibration, where the stream begins). The
+trajectories are those of ``mr_actuator_ros.control.trajectories`` (the offline experiments use the
+same objects).
 """
 from __future__ import annotations
 
@@ -46,7 +47,8 @@ def trajectory_from_parameters(p: dict):
         from mr_actuator_ros.scenarios import get_scenario
         scenario = get_scenario(p['scenario'])
         if scenario.plant != 'arm':
-            raise ConfigError(f"torque_reference: scenario {p['scenario']!r} is not an arm scenario")
+            raise ConfigError(f"torque_reference: scenario {p['scenario']!r} "
+                              'is not an arm scenario')
         return scenario.reference if p['joint'] == 'joint1' else scenario.joint2_reference
     data = {k: (list(p[k]) if isinstance(p[k], (list, tuple)) else p[k]) for k in TRAJECTORY_KEYS}
     return trajectories.from_config(Section(data, '', 'torque_reference parameters'))
@@ -100,7 +102,8 @@ class TorqueReference(Node):
                                             daemon=True)
             self._thread.start()
         self.get_logger().info(f'torque_reference: {self.trajectory} on {topic} '
-                               f"({'simulated time' if self.sim_time else format(p['rate_hz'], 'g') + ' Hz'})")
+                               + '(' + ('simulated time' if self.sim_time
+                                        else format(p['rate_hz'], 'g') + ' Hz') + ')')
 
     def _value(self, t: float) -> float:
         if self.duration_s > 0 and t > self.duration_s:
@@ -159,9 +162,11 @@ class TorqueReference(Node):
                 self.get_logger().info('torque_reference: trajectory started (t = 0)'
                                        if not self.start_k else
                                        f'torque_reference: trajectory starts in '
-                                       f'{self.start_k * self.period_s:g} s (after the calibration)')
+                                       f'{self.start_k * self.period_s:g} s '
+                                       '(after the calibration)')
             if self.t0 is not None and now >= self.t0:
-                self.pub.publish(self.tpl.fill(time.time_ns(), effort=(self._value(now - self.t0),)))
+                self.pub.publish(self.tpl.fill(time.time_ns(),
+                                               effort=(self._value(now - self.t0),)))
                 self.samples += 1
             t_next += self.period_s
             wait = t_next - time.monotonic()

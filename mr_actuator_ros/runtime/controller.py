@@ -56,7 +56,8 @@ class LoopFactory:
         gains = {'a_per_s': ad.a_per_s, 'nu': ad.nu, 'kappa': ad.kappa}
         if p['gain_set'] == 'realtime':
             gains.update(realtime_adaptive_gains(p['controller_config'] or None))
-        pid = load_pid_gains(pid_key_for(p['pid_scenario'], p['gain_set']), p['pid_gains_file'] or None)
+        pid = load_pid_gains(pid_key_for(p['pid_scenario'], p['gain_set']),
+                             p['pid_gains_file'] or None)
         gains.update(kp_a_per_nm=pid.kp_a_per_nm, ki_a_per_nm_s=pid.ki_a_per_nm_s,
                      kd_a_s_per_nm=pid.kd_a_s_per_nm)
         return {'gain_set': p['gain_set'], **{k: float(v) for k, v in gains.items()}}
@@ -111,7 +112,8 @@ class LoopFactory:
 class ControllerRuntime:
     """``loop``: the running ArmTorqueLoop (n=1); swap it with :attr:`loop`."""
 
-    def __init__(self, loop: ArmTorqueLoop, dt_s: float, *, lockstep: bool, max_catch_up_steps: int,
+    def __init__(self, loop: ArmTorqueLoop, dt_s: float, *, lockstep: bool,
+                 max_catch_up_steps: int,
                  field_timeout_s: float, setpoint_timeout_s: float, watchdog_s: float,
                  start_s: float):
         nc = len(CLUTCHES)
@@ -277,7 +279,8 @@ class ControllerRuntime:
         """
         due = self.catch_up.due(now_s)
         for j in (0, 1):
-            if self.setpoint_timeout_s > 0 and now_s - self.setpoint_rx_s[j] > self.setpoint_timeout_s:
+            if (self.setpoint_timeout_s > 0
+                    and now_s - self.setpoint_rx_s[j] > self.setpoint_timeout_s):
                 self.stream.reset(j, 0.0)
             self.setpoint_now[0, j] = self.stream.sample(j, now_s)
         went, back = self.stale_hold.update(now_s)
@@ -343,7 +346,8 @@ class ControllerRuntime:
                 level, text = WARN, 'current saturated'
             else:
                 level, text = OK, 'OK'
-            values = {'mode': self.loop.mode, 'timing': 'lockstep' if self.lockstep else 'realtime'}
+            values = {'mode': self.loop.mode,
+                      'timing': 'lockstep' if self.lockstep else 'realtime'}
             values.update({key.replace('age_', 'field_age_'): v for key, v in s.items()})
             values['refused_setpoints'] = self.refused_setpoints
             values['non_finite_inputs'] = self.non_finite_inputs

@@ -164,7 +164,8 @@ class SimRuntime:
         return faulted, self.passive.due(now_s) if all(self.barrier.faulted) else 1
 
     # ------------------------------------------------------------------ diagnostics
-    def diagnostics(self, now_s: float) -> tuple[tuple[int, str, dict], list[tuple[int, str, dict]]]:
+    def diagnostics(self, now_s: float) -> tuple[tuple[int, str, dict],
+                                                 list[tuple[int, str, dict]]]:
         """(the plant's (level, message, values), each clutch's)."""
         values = {'mode': self.plant.mode, 'motor_speed_rad_s': self.plant.motor_speed_rad_s,
                   'command_timeout_s': self.timeout_s}

@@ -50,7 +50,8 @@ class StepBarrier:
         """Step k's samples are out: await its answers. Returns the joints re-armed now."""
         rearmed = []
         for j in range(self.n_joints):
-            if self.faulted[j] and all(self.seen[c] for c in range(self.n) if self.joint_of[c] == j):
+            if self.faulted[j] and all(self.seen[c] for c in range(self.n)
+                                       if self.joint_of[c] == j):
                 self.faulted[j] = False
                 rearmed.append(j)
         self.step = int(k)
@@ -121,7 +122,8 @@ class SampleSetBarrier:
         """Joint j's stamped stream is awaited from the next step on (before its first
         setpoint arrives: a reference that begins there)."""
         self.stamped[j] = True
-        self.first[j] = self.last + 1 if self.first[j] is None else min(self.first[j], self.last + 1)
+        self.first[j] = (self.last + 1 if self.first[j] is None
+                         else min(self.first[j], self.last + 1))
 
     def _awaited(self, j: int, s: int) -> bool:
         return self.stamped[j] and s >= self.first[j]

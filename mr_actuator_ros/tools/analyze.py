@@ -1,11 +1,13 @@
-"""``mr_arm analyze BAG [BAG ...] --out DIR``: tracking RMSE and plots from recorded bags.
+"""``mr_arm analyze BAG [BAG ...] [--out DIR]``: tracking RMSE and plots from recorded bags.
 
-Writes ``DIR/analysis.json``: ``{"bags": [per bag: path, scenario, controller, duration_s,
-settle_s, settle_source, custom_data, joints: {joint: {rmse_nm, rmse_true_nm, n_samples}},
-clutches: {clutch: {estimate_rmse_nm, estimate_mean_error_nm, n_samples}}], "comparison": rows}``.
-With several bags, prints the joint-1 comparison adaptive vs PID per scenario (1 Hz, 5 Hz) beside
-the paper's figures (section V-B). PNGs: ``DIR/<scenario>_<joint>_tracking.png`` (all bags of
-the scenario, like Figs. 7-8) and ``DIR/<scenario>_<controller>_parameters.png`` (adapted v_hat, alpha_hat).
+Writes ``DIR/analysis.json`` (``DIR`` by default ``<BAG>_analysis`` next to the first bag, as
+``mr_arm replay`` writes ``<BAG>_replay``): ``{"bags": [per bag: path, scenario, controller,
+duration_s, settle_s, settle_source, custom_data, joints: {joint: {rmse_nm, rmse_true_nm,
+n_samples}}, clutches: {clutch: {estimate_rmse_nm, estimate_mean_error_nm, n_samples}}],
+"comparison": rows}``. With several bags, prints the joint-1 comparison adaptive vs PID per
+scenario (1 Hz, 5 Hz) beside the paper's figures (section V-B). PNGs:
+``DIR/<scenario>_<joint>_tracking.png`` (all bags of the scenario, like Figs. 7-8) and
+``DIR/<scenario>_<controller>_parameters.png`` (adapted v_hat, alpha_hat).
 
 A bag of several arms (launched under ``push_ros_namespace``: /arm1/joint_states, ...) gives one
 analysis per arm, or the one ``--namespace`` names.
@@ -90,10 +92,18 @@ def _arms(bag, namespace: str | None) -> list:
     return found if len(found) > 1 else [None]
 
 
+def default_output(bag, suffix: str) -> Path:
+    """The output directory of a tool beside its bag: ``runs/x`` or ``runs/x.mcap`` ->
+    ``runs/x_<suffix>``."""
+    p = Path(bag).resolve()
+    return p.with_name((p.stem if p.is_file() else p.name) + '_' + suffix)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='mr_arm analyze', description=__doc__.split('\n')[0])
     ap.add_argument('bags', nargs='+', metavar='BAG', help='bag directories (or .mcap/.db3 files)')
-    ap.add_argument('--out', required=True, help='output directory (analysis.json, PNGs)')
+    ap.add_argument('--out', default=None,
+                    help='output directory (analysis.json, PNGs; default <first BAG>_analysis)')
     ap.add_argument('--settle-s', type=float, default=None,
                     help='transient excluded from every metric, s (default: the scenario\'s '
                          'settle_s in config/scenarios.yaml)')
@@ -109,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--zoom-s', type=float, default=1.0, help='zoomed window of the plots, s')
     ap.add_argument('--no-plots', action='store_true', help='write analysis.json only')
     args = ap.parse_args(argv)
-    out = Path(args.out)
+    out = Path(args.out) if args.out else default_output(args.bags[0], 'analysis')
     analyses = []
     for b in args.bags:
         try:
@@ -156,8 +166,8 @@ def main(argv: list[str] | None = None) -> int:
         rec = r['recording']
         if rec['recorder_lag_ok'] is False:
             print(f"  warning: the recorder logged messages up to {rec['log_lag_max_ms']:.1f} ms "
-                  f"late (p99 {rec['log_lag_p99_ms']:.1f} ms > {LOG_LAG_WARN_MS:g} ms): signals are "
-                  "aligned on log times, so this bag's RMSE is suspect", file=sys.stderr)
+                  f"late (p99 {rec['log_lag_p99_ms']:.1f} ms > {LOG_LAG_WARN_MS:g} ms): signals "
+                  "are aligned on log times, so this bag's RMSE is suspect", file=sys.stderr)
         flags = r['flags']
         if flags['uncalibrated_sensorless']:
             print('  note: the sensorless controller ran uncalibrated (`mr_arm calibrate`, '

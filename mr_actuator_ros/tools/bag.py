@@ -1,7 +1,8 @@
 """``mr_arm bag``: bag utilities.
 
     mr_arm bag info DIR [--json]        files, duration, topics with type/count/QoS, cut files
-    mr_arm bag repair DIR [--backup] [--force]   rebuild the summary of cut MCAP files and metadata.yaml
+    mr_arm bag repair DIR [--backup] [--force]   rebuild the summary of cut MCAP files and
+                                                 metadata.yaml
 """
 from __future__ import annotations
 

@@ -19,12 +19,14 @@ def build_parser() -> argparse.ArgumentParser:
     from ..experiments.characterize import CLUTCH_CHOICES, DEFAULT_FREQS_HZ
     p = argparse.ArgumentParser(prog='mr_arm characterize', description=__doc__.split('\n\n')[1])
     p.add_argument('--out', required=True, help='output directory (created if missing)')
-    p.add_argument('--config', default=None, help='plant YAML (default: the shipped config/plant.yaml)')
+    p.add_argument('--config', default=None,
+                   help='plant YAML (default: the shipped config/plant.yaml)')
     p.add_argument('--clutch', default='joint1_pos', choices=CLUTCH_CHOICES,
                    help='which clutch to sweep (default joint1_pos; bench = the 75 N*m clutch)')
     p.add_argument('--freqs', type=float, nargs='+', default=list(DEFAULT_FREQS_HZ),
                    help='sweep frequencies in Hz (default %(default)s)')
-    p.add_argument('--cycles', type=int, default=3, help='cycles per frequency (last one analysed)')
+    p.add_argument('--cycles', type=int, default=3,
+                   help='cycles per frequency (last one analysed)')
     p.add_argument('--seed', type=int, default=0, help='sensor-noise seed')
     return p
 

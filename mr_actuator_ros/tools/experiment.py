@@ -57,10 +57,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--scenario', action='append', default=None,
                    help='scenario of config/scenarios.yaml (--sensitivity: repeatable)')
     p.add_argument('--controller', choices=('adaptive', 'pid'), default='adaptive')
-    p.add_argument('--duration', type=float, default=None, help='override the scenario duration (s)')
+    p.add_argument('--duration', type=float, default=None,
+                   help='override the scenario duration (s)')
     p.add_argument('--seed', type=int, default=0, help='plant noise seed')
     p.add_argument('--json', default=None, help='write the result JSON here')
-    p.add_argument('--pid-gains', default=None, help='PID gains YAML (default config/pid_gains.yaml)')
+    p.add_argument('--pid-gains', default=None,
+                   help='PID gains YAML (default config/pid_gains.yaml)')
     p.add_argument('--calibration', default=None, metavar='FILE',
                    help='calibration YAML of `mr_arm calibrate` (curves and Hall zeros for the '
                         'controllers); over ROS also `auto`: calibrate first through the '
@@ -119,7 +121,8 @@ def run_offline(args) -> int:
         if args.sensitivity:
             return _sensitivity(args)
         if not args.scenario:
-            print('mr_arm experiment: --scenario NAME is required (or --paper-table)', file=sys.stderr)
+            print('mr_arm experiment: --scenario NAME is required (or --paper-table)',
+                  file=sys.stderr)
             return 2
         res = run_deployed(args.scenario, args.controller, args.deployment or 'paper',
                            seed=args.seed, duration_s=args.duration, pid_gains_path=args.pid_gains,
@@ -133,7 +136,8 @@ def run_offline(args) -> int:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(summary, indent=2) + '\n')
     if args.plots:
-        for f in _plots({args.controller: res}, Path(args.plots), f'{args.scenario}_{args.controller}'):
+        for f in _plots({args.controller: res}, Path(args.plots),
+                        f'{args.scenario}_{args.controller}'):
             print(f'wrote {f}')
     return 0
 
@@ -160,7 +164,8 @@ def _sensitivity(args) -> int:
     out = Path(args.out or 'out/sensitivity')
     results = []
     for name in names:
-        print(f'sensitivity of the ranking on {name} ({args.draws} sign draws per point)', flush=True)
+        print(f'sensitivity of the ranking on {name} ({args.draws} sign draws per point)',
+              flush=True)
         results.append(sensitivity(name, draws=args.draws, seed=args.seed,
                                    duration_s=args.duration))
     out.mkdir(parents=True, exist_ok=True)
@@ -171,7 +176,8 @@ def _sensitivity(args) -> int:
     for res in results:
         for axis, rows in res['axes'].items():
             for r in rows:
-                print(f'{res["scenario"]:<15} {axis:<12} {r["value"]:6g} {r["adaptive_rmse_nm"]:9.4f} '
+                print(f'{res["scenario"]:<15} {axis:<12} {r["value"]:6g} '
+                      f'{r["adaptive_rmse_nm"]:9.4f} '
                       f'{r["pid_rmse_nm"]:9.4f} {r["ratio_mean"]:6.2f} {r["ratio_min"]:6.2f} '
                       f'{r["ratio_max"]:6.2f}')
         print(f'  adaptive < PID in every draw at: {holds_where(res)}; a loop not tracking '
@@ -237,7 +243,8 @@ def _paper_table(args) -> int:
     print('calibration residual at the operating point (controller curve - true fluid, N*m, '
           'at each clutch\'s mean desired torque): ' + '; '.join(
               f'{name}: ' + ', '.join(
-                  f'{c} {v["calibrated"]["op_error_nm"]:+.3f} (uncal. {v["uncalibrated"]["op_error_nm"]:+.3f}) '
+                  f'{c} {v["calibrated"]["op_error_nm"]:+.3f} (uncal. '
+                  f'{v["uncalibrated"]["op_error_nm"]:+.3f}) '
                   f'at {v["calibrated"]["op_torque_nm"]:.1f} N*m'
                   for c, v in r['calibration_at_operating_point'].items())
               for name, r, _ in rows))

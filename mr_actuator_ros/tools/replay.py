@@ -1,4 +1,4 @@
-"""``mr_arm replay BAG``: offline what-if, the sensorless torque estimator re-run on a recorded bag.
+"""``mr_arm replay BAG``: offline what-if, the sensorless torque estimator re-run on a bag.
 
 Eq. 6 (Yadmellat & Kermani), per clutch c, from the recorded Hall field B_c and slip speed w_c:
 
@@ -14,25 +14,26 @@ by header stamp (``--align stamp``, default: arm_sim gives the field, /joint_sta
 truth of one tick one stamp) or by log time (``--align log``; a loaded recorder receives topics
 in batches, so log times skew across topics: docs/measurements.md "Replay alignment").
 
-The joint estimates are compared with the recorded load cell (no arm needed):
-joint 1: T_hat_pos - T_hat_neg; joint 2: T_hat_j2 - T_spring. Reported per joint: RMSE and bias
-(mean of estimate - load cell) and the least-squares gain of estimate on load cell; per clutch,
-where the bag holds /mr_arm/ground_truth/effort, the same against the true clutch torque (the
-estimate held at the truth's log times; bias also relative to the mean true torque), and the difference to the controller's own recorded
-estimate (controller_state torque_estimate), a check that the replay reproduces the controller.
+The joint estimates are compared with the recorded load cell (no arm needed): joint 1: T_hat_pos -
+T_hat_neg; joint 2: T_hat_j2 - T_spring. Reported per joint: RMSE and bias (mean of estimate - load
+cell) and the least-squares gain of estimate on load cell; per clutch, where the bag holds
+/mr_arm/ground_truth/effort, the same against the true clutch torque (the estimate held at the
+truth's log times; bias also relative to the mean true torque), and the difference to the
+controller's own recorded estimate (controller_state torque_estimate), a check that the replay
+reproduces the controller.
 
-``--degree M`` also re-fits the hysteresis polynomial of eq. 10 per clutch by least squares on
-eq. 6's field dynamics, dB/dt = -H_lambda(B) + theta*i with H_lambda(B) = sum_{i<=M} alpha_i B^i:
+``--degree M`` also re-fits the hysteresis polynomial of eq. 10 per clutch by least squares on eq.
+6's field dynamics, dB/dt = -H_lambda(B) + theta*i with H_lambda(B) = sum_{i<=M} alpha_i B^i:
 unknowns alpha_0..alpha_M (T/s per T^i) and theta (T/(A*s); the controller's v_hat = 1/theta).
-Honest limits, stated: dB/dt is a finite difference  of the recorded
-Hall field after a moving average of ``--smooth-s`` (forward difference per sample interval, with
-the last current command logged before the interval's end), so Hall noise and receive-time jitter enter
-the residual (``--time-base uniform`` removes the jitter where each message is one plant
-sample); i is the *commanded* current (the amplifier's lag is not modelled); and the real
-H is a hysteresis operator, which no single-valued polynomial matches on both branches of a loop.
-The fit residual (RMS, T/s, and R^2) measures how much of dB/dt a degree-M polynomial explains;
-the regressors' condition number says how well the parameters themselves are determined (B lags i,
-so they are nearly collinear and a small residual can come with alpha, theta far off).
+Honest limits, stated: dB/dt is a finite difference  of the recorded Hall field after a moving
+average of ``--smooth-s`` (forward difference per sample interval, with the last current command
+logged before the interval's end), so Hall noise and receive-time jitter enter the residual
+(``--time-base uniform`` removes the jitter where each message is one plant sample); i is the
+*commanded* current (the amplifier's lag is not modelled); and the real H is a hysteresis operator,
+which no single-valued polynomial matches on both branches of a loop. The fit residual (RMS, T/s,
+and R^2) measures how much of dB/dt a degree-M polynomial explains; the regressors' condition
+number says how well the parameters themselves are determined (B lags i, so they are nearly
+collinear and a small residual can come with alpha, theta far off).
 """
 from __future__ import annotations
 
@@ -40,6 +41,7 @@ import argparse
 import json
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -48,6 +50,7 @@ from mr_actuator_ros.analysis.bag_loading import AnalysisError, load_bag
 from mr_actuator_ros.bag.reader import BagError
 from mr_actuator_ros.config import ConfigError
 from mr_actuator_ros.model import CLUTCHES, JOINTS, clutch_slip, load_plant_params
+from mr_actuator_ros.tools.analyze import default_output
 
 CURVES = ('datasheet', 'true')
 TIME_BASES = ('stamp', 'log', 'uniform')
@@ -160,8 +163,9 @@ def fit_hysteresis_polynomial(t_ns: np.ndarray, b_t: np.ndarray, i_a: np.ndarray
     ``t_ns`` log times, ``b_t`` field (T); ``i_a[k]`` the current (A) in force between sample k
     and k+1 (the last command logged before sample k+1: the controller answers field k with a
     command the plant applies until its next sample); ``smooth_n``-sample moving average of B,
-    then a forward difference per interval regressed at the interval's midpoint B. Returns alpha (T/s per T^i), theta
-    (T/(A*s)), v_hat = 1/theta (A*s/T), residual_rms_t_s, dbdt_rms_t_s, r2, n_samples, and
+    then a forward difference per interval regressed at the interval's midpoint B. Returns
+    alpha (T/s per T^i), theta (T/(A*s)), v_hat = 1/theta (A*s/T), residual_rms_t_s,
+    dbdt_rms_t_s, r2, n_samples, and
     ``cond``, the condition number of the (column-normalised) regressors: B and i move together
     (B follows i through a lag), so a small residual does not mean identified parameters.
     ``time_base`` 'stamp' / 'log': finite differences on the times given (``t_ns``: the caller
@@ -271,11 +275,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--settle-s', type=float, default=0.0,
                     help='samples before t0 + S excluded, s (default 0: the estimator of eq. 6 '
                          'has no adaptation transient)')
-    ap.add_argument('--plant-config', default=None, help='plant config (default config/plant.yaml)')
+    ap.add_argument('--plant-config', default=None,
+                    help='plant config (default config/plant.yaml)')
     ap.add_argument('--calibration', default=None, metavar='FILE',
                     help='the calibration the controller ran with (mr_arm calibrate --plant arm): '
                          'its curves instead of the datasheet curve, its Hall zeros subtracted')
-    ap.add_argument('--json', default=None, help='also write the report to this JSON file')
+    ap.add_argument('--out', default=None,
+                    help='output directory (replay.json; default <BAG>_replay beside the bag)')
+    ap.add_argument('--json', default=None,
+                    help='write the report to this JSON file instead of OUT/replay.json')
     args = ap.parse_args(argv)
     if args.calibration and (args.curve != 'datasheet' or args.fluid_scale != 1.0
                              or args.fluid_b_scale != 1.0):
@@ -341,8 +349,13 @@ def main(argv: list[str] | None = None) -> int:
             print(f'      controller at the end: v_hat {_f(cf["v_hat_a_s_t"])} A*s/T, alpha = '
                   + ', '.join(f'{a:.4g}' for a in cf['alpha']))
     if args.json:
-        with open(args.json, 'w') as fh:
-            json.dump(rep, fh, indent=2)
+        path = Path(args.json)
+    else:
+        out = Path(args.out) if args.out else default_output(args.bag, 'replay')
+        out.mkdir(parents=True, exist_ok=True)
+        path = out / 'replay.json'
+    path.write_text(json.dumps(rep, indent=2) + '\n')
+    print(f'wrote {path}')
     return 0
 
 

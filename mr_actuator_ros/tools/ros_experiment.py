@@ -1,6 +1,6 @@
 """The paper's 2-DOF experiments over ROS: the package's executables as separate processes.
 
-``run_over_ros`` starts ``arm_sim``, ``torque_controller`` and (when recording) ``bag_recorder``
+``run_over_ros`` starts ``arm_sim``, ``torque_controller`` and ``bag_recorder``
 from the colcon install (the executables ``ros2 run`` would start) on a ROS domain of its own,
 localhost only; waits until they are connected; starts ``torque_reference`` with the scenario's
 trajectory; runs for the duration; stops them in order with SIGINT (reference, recorder,
@@ -154,13 +154,15 @@ def calibrate_over_ros(out_file, seed: int = 0, log_dir=None, **settings) -> dic
                                            'wait_for_subscribers': 2})
             client = ActionClient(node, Calibrate, '/torque_controller/calibrate')
             spin_until(client.server_is_ready, CONNECT_TIMEOUT_S, 'the ~/calibrate action')
-            goal = Calibrate.Goal(output_file=str(out_file), **{k: float(v) for k, v in settings.items()})
+            goal = Calibrate.Goal(output_file=str(out_file),
+                                  **{k: float(v) for k, v in settings.items()})
             for _ in range(int(CONNECT_TIMEOUT_S / 0.5)):
                 sent = client.send_goal_async(goal)
                 spin_until(sent.done, CONNECT_TIMEOUT_S, 'the goal to be accepted')
                 result = sent.result().get_result_async()
                 end = time.monotonic() + 0.5
-                spin_until(lambda r=result, e=end: r.done() or time.monotonic() > e, 1.0, 'the goal')
+                spin_until(lambda r=result, e=end: r.done() or time.monotonic() > e, 1.0,
+                           'the goal')
                 if not result.done():
                     break                               # running: it waits for step 0
                 message = result.result().result.message
@@ -196,11 +198,12 @@ LOCKSTEP_MAX_WALL_PER_SIM = 20.0
 
 
 def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, out_dir,
-                 seed: int = 0, record: bool = True, compression: str = 'none',
+                 seed: int = 0, compression: str = 'none',
                  controller_params: dict | None = None, timing: str = 'lockstep',
                  real_time_factor: float = 0.0, calibration: str | None = None,
                  calibration_settings: dict | None = None) -> dict:
-    """Run one scenario over ROS; returns the summary dict (also written to summary.json).
+    """Run one scenario over ROS, recorded; returns the summary dict (also written to
+    summary.json), computed from the bag.
     ``timing``: ``lockstep`` (simulated time: arm_sim owns /clock and waits for the
     controller's answer to every step; the paper's platform and gains, deterministic) or
     ``realtime`` (wall clocks; the realtime gain set). ``controller_params``: extra
@@ -222,12 +225,10 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
         calibration = str(Path(calibration).resolve())
         controller_params = {**(controller_params or {}), 'calibration_file': calibration}
     if scenario.plant != 'arm':
-        raise ValueError(f'scenario {scenario_name!r} runs on the {scenario.plant} plant; over ROS '
-                         'only the 2-DOF arm (arm_sim) is simulated: use --offline')
+        raise ValueError(f'scenario {scenario_name!r} runs on the {scenario.plant} plant; over '
+                         'ROS only the 2-DOF arm (arm_sim) is simulated: use --offline')
     if timing not in TIMINGS:
         raise ValueError(f'timing: must be one of {TIMINGS}, got {timing!r}')
-    if not record:
-        raise ValueError('over ROS the summary is computed from the recorded bag: record must be on')
     duration = float(duration_s or scenario.duration_s)
     if duration <= scenario.settle_s:
         raise ValueError(f'--duration {duration:g} s must exceed the settle window '
@@ -322,8 +323,8 @@ def _start_lockstep(procs, probe, scenario, controller, duration, seed, compress
                                              **(controller_params or {})})
     # the recorder (1 s of publisher history) and the references (lead_steps ahead) are off the
     # step's critical path: niced, they do not preempt the simulator and the controller
-    # its middleware threads at SCHED_FIFO: niced and time-shared, they starved under load and
-    # the publishers' 1000-sample histories overran (8 field samples lost in a loaded test run)
+    # its middleware threads at SCHED_FIFO: niced and time-shared, they starve under load until
+    # the publishers' 1000-sample histories overrun (docs/measurements.md)
     procs.start('bag_recorder', params={**sim, 'output': str(bag), 'compression': compression,
                                         'custom_data': custom, 'dds_thread_priority': 60},
                 nice=OFF_PATH_NICE)

@@ -18,11 +18,14 @@ import yaml
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog='mr_arm tune-pid', description=__doc__.split('\n\n')[0])
     p.add_argument('--scenario', action='append', required=True,
-                   help='scenario of config/scenarios.yaml (repeat for several); "all" = every one')
+                   help='scenario of config/scenarios.yaml (repeat for several); "all" = every '
+                        'one')
     p.add_argument('--batch', type=int, default=48, help='gain sets simulated at once per round')
-    p.add_argument('--rounds', type=int, default=3, help='refinement rounds after the first sample')
+    p.add_argument('--rounds', type=int, default=3,
+                   help='refinement rounds after the first sample')
     p.add_argument('--seed', type=int, default=0, help='seed of the search')
-    p.add_argument('--duration', type=float, default=None, help='override the scenario duration (s)')
+    p.add_argument('--duration', type=float, default=None,
+                   help='override the scenario duration (s)')
     p.add_argument('--out', default=None, help='YAML to write (default: config/pid_gains.yaml)')
     p.add_argument('--deployment', choices=('paper', 'ros'), default='paper',
                    help='the loop to tune in (experiments/deployment.py): ros writes the '
@@ -54,7 +57,8 @@ def main(argv=None) -> int:
     except OSError:
         pass
     from ..experiments import deployment as dep
-    cmd = 'mr_arm tune-pid ' + ' '.join(shlex.quote(a) for a in (argv if argv is not None else sys.argv[1:]))
+    cmd = 'mr_arm tune-pid ' + ' '.join(shlex.quote(a)
+                                        for a in (argv if argv is not None else sys.argv[1:]))
     results = {}
     for name in names:
         key = dep.pid_key(name, args.deployment)
@@ -63,13 +67,15 @@ def main(argv=None) -> int:
         r = tune_pid(dep.scenario_for(known[name], args.deployment), batch=args.batch,
                      rounds=args.rounds, seed=args.seed, duration_s=args.duration,
                      delays=dep.tuning_delays(args.deployment))
-        results[key] = {'command': cmd,'kp_a_per_nm': r.best.kp_a_per_nm, 'ki_a_per_nm_s': r.best.ki_a_per_nm_s,
+        results[key] = {'command': cmd,
+                        'kp_a_per_nm': r.best.kp_a_per_nm, 'ki_a_per_nm_s': r.best.ki_a_per_nm_s,
                          'kd_a_s_per_nm': r.best.kd_a_s_per_nm, 'rmse_nm': r.best_rmse_nm,
                          'evaluated': r.evaluated}
         print(f'  {key}: kp={r.best.kp_a_per_nm:.4g} A/(N*m) ki={r.best.ki_a_per_nm_s:.4g} '
               f'A/(N*m*s) kd={r.best.kd_a_s_per_nm:.4g} A*s/(N*m)  rmse={r.best_rmse_nm:.4f} N*m '
               f'({r.evaluated} sets, {r.wall_s:.1f} s)')
-    write_pid_gains(out, results, cmd, existing={k: v for k, v in existing.items() if k not in results})
+    write_pid_gains(out, results, cmd,
+                    existing={k: v for k, v in existing.items() if k not in results})
     print(f'wrote {out}')
     return 0
 
