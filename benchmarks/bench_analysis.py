@@ -47,7 +47,7 @@ def long_bag(src: Path, out: Path, repeat: int) -> float:
                 buf = bytearray(data)
                 STAMP.pack_into(buf, 4, *divmod(ns, 1_000_000_000))
                 data = bytes(buf)
-            writer.write(m.topic, m.log_time_ns + shift, data, m.publish_time_ns + shift,
+            writer.write(m.topic, m.log_time_ns + shift, m.publish_time_ns + shift, data,
                          m.sequence)
     writer.close()
     return repeat * span * 1e-9

@@ -343,3 +343,23 @@ def test_outputs_default_next_to_the_bag(bags, tmp_path):
     mcap = next(bag.glob('*.mcap'))                  # a single-file bag: beside its file
     assert analyze.main([str(mcap), '--no-plots']) == 0
     assert (bag / (mcap.stem + '_analysis') / 'analysis.json').exists()
+
+
+def test_analyze_refuses_what_is_not_a_usable_bag(tmp_path, capsys):
+    """Exit 2 with the reason on stderr, and no analysis written: a path that does not exist, a
+    bag whose metadata.yaml is malformed, and a bag that holds no messages."""
+    out = tmp_path / 'out'
+    assert analyze.main([str(tmp_path / 'nowhere'), '--out', str(out)]) == 2
+    assert 'nowhere' in capsys.readouterr().err
+    bad = tmp_path / 'bad'
+    bad.mkdir()
+    (bad / 'metadata.yaml').write_text('rosbag2_bagfile_information: [unclosed\n')
+    assert analyze.main([str(bad), '--out', str(out)]) == 2
+    assert 'bad' in capsys.readouterr().err
+    empty = tmp_path / 'empty'
+    with Writer(empty, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        w.add_connection('/joint_states', 'sensor_msgs/msg/JointState', typestore=TS)
+    assert analyze.main([str(empty), '--out', str(out)]) == 2
+    err = capsys.readouterr().err
+    assert 'empty: the bag holds no messages' in err, err
+    assert not (out / 'analysis.json').exists()

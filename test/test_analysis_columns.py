@@ -144,8 +144,8 @@ def test_raw_messages_equal_messages_on_a_split_bag_cut_short(tmp_path):
     w = BagWriter(tmp_path / 'bag', max_bag_size_bytes=20_000, chunk_duration_s=0.01)
     w.add_topic('/mr_arm/clutch/joint1_pos/current_command', 'std_msgs/msg/Float64')
     for k in range(3000):
-        w.write('/mr_arm/clutch/joint1_pos/current_command', 1_000_000 * k,
-                serialization.serialize_message(Float64(data=float(k))), 1_000_000 * k, k + 1)
+        w.write('/mr_arm/clutch/joint1_pos/current_command', 1_000_000 * k, 1_000_000 * k,
+                serialization.serialize_message(Float64(data=float(k))), k + 1)
     w.close()
     files = sorted((tmp_path / 'bag').glob('*.mcap'))
     assert len(files) >= 3

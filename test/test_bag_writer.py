@@ -77,8 +77,7 @@ def write_bag(path: Path, n: int = 400, **kw) -> dict[str, int]:
                 if name == '/diagnostics' and k % 100:
                     continue
                 data = bytes(TS.serialize_cdr(make_msg(typ, k), typ))
-                w.write(name, T0 + k * 1_000_000, data, publish_time_ns=T0 + k * 1_000_000 - 7,
-                        sequence=k + 1)
+                w.write(name, T0 + k * 1_000_000, T0 + k * 1_000_000 - 7, data, sequence=k + 1)
         return dict(w.counts)
 
 
@@ -264,8 +263,8 @@ CRASH_WRITER = textwrap.dedent('''
     w.add_topic('/x', 'std_msgs/msg/Float64')
     k = 0
     while True:
-        w.put('/x', time.time_ns(), bytes(ts.serialize_cdr(F(data=float(k)), F.__msgtype__)),
-              time.time_ns(), k + 1)
+        w.put('/x', time.time_ns(), time.time_ns(),
+              bytes(ts.serialize_cdr(F(data=float(k)), F.__msgtype__)), k + 1)
         k += 1
         if k % 100 == 0:
             print(k, time.time_ns(), flush=True)
@@ -330,7 +329,7 @@ def _mcap_records(bag: Path) -> tuple[list, dict]:
 def test_batched_writes_equal_single_writes(tmp_path, split):
     """ThreadedBagWriter.put_many (the recorder's batches, several topics per batch) writes the
     bag that one write() per message writes, and counts the same sequence gaps."""
-    from mr_actuator_ros.bag.writer import ThreadedBagWriter
+    from mr_actuator_ros.bag.writer import BagRecord, ThreadedBagWriter
     kw = {'chunk_duration_s': 0.05, 'max_bag_size_bytes': 20_000 if split else 0}
     single = write_bag(tmp_path / 'single', n=300, **kw)
     tw = ThreadedBagWriter(BagWriter(tmp_path / 'batched', **kw), wake_period_s=0.005)
@@ -345,7 +344,7 @@ def test_batched_writes_equal_single_writes(tmp_path, split):
             data = bytes(TS.serialize_cdr(make_msg(typ, k), typ))
             t = T0 + k * 1_000_000
             seq = k + 1 + (5 if name == '/joint_states' and k >= 150 else 0)   # a gap of 5
-            batch.append((name, t, t - 7, data, seq))
+            batch.append(BagRecord(name, t, t - 7, data, seq))
         if k % 7 == 6:
             assert tw.put_many(batch)
             batch = []
@@ -386,7 +385,7 @@ def test_close_times_out_without_closing_under_a_busy_writer(tmp_path):
     tw = ThreadedBagWriter(w, wake_period_s=0.001)
     tw.add_topic('/x', 'std_msgs/msg/Float64')
     data = bytes(TS.serialize_cdr(make_msg('std_msgs/msg/Float64', 1), 'std_msgs/msg/Float64'))
-    assert tw.put('/x', T0, data, T0)
+    assert tw.put('/x', T0, T0, data)
     deadline = time.monotonic() + 10.0
     while tw.queue_depth and time.monotonic() < deadline:    # the thread has taken it
         time.sleep(0.001)

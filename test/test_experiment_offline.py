@@ -5,6 +5,7 @@ import json
 import numpy as np
 import yaml
 
+from mr_actuator_ros.control import load_controller_params
 from mr_actuator_ros.experiments.offline import run_closed_loop
 from mr_actuator_ros.tools import experiment, tune_pid
 
@@ -46,7 +47,13 @@ def test_ten_minutes_under_sensor_noise_stay_bounded():
     rms_late = np.sqrt(np.mean(e[late] ** 2))
     rms_early = np.sqrt(np.mean(e[early] ** 2))
     assert rms_late < 1.5 * rms_early + 0.05                 # no drift of the tracking
-    assert np.max(np.abs(r.alpha)) < 2000.0                  # parameters bounded (projection)
+    # parameters bounded: inside the projection's box (controller.yaml bench robust), each
+    # alpha_i and |v_hat|, at every logged sample
+    rob = load_controller_params(plant='bench').adaptive.robust
+    for i, bound in enumerate(rob.alpha_abs_max):
+        assert np.max(np.abs(r.alpha[..., i])) <= bound * (1 + 1e-12), i
+    v = np.abs(r.v_hat)
+    assert np.all((v >= rob.v_hat_min * (1 - 1e-12)) & (v <= rob.v_hat_max * (1 + 1e-12)))
     # parameters settle: the last minute moves them little
     a = r.alpha[0, :, 0, :]
     assert np.all(np.ptp(a[-60:], axis=0) < 0.5 * np.abs(a[-1]).max() + 1.0)   # 1 s apart

@@ -95,15 +95,21 @@ def test_bag_opens_in_independent_readers(run):
     with AnyReader([bag], default_typestore=TS) as ar:
         types = {c.topic: c.msgtype for c in ar.connections}
         counts = {c.topic: c.msgcount for c in ar.connections}
-        n = 0
+        n, stamps = 0, {'/mr_arm/sensors': [], '/joint_states': []}
         for conn, _, raw in ar.messages():
-            ar.deserialize(raw, conn.msgtype)
+            msg = ar.deserialize(raw, conn.msgtype)
+            if conn.topic in stamps:
+                stamps[conn.topic].append(msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec)
             n += 1
     assert counts == received and n == sum(received.values())
     for topic, typ in CONTRACT_TOPICS.items():
         assert types.get(topic) == typ, topic
-    assert counts['/mr_arm/sensors'] > 0.9 * 1000 * 6.5    # the arm ran at ~1 kHz
-    assert 0.09 * 1000 * 6.5 < counts['/joint_states'] < 0.11 * 1000 * 6.5 + 1   # every 10th
+    # lockstep: every step's sample once, stamped k * 1 ms from step 0 (the calibration's and
+    # the run's), and /joint_states at every 10th of them
+    sens, js = (np.sort(np.array(stamps[t], dtype=np.int64)) for t in stamps)
+    assert sens[0] == 0 and np.all(np.diff(sens) == 1_000_000), np.unique(np.diff(sens))
+    assert len(sens) >= 1000 * 6.5
+    assert js[0] == 0 and np.all(np.diff(js) == 10_000_000) and len(js) == (len(sens) + 9) // 10
     n = 0
     for f in info['relative_file_paths']:
         with open(bag / f, 'rb') as fh:
@@ -148,7 +154,8 @@ def test_realtime_run_keeps_its_contract(tmp_path):
     topics; the accuracy is the host's, reported but not judged."""
     s = run_over_ros('2dof_sine_5hz', 'pid', 5.0, tmp_path, timing='realtime')
     assert s['timing'] == 'realtime' and s['lockstep'] is None
-    assert s['max_abs_current_a'] is None or 0 <= s['max_abs_current_a'] <= 3.0
+    # within the amplifier's range, A (0 where a starved host tripped the supervisor)
+    assert 0.0 <= s['max_abs_current_a'] <= 3.0
     print(f"realtime RMSE {s['rmse_nm']} N*m (host-dependent: reported, not judged)")
     with AnyReader([tmp_path / 'bag'], default_typestore=TS) as ar:
         counts = {c.topic: c.msgcount for c in ar.connections}

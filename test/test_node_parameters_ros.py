@@ -99,7 +99,7 @@ def test_described_ranged_and_read_only_as_declared(arm):
                 for v in _wait(probe, tc.get_parameters(['a_per_s', 'kappa'])).values)
     assert (a, kappa) == (600.0, 100.0)
     [(ok, reason)] = _set(probe, tc, a_per_s=-5.0)
-    assert not ok and 'out of range' in reason.lower() or '> 0' in reason, reason
+    assert not ok and ('out of range' in reason.lower() or '> 0' in reason), reason
     [(ok, reason)] = _set(probe, tc, field_timeout_s=0.0)
     assert not ok and 'field_timeout_s: must be > 0' in reason, reason
     [(ok, reason)] = _set(probe, tc, mode='PID')

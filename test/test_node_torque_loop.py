@@ -102,8 +102,15 @@ def test_a_sinusoid_setpoint_swings_the_joint(ros):
                                                                          np.ptp(t_js[keep]))
     print(f"realtime over-ROS RMSE {rmse:.3f} N*m: below / above {TRACKING_BAND_HZ:g} Hz "
           f"{low:.3f} / {high:.3f} (host-dependent: reported, not judged)")
-    # the loop is closed and drives the joint (whatever the host's timing does to accuracy)
-    assert np.ptp(eff[keep]) > AMPLITUDE_NM, 'the joint torque swings with the setpoint'
+    # the loop is closed and drives the joint with the setpoint: the load cell's component at
+    # the setpoint's frequency (least squares on sin and cos) has its amplitude within a factor
+    # 1.5 and lags it by less than 45 deg; a loop ringing at another frequency has none
+    w = 2 * math.pi * FREQ_HZ * (t_js[keep] - t0)
+    basis = np.column_stack([np.sin(w), np.cos(w), np.ones_like(w)])
+    (s_c, c_c, _), *_ = np.linalg.lstsq(basis, eff[keep], rcond=None)
+    amp, lag_deg = math.hypot(s_c, c_c), -math.degrees(math.atan2(c_c, s_c))
+    print(f'load cell at {FREQ_HZ:g} Hz: {amp:.3f} N*m, lag {lag_deg:.1f} deg')
+    assert AMPLITUDE_NM / 1.5 < amp < 1.5 * AMPLITUDE_NM and abs(lag_deg) < 45.0, (amp, lag_deg)
     assert procs.stop('setpoint_streamer') == 0
 
 

@@ -1,8 +1,10 @@
-"""The supervisor over ROS, as a user meets it: `ros2 param set /torque_controller kp_a_per_nm`
-too high (within its declared range) rings the lockstep loop; the controller trips, reports ERROR
-with the reason on /diagnostics, holds every clutch at 0 A until the load cell is back under the
-capacity, and resumes on ~/rearm."""
+"""The supervisor and the controller's services over ROS, as a user meets them: `ros2 param set
+/torque_controller kp_a_per_nm` too high (within its declared range) rings the lockstep loop; the
+controller trips, reports ERROR with the reason on /diagnostics, holds every clutch at 0 A until
+the load cell is back under the capacity, and resumes on ~/rearm. ~/reset_adaptation takes the
+adapted parameters back to their priors."""
 import numpy as np
+from rclpy.serialization import deserialize_message
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
@@ -95,3 +97,47 @@ def test_too_high_a_gain_trips_reports_and_rearms(ros):
     probe.spin_for(1.2)
     st = latest_status(diags, LOOP)
     assert st.level == DiagnosticStatus.OK and _v(st)['supervisor_trips'] == '1', st
+
+
+def test_reset_adaptation_takes_the_parameters_back_to_their_priors(ros):
+    """Adaptive loops in lockstep holding 3 N*m: the hysteresis coefficient alpha_m moves away
+    from its prior in controller.yaml; after ~/reset_adaptation a controller_state (at most 10
+    samples of adaptation after the reset) is back near the prior, against how far it moved."""
+    from mr_actuator_ros.control import load_controller_params
+    from mr_actuator_ros.interface import state_names
+    procs, probe = ros
+    states = probe.collect(JointState, '/mr_arm/controller_state', 100000, raw=True)
+    procs.start('torque_controller', params={'use_sim_time': True, 'mode': 'adaptive'})
+    procs.start('arm_sim', params={'timing': 'lockstep', 'real_time_factor': 1.0})
+    sp = probe.publisher(Float64, '/mr_arm/joint1/torque_setpoint')
+    assert probe.spin_until(lambda: sp.get_subscription_count() >= 1 and len(states) > 20, 30.0)
+    for _ in range(5):
+        sp.publish(Float64(data=3.0))
+        probe.spin_for(0.05)
+    assert probe.spin_until(lambda: len(states) > 300, 30.0)      # 3 s of simulated time
+    ad = load_controller_params(plant='arm').adaptive
+    n_alpha = len(ad.alpha0)
+    names = state_names(n_alpha)
+    # the highest coefficient alpha_m: adapted slowly (alpha_0 re-adapts within a few samples)
+    col, prior = names.index(f'joint1_pos/alpha_{n_alpha - 1}'), ad.alpha0[-1]
+
+    def off(raw):
+        """|alpha_m - prior| / prior of a controller_state."""
+        m = deserialize_message(raw, JointState)
+        assert list(m.name) == names
+        return abs(m.position[col] - prior) / abs(prior)
+
+    moved = off(states[-1])
+    assert moved > 0.01, moved                            # the loop adapted
+    reset = probe.node.create_client(Trigger, '/torque_controller/reset_adaptation')
+    assert reset.wait_for_service(timeout_sec=10.0)
+    n = len(states)
+    resp = reset.call_async(Trigger.Request())
+    assert probe.spin_until(resp.done, 10.0) and resp.result().success
+    assert 'reset to their priors' in resp.result().message, resp.result().message
+    assert probe.spin_until(lambda: len(states) > n + 20, 20.0)
+    # the rows from just before the call on: the first one back near the prior
+    dist = [off(r) for r in states[n - 1:]]
+    k = next((i for i in range(1, len(dist)) if dist[i] < 0.2 * moved), None)
+    assert k is not None, (moved, dist[:20])
+    assert dist[k] < 0.2 * moved < dist[0], (dist[0], dist[k], moved)

@@ -538,6 +538,58 @@ def _msg_stamp_ns(msg) -> int:
     return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
 
 
+class _ScalarAcc:
+    """A scalar topic's messages (field, setpoint, current): log times and CDR bytes, decoded
+    by ``series`` into column segments at each flush."""
+
+    def __init__(self, expected: int, series):
+        self.t: list[int] = []
+        self.raw: list[bytes] = []
+        self.rows = _Rows(expected)
+        self.series = series
+
+    def add(self, t: int, data: bytes) -> None:
+        self.t.append(t)
+        self.raw.append(data)
+
+    def flush(self, decode, skip) -> None:
+        if self.raw:
+            sc = self.series(self.t, self.raw, decode, skip)
+            cols = (sc.t_ns, sc.value) if sc.stamp_ns is None else \
+                (sc.t_ns, sc.value, sc.stamp_ns)
+            self.rows.add(len(cols), cols, sc)
+            self.t.clear()
+            self.raw.clear()
+
+    def result(self):
+        return _scalar_result(self.rows)
+
+
+class _DiagnosticsAcc:
+    """/diagnostics: arm_sim's newest plant status, the controller's last status per loop and
+    every mode it reported, and the ERROR statuses counted by name."""
+
+    def __init__(self):
+        self.modes: list[str] = []
+        self.ctl: dict[str, dict] = {}
+        self.errors: dict[str, int] = {}
+        self.sim: dict | None = None
+        self._sim_t = None
+
+    def add(self, msg, t: int) -> None:
+        for st in msg.status:
+            name = str(st.name)
+            if name == 'arm_sim: plant' and (self._sim_t is None or t >= self._sim_t):
+                self.sim, self._sim_t = {kv.key: kv.value for kv in st.values}, t
+            level = st.level[0] if isinstance(st.level, (bytes, bytearray)) else int(st.level)
+            if level == DIAG_ERROR:
+                self.errors[name] = self.errors.get(name, 0) + 1
+            if not name.startswith('torque_controller'):
+                continue
+            self.ctl[name] = {kv.key: kv.value for kv in st.values}
+            self.modes += [str(kv.value) for kv in st.values if kv.key == 'mode']
+
+
 def load_bag(path: str | os.PathLike, namespace: str | None = None) -> BagData:
     """Read the package's topics of a bag into :class:`BagData` (one pass over the messages).
 
@@ -567,17 +619,13 @@ def load_bag(path: str | os.PathLike, namespace: str | None = None) -> BagData:
         def skip():
             undecodable[topic] = undecodable.get(topic, 0) + 1
         return skip
-    # scalar topics: topic -> [log times, CDR bytes, column segments, decode into a Scalar]
-    scalars = {**{field_topic(c, ns): [[], [], _Rows(expected.get(field_topic(c, ns), 0)),
-                                       _field_series] for c in CLUTCHES},
-               **{setpoint_topic(j, ns): [[], [], _Rows(expected.get(setpoint_topic(j, ns), 0)),
-                                          _float64_series] for j in JOINTS},
-               **{current_topic(c, ns): [[], [], _Rows(expected.get(current_topic(c, ns), 0)),
-                                         _float64_series] for c in CLUTCHES}}
-    modes = []
-    ctl_diag, errors = {}, {}
-    sim_diag = None
-    sim_diag_t = None
+    scalars = {**{field_topic(c, ns): _ScalarAcc(expected.get(field_topic(c, ns), 0),
+                                                 _field_series) for c in CLUTCHES},
+               **{setpoint_topic(j, ns): _ScalarAcc(expected.get(setpoint_topic(j, ns), 0),
+                                                    _float64_series) for j in JOINTS},
+               **{current_topic(c, ns): _ScalarAcc(expected.get(current_topic(c, ns), 0),
+                                                   _float64_series) for c in CLUTCHES}}
+    diag = _DiagnosticsAcc()
     lags, lag_parts = [], []        # log time - publish time, ns; then segments in ms
     first, last, counts = None, None, {}
     sample = {}                     # a message per topic: its type for the bag's decoder
@@ -592,14 +640,8 @@ def load_bag(path: str | os.PathLike, namespace: str | None = None) -> BagData:
             lags.clear()
         for topic, acc in named.items():
             acc.flush(decoder(topic))
-        for topic, (ts, raws, seg, series) in scalars.items():
-            if raws:
-                sc = series(ts, raws, decoder(topic), skipper(topic))
-                cols = (sc.t_ns, sc.value) if sc.stamp_ns is None else \
-                    (sc.t_ns, sc.value, sc.stamp_ns)
-                seg.add(len(cols), cols, sc)
-                ts.clear()
-                raws.clear()
+        for topic, acc in scalars.items():
+            acc.flush(decoder(topic), skipper(topic))
     n_read = 0
     # file order (each series is sorted by time below): no heap merge of the chunks
     for msg_tuple in reader.raw_messages():
@@ -625,39 +667,27 @@ def load_bag(path: str | os.PathLike, namespace: str | None = None) -> BagData:
             continue
         sc = scalars.get(topic)
         if sc is not None:
-            sc[0].append(t)
-            sc[1].append(data)
+            sc.add(t, data)
         elif topic == diagnostics:
             try:
                 msg = reader.decode(BagMessage(*msg_tuple))
             except Exception:  # noqa: BLE001 - any decoder failure: skip and count
                 skipper(topic)()
                 continue
-            for st in msg.status:
-                if str(st.name) == 'arm_sim: plant' and (sim_diag_t is None or t >= sim_diag_t):
-                    sim_diag, sim_diag_t = {kv.key: kv.value for kv in st.values}, t
-                level = st.level[0] if isinstance(st.level, (bytes, bytearray)) else int(st.level)
-                if level == DIAG_ERROR:
-                    errors[str(st.name)] = errors.get(str(st.name), 0) + 1
-                if not str(st.name).startswith('torque_controller'):
-                    continue
-                ctl_diag[str(st.name)] = {kv.key: kv.value for kv in st.values}
-                for kv in st.values:
-                    if kv.key == 'mode':
-                        modes.append(str(kv.value))
+            diag.add(msg, t)
     if first is None:
         raise AnalysisError(f'{path}: the bag holds no messages')
     flush()
-    data = BagData(str(path), custom, int(first), int(last), topic_counts=counts, modes=modes,
-                   sim_diagnostics=sim_diag, controller_diagnostics=ctl_diag,
-                   diagnostics_errors=errors,
+    data = BagData(str(path), custom, int(first), int(last), topic_counts=counts,
+                   modes=diag.modes, sim_diagnostics=diag.sim, controller_diagnostics=diag.ctl,
+                   diagnostics_errors=diag.errors,
                    log_lag_ms=np.concatenate(lag_parts) if lag_parts else np.empty(0))
     data.namespace = ns
     data.joint_states = js.result(decoder(ns + JOINT_STATES))
     data.truth = truth.result(decoder(ns + TRUTH))
     results = {t: a.result(decoder(ns + t)) for t, a in combined.items()}
-    concat = {topic[len(ns):]: r for topic, sc in scalars.items()
-              if (r := _scalar_result(sc[2])) is not None}
+    concat = {topic[len(ns):]: r for topic, acc in scalars.items()
+              if (r := acc.result()) is not None}
     data.setpoints = {j: concat[setpoint_topic(j)] for j in JOINTS if setpoint_topic(j) in concat}
     data.fields = {c: concat[field_topic(c)] for c in CLUTCHES if field_topic(c) in concat}
     data.currents = {c: concat[current_topic(c)] for c in CLUTCHES if current_topic(c) in concat}

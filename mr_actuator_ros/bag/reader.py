@@ -116,6 +116,152 @@ def _chunks_in_file_order(f: Path, want, start_ns, end_ns, types, make=None):
     return gen()
 
 
+def _add_channel(topics: dict, schemas: dict, ch: Any, schema: Any, count: int) -> None:
+    """Count an MCAP channel's messages into ``topics`` (and its schema into ``schemas``)."""
+    typ = schema.name if schema is not None else ''
+    if schema is not None and typ not in schemas:
+        schemas[typ] = (schema.encoding, schema.data.decode('utf-8', 'replace'))
+    t = topics.get(ch.topic)
+    if t is None:
+        t = topics[ch.topic] = TopicInfo(
+            ch.topic, typ, ch.message_encoding,
+            load_qos_list(ch.metadata.get('offered_qos_profiles', '')),
+            ch.metadata.get('topic_type_hash', ''))
+    t.message_count += count
+
+
+class McapStorage:
+    """rosbag2's ``mcap`` storage: complete files through their summary and chunk indexes, a
+    file cut short (a killed recorder) by scanning up to its last complete chunk."""
+
+    def read_topics(self, f: Path, topics: dict, schemas: dict) -> bool:
+        """Add the file's topics, counts and schemas; False if the file was cut short."""
+        from mcap.reader import make_reader
+        if is_complete_mcap(f):
+            with open(f, 'rb') as fh:
+                summ = make_reader(fh).get_summary()
+            if summ is not None:
+                counts = summ.statistics.channel_message_counts if summ.statistics else {}
+                for cid, ch in summ.channels.items():
+                    _add_channel(topics, schemas, ch, summ.schemas.get(ch.schema_id),
+                                 counts.get(cid, 0))
+                return True
+        return self._scan_topics(f, topics, schemas)        # cut or summary-less: scan it
+
+    @staticmethod
+    def _scan_topics(f: Path, topics: dict, schemas: dict) -> bool:
+        from mcap.records import Channel, Message, Schema
+        rep = ScanReport(str(f))
+        found, channels, counts = {}, {}, {}
+        for rec in scan_mcap(f, rep):
+            if isinstance(rec, Message):
+                counts[rec.channel_id] = counts.get(rec.channel_id, 0) + 1
+            elif isinstance(rec, Channel):
+                channels[rec.id] = rec
+            elif isinstance(rec, Schema):
+                found[rec.id] = rec
+        for cid, ch in channels.items():
+            _add_channel(topics, schemas, ch, found.get(ch.schema_id), counts.get(cid, 0))
+        return rep.complete
+
+    def messages(self, f: Path, want: set | None, start_ns: int | None, end_ns: int | None,
+                 types: dict, log_time_order: bool, make) -> Iterator:
+        if not is_complete_mcap(f):
+            return self._scanned_messages(f, want, start_ns, end_ns)
+        return self._indexed_messages(f, want, start_ns, end_ns, types, log_time_order, make)
+
+    @staticmethod
+    def _indexed_messages(f: Path, want: set | None, start_ns: int | None, end_ns: int | None,
+                          types: dict, log_time_order: bool, make) -> Iterator[BagMessage]:
+        from mcap.reader import make_reader
+        if not log_time_order:
+            fast = _chunks_in_file_order(f, want, start_ns, end_ns, types, make)
+            if fast is not None:
+                yield from fast
+                return
+        with open(f, 'rb') as fh:
+            reader = make_reader(fh)
+            for schema, channel, m in reader.iter_messages(
+                    topics=None if want is None else list(want), start_time=start_ns,
+                    end_time=end_ns, log_time_order=log_time_order):
+                yield BagMessage(channel.topic, schema.name if schema else
+                                 types.get(channel.topic, ''), m.log_time, m.publish_time,
+                                 m.data, m.sequence)
+
+    @staticmethod
+    def _scanned_messages(f: Path, want: set | None, start_ns: int | None,
+                          end_ns: int | None) -> Iterator[BagMessage]:
+        from mcap.records import Channel, Message, Schema
+        schemas, channels = {}, {}
+        for rec in scan_mcap(f):
+            if isinstance(rec, Message):
+                ch = channels.get(rec.channel_id)
+                if ch is None or (want is not None and ch.topic not in want):
+                    continue
+                if (start_ns is not None and rec.log_time < start_ns) or \
+                        (end_ns is not None and rec.log_time >= end_ns):
+                    continue
+                sch = schemas.get(ch.schema_id)
+                yield BagMessage(ch.topic, sch.name if sch else '', rec.log_time,
+                                 rec.publish_time, rec.data, rec.sequence)
+            elif isinstance(rec, Channel):
+                channels[rec.id] = rec
+            elif isinstance(rec, Schema):
+                schemas[rec.id] = rec
+
+
+class SqliteStorage:
+    """rosbag2's ``sqlite3`` storage (the tables of its schema versions 1..4)."""
+
+    def read_topics(self, f: Path, topics: dict, schemas: dict) -> bool:
+        with sqlite3.connect(f'file:{f}?mode=ro', uri=True) as db:
+            cols = {r[1] for r in db.execute('PRAGMA table_info(topics)')}
+            q = ('SELECT id, name, type, serialization_format, '
+                 + ('offered_qos_profiles' if 'offered_qos_profiles' in cols else "''")
+                 + ', ' + ('type_description_hash' if 'type_description_hash' in cols
+                           else "''") + ' FROM topics')
+            for tid, name, typ, fmt, qos, th in db.execute(q):
+                (cnt,) = db.execute('SELECT COUNT(*) FROM messages WHERE topic_id=?',
+                                    (tid,)).fetchone()
+                t = topics.setdefault(name, TopicInfo(name, msgdefs.normalize_type(typ),
+                                                      fmt, load_qos_list(qos), th or ''))
+                t.message_count += cnt
+            tables = {r[0] for r in db.execute(
+                "SELECT name FROM sqlite_master WHERE type='table'")}
+            if 'message_definitions' in tables:
+                for typ, enc, text in db.execute(
+                        'SELECT topic_type, encoding, encoded_message_definition '
+                        'FROM message_definitions'):
+                    schemas[msgdefs.normalize_type(typ)] = (enc, text)
+        return True
+
+    def messages(self, f: Path, want: set | None, start_ns: int | None, end_ns: int | None,
+                 types: dict, log_time_order: bool, make) -> Iterator[BagMessage]:
+        """In log-time order always (the query sorts); ``types`` and ``make`` unused."""
+        with sqlite3.connect(f'file:{f}?mode=ro', uri=True) as db:
+            tmap = {tid: (name, msgdefs.normalize_type(typ))
+                    for tid, name, typ in db.execute('SELECT id, name, type FROM topics')}
+            q = 'SELECT topic_id, timestamp, data FROM messages'
+            cond, args = [], []
+            if start_ns is not None:
+                cond.append('timestamp >= ?')
+                args.append(start_ns)
+            if end_ns is not None:
+                cond.append('timestamp < ?')
+                args.append(end_ns)
+            if cond:
+                q += ' WHERE ' + ' AND '.join(cond)
+            q += ' ORDER BY timestamp, id'
+            for tid, ts, data in db.execute(q, args):
+                name, typ = tmap[tid]
+                if want is None or name in want:
+                    yield BagMessage(name, typ, ts, ts, bytes(data), 0)
+
+
+# storage_identifier -> the reader of its files (as rosbags' STORAGE_PLUGINS)
+STORAGE_PLUGINS = {'mcap': McapStorage, 'sqlite3': SqliteStorage}
+
+
 class BagReader:
     """Open a bag for reading (see module docstring). Use as a context manager or directly."""
 
@@ -154,8 +300,10 @@ class BagReader:
             self.files = [self.path]
             if self.path.suffix == '.db3':
                 self.storage = 'sqlite3'
-        if self.storage not in ('mcap', 'sqlite3'):
-            raise BagError(f'{self.path}: storage {self.storage!r} not supported (mcap, sqlite3)')
+        if self.storage not in STORAGE_PLUGINS:
+            raise BagError(f'{self.path}: storage {self.storage!r} not supported '
+                           f'({", ".join(STORAGE_PLUGINS)})')
+        self._store = STORAGE_PLUGINS[self.storage]()
         self.cut_files: list[Path] = []
         self._topics: dict[str, TopicInfo] | None = None
         self._schemas: dict[str, tuple[str, str]] = {}   # type -> (encoding, text)
@@ -178,74 +326,13 @@ class BagReader:
 
     def _read_topics(self) -> dict[str, TopicInfo]:
         topics: dict[str, TopicInfo] = {}
-        if self.storage == 'sqlite3':
-            for f in self.files:
-                with sqlite3.connect(f'file:{f}?mode=ro', uri=True) as db:
-                    cols = {r[1] for r in db.execute('PRAGMA table_info(topics)')}
-                    q = ('SELECT id, name, type, serialization_format, '
-                         + ('offered_qos_profiles' if 'offered_qos_profiles' in cols else "''")
-                         + ', ' + ('type_description_hash' if 'type_description_hash' in cols
-                                   else "''") + ' FROM topics')
-                    for tid, name, typ, fmt, qos, th in db.execute(q):
-                        (cnt,) = db.execute('SELECT COUNT(*) FROM messages WHERE topic_id=?',
-                                            (tid,)).fetchone()
-                        t = topics.setdefault(name, TopicInfo(name, msgdefs.normalize_type(typ),
-                                                              fmt, load_qos_list(qos), th or ''))
-                        t.message_count += cnt
-                    tables = {r[0] for r in db.execute(
-                        "SELECT name FROM sqlite_master WHERE type='table'")}
-                    if 'message_definitions' in tables:
-                        for typ, enc, text in db.execute(
-                                'SELECT topic_type, encoding, encoded_message_definition '
-                                'FROM message_definitions'):
-                            self._schemas[msgdefs.normalize_type(typ)] = (enc, text)
-        else:
-            from mcap.reader import make_reader
-            for f in self.files:
-                if is_complete_mcap(f):
-                    with open(f, 'rb') as fh:
-                        summ = make_reader(fh).get_summary()
-                    if summ is not None:
-                        counts = summ.statistics.channel_message_counts if summ.statistics \
-                            else {}
-                        for cid, ch in summ.channels.items():
-                            self._add_channel(topics, ch, summ.schemas.get(ch.schema_id),
-                                              counts.get(cid, 0))
-                        continue
-                # cut or summary-less: scan it
-                self._scan_topics(f, topics)
+        for f in self.files:
+            if not self._store.read_topics(f, topics, self._schemas):
+                self.cut_files.append(f)
         for t in topics.values():
             enc, text = self._schemas.get(t.type, ('', ''))
             t.definition, t.definition_encoding = text, enc
         return topics
-
-    def _add_channel(self, topics: dict, ch: Any, schema: Any, count: int) -> None:
-        typ = schema.name if schema is not None else ''
-        if schema is not None and typ not in self._schemas:
-            self._schemas[typ] = (schema.encoding, schema.data.decode('utf-8', 'replace'))
-        t = topics.get(ch.topic)
-        if t is None:
-            t = topics[ch.topic] = TopicInfo(
-                ch.topic, typ, ch.message_encoding,
-                load_qos_list(ch.metadata.get('offered_qos_profiles', '')),
-                ch.metadata.get('topic_type_hash', ''))
-        t.message_count += count
-
-    def _scan_topics(self, f: Path, topics: dict) -> None:
-        from mcap.records import Channel, Message, Schema
-        rep = ScanReport(str(f))
-        schemas, channels, counts = {}, {}, {}
-        for rec in scan_mcap(f, rep):
-            if isinstance(rec, Message):
-                counts[rec.channel_id] = counts.get(rec.channel_id, 0) + 1
-            elif isinstance(rec, Channel):
-                channels[rec.id] = rec
-            elif isinstance(rec, Schema):
-                schemas[rec.id] = rec
-        if not rep.complete:
-            self.cut_files.append(f)
-        for cid, ch in channels.items():
-            self._add_channel(topics, ch, schemas.get(ch.schema_id), counts.get(cid, 0))
 
     @property
     def message_count(self) -> int:
@@ -269,72 +356,8 @@ class BagReader:
         want = None if topics is None else set(topics)
         types = {n: t.type for n, t in self.topics.items()}
         for f in self.files:
-            if self.storage == 'sqlite3':
-                yield from self._sqlite_messages(f, want, start_ns, end_ns)
-            elif is_complete_mcap(f):
-                yield from self._mcap_messages(f, want, start_ns, end_ns, types, log_time_order,
-                                               make)
-            else:
-                yield from self._scanned_messages(f, want, start_ns, end_ns)
-
-    def _mcap_messages(self, f: Path, want: set | None, start_ns: int | None,
-                       end_ns: int | None, types: dict,
-                       log_time_order: bool = True, make=None) -> Iterator[BagMessage]:
-        from mcap.reader import make_reader
-        if not log_time_order:
-            fast = _chunks_in_file_order(f, want, start_ns, end_ns, types, make)
-            if fast is not None:
-                yield from fast
-                return
-        with open(f, 'rb') as fh:
-            reader = make_reader(fh)
-            for schema, channel, m in reader.iter_messages(
-                    topics=None if want is None else list(want), start_time=start_ns,
-                    end_time=end_ns, log_time_order=log_time_order):
-                yield BagMessage(channel.topic, schema.name if schema else
-                                 types.get(channel.topic, ''), m.log_time, m.publish_time,
-                                 m.data, m.sequence)
-
-    def _scanned_messages(self, f: Path, want: set | None, start_ns: int | None,
-                          end_ns: int | None) -> Iterator[BagMessage]:
-        from mcap.records import Channel, Message, Schema
-        schemas, channels = {}, {}
-        for rec in scan_mcap(f):
-            if isinstance(rec, Message):
-                ch = channels.get(rec.channel_id)
-                if ch is None or (want is not None and ch.topic not in want):
-                    continue
-                if (start_ns is not None and rec.log_time < start_ns) or \
-                        (end_ns is not None and rec.log_time >= end_ns):
-                    continue
-                sch = schemas.get(ch.schema_id)
-                yield BagMessage(ch.topic, sch.name if sch else '', rec.log_time,
-                                 rec.publish_time, rec.data, rec.sequence)
-            elif isinstance(rec, Channel):
-                channels[rec.id] = rec
-            elif isinstance(rec, Schema):
-                schemas[rec.id] = rec
-
-    def _sqlite_messages(self, f: Path, want: set | None, start_ns: int | None,
-                         end_ns: int | None) -> Iterator[BagMessage]:
-        with sqlite3.connect(f'file:{f}?mode=ro', uri=True) as db:
-            tmap = {tid: (name, msgdefs.normalize_type(typ))
-                    for tid, name, typ in db.execute('SELECT id, name, type FROM topics')}
-            q = 'SELECT topic_id, timestamp, data FROM messages'
-            cond, args = [], []
-            if start_ns is not None:
-                cond.append('timestamp >= ?')
-                args.append(start_ns)
-            if end_ns is not None:
-                cond.append('timestamp < ?')
-                args.append(end_ns)
-            if cond:
-                q += ' WHERE ' + ' AND '.join(cond)
-            q += ' ORDER BY timestamp, id'
-            for tid, ts, data in db.execute(q, args):
-                name, typ = tmap[tid]
-                if want is None or name in want:
-                    yield BagMessage(name, typ, ts, ts, bytes(data), 0)
+            yield from self._store.messages(f, want, start_ns, end_ns, types, log_time_order,
+                                            make)
 
     # -- decoding --------------------------------------------------------------------------
     def definition(self, type_name: str) -> tuple[str, str]:

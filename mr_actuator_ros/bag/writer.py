@@ -27,7 +27,7 @@ import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import yaml
 from mcap.writer import CompressionType, Writer
@@ -45,6 +45,16 @@ LIBRARY = 'mr_actuator_ros.bag.writer'
 COMPRESSIONS = {'none': CompressionType.NONE, 'zstd': CompressionType.ZSTD}
 _NO_AUTO_CHUNK = 1 << 62                # chunks are closed here, never inside Writer
 _MESSAGE_RECORD = 9 + 22                # opcode, length, channel, sequence, log, publish
+
+
+class BagRecord(NamedTuple):
+    """One message to write, in the order every writer call takes it (as the reader's
+    BagMessage without the type): CDR bytes, times in ns since the Unix epoch."""
+    topic: str
+    log_time_ns: int
+    publish_time_ns: int
+    data: bytes
+    sequence: int = 0
 
 
 @dataclass
@@ -118,10 +128,8 @@ class McapFileWriter:
         self.chunk_bytes += _MESSAGE_RECORD + len(data)
         self.chunk_messages += 1
 
-    def add_messages(self, items: list[tuple[str, int, int, bytes, int]],
-                     channel_ids: dict[str, int]) -> None:
-        """:meth:`add_message` for each ``(topic, log_time_ns, publish_time_ns, data, sequence)``
-        with ``channel_ids[topic]`` its channel."""
+    def add_messages(self, items: list[BagRecord], channel_ids: dict[str, int]) -> None:
+        """:meth:`add_message` for each record, ``channel_ids[topic]`` its channel."""
         if not items:
             return
         if not self.chunk_messages:
@@ -288,9 +296,10 @@ class BagWriter:
         self.write_metadata()
 
     # -- messages --------------------------------------------------------------------------
-    def write(self, topic: str | int, log_time_ns: int, data: bytes,
-              publish_time_ns: int | None = None, sequence: int = 0) -> None:
-        """Write one serialized (CDR) message. ``topic``: name or id from :meth:`add_topic`."""
+    def write(self, topic: str | int, log_time_ns: int, publish_time_ns: int | None,
+              data: bytes, sequence: int = 0) -> None:
+        """Write one serialized (CDR) message, the fields in :class:`BagRecord`'s order.
+        ``topic``: name or id from :meth:`add_topic`; ``publish_time_ns`` None: the log time."""
         spec = self.topics.get(topic) if isinstance(topic, int) else self._by_name.get(topic)
         if spec is None:
             raise KeyError(f'topic {topic!r}: not added (call add_topic first)')
@@ -309,13 +318,13 @@ class BagWriter:
         if f.chunk_bytes >= self.chunk_size_bytes or f.chunk_age_s >= self.chunk_duration_s:
             self._chunk_done()
 
-    def write_many(self, items: list[tuple[str, int, int, bytes, int]]) -> None:
-        """Write messages, each ``(topic name, log_time_ns, publish_time_ns, data, sequence)``:
-        the bag :meth:`write` gives for each, in one loop (the chunk is closed after the batch,
+    def write_many(self, items: list[BagRecord]) -> None:
+        """Write records (:class:`BagRecord`, or tuples in its order): the bag :meth:`write`
+        gives for each, in one loop (the chunk is closed after the batch,
         so a chunk may pass ``chunk_size_bytes`` by one batch)."""
         if self.max_bag_size_bytes or self.max_bag_duration_ns:
-            for topic, t, pub, data, seq in items:     # a split may fall inside the batch
-                self.write(topic, t, data, pub, seq)
+            for it in items:                            # a split may fall inside the batch
+                self.write(*it)
             return
         if not items:
             return
@@ -476,16 +485,16 @@ class ThreadedBagWriter:
         self.lost_upstream.setdefault(name, 0)
         self._q.put((None, name, type_name, kw))
 
-    def put(self, topic: str, log_time_ns: int, data: bytes, publish_time_ns: int,
+    def put(self, topic: str, log_time_ns: int, publish_time_ns: int, data: bytes,
             sequence: int = 0) -> bool:
-        """Enqueue one message of an added topic; False (counted as dropped) if the queue is
-        full or the writer thread has failed."""
-        return self.put_many([(topic, log_time_ns, publish_time_ns, data, sequence)])
-
-    def put_many(self, items: list[tuple[str, int, int, bytes, int]]) -> bool:
-        """Enqueue messages of added topics, each ``(topic, log_time_ns, publish_time_ns, data,
-        sequence)``, as one queue entry (one wake-up of the writer thread); False (all counted
+        """Enqueue one message of an added topic (:class:`BagRecord`'s order); False (counted
         as dropped) if the queue is full or the writer thread has failed."""
+        return self.put_many([BagRecord(topic, log_time_ns, publish_time_ns, data, sequence)])
+
+    def put_many(self, items: list[BagRecord]) -> bool:
+        """Enqueue records of added topics (:class:`BagRecord`, or tuples in its order) as one
+        queue entry (one wake-up of the writer thread); False (all counted as dropped) if the
+        queue is full or the writer thread has failed."""
         n = len(items)
         received = self.received
         for it in items:

@@ -135,6 +135,59 @@ class _CommandDelay:
         return out
 
 
+class _ArmLanes:
+    """The arm's control sample: the very object the torque_controller node drives
+    (control/arm_loop.py). ``step(k, m)`` -> (currents, desired joint-1 torque, desired clutch
+    torques, saturated, estimates), each (n, ...) as run_closed_loop logs them."""
+
+    def __init__(self, loop: ArmTorqueLoop, ref_in: np.ndarray, ref2: np.ndarray, n: int):
+        self.loop, self.ctl = loop, loop.controller
+        self.ref_in, self.ref2 = ref_in, ref2
+        self.sp = np.empty((n, 2))
+
+    def step(self, k: int, m):
+        loop = self.loop
+        self.sp[:, 0] = self.ref_in[k]
+        self.sp[:, 1] = self.ref2[k]
+        slip = clutch_slip(m.motor_vel_rad_s, m.joint_vel_rad_s)
+        i = loop.step(self.sp, m.field_t, slip, m.load_cell_nm)
+        return (i, loop.joint_des_nm[:, 0], loop.clutch_des_nm, loop.saturated,
+                loop.estimate_nm)
+
+
+class _BenchLanes:
+    """The bench's control sample: one clutch, whose torque is the joint torque (no
+    allocator); the same ``step(k, m)`` as :class:`_ArmLanes`, shaped (n, 1) per clutch."""
+
+    def __init__(self, controller, cp, p1, p2, fluid, dt, ilim, n, pid_gains, zero, ref_in):
+        lanes = len(p1)
+        if controller == 'adaptive':
+            self.ctl = AdaptiveController(cp.adaptive, p1, p2, fluid, dt, n=lanes,
+                                          current_limit_a=ilim)
+        else:
+            gains = PidGains(*(np.broadcast_to(np.asarray(g, float), (n,)).copy()
+                               for g in (pid_gains.kp_a_per_nm, pid_gains.ki_a_per_nm_s,
+                                         pid_gains.kd_a_s_per_nm)))
+            self.ctl = PidController(gains, p1, p2, fluid, dt, ilim, n=lanes, settings=cp.pid)
+        self.adaptive = controller == 'adaptive'
+        self.pref = SetpointPrefilter(cp.prefilter, dt, n=n)
+        self.x_in = np.empty(n)
+        self.n, self.zero, self.ref_in = n, zero, ref_in
+
+    def step(self, k: int, m):
+        n, ctl = self.n, self.ctl
+        self.x_in[:] = self.ref_in[k]
+        y, dy = self.pref.step(self.x_in)
+        slip = np.ascontiguousarray(m.motor_vel_rad_s, dtype=float).reshape(n)
+        if self.adaptive:
+            i = ctl.step(np.ascontiguousarray(m.field_t[:, 0] - self.zero[0]), slip, y, dy)
+            estimate = ctl.estimate_nm.reshape(n, 1)
+        else:
+            i = ctl.step(np.ascontiguousarray(m.load_cell_nm[:, 0]), slip, y, dy)
+            estimate = None
+        return i.reshape(n, 1), y, y.reshape(n, 1), ctl.saturated.reshape(n, 1), estimate
+
+
 def _tile_clutch(values, n):
     return np.tile(np.asarray(values, dtype=float), n)
 
@@ -204,7 +257,6 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
     p1 = _tile_clutch([c.p1_m3 for c in clutches], n)
     p2 = _tile_clutch([c.p2_nm_s for c in clutches], n)
     ilim = _tile_clutch([c.current_limit_a for c in clutches], n)
-    lanes = n * nc
     if controller == 'pid' and pid_gains is None:
         pid_gains = load_pid_gains(sc.name)
     t = np.arange(steps) * dt
@@ -225,80 +277,41 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
     n_par = (steps + param_decimation - 1) // param_decimation
     vh = np.empty((n, n_par, nc)) if rec_p else None
     al = np.empty((n, n_par, nc, m_deg + 1)) if rec_p else None
-    t0 = time.perf_counter()
     if sc.plant == 'arm':
-        # the very object the torque_controller node drives (control/arm_loop.py)
-        loop = ArmTorqueLoop(controller, pp.arm, cp, dt, n=n, pid_gains=pid_gains,
-                             calibration=calibration)
-        ctl = loop.controller
-        sp = np.empty((n, 2))
-        ref2 = np.asarray(sc.joint2_reference(t)[0], dtype=float)
-        pending = _CommandDelay(sc.delay_samples, (n, nc))
-        for k in range(steps):
-            m = plant.measure()
-            tr = plant.truth()
-            sp[:, 0] = ref_in[k]
-            sp[:, 1] = ref2[k]
-            slip = clutch_slip(m.motor_vel_rad_s, m.joint_vel_rad_s)
-            i = loop.step(sp, m.field_t, slip, m.load_cell_nm)
-            des_f[:, k] = loop.joint_des_nm[:, 0]
-            meas[:, k] = m.load_cell_nm[:, 0]
-            true[:, k] = tr.joint_torque_nm[:, 0]
-            cdes[:, k, :] = loop.clutch_des_nm
-            ctrue[:, k, :] = tr.clutch_torque_nm
-            cur[:, k, :] = i
-            sat[:, k, :] = loop.saturated
-            if est is not None:
-                est[:, k, :] = loop.estimate_nm
-                if rec_p and k % param_decimation == 0:
-                    kk = k // param_decimation
-                    vh[:, kk, :] = ctl.v_hat.reshape(n, nc)
-                    al[:, kk, :, :] = ctl.alpha.reshape(n, nc, -1)
-            plant.step(pending.push(i))
+        lanes = _ArmLanes(ArmTorqueLoop(controller, pp.arm, cp, dt, n=n, pid_gains=pid_gains,
+                                        calibration=calibration),
+                          ref_in, np.asarray(sc.joint2_reference(t)[0], dtype=float), n)
     else:
-        # the bench: one clutch, its torque is the joint torque (no allocator)
-        if controller == 'adaptive':
-            ctl = AdaptiveController(cp.adaptive, p1, p2, fluid, dt, n=lanes, current_limit_a=ilim)
-        else:
-            ctl = PidController(PidGains(*(np.broadcast_to(np.asarray(g, float), (n,)).copy()
-                                           for g in (pid_gains.kp_a_per_nm,
-                                                     pid_gains.ki_a_per_nm_s,
-                                                     pid_gains.kd_a_s_per_nm))),
-                                p1, p2, fluid, dt, ilim, n=lanes, settings=cp.pid)
-        pref = SetpointPrefilter(cp.prefilter, dt, n=n)
-        x_in = np.empty(n)
-        pending = _CommandDelay(sc.delay_samples, (n, 1))
-        for k in range(steps):
-            m = plant.measure()
-            tr = plant.truth()
-            x_in[:] = ref_in[k]
-            y, dy = pref.step(x_in)
-            slip = np.ascontiguousarray(m.motor_vel_rad_s, dtype=float).reshape(n)
-            if controller == 'adaptive':
-                i = ctl.step(np.ascontiguousarray(m.field_t[:, 0] - zero[0]), slip, y, dy)
-                est[:, k, 0] = ctl.estimate_nm
-                if rec_p and k % param_decimation == 0:
-                    kk = k // param_decimation
-                    vh[:, kk, 0] = ctl.v_hat
-                    al[:, kk, 0, :] = ctl.alpha
-            else:
-                i = ctl.step(np.ascontiguousarray(m.load_cell_nm[:, 0]), slip, y, dy)
-            des_f[:, k] = y
-            meas[:, k] = m.load_cell_nm[:, 0]
-            true[:, k] = tr.joint_torque_nm[:, 0]
-            cdes[:, k, 0] = y
-            ctrue[:, k, :] = tr.clutch_torque_nm
-            cur[:, k, 0] = i
-            sat[:, k, 0] = ctl.saturated
-            plant.step(pending.push(i.reshape(n, 1)))
+        lanes = _BenchLanes(controller, cp, p1, p2, fluid, dt, ilim, n, pid_gains, zero, ref_in)
+    ctl = lanes.ctl
+    pending = _CommandDelay(sc.delay_samples, (n, nc))
+    t0 = time.perf_counter()
+    for k in range(steps):
+        m = plant.measure()
+        tr = plant.truth()
+        i, des, clutch_des, saturated, estimate = lanes.step(k, m)
+        des_f[:, k] = des
+        meas[:, k] = m.load_cell_nm[:, 0]
+        true[:, k] = tr.joint_torque_nm[:, 0]
+        cdes[:, k, :] = clutch_des
+        ctrue[:, k, :] = tr.clutch_torque_nm
+        cur[:, k, :] = i
+        sat[:, k, :] = saturated
+        if est is not None:
+            est[:, k, :] = estimate
+            if rec_p and k % param_decimation == 0:
+                kk = k // param_decimation
+                vh[:, kk, :] = ctl.v_hat.reshape(n, nc)
+                al[:, kk, :, :] = ctl.alpha.reshape(n, nc, -1)
+        plant.step(pending.push(i))
     wall = time.perf_counter() - t0
     info = {'seed': seed, 'n': n, 'steps': steps, 'log_rate_hz': sc.rate_hz / sc.log_every,
             'duration_s': steps * dt}
     info['current_limits_a'] = [c.current_limit_a for c in clutches]
     info['clutch_names'] = [c.name for c in clutches]
     info['calibrate_first'] = calibrate_first is not None
-    if sc.plant == 'arm' and loop.supervisor is not None:
-        info['supervisor_tripped_all'] = loop.supervisor.tripped.tolist()
+    if sc.plant == 'arm' and lanes.loop.supervisor is not None:
+        info['supervisor_tripped_all'] = lanes.loop.supervisor.tripped.tolist()
     # from every command, not only the logged ones
     info['max_abs_current_a_all'] = np.max(np.abs(cur), axis=(1, 2)).tolist()
     info['saturated_fraction_all'] = np.mean(sat, axis=(1, 2)).tolist()

@@ -49,7 +49,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from mr_actuator_ros.bag import msgdefs
 from mr_actuator_ros.bag.qos import adapt_request_to_offers, qos_from_profile
-from mr_actuator_ros.bag.writer import BagWriter, ThreadedBagWriter
+from mr_actuator_ros.bag.writer import BagRecord, BagWriter, ThreadedBagWriter
 from mr_actuator_ros.nodes.common import declare_parameters, run, status
 
 NODE_NAME = 'bag_recorder'
@@ -167,28 +167,29 @@ class BagRecorder(Node):
                  f'{adapted["durability"]}, {len(infos)} publisher(s))')
 
     def _item(self) -> Any:
-        """The function ``(topic, data, info) -> (topic, log_time_ns, publish_time_ns, data,
-        sequence)`` that stamps a taken message (the times the module docstring names)."""
+        """The function ``(topic, data, info) -> BagRecord`` that stamps a taken message (the
+        times the module docstring names)."""
         now = time.time_ns
         if self.get_parameter('use_sim_time').value:
             # simulated time, as `ros2 bag record --use-sim-time`: log time = the node's ROS clock
             # (/clock) at the take; the publish time is a wall-clock stamp, so it is not kept
             clock = self.get_clock()
 
-            def item(topic: str, data: bytes, info: dict | None) -> tuple:
+            def item(topic: str, data: bytes, info: dict | None) -> BagRecord:
                 t = clock.now().nanoseconds
-                return topic, t, t, data, (info['publication_sequence_number'] or 0) if info else 0
+                return BagRecord(topic, t, t, data,
+                                 (info['publication_sequence_number'] or 0) if info else 0)
             return item
 
-        def item(topic: str, data: bytes, info: dict | None) -> tuple:
+        def item(topic: str, data: bytes, info: dict | None) -> BagRecord:
             if info is None:                       # the events executor hands no info
                 t = now()
-                return topic, t, t, data, 0
+                return BagRecord(topic, t, t, data, 0)
             # log time = the DDS reception time of this sample (not when it was taken: 'poll'
             # takes in batches); publish time = the writer's source timestamp
             t = info['received_timestamp'] or now()
-            return (topic, t, info['source_timestamp'] or t, data,
-                    info['publication_sequence_number'] or 0)
+            return BagRecord(topic, t, info['source_timestamp'] or t, data,
+                             info['publication_sequence_number'] or 0)
         return item
 
     def _callback(self, name: str) -> Any:
