@@ -134,9 +134,16 @@ def test_bad_bytes_are_refused_and_counted_and_the_loop_runs_on(ros, tmp_path, t
     for topic in ('/mr_arm/current_command', '/mr_arm/clutch/joint2/current_command'):
         assert 0 < sim.get(topic, 0) <= sent[topic], (topic, sim)
     if lockstep:
-        # its 1 Hz report, once it has taken the payloads (a loaded host delays both)
-        probe.spin_until(lambda: _refused(diags, 'torque_reference: joint1').get('/clock', 0),
-                         20.0)
+        # its 1 Hz report, once it has taken the payloads (a loaded host delays both). /clock
+        # is depth 10, keep-last: a starved reader keeps the newest clocks of arm_sim and can
+        # lose the probe's few short payloads, so they go again until one is counted
+        def ref_refused():
+            return _refused(diags, 'torque_reference: joint1').get('/clock', 0)
+        clocks = {'/clock': _topics(random.Random(2), True)['/clock']}
+        for _ in range(10):
+            if probe.spin_until(ref_refused, 5.0):
+                break
+            sent['/clock'] += _sent(probe, clocks, rounds=1)['/clock']
         ref = _refused(diags, 'torque_reference: joint1')
         assert 0 < ref.get('/clock', 0) <= sent['/clock'], ref
     log = (procs.log_dir / 'torque_controller.log').read_text()

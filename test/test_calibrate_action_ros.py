@@ -3,6 +3,8 @@
 calibrate` gives offline with the same seed; it refuses with a reason (outputs not blocked,
 loops not idle, a stale sensor, a file that exists, a bad setting); a cancel, or a simulation
 that dies, leaves the loops on their previous curve and writes nothing."""
+import time
+
 import numpy as np
 import pytest
 from action_msgs.msg import GoalStatus
@@ -14,6 +16,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosutil import needs_install
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
 
 from mr_actuator_ros.control.calibration import file_sha256, load_calibration
 from mr_actuator_ros.experiments.calibrate import calibrate
@@ -56,14 +59,17 @@ def _refused(probe, client, **goal) -> str:
 
 
 def _start_when_arm_sim_seen(probe, client, feedback=None, **goal):
-    """Send the goal until the controller has seen arm_sim's mode (its /diagnostics, 1 Hz)."""
-    for _ in range(120):
+    """Send the goal until the controller has seen arm_sim's mode (its /diagnostics, 1 Hz),
+    every 0.5 s for up to 180 s of wall time (a loaded host starts arm_sim slowly)."""
+    deadline = time.monotonic() + 180.0
+    while time.monotonic() < deadline:
         if feedback is not None:
             feedback.clear()
         handle, result = _send(probe, client, feedback, **goal)
         probe.spin_until(result.done, 0.5)
         if not (result.done() and 'no mode from arm_sim' in result.result().result.message):
             return handle, result
+        probe.spin_for(0.5)
     raise AssertionError('the controller never saw arm_sim on /diagnostics')
 
 
@@ -195,14 +201,16 @@ def test_cancel_and_a_dead_simulation_keep_the_previous_curve(ros, tmp_path):
     diags = probe.collect(DiagnosticArray, '/diagnostics', 200, raw=True)
     before = tmp_path / 'before.yaml'
     calibrate('arm', seed=2, **SHORT).save(before)
-    procs.start('arm_sim', params={'timing': 'lockstep', 'seed': 2})
+    # paced at real time and 3 x 8.6 s long: the cancel lands mid-run however late the probe
+    # takes the feedback (a loaded host)
+    procs.start('arm_sim', params={'timing': 'lockstep', 'seed': 2, 'real_time_factor': 1.0})
     procs.start('torque_controller', params={'use_sim_time': True, 'calibration_file': str(before),
                                              'sim_watchdog_timeout_s': 1.0})
     client = _client(probe)
     out = tmp_path / 'after.yaml'
     feedback = []
     handle, result = _start_when_arm_sim_seen(probe, client, feedback, output_file=str(out),
-                                              **SHORT)
+                                              **{**SHORT, 'ramp_s': 8.0})
     assert probe.spin_until(lambda: feedback and feedback[-1].fraction_done > 0.05, 120.0)
     cancel = handle.cancel_goal_async()
     assert probe.spin_until(cancel.done, 10.0)
@@ -215,10 +223,19 @@ def test_cancel_and_a_dead_simulation_keep_the_previous_curve(ros, tmp_path):
                             10.0)
     assert _ctl_values(probe, diags)['calibration_sha256'] == file_sha256(before)
 
+    # the cancel hands the procedure's current (up to 3 A) to the loops at once: where it falls
+    # (wall time) the release can ring the blocked joint and trip the supervisor, which then
+    # refuses a goal until ~/rearm (runtime/calibration.refusal); re-armed, as its message says
+    rearm = probe.node.create_client(Trigger, '/torque_controller/rearm')
+    assert rearm.wait_for_service(timeout_sec=10.0)
+    resp = rearm.call_async(Trigger.Request())
+    assert probe.spin_until(resp.done, 10.0) and resp.result().success
+
     # the simulation dies mid-run: the controller's watchdog aborts it
     feedback.clear()
     _, result = _send(probe, client, feedback, output_file=str(out), **SHORT)
-    assert probe.spin_until(lambda: bool(feedback), 120.0)
+    assert probe.spin_until(lambda: bool(feedback) or result.done(), 120.0)
+    assert not result.done(), result.result().result.message
     procs.stop('arm_sim', sig=9)
     status, res = _outcome(probe, result, 30.0)
     assert status == GoalStatus.STATUS_ABORTED and 'simulation stopped answering' in res.message

@@ -156,7 +156,10 @@ def calibrate_over_ros(out_file, seed: int = 0, log_dir=None, **settings) -> dic
             spin_until(client.server_is_ready, CONNECT_TIMEOUT_S, 'the ~/calibrate action')
             goal = Calibrate.Goal(output_file=str(out_file),
                                   **{k: float(v) for k, v in settings.items()})
-            for _ in range(int(CONNECT_TIMEOUT_S / 0.5)):
+            # the goal is refused until the controller has read arm_sim's mode (/diagnostics,
+            # 1 Hz): sent again every 0.5 s, for CONNECT_TIMEOUT_S of wall time
+            deadline = time.monotonic() + CONNECT_TIMEOUT_S
+            while True:
                 sent = client.send_goal_async(goal)
                 spin_until(sent.done, CONNECT_TIMEOUT_S, 'the goal to be accepted')
                 result = sent.result().get_result_async()
@@ -168,6 +171,11 @@ def calibrate_over_ros(out_file, seed: int = 0, log_dir=None, **settings) -> dic
                 message = result.result().result.message
                 if 'no mode from arm_sim' not in message:   # arm_sim's first /diagnostics
                     raise RuntimeError(f'calibration over ROS: {message}')
+                if time.monotonic() > deadline:
+                    raise TimeoutError(f'calibration over ROS: {message} after '
+                                       f'{CONNECT_TIMEOUT_S:g} s')
+                pause = time.monotonic() + 0.5
+                spin_until(lambda p=pause: time.monotonic() > p, 1.0, "arm_sim's /diagnostics")
             node.create_subscription(JointState, '/mr_arm/sensors', lambda _: None, QoSProfile(
                 depth=1, reliability=ReliabilityPolicy.BEST_EFFORT), raw=True)
             spin_until(result.done, CONNECT_TIMEOUT_S + LOCKSTEP_MAX_WALL_PER_SIM * sim_s,
