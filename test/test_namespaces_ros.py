@@ -28,7 +28,9 @@ def test_two_namespaced_arms_without_crosstalk(ros):
     js = {ns: probe.collect(JointState, f'{ns}/mr_arm/sensors', 20000, raw=True) for ns in ARMS}
     for ns, (amp, f) in ARMS.items():
         _start_arm(procs, ns, amp, f)
-    assert probe.spin_until(lambda: all(len(v) > 3000 for v in js.values()), 60.0), \
+    # 3 s of each arm's simulated time: a budget, not a rate (eight processes and a busy loop
+    # per core ran them at ~35 steps per wall second)
+    assert probe.spin_until(lambda: all(len(v) > 3000 for v in js.values()), 300.0), \
         {ns: len(v) for ns, v in js.items()}
     node = probe.node
     for ns in ARMS:
