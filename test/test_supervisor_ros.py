@@ -55,7 +55,8 @@ def test_too_high_a_gain_trips_reports_and_rearms(ros):
                                                     'oscillation' in st.message), st.message
     assert v['supervisor_trips'] == '1'
     t_trip = float(v['supervisor_tripped_at_s'])
-    probe.spin_for(0.5)
+    # 0.4 s of simulated time after the trip (samples by their stamps, not wall time)
+    assert probe.spin_until(lambda: joint_sample(js[-1])[0] > t_trip + 0.4, 60.0)
     # every clutch at 0 A from the trip on, and the load cell back under the capacity in 0.2 s
     rows = [joint_sample(m) for m in js]
     stamps = np.array([r[0] for r in rows])
