@@ -22,17 +22,24 @@ def _v(st):
     return {kv.key: kv.value for kv in st.values}
 
 
+def _hold_3nm_in_lockstep(procs, probe, mode: str, stream: list, n_first: int) -> None:
+    """The controller in ``mode`` and a lockstep arm_sim at real time; once ``stream`` holds
+    ``n_first`` messages, joint 1's setpoint at 3 N*m."""
+    procs.start('torque_controller', params={'use_sim_time': True, 'mode': mode})
+    procs.start('arm_sim', params={'timing': 'lockstep', 'real_time_factor': 1.0})
+    sp = probe.publisher(Float64, '/mr_arm/joint1/torque_setpoint')
+    assert probe.spin_until(lambda: sp.get_subscription_count() >= 1
+                            and len(stream) > n_first, 30.0)
+    for _ in range(5):
+        sp.publish(Float64(data=3.0))
+        probe.spin_for(0.05)
+
+
 def test_too_high_a_gain_trips_reports_and_rearms(ros):
     procs, probe = ros
     diags = probe.collect(DiagnosticArray, '/diagnostics', 200)
     js = probe.collect(JointState, '/mr_arm/sensors', 100000, raw=True)
-    procs.start('torque_controller', params={'use_sim_time': True, 'mode': 'pid'})
-    procs.start('arm_sim', params={'timing': 'lockstep', 'real_time_factor': 1.0})
-    sp = probe.publisher(Float64, '/mr_arm/joint1/torque_setpoint')
-    assert probe.spin_until(lambda: sp.get_subscription_count() >= 1 and len(js) > 500, 30.0)
-    for _ in range(5):
-        sp.publish(Float64(data=3.0))
-        probe.spin_for(0.05)
+    _hold_3nm_in_lockstep(procs, probe, 'pid', js, 500)
     client = AsyncParameterClient(probe.node, 'torque_controller')
     assert client.wait_for_services(timeout_sec=10.0)
     kp = client.get_parameters(['kp_a_per_nm'])
@@ -108,13 +115,7 @@ def test_reset_adaptation_takes_the_parameters_back_to_their_priors(ros):
     from mr_actuator_ros.interface import state_names
     procs, probe = ros
     states = probe.collect(JointState, '/mr_arm/controller_state', 100000, raw=True)
-    procs.start('torque_controller', params={'use_sim_time': True, 'mode': 'adaptive'})
-    procs.start('arm_sim', params={'timing': 'lockstep', 'real_time_factor': 1.0})
-    sp = probe.publisher(Float64, '/mr_arm/joint1/torque_setpoint')
-    assert probe.spin_until(lambda: sp.get_subscription_count() >= 1 and len(states) > 20, 30.0)
-    for _ in range(5):
-        sp.publish(Float64(data=3.0))
-        probe.spin_for(0.05)
+    _hold_3nm_in_lockstep(procs, probe, 'adaptive', states, 20)
     assert probe.spin_until(lambda: len(states) > 300, 30.0)      # 3 s of simulated time
     ad = load_controller_params(plant='arm').adaptive
     n_alpha = len(ad.alpha0)
