@@ -38,7 +38,7 @@ build: $(BUILD_STAMP)
 
 test: $(BUILD_STAMP)
 	source $(VENV)/bin/activate && source install/local_setup.bash && \
-	    python -m pytest -q --durations=15 test
+	    python -m pytest -q -n 2 --dist loadfile --durations=15 test
 
 demo: $(BUILD_STAMP)
 	source $(VENV)/bin/activate && source install/local_setup.bash && \

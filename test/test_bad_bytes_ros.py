@@ -110,6 +110,18 @@ def test_bad_bytes_are_refused_and_counted_and_the_loop_runs_on(ros, tmp_path, t
     procs.start('bag_recorder', params={'use_sim_time': lockstep, 'output': str(tmp_path / 'bag')})
     procs.start('torque_reference', params={'use_sim_time': lockstep, 'amplitude_nm': 2.0,
                                             'wait_for_subscribers': 2})
+    clock_sent = 0
+    if lockstep:
+        # /clock is depth 10, keep-last: once arm_sim runs, a starved reader keeps its newest
+        # clocks and drops the probe's few payloads. Sent before arm_sim starts, they are the
+        # only /clock traffic; the reference reports them once the clock runs.
+        def reference_reads_clock():
+            return any(i.node_name == 'torque_reference'
+                       for i in probe.node.get_subscriptions_info_by_topic('/clock'))
+        assert probe.spin_until(reference_reads_clock, 30.0), 'torque_reference: no /clock reader'
+        clocks = {'/clock': _topics(random.Random(2), True)['/clock']}
+        clock_sent = _sent(probe, clocks)['/clock']
+        probe.spin_for(0.5)
     procs.start('arm_sim', params=sim_params)
 
     def steps():
@@ -134,16 +146,9 @@ def test_bad_bytes_are_refused_and_counted_and_the_loop_runs_on(ros, tmp_path, t
     for topic in ('/mr_arm/current_command', '/mr_arm/clutch/joint2/current_command'):
         assert 0 < sim.get(topic, 0) <= sent[topic], (topic, sim)
     if lockstep:
-        # its 1 Hz report, once it has taken the payloads (a loaded host delays both). /clock
-        # is depth 10, keep-last: a starved reader keeps the newest clocks of arm_sim and can
-        # lose the probe's few short payloads, so they go again until one is counted
-        def ref_refused():
-            return _refused(diags, 'torque_reference: joint1').get('/clock', 0)
-        clocks = {'/clock': _topics(random.Random(2), True)['/clock']}
-        for _ in range(10):
-            if probe.spin_until(ref_refused, 5.0):
-                break
-            sent['/clock'] += _sent(probe, clocks, rounds=1)['/clock']
+        sent['/clock'] += clock_sent
+        assert probe.spin_until(
+            lambda: _refused(diags, 'torque_reference: joint1').get('/clock', 0), 30.0)
         ref = _refused(diags, 'torque_reference: joint1')
         assert 0 < ref.get('/clock', 0) <= sent['/clock'], ref
     log = (procs.log_dir / 'torque_controller.log').read_text()

@@ -86,4 +86,4 @@ def test_calibrate_then_compare_in_one_run_equals_the_offline_twin(ros, tmp_path
     assert j1['rmse_nm'] < 0.1
     assert (s['calibration']['source'] == 'file' and
             s['calibration']['sha256'] == file_sha256(cal_file))
-    assert s['flags']['run_ok'], s['flags']
+    assert s['flags']['run_ok'], s['flags']['problems']

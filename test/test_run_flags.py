@@ -73,3 +73,18 @@ def test_a_sensorless_run_without_calibration_is_marked_not_failed():
         assert f['uncalibrated_sensorless'] is False and f['run_ok'], kw
     f = run_flags(_data(calibration='none'), LIMITS)
     assert f['run_ok'] and f['problems'] == []
+
+
+def test_recorder_lag_is_judged_only_where_the_analysis_uses_log_times():
+    """A lockstep bag aligns on its header stamps: a recorder logging 40 ms late (a loaded host)
+    flags a wall-clock bag's figures, not a simulated-time one's."""
+    from mr_actuator_ros.analysis.bag_loading import LOG_LAG_WARN_MS, BagData
+    late = np.full(1000, 8.0 * LOG_LAG_WARN_MS, dtype=np.float32)
+    for base, ok in (('log', False), ('stamp', None)):
+        data = BagData(path='x', custom_data={}, first_ns=0, last_ns=1, log_lag_ms=late,
+                       time_base=base)
+        timing = data.recording_timing()
+        assert timing['recorder_lag_ok'] is ok and timing['log_lag_p99_ms'] == 40.0, base
+    prompt = BagData(path='x', custom_data={}, first_ns=0, last_ns=1,
+                     log_lag_ms=np.full(10, 1.0, dtype=np.float32))
+    assert prompt.recording_timing()['recorder_lag_ok'] is True

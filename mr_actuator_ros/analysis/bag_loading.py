@@ -184,14 +184,17 @@ class BagData:
         timestamp), ms. The analysis aligns on log times, so a recorder that lagged behind
         (descheduled, overloaded) shifts signals against each other: a p99 above
         LOG_LAG_WARN_MS makes the figures of that bag suspect. None where the writer stored no
-        publish times (publish time 0 or equal to the log time, as some writers do)."""
+        publish times (publish time 0 or equal to the log time, as some writers do).
+        ``recorder_lag_ok`` is None too in simulated time (``time_base`` 'stamp'): the analysis
+        aligns on the header stamps there, so the recorder's lateness changes no figure."""
         lag = self.log_lag_ms
         if lag is None or not lag.size:
             return {'log_lag_p50_ms': None, 'log_lag_p99_ms': None, 'log_lag_max_ms': None,
                     'recorder_lag_ok': None}
         p99 = float(np.percentile(lag, 99))
+        ok = None if self.time_base == 'stamp' else p99 <= LOG_LAG_WARN_MS
         return {'log_lag_p50_ms': float(np.median(lag)), 'log_lag_p99_ms': p99,
-                'log_lag_max_ms': float(lag.max()), 'recorder_lag_ok': p99 <= LOG_LAG_WARN_MS}
+                'log_lag_max_ms': float(lag.max()), 'recorder_lag_ok': ok}
 
     @property
     def duration_s(self) -> float:

@@ -29,9 +29,20 @@ def executable(name: str) -> Path:
 
 
 def pick_domain_id() -> int:
-    """A ROS domain id for one run (1..100, random so concurrent runs rarely meet; they also
-    stay on localhost)."""
-    return random.SystemRandom().randint(1, 100)
+    """A ROS domain id for one run: random in 1..100 so concurrent runs rarely meet (they also
+    stay on localhost), or in ``MR_ARM_DOMAIN_IDS`` (``"LO-HI"``, inclusive) where concurrent
+    runners split the range between them (the test suite's workers do)."""
+    lo, hi = 1, 100
+    spec = os.environ.get('MR_ARM_DOMAIN_IDS')
+    if spec:
+        try:
+            lo, hi = (int(v) for v in spec.split('-'))
+        except ValueError:
+            raise ValueError(
+                f'MR_ARM_DOMAIN_IDS={spec!r}: expected "LO-HI", e.g. "1-50"') from None
+        if not 0 <= lo <= hi <= 232:
+            raise ValueError(f'MR_ARM_DOMAIN_IDS={spec!r}: outside 0..232 (Fast DDS ports)')
+    return random.SystemRandom().randint(lo, hi)
 
 
 def ros_env(domain_id: int, extra: dict | None = None) -> dict:
