@@ -302,7 +302,7 @@ def test_a_resolved_parameter_shows_the_value_in_use(sim_time, given, gain_set, 
 
     from mr_actuator_ros.experiments.processes import pick_domain_id
     from mr_actuator_ros.nodes.common import declare_parameters
-    from mr_actuator_ros.runtime.controller import LoopFactory
+    from mr_actuator_ros.runtime.controller import default_gains
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     ctx = rclpy.Context()
     ctx.init(domain_id=pick_domain_id())
@@ -312,9 +312,52 @@ def test_a_resolved_parameter_shows_the_value_in_use(sim_time, given, gain_set, 
     node = Node('torque_controller', context=ctx, parameter_overrides=overrides)
     try:
         p = declare_parameters(node, 'torque_controller',
-                               resolve=lambda v: LoopFactory(v, sim_time).default_gains())
+                               defaults=lambda v: default_gains(v, sim_time))
         assert p['gain_set'] == node.get_parameter('gain_set').value == gain_set
         assert p['a_per_s'] == node.get_parameter('a_per_s').value == a_per_s
+    finally:
+        node.destroy_node()
+        ctx.shutdown()
+
+
+def test_one_parameter_path_checks_on_set_and_applies_post_set():
+    """declare_parameters' path, as a node takes ``ros2 param set`` (rclpy's set_parameters
+    runs the same callbacks as the service): the declaration's check, then the node's
+    ``validate`` (a refusal changes nothing and applies nothing), then ``apply`` with the new
+    settings; the settings handed out are read-only and stay as they were."""
+    import rclpy
+    from rclpy.node import Node
+
+    from mr_actuator_ros.experiments.processes import pick_domain_id
+    from mr_actuator_ros.nodes.common import declare_parameters
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    ctx = rclpy.Context()
+    ctx.init(domain_id=pick_domain_id())
+    node = Node('torque_reference', context=ctx,
+                parameter_overrides=[Parameter('amplitude_nm', value=2)])
+    checked, applied = [], []
+
+    def validate(p, changes):
+        checked.append((p['amplitude_nm'], dict(changes)))
+        if changes.get('amplitude_nm') == 13.0:
+            raise ValueError('amplitude_nm: 13 N*m refused by the node')
+
+    try:
+        p = declare_parameters(node, 'torque_reference', validate=validate,
+                               apply=lambda p, changes: applied.append((p, dict(changes))))
+        assert p['amplitude_nm'] == p.amplitude_nm == 2.0 and isinstance(p.amplitude_nm, float)
+        with pytest.raises(AttributeError):
+            p.amplitude_nm = 5.0
+        ok = node.set_parameters([Parameter('amplitude_nm', value=4)])[0]
+        assert ok.successful and checked == [(4.0, {'amplitude_nm': 4.0})]
+        (after, changes), = applied
+        assert after['amplitude_nm'] == 4.0 and changes == {'amplitude_nm': 4.0}
+        assert p['amplitude_nm'] == 2.0 and after['joint'] == p['joint']
+        bad = node.set_parameters([Parameter('amplitude_nm', value=13.0)])[0]
+        assert not bad.successful and '13 N*m refused' in bad.reason and len(applied) == 1
+        out = node.set_parameters([Parameter('amplitude_nm', value=1e6)])[0]
+        assert not out.successful and 'amplitude_nm' in out.reason and len(checked) == 2
+        assert node.get_parameter('amplitude_nm').value == 4.0
     finally:
         node.destroy_node()
         ctx.shutdown()

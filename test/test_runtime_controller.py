@@ -100,22 +100,32 @@ def test_setpoint_timeout_and_held_float_setpoints_in_lockstep():
 
 
 def test_loop_factory_refuses_a_mode_switch_while_tripped():
-    from mr_actuator_ros.runtime.controller import LoopFactory
+    """A change is checked (nothing changed if refused), then applied."""
+    import pytest
+
+    from mr_actuator_ros.runtime.controller import LoopFactory, default_gains
     p = {'plant_config': '', 'controller_config': '', 'pid_scenario': '2dof_sine_1hz',
          'pid_gains_file': '', 'mode': 'adaptive', 'supervisor': True, 'field_timeout_s': 0.1,
          'setpoint_timeout_s': 0.0}
-    f = LoopFactory(p, lockstep=True)
-    p.update(f.default_gains())
+    p.update(default_gains(p, lockstep=True))
     assert p['gain_set'] == 'paper'
+    f = LoopFactory(p)
     rt = _runtime(True)
     rt.loop = f.warm(p, DT, None)
     assert rt.loop.gains['a_per_s'] == p['a_per_s']
-    assert f.apply(rt, {**p, 'a_per_s': 700.0}, {'a_per_s': 700.0}) is False
+
+    def change(**changes):
+        f.check(rt, {**p, **changes}, changes)
+        return f.apply(rt, {**p, **changes}, changes)
+    assert change(a_per_s=700.0) is False
     assert rt.loop.gains['a_per_s'] == 700.0
     rt.loop.supervisor.tripped[:] = True
-    import pytest
     with pytest.raises(ValueError, match='tripped'):
-        f.apply(rt, {**p, 'mode': 'pid'}, {'mode': 'pid'})
+        f.check(rt, {**p, 'mode': 'pid'}, {'mode': 'pid'})
     assert rt.loop.mode == 'adaptive'
     rt.loop.rearm()
-    assert f.apply(rt, {**p, 'mode': 'pid'}, {'mode': 'pid'}) is True and rt.loop.mode == 'pid'
+    assert change(mode='pid') is True and rt.loop.mode == 'pid'
+    with pytest.raises(ValueError):
+        f.check(rt, {**p, 'calibration_file': '/nonexistent/calibration.yaml'},
+                {'calibration_file': '/nonexistent/calibration.yaml'})
+    assert rt.loop.mode == 'pid' and f.calibration is None

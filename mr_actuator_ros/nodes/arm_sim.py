@@ -55,12 +55,19 @@ def _template(msg, offsets) -> cdr.Template:
     return cdr.Template(raw, offsets(raw))
 
 
+def _plant_defaults(given) -> dict:
+    """The motor speed's default: the plant file's."""
+    return {'motor_speed_rad_s': float(
+        load_plant_params(given['plant_config'] or None).arm.motor_speed_rad_s)}
+
+
 class ArmSim(Node):
     def __init__(self):
         super().__init__('arm_sim')
-        p = declare_parameters(self, 'arm_sim', resolve=self._plant_defaults,
-                               apply=self._apply_parameters)
-        arm = dataclasses.replace(self._arm, motor_speed_rad_s=p['motor_speed_rad_s'])
+        p = declare_parameters(self, 'arm_sim', defaults=_plant_defaults,
+                               validate=self._check_parameters, apply=self._apply_parameters)
+        arm = dataclasses.replace(load_plant_params(p['plant_config'] or None).arm,
+                                  motor_speed_rad_s=p['motor_speed_rad_s'])
         self.dt_s = 1.0 / float(p['rate_hz'])
         if abs(self.dt_s - arm.dt_s) > 1e-12:
             arm = dataclasses.replace(arm, dt_s=self.dt_s)
@@ -129,12 +136,11 @@ class ArmSim(Node):
                                f"rate={p['rate_hz']:g} Hz motor={arm.motor_speed_rad_s:g} rad/s "
                                f"seed={p['seed']}")
 
-    def _plant_defaults(self, p: dict) -> dict:
-        """The motor speed's default: the plant file's."""
-        self._arm = load_plant_params(p['plant_config'] or None).arm
-        return {'motor_speed_rad_s': float(self._arm.motor_speed_rad_s)}
+    def _check_parameters(self, p, changes: dict) -> None:
+        if 'failed_hall_sensors' in changes:
+            self._failed(changes['failed_hall_sensors'])
 
-    def _apply_parameters(self, changes: dict) -> None:
+    def _apply_parameters(self, p, changes: dict) -> None:
         """``ros2 param set`` of a run-time parameter (already checked): applied from the next
         step."""
         if 'command_timeout_s' in changes:

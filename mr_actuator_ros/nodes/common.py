@@ -6,6 +6,8 @@ import gc
 import math
 import signal
 import threading
+from collections.abc import Mapping
+from types import MappingProxyType
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
@@ -20,35 +22,87 @@ from mr_actuator_ros.parameters import ParameterValueError, declarations
 from mr_actuator_ros.realtime import fifo_middleware_threads, fifo_threads
 
 
-def declare_parameters(node, stem: str, resolve=None, apply=None) -> dict:
-    """Declare the node's parameters from ``config/<stem>.yaml`` (mr_actuator_ros.parameters);
-    return {name: value}, each value checked against its declaration.
+class Settings(Mapping):
+    """A node's parameters as they run, read-only: built once at start-up from the declarations
+    (config/<node>.yaml), replaced as a whole by each ``ros2 param set`` that is taken. Read as
+    ``settings['mode']`` or ``settings.mode``."""
 
-    ``ros2 param describe`` shows each one's description, unit, range and read-only flag. A
-    parameter declared without a default takes ``resolve(values so far)[name]`` (the gains of a
-    gain set, the plant file's motor speed); a resolved parameter given another value (``-p
-    gain_set:=paper``) is in the values the next ones resolve from, so the parameter shows the
-    value in use. ``-p x:=700`` for a double is taken as 700.0, at
-    start-up and at run time. ``ros2 param set`` goes through the declaration's check, then
-    ``apply({name: value})``, which applies the changes or raises ValueError with the reason;
-    read-only ones rclpy refuses itself. The defaults are those of ``<stem>`` whatever the node
-    is renamed to (``-r __node:=other``).
+    __slots__ = ('_values',)
+
+    def __init__(self, values: dict):
+        object.__setattr__(self, '_values', MappingProxyType(dict(values)))
+
+    def __getitem__(self, name: str):
+        return self._values[name]
+
+    def __getattr__(self, name: str):
+        try:
+            return self._values[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def __setattr__(self, name, value):
+        raise AttributeError(f'Settings are read-only ({name}): replace them with .replace()')
+
+    def __iter__(self):
+        return iter(self._values)
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+    def __repr__(self) -> str:
+        return f'Settings({dict(self._values)!r})'
+
+    def replace(self, changes: dict) -> Settings:
+        return Settings({**self._values, **changes})
+
+
+def _as_declared(d, param: Parameter) -> Parameter:
+    """``-p x:=700`` for a double is taken as 700.0 (at start-up and at run time)."""
+    if d.type == 'double' and param.type_ == Parameter.Type.INTEGER:
+        return Parameter(param.name, Parameter.Type.DOUBLE, float(param.value))
+    return param
+
+
+def declare_parameters(node, stem: str, defaults=None, validate=None, apply=None) -> Settings:
+    """Declare the node's parameters from ``config/<stem>.yaml`` (mr_actuator_ros.parameters)
+    and return them as :class:`Settings`, each value checked against its declaration.
+
+    One path, as demo_nodes_py's set_parameters_callback shows it:
+
+    - start-up: a parameter declared without a default takes ``defaults(given)[name]``, a pure
+      function of the other parameters as given (``-p``) or declared (the gains of a gain set,
+      the plant file's motor speed), resolved before anything is declared; so ``ros2 param get``
+      shows the value in use;
+    - ``ros2 param set``: pre-set converts an integer given for a double, on-set checks the
+      declarations and then ``validate(settings after, changes)`` (ValueError: refused with its
+      reason, nothing changed), post-set calls ``apply(settings after, changes)``, which cannot
+      refuse. Read-only ones rclpy refuses itself.
+
+    ``ros2 param describe`` shows each one's description, unit, range and read-only flag. The
+    defaults are those of ``<stem>`` whatever the node is renamed to (``-r __node:=other``).
     """
     decls = declarations(stem)
     overrides = node._parameter_overrides      # rclpy has no public hook before declaration
+    given = {}
     for name, d in decls.items():
-        o = overrides.get(name)
-        if o is not None and d.type == 'double' and o.type_ == Parameter.Type.INTEGER:
-            overrides[name] = Parameter(name, Parameter.Type.DOUBLE, float(o.value))
-    values, resolved = {}, None
+        if name in overrides:
+            overrides[name] = _as_declared(d, overrides[name])
+            try:
+                given[name] = d.check(overrides[name].value)
+            except ParameterValueError as exc:
+                raise ConfigError(f'{node.get_name()}: parameter {exc}') from None
+        else:
+            given[name] = d.default
+    unresolved = [n for n, d in decls.items() if d.default is None and n not in overrides]
+    resolved = defaults(given) if unresolved and defaults is not None else {}
+    values = {}
     for name, d in decls.items():
         default = d.default
         if default is None:
-            if resolved is None:
-                resolved = resolve(values) if resolve is not None else {}
-            if name not in resolved:
+            if name not in resolved and name not in overrides:
                 raise ConfigError(f'{stem}: parameter {name} has no default and none resolved')
-            default = resolved[name]
+            default = resolved.get(name, given[name])
         if default == [] and d.type.endswith('_array'):
             # rclpy takes an empty list for a byte array: declare the type (unset until given)
             kind = Parameter.Type.STRING_ARRAY if d.type == 'string_array' \
@@ -61,39 +115,40 @@ def declare_parameters(node, stem: str, resolve=None, apply=None) -> dict:
             values[name] = d.check(value)
         except ParameterValueError as exc:
             raise ConfigError(f'{node.get_name()}: parameter {exc}') from None
-        if d.default is None and values[name] != default:
-            resolved = None                 # overridden: later defaults follow the given value
+    current = [Settings(values)]
+
+    def changes_of(params) -> dict:
+        return {p.name: decls[p.name].check(p.value) for p in params if p.name in decls}
 
     def pre_set(params):
-        return [Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
-                if p.name in decls and decls[p.name].type == 'double'
-                and p.type_ == Parameter.Type.INTEGER else p for p in params]
+        return [_as_declared(decls[p.name], p) if p.name in decls else p for p in params]
 
     def on_set(params):
-        changes = {}
-        for p in params:
-            d = decls.get(p.name)
-            if d is None:
-                if p.name == 'use_sim_time':
-                    return SetParametersResult(
-                        successful=False,
-                        reason='use_sim_time: set at start-up only (restart the node)')
-                continue
+        if any(p.name == 'use_sim_time' for p in params):
+            return SetParametersResult(
+                successful=False, reason='use_sim_time: set at start-up only (restart the node)')
+        try:
+            changes = changes_of(params)
+        except ParameterValueError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        if changes and validate is not None:
             try:
-                changes[p.name] = d.check(p.value)
-            except ParameterValueError as exc:
-                return SetParametersResult(successful=False, reason=str(exc))
-        if changes and apply is not None:
-            try:
-                apply(changes)
+                validate(current[0].replace(changes), changes)
             except (ValueError, KeyError) as exc:
                 return SetParametersResult(successful=False, reason=str(exc).strip('"'))
-        values.update(changes)
         return SetParametersResult(successful=True)
+
+    def post_set(params):
+        changes = changes_of(params)
+        if changes:
+            current[0] = current[0].replace(changes)
+            if apply is not None:
+                apply(current[0], changes)
 
     node.add_pre_set_parameters_callback(pre_set)
     node.add_on_set_parameters_callback(on_set)
-    return values
+    node.add_post_set_parameters_callback(post_set)
+    return current[0]
 
 
 def _descriptor(d) -> ParameterDescriptor:

@@ -55,7 +55,7 @@ from mr_actuator_ros.model import CLUTCHES
 from mr_actuator_ros.nodes.common import RawInputs, declare_parameters, run, status
 from mr_actuator_ros.runtime.calibration import (CalibrationRun, default_output, figures,
                                                  goal_settings, refusal)
-from mr_actuator_ros.runtime.controller import ControllerRuntime, LoopFactory
+from mr_actuator_ros.runtime.controller import ControllerRuntime, LoopFactory, default_gains
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 # stamped setpoints are published ahead of the simulation; a late subscriber gets them too
@@ -69,9 +69,11 @@ class TorqueController(Node):
     def __init__(self):
         super().__init__('torque_controller')
         self.sim_time = bool(self.get_parameter('use_sim_time').value)
-        p = declare_parameters(self, 'torque_controller', resolve=self._default_gains,
-                               apply=self._apply_parameters)
+        p = declare_parameters(self, 'torque_controller',
+                               defaults=lambda given: default_gains(given, self.sim_time),
+                               validate=self._check_parameters, apply=self._apply_parameters)
         self.p = p
+        self.factory = LoopFactory(p)
         self.dt_s = 1.0 / p['control_rate_hz']
         # `mr_arm calibrate --plant arm`: per-clutch curves and Hall zeros (ValueError if
         # malformed)
@@ -128,14 +130,14 @@ class TorqueController(Node):
                                   else 'at ' + format(p['control_rate_hz'], 'g') + ' Hz'))
 
     # ------------------------------------------------------------------ parameters, services
-    def _default_gains(self, p: dict) -> dict:
-        self.factory = LoopFactory(p, self.sim_time)
-        return self.factory.default_gains()
+    def _check_parameters(self, p, changes: dict) -> None:
+        """``ros2 param set`` (values already checked against their declarations): ValueError
+        with the reason if the running loops cannot take ``changes`` now."""
+        self.factory.check(self.rt, p, changes)
 
-    def _apply_parameters(self, changes: dict) -> None:
-        """``ros2 param set`` (values already checked against their declarations): applied to
-        the running loops, or ValueError with the reason and nothing changed."""
-        p = {**self.p, **changes}
+    def _apply_parameters(self, p, changes: dict) -> None:
+        """The changes checked, applied to the running loops from the next control sample."""
+        self.p = p
         if self.factory.apply(self.rt, p, changes):
             if 'calibration_file' in changes:
                 self.calibration = self.factory.calibration

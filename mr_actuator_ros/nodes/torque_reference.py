@@ -57,7 +57,8 @@ def trajectory_from_parameters(p: dict):
 class TorqueReference(Node):
     def __init__(self):
         super().__init__('torque_reference')
-        p = declare_parameters(self, 'torque_reference', apply=self._apply_parameters)
+        p = declare_parameters(self, 'torque_reference', validate=self._trajectory,
+                               apply=self._apply_parameters)
         self.p = p
         self.joint = p['joint']
         self.trajectory = trajectory_from_parameters(p)
@@ -110,15 +111,21 @@ class TorqueReference(Node):
             t = self.duration_s
         return float(self.trajectory(t)[0])
 
-    def _apply_parameters(self, changes: dict) -> None:
-        """``ros2 param set`` of the trajectory: rebuilt from the merged parameters (ValueError
-        if they do not make one), on the same time axis, from the next sample on."""
-        p = {**self.p, **changes}
+    @staticmethod
+    def _trajectory(p, changes: dict):
+        """The trajectory of the settings ``p`` after ``ros2 param set`` of ``changes``;
+        ValueError if they do not make one."""
         ignored = sorted(set(changes) & set(TRAJECTORY_KEYS))
         if p['scenario'] and ignored:
             raise ValueError(f"{', '.join(ignored)}: no effect while scenario is "
                              f"{p['scenario']!r} (set scenario to '' first, or in the same call)")
-        trajectory = trajectory_from_parameters(p)
+        return trajectory_from_parameters(p)
+
+    def _apply_parameters(self, p, changes: dict) -> None:
+        """The trajectory rebuilt from the settings (checked), on the same time axis, from the
+        next sample on."""
+        self.p = p
+        trajectory = self._trajectory(p, changes)
         self.trajectory, self.duration_s = trajectory, p['duration_s']
         self.get_logger().info(f'torque_reference: now {trajectory}')
 

@@ -36,40 +36,41 @@ ADAPTIVE_GAINS = ('a_per_s', 'nu', 'kappa')
 PID_GAINS = ('kp_a_per_nm', 'ki_a_per_nm_s', 'kd_a_s_per_nm')
 
 
-class LoopFactory:
-    """The node's loops from its parameters: the gains' defaults of its gain set, a fresh
-    ArmTorqueLoop per mode, the parameters' run-time changes."""
+def default_gains(p, lockstep: bool) -> dict:
+    """The gain set and its gains' values in controller.yaml and pid_gains.yaml, from the
+    parameters ``p`` as given (``gain_set`` None or '' = the timing's: lockstep paper, else
+    realtime): the defaults torque_controller declares its gains with."""
+    gain_set = p.get('gain_set') or ('paper' if lockstep else 'realtime')
+    ad = load_controller_params(p['controller_config'] or None, plant='arm').adaptive
+    gains = {'a_per_s': ad.a_per_s, 'nu': ad.nu, 'kappa': ad.kappa}
+    if gain_set == 'realtime':
+        gains.update(realtime_adaptive_gains(p['controller_config'] or None))
+    pid = load_pid_gains(pid_key_for(p['pid_scenario'], gain_set), p['pid_gains_file'] or None)
+    gains.update(kp_a_per_nm=pid.kp_a_per_nm, ki_a_per_nm_s=pid.ki_a_per_nm_s,
+                 kd_a_s_per_nm=pid.kd_a_s_per_nm)
+    return {'gain_set': gain_set, **{k: float(v) for k, v in gains.items()}}
 
-    def __init__(self, p: dict, lockstep: bool):
-        """``p``: the parameters declared so far; ``gain_set`` missing = the timing's (lockstep:
-        paper, else realtime)."""
-        p = {**p, 'gain_set': p.get('gain_set') or ('paper' if lockstep else 'realtime')}
+
+class LoopFactory:
+    """The node's loops from its settings (nodes.common.Settings): a fresh ArmTorqueLoop per
+    mode, and the run-time changes checked (:meth:`check`) then applied (:meth:`apply`)."""
+
+    def __init__(self, p):
+        """``p``: the node's settings (plant_config, controller_config)."""
         self.arm = load_plant_params(p['plant_config'] or None).arm
         self.ctrl = load_controller_params(p['controller_config'] or None, plant='arm')
-        self.p = p
         self.dt_s = self.calibration = None
         self.preloaded = None                   # (path, Calibration) just written: not re-read
+        self._pending = None                    # (path, Calibration) checked, not yet applied
 
-    def default_gains(self) -> dict:
-        """The gain set (``gain_set``) and its values in controller.yaml and pid_gains.yaml."""
-        p, ad = self.p, self.ctrl.adaptive
-        gains = {'a_per_s': ad.a_per_s, 'nu': ad.nu, 'kappa': ad.kappa}
-        if p['gain_set'] == 'realtime':
-            gains.update(realtime_adaptive_gains(p['controller_config'] or None))
-        pid = load_pid_gains(pid_key_for(p['pid_scenario'], p['gain_set']),
-                             p['pid_gains_file'] or None)
-        gains.update(kp_a_per_nm=pid.kp_a_per_nm, ki_a_per_nm_s=pid.ki_a_per_nm_s,
-                     kd_a_s_per_nm=pid.kd_a_s_per_nm)
-        return {'gain_set': p['gain_set'], **{k: float(v) for k, v in gains.items()}}
-
-    def warm(self, p: dict, dt_s: float, calibration) -> ArmTorqueLoop:
+    def warm(self, p, dt_s: float, calibration) -> ArmTorqueLoop:
         """Compile every kernel either mode can reach (arm_loop.warm_up), then a fresh loop of
         ``p['mode']`` (exactly the state the offline runner starts from)."""
-        self.p, self.dt_s, self.calibration = p, dt_s, calibration
+        self.dt_s, self.calibration = dt_s, calibration
         warm_up(self.arm, self.ctrl, dt_s, PidGains(*(p[k] for k in PID_GAINS)))
         return self.make(p['mode'], p)
 
-    def make(self, mode: str, p: dict) -> ArmTorqueLoop:
+    def make(self, mode: str, p) -> ArmTorqueLoop:
         gains = PidGains(*(p[k] for k in PID_GAINS)) if mode == 'pid' else None
         loop = ArmTorqueLoop(mode, self.arm, self.ctrl, self.dt_s, n=1, pid_gains=gains,
                              calibration=self.calibration)
@@ -78,24 +79,35 @@ class LoopFactory:
             loop.supervisor.enabled = p['supervisor']
         return loop
 
-    def apply(self, rt: ControllerRuntime, p: dict, changes: dict) -> bool:
-        """Run-time changes (``p`` the parameters after them) applied to the running runtime;
-        True if the loops restarted (a mode switch, another calibration file). ValueError,
-        nothing changed: no restart while tripped or calibrating, a malformed calibration."""
-        loop = rt.loop
+    def check(self, rt: ControllerRuntime, p, changes: dict) -> None:
+        """Whether run-time ``changes`` (``p`` the settings after them) can be applied to the
+        running runtime: ValueError with the reason if not (no restart while tripped or
+        calibrating, a malformed calibration file, which is read here)."""
+        self._pending = None
         recal = 'calibration_file' in changes
-        if p['mode'] != loop.mode or recal:
+        if p['mode'] != rt.loop.mode or recal:
             what = 'calibration_file' if recal else 'mode'
-            if loop.supervisor is not None and loop.supervisor.tripped.any():
+            sup = rt.loop.supervisor
+            if sup is not None and sup.tripped.any():
                 raise ValueError(f'{what}: not changed while the supervisor is tripped '
-                                 f'({loop.supervisor.reason()}); call ~/rearm first')
+                                 f'({sup.reason()}); call ~/rearm first')
             if rt.calibration is not None:
                 raise ValueError(f'{what}: not changed while a calibration runs')
-            if recal:
-                path = p['calibration_file']
-                pre, self.preloaded = self.preloaded, None
-                self.calibration = pre[1] if pre is not None and pre[0] == path else (
-                    load_calibration(path, 'arm') if path else None)
+        if recal:
+            path = p['calibration_file']
+            pre, self.preloaded = self.preloaded, None
+            cal = pre[1] if pre is not None and pre[0] == path else (
+                load_calibration(path, 'arm') if path else None)
+            self._pending = (path, cal)
+
+    def apply(self, rt: ControllerRuntime, p, changes: dict) -> bool:
+        """Apply ``changes`` that :meth:`check` took; True if the loops restarted (a mode
+        switch, another calibration file)."""
+        loop = rt.loop
+        if 'calibration_file' in changes:
+            self.calibration = self._pending[1]
+        self._pending = None
+        if p['mode'] != loop.mode or 'calibration_file' in changes:
             loop = self.make(p['mode'], p)      # kernels warm: no compile here
         else:
             mine = ADAPTIVE_GAINS if loop.mode == 'adaptive' else PID_GAINS
