@@ -40,12 +40,12 @@
     await_setpoint_streams: 0  # >= 0 and <= 2; lockstep with calibrate_at_start, the loops' first sample after the calibration waits for the stamped setpoint streams of this many joints (joint1, then joint2; torque_reference start_after_calibration begins there)
     outputs: arm_sim  # one of: arm_sim, blocked, free; settable at run time; whether the joint outputs are blocked on their load cells, which the ~/calibrate action requires; arm_sim = as arm_sim reports its mode on /diagnostics, blocked or free = as the lab sets it (hardware)
     pid_scenario: 2dof_sine_1hz  # the scenario whose tuned PID gains (pid_gains.yaml) the PID gains default to; a key with ':' (ros:...) is taken as it is
-    # gain_set: <resolved>  # one of: paper, realtime; the gains' defaults; paper (the paper's platform, lockstep and offline), realtime (robust to wall-clock jitter); default paper with use_sim_time, else realtime
+    # deployment: <resolved>  # one of: paper, ros; the loop the gains' defaults are made for (control/deployment.py); paper (the paper's platform, lockstep and offline), ros (ROS on wall clocks, robust to their jitter); default paper with use_sim_time, else ros
     sim_watchdog_timeout_s: 2.0  # > 0 and <= 3600 s; use_sim_time, wall-clock time without samples from the simulation before ERROR and 0 A on every clutch
     supervisor: true  # settable at run time; trip every loop to 0 A (ERROR, re-armed by ~/rearm or ~/reset_adaptation) on a load cell or estimate beyond the joint's capacity or a sustained oscillation (control/supervisor.py)
-    # a_per_s: <resolved>  # > 0 and <= 100000 1/s; settable at run time; eq. 12 error gain a; default the gain set's (controller.yaml arm.adaptive for paper, arm.realtime_gains for realtime)
-    # nu: <resolved>  # >= 0 and <= 1000; settable at run time; eq. 15 adaptation gain nu (units in controller.yaml); default the gain set's, as a_per_s
-    # kappa: <resolved>  # >= 0 and <= 1e+07; settable at run time; eq. 16 adaptation gain kappa (units in controller.yaml); default the gain set's, as a_per_s
+    # a_per_s: <resolved>  # > 0 and <= 100000 1/s; settable at run time; eq. 12 error gain a; default the deployment's (controller.yaml arm.adaptive for paper, arm.realtime_gains for ros)
+    # nu: <resolved>  # >= 0 and <= 1000; settable at run time; eq. 15 adaptation gain nu (units in controller.yaml); default the deployment's, as a_per_s
+    # kappa: <resolved>  # >= 0 and <= 1e+07; settable at run time; eq. 16 adaptation gain kappa (units in controller.yaml); default the deployment's, as a_per_s
     # kp_a_per_nm: <resolved>  # >= 0 and <= 100 A/(N*m); settable at run time; PID proportional gain; default pid_gains.yaml's <pid_scenario> (paper) or ros:<pid_scenario> (realtime)
     # ki_a_per_nm_s: <resolved>  # >= 0 and <= 100000 A/(N*m*s); settable at run time; PID integral gain; default as kp_a_per_nm
     # kd_a_s_per_nm: <resolved>  # >= 0 and <= 1 A*s/(N*m); settable at run time; PID derivative gain; default as kp_a_per_nm

@@ -33,7 +33,7 @@ arm:                                 # the three clutches of the 2-DOF arm (join
       alpha_abs_max: [300.0, 2000.0] # T/s per T^i ; |alpha_i| bounds, several times the static loop's coefficients (~400 1/s)
       sigma_per_s: 0.0               # 1/s ; sigma-modification leakage toward the prior (0 = off; projection suffices here)
       deadzone_nm: 0.0               # N*m ; no adaptation while |e_T| < this (0 = off)
-  realtime_gains:                    # the gain set torque_controller runs on wall clocks (gain_set: realtime); `adaptive` above is the paper set (lockstep, offline)
+  realtime_gains:                    # the gain set torque_controller runs on wall clocks (deployment: ros); `adaptive` above is the paper set (lockstep, offline)
     a_per_s: 600.0                   # 1/s ; eq. 12 (chosen here: holds with up to 10 samples of delay at 1 Hz, 6 at 5 Hz; the scan is in docs/measurements.md)
     kappa: 100.0                     # eq. 16, units as above (chosen here by the same scan)
   pid:

@@ -82,11 +82,11 @@ torque_controller:
     type: string
     default: 2dof_sine_1hz
     description: the scenario whose tuned PID gains (pid_gains.yaml) the PID gains default to; a key with ':' (ros:...) is taken as it is
-  gain_set:
+  deployment:
     type: string
     default: null
-    choices: [paper, realtime]
-    description: the gains' defaults; paper (the paper's platform, lockstep and offline), realtime (robust to wall-clock jitter); default paper with use_sim_time, else realtime
+    choices: [paper, ros]
+    description: the loop the gains' defaults are made for (control/deployment.py); paper (the paper's platform, lockstep and offline), ros (ROS on wall clocks, robust to their jitter); default paper with use_sim_time, else ros
   sim_watchdog_timeout_s:
     type: double
     default: 2.0
@@ -106,19 +106,19 @@ torque_controller:
     gt: 0.0
     range: [null, 1.0e5]
     read_only: false
-    description: eq. 12 error gain a; default the gain set's (controller.yaml arm.adaptive for paper, arm.realtime_gains for realtime)
+    description: eq. 12 error gain a; default the deployment's (controller.yaml arm.adaptive for paper, arm.realtime_gains for ros)
   nu:
     type: double
     default: null
     range: [0.0, 1.0e3]
     read_only: false
-    description: eq. 15 adaptation gain nu (units in controller.yaml); default the gain set's, as a_per_s
+    description: eq. 15 adaptation gain nu (units in controller.yaml); default the deployment's, as a_per_s
   kappa:
     type: double
     default: null
     range: [0.0, 1.0e7]
     read_only: false
-    description: eq. 16 adaptation gain kappa (units in controller.yaml); default the gain set's, as a_per_s
+    description: eq. 16 adaptation gain kappa (units in controller.yaml); default the deployment's, as a_per_s
   kp_a_per_nm:
     type: double
     default: null

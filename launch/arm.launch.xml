@@ -12,7 +12,7 @@
   <arg name="calibration" default="auto" description="auto: the controller calibrates first (calibrate_at_start, 73.5 s with the outputs blocked) and the reference starts after it; none: the datasheet curve, raw Hall readings; or a calibration YAML (of the ~/calibrate action or mr_arm calibrate)"/>
   <arg name="params_file" default="$(find-pkg-share mr_actuator_ros)/config/arm_params.yaml" description="ROS 2 params file for all four nodes (the shipped defaults: config/arm_params.yaml)"/>
 
-  <!-- simulated time follows timing, and so does the controller's gain set (gain_set, unless given) -->
+  <!-- simulated time follows timing, and so does the controller's deployment (its gains' defaults, unless given) -->
   <let name="use_sim_time" value="$(eval '\'$(var timing)\' == \'lockstep\'')"/>
   <let name="n_rec" value="$(eval '1 if \'$(var record)\' == \'true\' else 0')"/>
   <let name="n_sim" value="$(eval '1 if \'$(var timing)\' == \'lockstep\' else 0')"/>

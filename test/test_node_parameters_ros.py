@@ -92,9 +92,9 @@ def test_described_ranged_and_read_only_as_declared(arm):
                 [(ok, reason)] = _set(probe, client, **{d.name: value})
                 assert not ok and 'read-only' in reason, (node, d.name, reason)
     tc = clients['torque_controller']
-    # the gain set in use, and a gain's default its value (gain_set realtime: controller.yaml)
-    gs = _wait(probe, tc.get_parameters(['gain_set'])).values[0].string_value
-    assert gs == 'realtime', gs
+    # the deployment in use, and a gain's default its value (ros: controller.yaml realtime_gains)
+    gs = _wait(probe, tc.get_parameters(['deployment'])).values[0].string_value
+    assert gs == 'ros', gs
     a, kappa = (v.double_value
                 for v in _wait(probe, tc.get_parameters(['a_per_s', 'kappa'])).values)
     assert (a, kappa) == (600.0, 100.0)
@@ -291,11 +291,11 @@ def test_parameter_and_service_traffic_does_not_reach_the_loop(arm, tmp_path):
         assert not any('[WARN]' in line or '[ERROR]' in line for line in startup), (name, startup)
 
 
-@pytest.mark.parametrize('sim_time, given, gain_set, a_per_s', [
-    (False, None, 'realtime', 600.0), (True, None, 'paper', 1500.0),
+@pytest.mark.parametrize('sim_time, given, deployment, a_per_s', [
+    (False, None, 'ros', 600.0), (True, None, 'paper', 1500.0),
     (False, 'paper', 'paper', 1500.0)])
-def test_a_resolved_parameter_shows_the_value_in_use(sim_time, given, gain_set, a_per_s):
-    """torque_controller's gain_set, resolved from the timing unless given, reads back as the set
+def test_a_resolved_parameter_shows_the_value_in_use(sim_time, given, deployment, a_per_s):
+    """torque_controller's deployment, resolved from the timing unless given, reads back as the one
     the gains' defaults came from (``ros2 param get`` shows what runs)."""
     import rclpy
     from rclpy.node import Node
@@ -308,12 +308,12 @@ def test_a_resolved_parameter_shows_the_value_in_use(sim_time, given, gain_set, 
     ctx.init(domain_id=pick_domain_id())
     overrides = [Parameter('use_sim_time', value=sim_time)]
     if given is not None:
-        overrides.append(Parameter('gain_set', value=given))
+        overrides.append(Parameter('deployment', value=given))
     node = Node('torque_controller', context=ctx, parameter_overrides=overrides)
     try:
         p = declare_parameters(node, 'torque_controller',
                                defaults=lambda v: default_gains(v, sim_time))
-        assert p['gain_set'] == node.get_parameter('gain_set').value == gain_set
+        assert p['deployment'] == node.get_parameter('deployment').value == deployment
         assert p['a_per_s'] == node.get_parameter('a_per_s').value == a_per_s
     finally:
         node.destroy_node()

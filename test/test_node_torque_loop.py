@@ -46,7 +46,7 @@ def _values(st) -> dict:
     for kv in st.values:
         try:
             out[kv.key] = float(kv.value)
-        except ValueError:          # mode, scheduling, gain_set, timing, calibration, ...
+        except ValueError:          # mode, scheduling, deployment, timing, calibration, ...
             pass
     return out
 
@@ -136,7 +136,7 @@ def test_diagnostics_report_each_loop_and_account_for_every_sample(ros):
         values = {kv.key: kv.value for kv in st.values}
         # thread_priority 0 (config default): time-shared, and the diagnostics say so
         assert values.pop('scheduling') == 'SCHED_OTHER (thread_priority 0)', st
-        assert values.pop('timing') == 'realtime' and values.pop('gain_set') == 'realtime', st
+        assert values.pop('timing') == 'realtime' and values.pop('deployment') == 'ros', st
         assert values.pop('calibration') == 'none (datasheet curve)', st
         assert values.pop('supervisor') == 'off' and values.pop('supervisor_tripped') == 'False'
         assert values.pop('calibrate') == 'idle' and values.pop('outputs') == 'arm_sim', st

@@ -108,7 +108,7 @@ def test_loop_factory_refuses_a_mode_switch_while_tripped():
          'pid_gains_file': '', 'mode': 'adaptive', 'supervisor': True, 'field_timeout_s': 0.1,
          'setpoint_timeout_s': 0.0}
     p.update(default_gains(p, lockstep=True))
-    assert p['gain_set'] == 'paper'
+    assert p['deployment'] == 'paper'
     f = LoopFactory(p)
     rt = _runtime(True)
     rt.loop = f.warm(p, DT, None)

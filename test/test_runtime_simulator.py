@@ -4,15 +4,16 @@ that stops answering stepped on passive, end_time_s)."""
 import math
 
 from mr_actuator_ros.model import load_plant_params
-from mr_actuator_ros.runtime.simulator import ERROR, OK, SimRuntime
+from mr_actuator_ros.runtime.simulator import ERROR, OK, LockstepSim, RealtimeSim, sim_runtime
 
 
-def _runtime(lockstep: bool, **kw) -> SimRuntime:
-    args = dict(seed=0, mode='blocked', lockstep=lockstep, command_timeout_s=0.1,
+def _runtime(lockstep: bool, **kw) -> LockstepSim | RealtimeSim:
+    args = dict(seed=0, mode='blocked', timing='lockstep' if lockstep else 'realtime',
+                command_timeout_s=0.1,
                 max_catch_up_steps=5, lockstep_timeout_s=0.2, real_time_factor=0.0,
                 end_time_s=0.0)
     args.update(kw)
-    rt = SimRuntime(load_plant_params().arm, **args)
+    rt = sim_runtime(load_plant_params().arm, **args)
     rt.start_clock(0.0)
     return rt
 
@@ -82,3 +83,24 @@ def test_realtime_refused_command_does_not_count_as_alive():
     rt.command(0, 1.0, 0.0)
     rt.command(0, math.nan, 0.15)                    # refused: the clutch's commands still stopped
     assert rt.check_timeouts(0.15) == [0] and rt.timeouts[0] == 1
+
+
+def test_both_drivers_step_one_core_alike():
+    """The timing lives in the drivers only: the same commands for the same number of periods
+    leave the core's plant in the same state whichever driver stepped it."""
+    import numpy as np
+    ls, rt = _runtime(True), _runtime(False)
+    for _ in range(5):
+        ls.begin_step(0.0)
+        for c in range(3):
+            ls.command(c, 0.5 + 0.25 * c, 0.0)
+        ls.advance()
+    for c in range(3):
+        rt.command(c, 0.5 + 0.25 * c, 0.0)
+    assert len(list(rt.realtime_steps(0.005, 10_000_000_000))) == 5
+    a, b = ls.plant.measure(), rt.plant.measure()
+    assert ls.command_a.tolist() == rt.command_a.tolist() == [[0.5, 0.75, 1.0]]
+    np.testing.assert_array_equal(a.load_cell_nm, b.load_cell_nm)
+    np.testing.assert_array_equal(a.field_t, b.field_t)
+    assert np.all(a.field_t != 0.0)
+    assert ls.core is not rt.core and type(ls.core) is type(rt.core)

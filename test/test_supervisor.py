@@ -7,7 +7,7 @@ import pytest
 from mr_actuator_ros.control import load_controller_params, load_pid_gains
 from mr_actuator_ros.control.arm_loop import ArmTorqueLoop
 from mr_actuator_ros.control.supervisor import Supervisor, SupervisorParams
-from mr_actuator_ros.experiments.deployment import controller_params_for, pid_key_for
+from mr_actuator_ros.control.deployment import Deployment
 from mr_actuator_ros.scenarios import get_scenario
 from mr_actuator_ros.model import ArmPlant, clutch_slip, load_plant_params
 from mr_actuator_ros.parameters import declarations
@@ -18,8 +18,8 @@ def _run(scenario, controller, deployment='paper', change=None, t_change_s=2.0, 
     sc = get_scenario(scenario)
     pp = load_plant_params()
     dt = pp.arm.dt_s
-    cp = controller_params_for(load_controller_params(plant='arm'), deployment)
-    gains = load_pid_gains(pid_key_for(scenario, 'realtime' if deployment == 'ros' else 'paper'))
+    cp = Deployment(deployment).controller_params(load_controller_params(plant='arm'))
+    gains = load_pid_gains(Deployment(deployment).pid_key(scenario))
     plant = ArmPlant(pp.arm, n=1, seed=0, mode='blocked')
     loop = ArmTorqueLoop(controller, pp.arm, cp, dt, n=1, pid_gains=gains)
     n = int(round(duration_s / dt))

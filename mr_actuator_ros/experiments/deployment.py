@@ -1,4 +1,4 @@
-"""Deployments: the loop a scenario runs in, offline.
+"""Deployments offline: the loop a scenario runs in (control.deployment names the two).
 
 - ``paper``: the paper's platforms (dSPACE DS1103 for the 2-DOF arm, NI USB-6229 for the bench)
   sample, compute and write within one period: the scenarios' ``delay_samples`` (0) and the
@@ -18,7 +18,10 @@ from __future__ import annotations
 
 import dataclasses
 
-DEPLOYMENTS = ('paper', 'ros')
+from ..control.deployment import DEPLOYMENTS, Deployment
+
+__all__ = ['DEPLOYMENTS', 'Deployment', 'check', 'controller_params_for', 'pid_key',
+           'scenario_for', 'tuning_delays']
 ROS_DELAY_SAMPLES = 0
 # The controller's timer and the simulator's run unsynchronised: a tick falls a uniformly
 # distributed phase (mean half a period) after the sample it uses, and the setpoint stream is
@@ -29,56 +32,27 @@ ROS_REFERENCE_LEAD_PERIODS = 0.5
 ROS_TUNING_DELAYS = (0, 1)
 
 
-def tuning_delays(deployment: str):
-    return ROS_TUNING_DELAYS if check(deployment) == 'ros' else None
-ADAPTIVE_GAIN_KEYS = ('a_per_s', 'nu', 'kappa')
+def check(deployment) -> Deployment:
+    return Deployment.parse(deployment)
 
 
-def check(deployment: str) -> str:
-    if deployment not in DEPLOYMENTS:
-        raise ValueError(f'deployment: must be one of {DEPLOYMENTS}, got {deployment!r}')
-    return deployment
+def tuning_delays(deployment):
+    return ROS_TUNING_DELAYS if check(deployment) is Deployment.ROS else None
 
 
-def scenario_for(scenario, deployment: str):
+def scenario_for(scenario, deployment):
     """The scenario with the deployment's actuation delay."""
-    if check(deployment) == 'ros':
+    if check(deployment) is Deployment.ROS:
         return dataclasses.replace(scenario, delay_samples=ROS_DELAY_SAMPLES,
                                    reference_lead_s=ROS_REFERENCE_LEAD_PERIODS / scenario.rate_hz)
     return scenario
 
 
-def pid_key(scenario_name: str, deployment: str) -> str:
+def pid_key(scenario_name: str, deployment) -> str:
     """Key of the tuned PID gains in pid_gains.yaml."""
-    return f'ros:{scenario_name}' if check(deployment) == 'ros' else scenario_name
+    return check(deployment).pid_key(scenario_name)
 
 
-GAIN_SETS = ('paper', 'realtime')
-
-
-def realtime_adaptive_gains(controller_config=None) -> dict:
-    """The adaptive gains of the realtime gain set (controller.yaml ``arm.realtime_gains``):
-    robust to the host's timing over ROS on wall clocks; the paper set is ``arm.adaptive``."""
-    from ..config import config_path, load_section
-    sec = load_section(controller_config or config_path('controller.yaml')).section('arm') \
-        .section('realtime_gains')
-    return {k: sec.nonneg(k) for k in ADAPTIVE_GAIN_KEYS if sec.has(k)}
-
-
-def pid_key_for(pid_scenario: str, gain_set: str) -> str:
-    """pid_gains.yaml key of the PID gains the node starts with: ``pid_scenario`` as given if it
-    names a deployment (``ros:...``), else the gain set's entry for that scenario."""
-    if ':' in pid_scenario:
-        return pid_scenario
-    if gain_set not in GAIN_SETS:
-        raise ValueError(f'gain_set: must be one of {GAIN_SETS}, got {gain_set!r}')
-    return f'ros:{pid_scenario}' if gain_set == 'realtime' else pid_scenario
-
-
-def controller_params_for(cp, deployment: str):
+def controller_params_for(cp, deployment):
     """ControllerParams with the deployment's adaptive gains."""
-    if check(deployment) == 'ros' and cp.plant == 'arm':
-        over = realtime_adaptive_gains()
-        if over:
-            return dataclasses.replace(cp, adaptive=dataclasses.replace(cp.adaptive, **over))
-    return cp
+    return check(deployment).controller_params(cp)

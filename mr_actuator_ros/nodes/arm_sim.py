@@ -42,7 +42,7 @@ from std_msgs.msg import Float64
 from mr_actuator_ros import cdr, interface
 from mr_actuator_ros.model import CLUTCHES, load_plant_params
 from mr_actuator_ros.nodes.common import RawInputs, declare_parameters, run, status
-from mr_actuator_ros.runtime.simulator import SimRuntime
+from mr_actuator_ros.runtime.simulator import sim_runtime
 
 SENSOR_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 # 1 s of samples at 1 kHz: a reliable reader that stalled gets them repaired (docs/measurements.md)
@@ -73,8 +73,8 @@ class ArmSim(Node):
             arm = dataclasses.replace(arm, dt_s=self.dt_s)
         self.lockstep = p['timing'] == 'lockstep'
         self.publish_truth = bool(p['publish_ground_truth'])
-        self.rt = SimRuntime(
-            arm, seed=int(p['seed']), mode=p['mode'], lockstep=self.lockstep,
+        self.rt = sim_runtime(
+            arm, timing=p['timing'], seed=int(p['seed']), mode=p['mode'],
             command_timeout_s=float(p['command_timeout_s']),
             max_catch_up_steps=int(p['max_catch_up_steps']),
             lockstep_timeout_s=float(p['lockstep_timeout_s']),

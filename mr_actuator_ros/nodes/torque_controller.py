@@ -125,7 +125,7 @@ class TorqueController(Node):
         else:
             self.create_timer(self.dt_s, self._tick)
         self.create_timer(1.0, self._diagnostics, clock=wall)
-        self.get_logger().info(f"torque_controller: mode={p['mode']} gains={p['gain_set']} "
+        self.get_logger().info(f"torque_controller: mode={p['mode']} deployment={p['deployment']} "
                                + ('on simulated time (lockstep)' if self.sim_time
                                   else 'at ' + format(p['control_rate_hz'], 'g') + ' Hz'))
 
@@ -420,7 +420,7 @@ class TorqueController(Node):
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
         for k, (level, text, values) in enumerate(self.rt.diagnostics(time.monotonic())):
-            values.update({'gain_set': self.p['gain_set'], **self.calibration_values[k],
+            values.update({'deployment': self.p['deployment'], **self.calibration_values[k],
                            'calibrate': self.calibrate_state, 'outputs': self.p['outputs'],
                            'arm_sim_mode': self.arm_mode or 'unknown',
                            'state_publish_divider': self.divider,

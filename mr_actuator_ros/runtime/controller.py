@@ -21,9 +21,9 @@ import numpy as np
 from ..control import load_controller_params, load_pid_gains
 from ..control.arm_loop import ArmTorqueLoop, warm_up
 from ..control.calibration import load_calibration
+from ..control.deployment import Deployment
 from ..control.pid import PidGains
 from ..control.setpoint_stream import SetpointStream
-from ..experiments.deployment import pid_key_for, realtime_adaptive_gains
 from ..loop_stats import LoopStats
 from ..model import CLUTCHES, load_plant_params
 from ..model.clutch import CLUTCH_DIR, CLUTCH_JOINT
@@ -37,18 +37,19 @@ PID_GAINS = ('kp_a_per_nm', 'ki_a_per_nm_s', 'kd_a_s_per_nm')
 
 
 def default_gains(p, lockstep: bool) -> dict:
-    """The gain set and its gains' values in controller.yaml and pid_gains.yaml, from the
-    parameters ``p`` as given (``gain_set`` None or '' = the timing's: lockstep paper, else
-    realtime): the defaults torque_controller declares its gains with."""
-    gain_set = p.get('gain_set') or ('paper' if lockstep else 'realtime')
+    """The deployment and its gains' values in controller.yaml and pid_gains.yaml, from the
+    parameters ``p`` as given (``deployment`` None or '' = the timing's,
+    control.deployment.Deployment.of_timing): the defaults torque_controller declares its gains
+    with."""
+    dep = (Deployment.parse(p['deployment']) if p.get('deployment')
+           else Deployment.of_timing(lockstep))
     ad = load_controller_params(p['controller_config'] or None, plant='arm').adaptive
     gains = {'a_per_s': ad.a_per_s, 'nu': ad.nu, 'kappa': ad.kappa}
-    if gain_set == 'realtime':
-        gains.update(realtime_adaptive_gains(p['controller_config'] or None))
-    pid = load_pid_gains(pid_key_for(p['pid_scenario'], gain_set), p['pid_gains_file'] or None)
+    gains.update(dep.adaptive_gains(p['controller_config'] or None))
+    pid = load_pid_gains(dep.pid_key(p['pid_scenario']), p['pid_gains_file'] or None)
     gains.update(kp_a_per_nm=pid.kp_a_per_nm, ki_a_per_nm_s=pid.ki_a_per_nm_s,
                  kd_a_s_per_nm=pid.kd_a_s_per_nm)
-    return {'gain_set': gain_set, **{k: float(v) for k, v in gains.items()}}
+    return {'deployment': dep.value, **{k: float(v) for k, v in gains.items()}}
 
 
 class LoopFactory:

@@ -1,13 +1,17 @@
-"""What arm_sim runs, without ROS: the arm plant (model.ArmPlant) stepped on either timing, and
-the coil commands it takes.
+"""What arm_sim runs, without ROS: the arm plant (model.ArmPlant) and the coil commands it takes,
+in a core that knows no timing (:class:`SimCore`, as a ros2_control hardware component) and a
+driver per timing that owns the clock:
 
-- realtime (wall clock): :meth:`SimRuntime.realtime_steps` once per timer callback latches the
-  commands (timing.CommandLatch), applies the command timeout joint by joint, and steps every
-  period due (timing.CatchUp), each sample stamped with its own time (timing.burst_stamps_ns);
-- lockstep (simulated time): step k+1 once every clutch answered step k (timing.StepBarrier);
-  a joint that does not answer within ``lockstep_timeout_s`` is passive (0 A) meanwhile.
+- :class:`RealtimeSim` (wall clock): :meth:`RealtimeSim.realtime_steps` once per timer callback
+  latches the commands (timing.CommandLatch), applies the command timeout joint by joint, and
+  steps every period due (timing.CatchUp), each sample stamped with its own time
+  (timing.burst_stamps_ns);
+- :class:`LockstepSim` (simulated time): step k+1 once every clutch answered step k
+  (timing.StepBarrier); a joint that does not answer within ``lockstep_timeout_s`` is passive
+  (0 A) meanwhile.
 
-Times: ``now_s`` monotonic wall time, s; stamps int ns.
+:func:`sim_runtime` builds the one a node's ``timing`` names. Times: ``now_s`` monotonic wall
+time, s; stamps int ns.
 """
 from __future__ import annotations
 
@@ -21,12 +25,15 @@ from ..timing import CatchUp, CommandLatch, StepBarrier, burst_stamps_ns, step_s
 from . import ERROR, OK, WARN
 
 JOINT_OF_CLUTCH = CLUTCH_JOINT.tolist()   # joint1_pos, joint1_neg -> joint 1; joint2 -> joint 2
+TIMINGS = ('realtime', 'lockstep')
 
 
-class SimRuntime:
-    def __init__(self, arm, *, seed: int, mode: str, lockstep: bool, command_timeout_s: float,
-                 max_catch_up_steps: int, lockstep_timeout_s: float, real_time_factor: float,
-                 end_time_s: float):
+class SimCore:
+    """The plant and its coil commands, told nothing of time but its period: commands checked
+    against the clutches' limits (:meth:`take`), one period integrated per :meth:`step`, and the
+    per-clutch counts the diagnostics report."""
+
+    def __init__(self, arm, *, seed: int, mode: str):
         # compile the plant's kernels on a throwaway copy: a cold first step takes seconds
         warm = ArmPlant(arm, n=1, seed=seed, mode=mode)
         for _ in range(3):
@@ -36,69 +43,89 @@ class SimRuntime:
         self.dt_s = arm.dt_s
         self.dt_ns = round(self.dt_s * 1e9)
         self.limits_a = [c.current_limit_a for c in arm.clutches]
-        self.lockstep = lockstep
-        self.timeout_s = command_timeout_s
-        self.t0_s = None                       # the wall clock's t = 0 (start_clock), s
         n = len(CLUTCHES)
-        self.command_a = np.zeros((1, n))
-        self.last_command_s = [-math.inf] * n
+        self.command_a = np.zeros((1, n))      # the commands of the next step, A
         self.refused = [0] * n
         self.clipped = [0] * n
         self.timeouts = [0] * n
+
+    def take(self, k: int, value_a: float) -> tuple[str | None, float | None]:
+        """A current command for clutch k, A: (``'refused'`` non-finite / ``'clipped'`` beyond
+        the clutch's limit / None, the value to apply: None when refused)."""
+        if not math.isfinite(value_a):
+            self.refused[k] += 1
+            return 'refused', None
+        if abs(value_a) > self.limits_a[k]:
+            self.clipped[k] += 1
+            return 'clipped', math.copysign(self.limits_a[k], value_a)
+        return None, value_a
+
+    def step(self) -> None:
+        """Integrate the plant over one period with :attr:`command_a`."""
+        self.plant.step(self.command_a)
+
+    def values(self) -> dict:
+        return {'mode': self.plant.mode, 'motor_speed_rad_s': self.plant.motor_speed_rad_s}
+
+    def clutch_diagnostics(self, timed_out: list[bool]) -> list[tuple[int, str, dict]]:
+        """Each clutch's (level, message, values); ``timed_out``: its commands stopped."""
+        out = []
+        for k in range(len(CLUTCHES)):
+            out.append((WARN if (timed_out[k] or self.refused[k]) else OK,
+                        'command timeout: coil at 0 A' if timed_out[k] else 'OK',
+                        {'command_a': float(self.command_a[0, k]),
+                         'refused_non_finite': self.refused[k], 'clipped': self.clipped[k],
+                         'timeouts': self.timeouts[k]}))
+        return out
+
+
+class _Driver:
+    """What both drivers share: the core, and its plant and counts as attributes."""
+
+    def __init__(self, core: SimCore):
+        self.core = core
+        self.plant = core.plant
+        self.dt_s, self.dt_ns = core.dt_s, core.dt_ns
+        self.command_a = core.command_a
+        self.refused, self.clipped, self.timeouts = core.refused, core.clipped, core.timeouts
+
+    def start_clock(self, now_s: float) -> None:
+        """The wall clock's t = 0."""
+
+
+class RealtimeSim(_Driver):
+    """The wall clock's driver: a timer callback steps every period due."""
+
+    def __init__(self, core: SimCore, *, command_timeout_s: float, max_catch_up_steps: int):
+        super().__init__(core)
+        n = len(CLUTCHES)
+        self.timeout_s = command_timeout_s
+        self.max_catch_up_steps = max_catch_up_steps
+        self.last_command_s = [-math.inf] * n
         self.timed_out = [True] * n
         self.last_stamp_ns = 0                 # the last sample's stamp
-        self.end_step = None
-        self.stale_commands = 0                # lockstep: stamped answers to another step
-        if lockstep:
-            self.barrier = StepBarrier(JOINT_OF_CLUTCH, lockstep_timeout_s)
-            self.rtf = real_time_factor
-            self.end_step = round(end_time_s / self.dt_s) if end_time_s > 0 else None
-            self.k = -1                        # the step whose samples are out (-1: not started)
-            self.finished = False
-            self.wall_start_s = None
-            self.passive = CatchUp(self.dt_s, max_steps=10)   # stepping while no joint answers
-            self._checked_s = None
-        else:
-            self.max_catch_up_steps = max_catch_up_steps
+        self.t0_s = None                       # the wall clock's t = 0 (start_clock), s
         self._overruns_reported = 0
 
     def start_clock(self, now_s: float) -> None:
-        """The wall clock's t = 0: realtime steps fall due from here."""
+        """The wall clock's t = 0: steps fall due from here."""
         self.t0_s = now_s
-        if not self.lockstep:
-            self.catch_up = CatchUp(self.dt_s, max_steps=self.max_catch_up_steps, t0_s=now_s)
-            self.latch = CommandLatch(len(CLUTCHES), self.dt_s, now_s)
+        self.catch_up = CatchUp(self.dt_s, max_steps=self.max_catch_up_steps, t0_s=now_s)
+        self.latch = CommandLatch(len(CLUTCHES), self.dt_s, now_s)
 
-    # ------------------------------------------------------------------ commands
     def command(self, k: int, value_a: float, now_s: float) -> tuple[str | None, bool]:
-        """A current command for clutch k, A: (``'refused'`` non-finite / ``'clipped'`` beyond
-        the clutch's limit / None, True when it completes the step's answers in lockstep).
-        A refused command answers the lockstep step with 0 A; in realtime it is dropped."""
-        note = None
-        if not math.isfinite(value_a):
-            self.refused[k] += 1
-            if not self.lockstep:
-                return 'refused', False
-            note, value_a = 'refused', 0.0
-        elif abs(value_a) > self.limits_a[k]:
-            self.clipped[k] += 1
-            note, value_a = 'clipped', math.copysign(self.limits_a[k], value_a)
+        """A current command for clutch k, A: (note as :meth:`SimCore.take`, False). A refused
+        one is dropped; the others are latched for the next tick."""
+        note, value_a = self.core.take(k, value_a)
+        if value_a is None:
+            return note, False
         self.last_command_s[k] = now_s
         self.timed_out[k] = False
-        if not self.lockstep:
-            self.latch.receive(k, value_a, now_s)
-            return note, False
-        ready = (self.k >= 0 and not self.finished and self.barrier.receive(k, value_a)
-                 and self.barrier.ready())
-        return note, ready
+        self.latch.receive(k, value_a, now_s)
+        return note, False
 
-    def awaits(self, stamp_ns: int) -> bool:
-        """Lockstep: a command stamped ``stamp_ns`` answers the step whose samples are out."""
-        return self.k >= 0 and stamp_ns == step_stamp_ns(self.k, self.dt_ns)
-
-    # ------------------------------------------------------------------ realtime
     def check_timeouts(self, now_s: float) -> list[int]:
-        """Realtime: the clutches whose commands stopped for ``command_timeout_s`` just now."""
+        """The clutches whose commands stopped for ``command_timeout_s`` just now."""
         new = []
         for k in range(len(CLUTCHES)):
             if not self.timed_out[k] and now_s - self.last_command_s[k] > self.timeout_s:
@@ -118,11 +145,57 @@ class SimRuntime:
                 self.command_a[0, k] = 0.0
         for stamp_ns in burst_stamps_ns(wall_ns, self.catch_up.due(now_s), self.dt_ns,
                                         self.last_stamp_ns):
-            self.plant.step(self.command_a)
+            self.core.step()
             self.last_stamp_ns = stamp_ns
             yield stamp_ns
 
-    # ------------------------------------------------------------------ lockstep
+    def diagnostics(self, now_s: float) -> tuple[tuple[int, str, dict],
+                                                 list[tuple[int, str, dict]]]:
+        """(the plant's (level, message, values), each clutch's)."""
+        c = self.catch_up
+        # WARN while overruns happen: over the last report's window, not once and forever
+        recent = c.overruns - self._overruns_reported
+        self._overruns_reported = c.overruns
+        values = {**self.core.values(), 'command_timeout_s': self.timeout_s,
+                  'timing': 'realtime', 'steps': c.done,
+                  'real_time_factor': c.done * self.dt_s / max(now_s - self.t0_s, 1e-9),
+                  'overruns': c.overruns, 'overruns_last_window': recent,
+                  'steps_given_up': c.skipped}
+        level, message = (WARN, f'{recent} overruns in the last second') if recent else (OK, 'OK')
+        return (level, message, values), self.core.clutch_diagnostics(self.timed_out)
+
+
+class LockstepSim(_Driver):
+    """Simulated time's driver: step k+1 once every joint answered step k."""
+
+    def __init__(self, core: SimCore, *, command_timeout_s: float, lockstep_timeout_s: float,
+                 real_time_factor: float, end_time_s: float):
+        super().__init__(core)
+        self.timeout_s = command_timeout_s     # reported; the barrier's timeout rules here
+        self.barrier = StepBarrier(JOINT_OF_CLUTCH, lockstep_timeout_s)
+        self.rtf = real_time_factor
+        self.end_step = round(end_time_s / self.dt_s) if end_time_s > 0 else None
+        self.k = -1                            # the step whose samples are out (-1: not started)
+        self.finished = False
+        self.wall_start_s = None
+        self.passive = CatchUp(self.dt_s, max_steps=10)   # stepping while no joint answers
+        self._checked_s = None
+        self.stale_commands = 0                # stamped answers to another step
+
+    def command(self, k: int, value_a: float, now_s: float) -> tuple[str | None, bool]:
+        """A current command for clutch k, A: (note as :meth:`SimCore.take`, True when it
+        completes the step's answers). A refused command answers the step with 0 A."""
+        note, value_a = self.core.take(k, value_a)
+        if value_a is None:
+            value_a = 0.0
+        ready = (self.k >= 0 and not self.finished and self.barrier.receive(k, value_a)
+                 and self.barrier.ready())
+        return note, ready
+
+    def awaits(self, stamp_ns: int) -> bool:
+        """A command stamped ``stamp_ns`` answers the step whose samples are out."""
+        return self.k >= 0 and stamp_ns == step_stamp_ns(self.k, self.dt_ns)
+
     def begin_step(self, now_s: float) -> tuple[int, list[int]]:
         """Step k's samples go out now (the first call starts at k = 0): (its stamp ns, the
         joints re-armed)."""
@@ -134,7 +207,7 @@ class SimRuntime:
         """Apply the answers to step k over [t_k, t_k+1) and integrate; False once ``end_time_s``
         is reached (the simulation stops), else step k+1 is to go out."""
         self.command_a[0, :] = self.barrier.commands()
-        self.plant.step(self.command_a)
+        self.core.step()
         self.k += 1
         if self.end_step is not None and self.k >= self.end_step:
             self.finished = True
@@ -163,45 +236,39 @@ class SimRuntime:
             return faulted, 0
         return faulted, self.passive.due(now_s) if all(self.barrier.faulted) else 1
 
-    # ------------------------------------------------------------------ diagnostics
     def diagnostics(self, now_s: float) -> tuple[tuple[int, str, dict],
                                                  list[tuple[int, str, dict]]]:
         """(the plant's (level, message, values), each clutch's)."""
-        values = {'mode': self.plant.mode, 'motor_speed_rad_s': self.plant.motor_speed_rad_s,
-                  'command_timeout_s': self.timeout_s}
-        if self.lockstep:
-            b = self.barrier
-            steps = max(self.k, 0)
-            rtf = (steps * self.dt_s / max(now_s - self.wall_start_s, 1e-9)
-                   if self.wall_start_s is not None else 0.0)
-            values.update({'timing': 'lockstep', 'steps': steps, 'sim_time_s': steps * self.dt_s,
-                           'real_time_factor': rtf, 'lockstep_faults': b.faults,
-                           'lockstep_fault_steps': b.fault_steps, 'commands_ignored': b.ignored,
-                           'extra_commands': b.extra, 'finished': self.finished})
-            if b.any_faulted:
-                plant = ERROR, 'lockstep timeout: ' + ', '.join(
-                    f'joint{j + 1}' for j, f in enumerate(b.faulted) if f) + ' at 0 A'
-            elif self.k < 0:
-                plant = OK, 'waiting for subscribers and the controller'
-            else:
-                plant = OK, 'finished' if self.finished else 'OK'
+        b = self.barrier
+        steps = max(self.k, 0)
+        rtf = (steps * self.dt_s / max(now_s - self.wall_start_s, 1e-9)
+               if self.wall_start_s is not None else 0.0)
+        values = {**self.core.values(), 'command_timeout_s': self.timeout_s,
+                  'timing': 'lockstep', 'steps': steps, 'sim_time_s': steps * self.dt_s,
+                  'real_time_factor': rtf, 'lockstep_faults': b.faults,
+                  'lockstep_fault_steps': b.fault_steps, 'commands_ignored': b.ignored,
+                  'extra_commands': b.extra, 'finished': self.finished}
+        if b.any_faulted:
+            level, message = ERROR, 'lockstep timeout: ' + ', '.join(
+                f'joint{j + 1}' for j, f in enumerate(b.faulted) if f) + ' at 0 A'
+        elif self.k < 0:
+            level, message = OK, 'waiting for subscribers and the controller'
         else:
-            c = self.catch_up
-            # WARN while overruns happen: over the last report's window, not once and forever
-            recent = c.overruns - self._overruns_reported
-            self._overruns_reported = c.overruns
-            values.update({'timing': 'realtime', 'steps': c.done,
-                           'real_time_factor': c.done * self.dt_s / max(now_s - self.t0_s, 1e-9),
-                           'overruns': c.overruns, 'overruns_last_window': recent,
-                           'steps_given_up': c.skipped})
-            plant = (WARN, f'{recent} overruns in the last second') if recent else (OK, 'OK')
-        clutches = []
-        for k in range(len(CLUTCHES)):
-            timed_out = (self.barrier.faulted[JOINT_OF_CLUTCH[k]] if self.lockstep
-                         else self.timed_out[k])
-            clutches.append((WARN if (timed_out or self.refused[k]) else OK,
-                             'command timeout: coil at 0 A' if timed_out else 'OK',
-                             {'command_a': float(self.command_a[0, k]),
-                              'refused_non_finite': self.refused[k], 'clipped': self.clipped[k],
-                              'timeouts': self.timeouts[k]}))
-        return (plant[0], plant[1], values), clutches
+            level, message = OK, 'finished' if self.finished else 'OK'
+        timed_out = [b.faulted[JOINT_OF_CLUTCH[k]] for k in range(len(CLUTCHES))]
+        return (level, message, values), self.core.clutch_diagnostics(timed_out)
+
+
+def sim_runtime(arm, *, timing: str, seed: int, mode: str, command_timeout_s: float,
+                max_catch_up_steps: int, lockstep_timeout_s: float, real_time_factor: float,
+                end_time_s: float) -> RealtimeSim | LockstepSim:
+    """The core for ``arm`` in the driver of ``timing`` ('realtime' | 'lockstep')."""
+    if timing not in TIMINGS:
+        raise ValueError(f'timing: must be one of {TIMINGS}, got {timing!r}')
+    core = SimCore(arm, seed=seed, mode=mode)
+    if timing == 'lockstep':
+        return LockstepSim(core, command_timeout_s=command_timeout_s,
+                           lockstep_timeout_s=lockstep_timeout_s,
+                           real_time_factor=real_time_factor, end_time_s=end_time_s)
+    return RealtimeSim(core, command_timeout_s=command_timeout_s,
+                       max_catch_up_steps=max_catch_up_steps)
