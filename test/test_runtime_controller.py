@@ -7,19 +7,20 @@ import numpy as np
 from mr_actuator_ros.control import load_controller_params
 from mr_actuator_ros.control.arm_loop import ArmTorqueLoop
 from mr_actuator_ros.model import CLUTCHES, load_plant_params
-from mr_actuator_ros.runtime.controller import ERROR, ControllerRuntime
+from mr_actuator_ros.runtime.controller import ERROR, controller_runtime
 
 DT = 1e-3
 VEL = [0.0, 0.0, 20.0]        # joint1, joint2, motor velocities, rad/s
 
 
-def _runtime(lockstep: bool, **kw) -> ControllerRuntime:
+def _runtime(lockstep: bool, **kw):
     arm = load_plant_params().arm
     loop = ArmTorqueLoop('adaptive', arm, load_controller_params(plant='arm'), DT, n=1)
-    args = dict(lockstep=lockstep, max_catch_up_steps=5, field_timeout_s=0.1,
+    args = dict(timing='lockstep' if lockstep else 'realtime', max_catch_up_steps=5,
+                field_timeout_s=0.1,
                 setpoint_timeout_s=0.0, watchdog_s=1.0, start_s=0.0)
     args.update(kw)
-    return ControllerRuntime(loop, DT, **args)
+    return controller_runtime(loop, DT, **args)
 
 
 def _feed(rt, now, stamp_ns, z=0.05, fields=None, load_cells=(0.0, 0.0)):

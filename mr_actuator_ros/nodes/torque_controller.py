@@ -55,7 +55,7 @@ from mr_actuator_ros.model import CLUTCHES
 from mr_actuator_ros.nodes.common import RawInputs, declare_parameters, run, status
 from mr_actuator_ros.runtime.calibration import (CalibrationRun, default_output, figures,
                                                  goal_settings, refusal)
-from mr_actuator_ros.runtime.controller import ControllerRuntime, LoopFactory, default_gains
+from mr_actuator_ros.runtime.controller import LoopFactory, controller_runtime, default_gains
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 # stamped setpoints are published ahead of the simulation; a late subscriber gets them too
@@ -81,8 +81,9 @@ class TorqueController(Node):
                             if p['calibration_file'] else None)
         self.calibration_values = self._calibration_values(p['calibration_file'])
         self.divider = p['state_publish_divider']
-        self.rt = ControllerRuntime(
-            self.factory.warm(p, self.dt_s, self.calibration), self.dt_s, lockstep=self.sim_time,
+        self.rt = controller_runtime(
+            self.factory.warm(p, self.dt_s, self.calibration), self.dt_s,
+            timing='lockstep' if self.sim_time else 'realtime',
             max_catch_up_steps=int(p['max_catch_up_steps']), field_timeout_s=p['field_timeout_s'],
             setpoint_timeout_s=p['setpoint_timeout_s'],
             watchdog_s=float(p['sim_watchdog_timeout_s']),
@@ -238,8 +239,7 @@ class TorqueController(Node):
             self.calibrate_state = f'idle (calibrate_at_start refused: {reason})'
             self.get_logger().error(f'calibrate_at_start: refused: {reason}: the loops run '
                                     'uncalibrated')
-            for j in range(int(self.p['await_setpoint_streams'])):
-                self.rt.barrier.await_stream(j)
+            self.rt.await_streams(int(self.p['await_setpoint_streams']))
             return
         self._start_run(out, await_streams=int(self.p['await_setpoint_streams']))
 

@@ -52,9 +52,9 @@ def goal_settings(ramp_s: float, demag_s: float, zero_s: float) -> dict:
 
 
 def refusal(rt, outputs: str, arm_mode: str | None, output: Path, running: bool) -> str:
-    """Why a calibration may not start now ('' if it may). ``rt``: the ControllerRuntime;
-    ``outputs``: the node's ``outputs`` parameter; ``arm_mode``: the mode arm_sim last reported
-    on /diagnostics (None: none seen)."""
+    """Why a calibration may not start now ('' if it may). ``rt``: the controller's runtime
+    (runtime/controller.py); ``outputs``: the node's ``outputs`` parameter; ``arm_mode``: the
+    mode arm_sim last reported on /diagnostics (None: none seen)."""
     if running:
         return 'a calibration is running'
     if output.exists():
@@ -74,7 +74,7 @@ def refusal(rt, outputs: str, arm_mode: str | None, output: Path, running: bool)
         return f'the supervisor is tripped ({sup.reason()}); call ~/rearm first'
     busy = [f'joint{j + 1}' for j in range(2) if rt.setpoint[0, j] != 0.0
             or rt.setpoint_now[0, j] != 0.0 or rt.held_nm[j] != 0.0
-            or (rt.lockstep and any(v != 0.0 for v in rt.barrier.setpoints[j].values()))]
+            or rt.setpoints_pending(j)]
     if busy:
         return f'the loops are not idle: a torque setpoint for {", ".join(busy)} (send 0 N*m ' \
                'and stop the reference first)'

@@ -1,11 +1,13 @@
 """What torque_controller runs, without ROS: the arm's torque loops (control.ArmTorqueLoop) fed
-by the latest samples, on either timing.
+by the latest samples, in a core that knows no timing (:class:`ControllerRuntime`) and a driver
+per timing that decides when a control sample is taken:
 
-- realtime (wall clock): :meth:`ControllerRuntime.tick` once per timer callback takes the samples
-  due since the last one (timing.CatchUp), holds the loops of a stale field (timing.StaleHold) and
-  resamples the setpoints and load cells at the tick (control.SetpointStream);
-- lockstep (simulated time): one control sample once a step's samples are all in
-  (timing.SampleSetBarrier), :meth:`ControllerRuntime.lockstep_sample`.
+- :class:`RealtimeController` (wall clock): :meth:`RealtimeController.tick` once per timer
+  callback takes the samples due since the last one (timing.CatchUp), holds the loops of a stale
+  field (timing.StaleHold) and resamples the setpoints and load cells at the tick
+  (control.SetpointStream);
+- :class:`LockstepController` (simulated time): one control sample once a step's samples are
+  all in (timing.SampleSetBarrier), :meth:`LockstepController.lockstep_sample`.
 
 While a calibration runs (:attr:`ControllerRuntime.calibration`, runtime/calibration.py) its
 procedure gives the currents of each control sample instead of the loops, which are not stepped.
@@ -123,39 +125,29 @@ class LoopFactory:
 
 
 class ControllerRuntime:
-    """``loop``: the running ArmTorqueLoop (n=1); swap it with :attr:`loop`."""
+    """The mode-free core of the loops: the latest inputs, the running ArmTorqueLoop (n=1; swap
+    it with :attr:`loop`) or calibration, their outputs and diagnostics. A timing's driver
+    (:class:`LockstepController`, :class:`RealtimeController`) decides when a control sample
+    is taken and from which inputs; :func:`controller_runtime` builds the one a node runs."""
 
-    def __init__(self, loop: ArmTorqueLoop, dt_s: float, *, lockstep: bool,
-                 max_catch_up_steps: int,
-                 field_timeout_s: float, setpoint_timeout_s: float, watchdog_s: float,
-                 start_s: float):
+    timing = ''
+
+    def __init__(self, loop: ArmTorqueLoop, dt_s: float, *, field_timeout_s: float,
+                 setpoint_timeout_s: float, start_s: float):
         nc = len(CLUTCHES)
         self.loop = loop
-        self.lockstep = lockstep
+        self.dt_s = dt_s
         self.field_t = np.zeros((1, nc))        # T
         self.field_stamp_s = [-math.inf] * nc   # the sample's header stamp (system clock), s
         self.slip = np.zeros((1, nc))           # rad/s
         self.load_cell = np.zeros((1, 2))       # N*m
         self.setpoint = np.zeros((1, 2))        # the last control sample's joint setpoints, N*m
         self.setpoint_now = np.zeros((1, 2))    # the stream sampled at this tick, N*m
-        self.hold = np.zeros((1, nc), dtype=bool)
-        self.catch_up = CatchUp(dt_s, max_steps=max_catch_up_steps, lead=1)  # sample 0 at tick 0
         self.stale_hold = StaleHold(nc, field_timeout_s)
         self.setpoint_timeout_s = setpoint_timeout_s
-        self.setpoint_rx_s = [-math.inf, -math.inf]
-        self.stream = SetpointStream(2)         # jitter-free resampling of setpoints at the ticks
-        # the load cells (PID feedback, supervisor input) resampled at the tick from their stamps:
-        # a tick seeing one sample twice then two new ones spikes the PID's derivative at 88 Hz
-        self.lc_stream = SetpointStream(2, step_nm=1e3, max_extrapolation_s=dt_s)
-        self.barrier = SampleSetBarrier(1, 2)   # one source: interface.SENSORS
         self.non_finite_inputs = 0              # sensor values not taken (held)
-        self.stale_samples = 0                  # lockstep: samples of steps already answered
         self.held_nm = [0.0, 0.0]               # Float64 setpoints, applied from the next step
-        self.watchdog_s = watchdog_s
-        self.last_sample_s = None               # wall time of the newest sample (watchdog), s
-        self.watchdog_tripped = False
         self.samples = 0                        # control periods (realtime: taken + given up)
-        self.caught_up = 0                      # samples taken late, in a later callback
         self.ticks = 0
         self.refused_setpoints = 0
         self.stats = [LoopStats() for _ in CLUTCHES]
@@ -163,19 +155,35 @@ class ControllerRuntime:
         self.calibration = None                 # the running CalibrationRun, if any
         self.calibration_ended = None           # the run that ended at the last sample
 
+    # ------------------------------------------------------------------ what a driver defines
     def stale_sensors(self) -> str:
-        """Why the sensors are not usable now ('' if they are): the simulation stopped answering
-        (lockstep; before its first sample they are awaited), or a field or the load cells
-        stale or never received (realtime, as of the last tick)."""
-        if self.lockstep:
-            return 'the simulation stopped answering (no samples)' if self.watchdog_tripped else ''
-        stale = [CLUTCHES[k] for k, st in enumerate(self.stale_hold.stale) if st]
-        if stale:
-            return f'field data stale (> {self.stale_hold.timeout_s:g} s): {", ".join(stale)}'
-        if not all(math.isfinite(t) for t in self.lc_stream.t_last):
-            return 'no load-cell samples yet'
-        return ''
+        """Why the sensors are not usable now ('' if they are)."""
+        raise NotImplementedError
 
+    def await_streams(self, n: int) -> None:
+        """The loops' next samples wait for the first setpoint of ``n`` streams (lockstep)."""
+
+    def setpoints_pending(self, j: int) -> bool:
+        """Setpoints of joint j received for samples still to come."""
+        return False
+
+    def _take_sample(self, stamp_ns: int) -> bool:
+        return True
+
+    def _take_load_cell(self, j: int, value_nm: float, stamp_s: float) -> None:
+        raise NotImplementedError
+
+    def _sampled(self, stamp_ns: int, now_s: float) -> None:
+        pass
+
+    def _status(self, k: int) -> tuple[int, str] | None:
+        """This timing's (level, text) of clutch k, or None: healthy as far as it knows."""
+        return None
+
+    def _timing_values(self) -> dict:
+        return {}
+
+    # ------------------------------------------------------------------ the core
     def _calibration_step(self):
         """The running calibration's currents (1, nc) of this sample, or None (none running).
         The sample it ends at (its last observation, or an abort) answers 0 A and sets
@@ -184,19 +192,13 @@ class ControllerRuntime:
         run = self.calibration
         if run is None:
             return None
-        if not self.lockstep and not run.abort_reason:
-            stale = self.stale_sensors()
-            if stale:
-                run.abort_reason = stale
         cur = run.step(self.field_t[0], self.load_cell[0], self.non_finite_inputs)
         if cur is None:
             self.calibration, self.calibration_ended = None, run
-            for j in range(run.await_streams):
-                self.barrier.await_stream(j)
+            self.await_streams(run.await_streams)
             return np.zeros((1, len(CLUTCHES)))
         return np.asarray(cur, dtype=float).reshape(1, -1)
 
-    # ------------------------------------------------------------------ inputs
     def sensors(self, field_t, vel, load_cell_nm, stamp_s: float, stamp_ns: int,
                 now_s: float) -> int:
         """One hardware sample (interface.SENSORS): each clutch's field (T), the joint1, joint2
@@ -204,8 +206,7 @@ class ControllerRuntime:
         not taken (the last one is held; a clutch's field then goes stale in realtime);
         returns how many were not. In lockstep the sample completes its step either way, and a
         sample of a step already answered is not taken at all (-1: a second publisher)."""
-        if self.lockstep and stamp_ns <= self.barrier.last:
-            self.stale_samples += 1
+        if not self._take_sample(stamp_ns):
             return -1
         bad = 0
         for k in range(len(CLUTCHES)):
@@ -226,13 +227,9 @@ class ControllerRuntime:
             v = load_cell_nm[j]
             if not math.isfinite(v):
                 bad += 1
-            elif self.lockstep:
-                self.load_cell[0, j] = v
             else:
-                self.lc_stream.receive(j, v, stamp_s)
-        if self.lockstep:
-            self.last_sample_s = now_s
-            self.barrier.sample(0, stamp_ns)
+                self._take_load_cell(j, v, stamp_s)
+        self._sampled(stamp_ns, now_s)
         self.non_finite_inputs += bad
         return bad
 
@@ -241,20 +238,117 @@ class ControllerRuntime:
         if not math.isfinite(value_nm):
             self.refused_setpoints += 1
             return False
-        self.stream.receive(j, value_nm, now_s)
-        self.setpoint_rx_s[j] = now_s
+        self._setpoint_received(j, value_nm, now_s)
         self.held_nm[j] = value_nm
         return True
 
+    def _setpoint_received(self, j: int, value_nm: float, now_s: float) -> None:
+        pass
+
+    def state_rows(self, current, n_alpha: int) -> list[list[float]]:
+        """Per clutch: torque_desired, torque_estimate, error (N*m), current_command (A), v_hat
+        (A*s/T), alpha_0..alpha_m (``n_alpha`` of them; NaN in PID mode)."""
+        loop = self.loop
+        des, est = loop.clutch_des_nm[0].tolist(), loop.estimate_nm[0].tolist()
+        v_hat, alpha = loop.parameters
+        v_hat, cur = v_hat[0].tolist(), current[0].tolist()
+        rows = []
+        for k in range(len(CLUTCHES)):
+            a = alpha[0, k].tolist() if alpha.shape[-1] else [math.nan] * n_alpha
+            rows.append([des[k], est[k], des[k] - est[k], cur[k], v_hat[k]] + a)
+        return rows
+
+    def diagnostics(self, now_s: float) -> list[tuple[int, str, dict]]:
+        """Per clutch (level, message, values): health, timing and the running gains."""
+        last_t, last_n = self._last_rate
+        rate = (self.samples - last_n) / (now_s - last_t) if now_s > last_t else math.nan
+        self._last_rate = (now_s, self.samples)
+        sup = self.loop.supervisor
+        tripped = sup is not None and bool(sup.tripped[0])
+        band_peak = sup.take_band_peak_nm()[0] if sup is not None else None
+        out = []
+        for k in range(len(CLUTCHES)):
+            s = self.stats[k].summary()
+            status = None if tripped else self._status(k)
+            if tripped:
+                level, text = ERROR, f'supervisor tripped: {sup.reason()}: 0 A until ~/rearm'
+            elif status is not None:
+                level, text = status
+            elif s.get('saturated_fraction', 0.0) > 0.5:
+                level, text = WARN, 'current saturated'
+            else:
+                level, text = OK, 'OK'
+            values = {'mode': self.loop.mode, 'timing': self.timing}
+            values.update({key.replace('age_', 'field_age_'): v for key, v in s.items()})
+            values['refused_setpoints'] = self.refused_setpoints
+            values['non_finite_inputs'] = self.non_finite_inputs
+            values.update(self._timing_values())
+            values.update(self.loop.gains)          # read back from the running loop
+            values['field_timeout_s'] = self.stale_hold.timeout_s
+            values['setpoint_timeout_s'] = self.setpoint_timeout_s
+            if sup is not None:
+                values['supervisor'] = 'on' if sup.enabled else 'off'
+                values['supervisor_tripped'] = tripped
+                values['supervisor_trips'] = sup.trips
+                # the tracking error's RMS in the oscillation band: peak since the last report
+                values['error_band_rms_peak_nm'] = float(band_peak[(0, 0, 1)[k]])
+            values['control_samples'] = self.samples
+            values['sample_rate_hz'] = rate
+            values.update(self._sample_counts())
+            out.append((level, text, values))
+        return out
+
+    def _sample_counts(self) -> dict:
+        return {}
+
+
+class LockstepController(ControllerRuntime):
+    """Simulated time: one control sample once a step's samples are all in
+    (timing.SampleSetBarrier), :meth:`lockstep_sample`; a watchdog on the wall clock for a
+    simulation that stopped answering."""
+
+    timing = 'lockstep'
+
+    def __init__(self, loop, dt_s, *, watchdog_s: float, **kw):
+        super().__init__(loop, dt_s, **kw)
+        self.barrier = SampleSetBarrier(1, 2)   # one source: interface.SENSORS
+        self.stale_samples = 0                  # samples of steps already answered
+        self.watchdog_s = watchdog_s
+        self.last_sample_s = None               # wall time of the newest sample (watchdog), s
+        self.watchdog_tripped = False
+
+    def stale_sensors(self) -> str:
+        """The simulation stopped answering (before its first sample they are awaited)."""
+        return 'the simulation stopped answering (no samples)' if self.watchdog_tripped else ''
+
+    def await_streams(self, n: int) -> None:
+        for j in range(n):
+            self.barrier.await_stream(j)
+
+    def setpoints_pending(self, j: int) -> bool:
+        return any(v != 0.0 for v in self.barrier.setpoints[j].values())
+
+    def _take_sample(self, stamp_ns: int) -> bool:
+        if stamp_ns <= self.barrier.last:
+            self.stale_samples += 1
+            return False
+        return True
+
+    def _take_load_cell(self, j: int, value_nm: float, stamp_s: float) -> None:
+        self.load_cell[0, j] = value_nm
+
+    def _sampled(self, stamp_ns: int, now_s: float) -> None:
+        self.last_sample_s = now_s
+        self.barrier.sample(0, stamp_ns)
+
     def stamped_setpoint(self, j: int, stamp_ns: int, value_nm: float) -> bool:
-        """A stamped setpoint (lockstep: applies at the step stamped ``stamp_ns``)."""
+        """A stamped setpoint: applies at the step stamped ``stamp_ns``."""
         if not math.isfinite(value_nm):
             self.refused_setpoints += 1
             return False
         self.barrier.setpoint(j, stamp_ns, value_nm)
         return True
 
-    # ------------------------------------------------------------------ lockstep
     def lockstep_sample(self, now_s: float):
         """(currents (1, 3) A, stamp ns) once the step's samples are all in, else None."""
         s = self.barrier.due()
@@ -273,14 +367,69 @@ class ControllerRuntime:
         return current, s
 
     def watchdog(self, now_s: float) -> bool:
-        """Lockstep: True while no sample came for ``watchdog_s`` (the simulation stopped):
-        command 0 A."""
+        """True while no sample came for ``watchdog_s`` (the simulation stopped): command 0 A."""
         if self.last_sample_s is None or now_s - self.last_sample_s <= self.watchdog_s:
             return False
         self.watchdog_tripped = True
         return True
 
-    # ------------------------------------------------------------------ realtime
+    def _status(self, k: int):
+        if self.watchdog_tripped:
+            return ERROR, 'simulation stopped answering: commanding 0 A'
+        if self.last_sample_s is None:
+            return OK, 'waiting for the simulation'
+        return None
+
+    def _timing_values(self) -> dict:
+        return {'stale_samples': self.stale_samples}
+
+    def _sample_counts(self) -> dict:
+        return {'caught_up_samples': 0, 'overruns': 0, 'dropped_samples': 0}
+
+
+class RealtimeController(ControllerRuntime):
+    """The wall clock: :meth:`tick` once per timer callback takes the samples due since the last
+    one (timing.CatchUp), holds the loops of a stale field (timing.StaleHold) and resamples the
+    setpoints and load cells at the tick (control.SetpointStream)."""
+
+    timing = 'realtime'
+
+    def __init__(self, loop, dt_s, *, max_catch_up_steps: int, **kw):
+        super().__init__(loop, dt_s, **kw)
+        nc = len(CLUTCHES)
+        self.hold = np.zeros((1, nc), dtype=bool)
+        self.catch_up = CatchUp(dt_s, max_steps=max_catch_up_steps, lead=1)  # sample 0 at tick 0
+        self.setpoint_rx_s = [-math.inf, -math.inf]
+        self.stream = SetpointStream(2)         # jitter-free resampling of setpoints at the ticks
+        # the load cells (PID feedback, supervisor input) resampled at the tick from their stamps:
+        # a tick seeing one sample twice then two new ones spikes the PID's derivative at 88 Hz
+        self.lc_stream = SetpointStream(2, step_nm=1e3, max_extrapolation_s=dt_s)
+        self.caught_up = 0                      # samples taken late, in a later callback
+
+    def stale_sensors(self) -> str:
+        """A field or the load cells stale or never received, as of the last tick."""
+        stale = [CLUTCHES[k] for k, st in enumerate(self.stale_hold.stale) if st]
+        if stale:
+            return f'field data stale (> {self.stale_hold.timeout_s:g} s): {", ".join(stale)}'
+        if not all(math.isfinite(t) for t in self.lc_stream.t_last):
+            return 'no load-cell samples yet'
+        return ''
+
+    def _calibration_step(self):
+        run = self.calibration
+        if run is not None and not run.abort_reason:
+            stale = self.stale_sensors()
+            if stale:
+                run.abort_reason = stale
+        return super()._calibration_step()
+
+    def _take_load_cell(self, j: int, value_nm: float, stamp_s: float) -> None:
+        self.lc_stream.receive(j, value_nm, stamp_s)
+
+    def _setpoint_received(self, j: int, value_nm: float, now_s: float) -> None:
+        self.stream.receive(j, value_nm, now_s)
+        self.setpoint_rx_s[j] = now_s
+
     def tick(self, now_s: float, wall_s: float):
         """One timer callback: the control samples due since the last one; returns (currents
         (1, 3) A of the newest, clutches gone stale, clutches fresh again).
@@ -319,66 +468,31 @@ class ControllerRuntime:
             st.tick(now_s, wall_s - self.field_stamp_s[k], bool(sat[0, k]))
         return current, went, back
 
-    # ------------------------------------------------------------------ outputs
-    def state_rows(self, current, n_alpha: int) -> list[list[float]]:
-        """Per clutch: torque_desired, torque_estimate, error (N*m), current_command (A), v_hat
-        (A*s/T), alpha_0..alpha_m (``n_alpha`` of them; NaN in PID mode)."""
-        loop = self.loop
-        des, est = loop.clutch_des_nm[0].tolist(), loop.estimate_nm[0].tolist()
-        v_hat, alpha = loop.parameters
-        v_hat, cur = v_hat[0].tolist(), current[0].tolist()
-        rows = []
-        for k in range(len(CLUTCHES)):
-            a = alpha[0, k].tolist() if alpha.shape[-1] else [math.nan] * n_alpha
-            rows.append([des[k], est[k], des[k] - est[k], cur[k], v_hat[k]] + a)
-        return rows
-
-    def diagnostics(self, now_s: float) -> list[tuple[int, str, dict]]:
-        """Per clutch (level, message, values): health, timing and the running gains."""
-        last_t, last_n = self._last_rate
-        rate = (self.samples - last_n) / (now_s - last_t) if now_s > last_t else math.nan
-        self._last_rate = (now_s, self.samples)
-        sup = self.loop.supervisor
-        tripped = sup is not None and bool(sup.tripped[0])
-        band_peak = sup.take_band_peak_nm()[0] if sup is not None else None
+    def _status(self, k: int):
         stale = self.stale_hold.stale
-        out = []
-        for k in range(len(CLUTCHES)):
-            s = self.stats[k].summary()
-            if tripped:
-                level, text = ERROR, f'supervisor tripped: {sup.reason()}: 0 A until ~/rearm'
-            elif self.lockstep and self.watchdog_tripped:
-                level, text = ERROR, 'simulation stopped answering: commanding 0 A'
-            elif self.lockstep and self.last_sample_s is None:
-                level, text = OK, 'waiting for the simulation'
-            elif not self.lockstep and stale[k]:
-                level, text = ERROR, 'field data stale: its joint at 0 A'
-            elif not self.lockstep and k < 2 and stale[1 - k]:
-                level, text = ERROR, f'at 0 A: {CLUTCHES[1 - k]} of the same joint is stale'
-            elif s.get('saturated_fraction', 0.0) > 0.5:
-                level, text = WARN, 'current saturated'
-            else:
-                level, text = OK, 'OK'
-            values = {'mode': self.loop.mode,
-                      'timing': 'lockstep' if self.lockstep else 'realtime'}
-            values.update({key.replace('age_', 'field_age_'): v for key, v in s.items()})
-            values['refused_setpoints'] = self.refused_setpoints
-            values['non_finite_inputs'] = self.non_finite_inputs
-            if self.lockstep:
-                values['stale_samples'] = self.stale_samples
-            values.update(self.loop.gains)          # read back from the running loop
-            values['field_timeout_s'] = self.stale_hold.timeout_s
-            values['setpoint_timeout_s'] = self.setpoint_timeout_s
-            if sup is not None:
-                values['supervisor'] = 'on' if sup.enabled else 'off'
-                values['supervisor_tripped'] = tripped
-                values['supervisor_trips'] = sup.trips
-                # the tracking error's RMS in the oscillation band: peak since the last report
-                values['error_band_rms_peak_nm'] = float(band_peak[(0, 0, 1)[k]])
-            values['control_samples'] = self.samples
-            values['sample_rate_hz'] = rate
-            values['caught_up_samples'] = self.caught_up
-            values['overruns'] = self.catch_up.overruns
-            values['dropped_samples'] = self.catch_up.skipped
-            out.append((level, text, values))
-        return out
+        if stale[k]:
+            return ERROR, 'field data stale: its joint at 0 A'
+        if k < 2 and stale[1 - k]:
+            return ERROR, f'at 0 A: {CLUTCHES[1 - k]} of the same joint is stale'
+        return None
+
+    def _sample_counts(self) -> dict:
+        return {'caught_up_samples': self.caught_up, 'overruns': self.catch_up.overruns,
+                'dropped_samples': self.catch_up.skipped}
+
+
+TIMINGS = ('realtime', 'lockstep')
+
+
+def controller_runtime(loop: ArmTorqueLoop, dt_s: float, *, timing: str,
+                       max_catch_up_steps: int, field_timeout_s: float,
+                       setpoint_timeout_s: float, watchdog_s: float,
+                       start_s: float) -> LockstepController | RealtimeController:
+    """The loops' core in the driver of ``timing`` ('realtime' | 'lockstep')."""
+    common = dict(field_timeout_s=field_timeout_s, setpoint_timeout_s=setpoint_timeout_s,
+                  start_s=start_s)
+    if timing == 'lockstep':
+        return LockstepController(loop, dt_s, watchdog_s=watchdog_s, **common)
+    if timing == 'realtime':
+        return RealtimeController(loop, dt_s, max_catch_up_steps=max_catch_up_steps, **common)
+    raise ValueError(f'timing: must be one of {TIMINGS}, got {timing!r}')
