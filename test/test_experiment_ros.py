@@ -104,14 +104,12 @@ def test_bag_opens_in_independent_readers(run):
     assert counts == received and n == sum(received.values())
     for topic, typ in CONTRACT_TOPICS.items():
         assert types.get(topic) == typ, topic
-    # lockstep: from its first recorded step on, every step's sample once (stamped k * 1 ms)
-    # and /joint_states at every 10th step. Not asserted: that the bag begins at step 0; in 1
-    # of 2 fresh-clone runs (2026-12-18) it began at 90 ms (docs/measurements.md)
+    # lockstep: every step's sample once from step 0 (stamped k * 1 ms), /joint_states at
+    # every 10th step; the run's lockstep.ok says the same (test_summary_keys_and_tracking)
     sens, js = (np.sort(np.array(stamps[t], dtype=np.int64)) for t in stamps)
+    assert sens[0] == 0 and js[0] == 0, ('the bag misses the head', sens[0], js[0])
     assert np.all(np.diff(sens) == 1_000_000), np.unique(np.diff(sens))
-    assert len(sens) >= 1000 * 6.0 and sens[0] % 1_000_000 == 0, (len(sens), sens[0])
-    assert np.all(js % 10_000_000 == 0) and np.all(np.diff(js) == 10_000_000), js[:3]
-    print(f'bag from step {sens[0] // 1_000_000} (sensors), {js[0] // 1_000_000} (joint_states)')
+    assert len(sens) == 6500 and np.all(np.diff(js) == 10_000_000), (len(sens), js[:3])
     n = 0
     for f in info['relative_file_paths']:
         with open(bag / f, 'rb') as fh:

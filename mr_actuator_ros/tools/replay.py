@@ -251,7 +251,7 @@ def _f(x, p=4):
     return f'{x:.{p}f}' if isinstance(x, float) else ('-' if x is None else str(x))
 
 
-def main(argv: list[str] | None = None) -> int:
+def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog='mr_arm replay', description=__doc__.split('\n')[0])
     ap.add_argument('bag', help='bag directory (or .mcap/.db3 file)')
     ap.add_argument('--namespace', default=None,
@@ -284,45 +284,41 @@ def main(argv: list[str] | None = None) -> int:
                     help='output directory (replay.json; default <BAG>_replay beside the bag)')
     ap.add_argument('--json', default=None,
                     help='write the report to this JSON file instead of OUT/replay.json')
-    args = ap.parse_args(argv)
+    return ap
+
+
+def _refusal(args) -> str:
+    """Why the options do not make a replay ('' if they do)."""
     if args.calibration and (args.curve != 'datasheet' or args.fluid_scale != 1.0
                              or args.fluid_b_scale != 1.0):
-        print('mr_arm replay: --calibration replaces the curve: not with --curve true, '
-              '--fluid-scale or --fluid-b-scale', file=sys.stderr)
-        return 2
+        return ('--calibration replaces the curve: not with --curve true, --fluid-scale or '
+                '--fluid-b-scale')
     for key in ('fluid_scale', 'fluid_b_scale'):
         v = getattr(args, key)
         if not (math.isfinite(v) and v > 0):
-            print(f'mr_arm replay: --{key.replace("_", "-")}: must be > 0, got {v}',
-                  file=sys.stderr)
-            return 2
-    try:
-        params = load_plant_params(args.plant_config)
-        data = load_bag(args.bag, args.namespace)
-        cl = params.arm.clutches
-        if args.calibration:
-            from ..analysis.bag_loading import Scalar
-            from ..control.calibration import load_calibration
-            cals = load_calibration(args.calibration, 'arm').for_clutches([c.name for c in cl])
-            curves = [k.curve() for k in cals]
-            for c, k in zip(cl, cals):            # the readings the controller used
-                f = data.fields.get(c.name)
-                if f is not None:
-                    data.fields[c.name] = Scalar(f.t_ns, f.value - k.hall_zero_t, f.stamp_ns)
-        else:
-            base = [c.fluid_datasheet if args.curve == 'datasheet' else c.fluid_true for c in cl]
-            curves = [f.perturbed(args.fluid_scale, args.fluid_b_scale) for f in base]
-        rep = replay_estimator(data, [c.p1_m3 for c in cl], [c.p2_nm_s for c in cl], curves,
-                               params.arm.spring_torque_nm, args.settle_s, args.align)
-        if args.degree is not None:
-            rep['polynomial'] = refit_polynomials(data, args.degree, args.smooth_s, args.settle_s,
-                                                  args.time_base)
-    except (AnalysisError, BagError, ConfigError, ValueError) as exc:
-        print(f'mr_arm replay: {exc}', file=sys.stderr)
-        return 2
-    rep.update(path=str(args.bag), namespace=data.namespace, align=args.align, curve=args.curve,
-               fluid_scale=args.fluid_scale, fluid_b_scale=args.fluid_b_scale,
-               calibration=args.calibration)
+            return f'--{key.replace("_", "-")}: must be > 0, got {v}'
+    return ''
+
+
+def _curves(args, data, clutches) -> list:
+    """The yield-stress curves to replay with: the calibration's (its Hall zeros subtracted from
+    the bag's fields, as the controller read them), else the datasheet's or the true fluid's,
+    perturbed."""
+    if not args.calibration:
+        base = [c.fluid_datasheet if args.curve == 'datasheet' else c.fluid_true
+                for c in clutches]
+        return [f.perturbed(args.fluid_scale, args.fluid_b_scale) for f in base]
+    from ..analysis.bag_loading import Scalar
+    from ..control.calibration import load_calibration
+    cals = load_calibration(args.calibration, 'arm').for_clutches([c.name for c in clutches])
+    for c, k in zip(clutches, cals):
+        f = data.fields.get(c.name)
+        if f is not None:
+            data.fields[c.name] = Scalar(f.t_ns, f.value - k.hall_zero_t, f.stamp_ns)
+    return [k.curve() for k in cals]
+
+
+def _print_report(args, data, rep: dict) -> None:
     arm = f' (arm {data.namespace})' if data.namespace else ''
     print(f'{args.bag}{arm}: eq. 6 estimate with the {args.curve} curve x{args.fluid_scale:g} '
           f'(B x{args.fluid_b_scale:g}), {rep["n_window"]} samples after {args.settle_s:g} s')
@@ -348,6 +344,31 @@ def main(argv: list[str] | None = None) -> int:
             cf = s['controller_final']
             print(f'      controller at the end: v_hat {_f(cf["v_hat_a_s_t"])} A*s/T, alpha = '
                   + ', '.join(f'{a:.4g}' for a in cf['alpha']))
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    refusal = _refusal(args)
+    if refusal:
+        print(f'mr_arm replay: {refusal}', file=sys.stderr)
+        return 2
+    try:
+        params = load_plant_params(args.plant_config)
+        data = load_bag(args.bag, args.namespace)
+        cl = params.arm.clutches
+        curves = _curves(args, data, cl)
+        rep = replay_estimator(data, [c.p1_m3 for c in cl], [c.p2_nm_s for c in cl], curves,
+                               params.arm.spring_torque_nm, args.settle_s, args.align)
+        if args.degree is not None:
+            rep['polynomial'] = refit_polynomials(data, args.degree, args.smooth_s, args.settle_s,
+                                                  args.time_base)
+    except (AnalysisError, BagError, ConfigError, ValueError) as exc:
+        print(f'mr_arm replay: {exc}', file=sys.stderr)
+        return 2
+    rep.update(path=str(args.bag), namespace=data.namespace, align=args.align, curve=args.curve,
+               fluid_scale=args.fluid_scale, fluid_b_scale=args.fluid_b_scale,
+               calibration=args.calibration)
+    _print_report(args, data, rep)
     if args.json:
         path = Path(args.json)
     else:

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from mr_actuator_ros.experiments.processes import ProcessSet
+from mr_actuator_ros.control.deployment import Deployment
 from mr_actuator_ros.control.trajectories import Constant
 from mr_actuator_ros.scenarios import get_scenario
 from mr_actuator_ros.model import CLUTCHES
@@ -156,26 +157,7 @@ def calibrate_over_ros(out_file, seed: int = 0, log_dir=None, **settings) -> dic
             spin_until(client.server_is_ready, CONNECT_TIMEOUT_S, 'the ~/calibrate action')
             goal = Calibrate.Goal(output_file=str(out_file),
                                   **{k: float(v) for k, v in settings.items()})
-            # the goal is refused until the controller has read arm_sim's mode (/diagnostics,
-            # 1 Hz): sent again every 0.5 s, for CONNECT_TIMEOUT_S of wall time
-            deadline = time.monotonic() + CONNECT_TIMEOUT_S
-            while True:
-                sent = client.send_goal_async(goal)
-                spin_until(sent.done, CONNECT_TIMEOUT_S, 'the goal to be accepted')
-                result = sent.result().get_result_async()
-                end = time.monotonic() + 0.5
-                spin_until(lambda r=result, e=end: r.done() or time.monotonic() > e, 1.0,
-                           'the goal')
-                if not result.done():
-                    break                               # running: it waits for step 0
-                message = result.result().result.message
-                if 'no mode from arm_sim' not in message:   # arm_sim's first /diagnostics
-                    raise RuntimeError(f'calibration over ROS: {message}')
-                if time.monotonic() > deadline:
-                    raise TimeoutError(f'calibration over ROS: {message} after '
-                                       f'{CONNECT_TIMEOUT_S:g} s')
-                pause = time.monotonic() + 0.5
-                spin_until(lambda p=pause: time.monotonic() > p, 1.0, "arm_sim's /diagnostics")
+            result = _send_until_running(client, goal, spin_until)
             node.create_subscription(JointState, '/mr_arm/sensors', lambda _: None, QoSProfile(
                 depth=1, reliability=ReliabilityPolicy.BEST_EFFORT), raw=True)
             spin_until(result.done, CONNECT_TIMEOUT_S + LOCKSTEP_MAX_WALL_PER_SIM * sim_s,
@@ -189,7 +171,34 @@ def calibrate_over_ros(out_file, seed: int = 0, log_dir=None, **settings) -> dic
             executor.shutdown()
             node.destroy_node()
             ctx.shutdown()
-    res = r.result
+    return _calibration_result(r.result, seed)
+
+
+def _send_until_running(client, goal, spin_until):
+    """Send the ~/calibrate goal until it runs (it waits for step 0); its result future. The
+    goal is refused until the controller has read arm_sim's mode (/diagnostics, 1 Hz): sent
+    again every 0.5 s, for CONNECT_TIMEOUT_S of wall time. RuntimeError for another refusal."""
+    deadline = time.monotonic() + CONNECT_TIMEOUT_S
+    while True:
+        sent = client.send_goal_async(goal)
+        spin_until(sent.done, CONNECT_TIMEOUT_S, 'the goal to be accepted')
+        result = sent.result().get_result_async()
+        end = time.monotonic() + 0.5
+        spin_until(lambda r=result, e=end: r.done() or time.monotonic() > e, 1.0, 'the goal')
+        if not result.done():
+            return result                               # running: it waits for step 0
+        message = result.result().result.message
+        if 'no mode from arm_sim' not in message:       # arm_sim's first /diagnostics
+            raise RuntimeError(f'calibration over ROS: {message}')
+        if time.monotonic() > deadline:
+            raise TimeoutError(f'calibration over ROS: {message} after '
+                               f'{CONNECT_TIMEOUT_S:g} s')
+        pause = time.monotonic() + 0.5
+        spin_until(lambda p=pause: time.monotonic() > p, 1.0, "arm_sim's /diagnostics")
+
+
+def _calibration_result(res, seed: int) -> dict:
+    """The Calibrate action's result as a dict, per clutch."""
     return {'file': res.file, 'sha256': res.sha256, 'message': res.message, 'seed': seed,
             'op_torque_nm': res.op_torque_nm, 'clutches': {
                 name: {'hall_zero_t': res.hall_zero_t[k], 'b_fit_max_t': res.b_fit_max_t[k],
@@ -214,57 +223,31 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
     summary.json), computed from the bag.
     ``timing``: ``lockstep`` (simulated time: arm_sim owns /clock and waits for the
     controller's answer to every step; the paper's platform and gains, deterministic) or
-    ``realtime`` (wall clocks; the realtime gain set). ``controller_params``: extra
+    ``realtime`` (wall clocks; the ros deployment's gains). ``controller_params``: extra
     torque_controller parameters (e.g. gains to try). ``calibration``: a calibration YAML of
     ``mr_arm calibrate --plant arm``, handed to the controller (``calibration_file``), or
     ``'auto'``: calibrate over ROS first (:func:`calibrate_over_ros`, same seed) into
     DIR/calibration.yaml (``calibration_settings``: the goal's ramp_s, demag_s, zero_s)."""
     scenario = get_scenario(scenario_name)
-    if calibration == 'auto':
-        if scenario.plant != 'arm':
-            raise ValueError(f'scenario {scenario_name!r}: over ROS only the arm is simulated')
-        Path(out_dir).mkdir(parents=True, exist_ok=True)
-        calibration = calibrate_over_ros(Path(out_dir) / 'calibration.yaml', seed=seed,
-                                         log_dir=Path(out_dir) / 'logs_calibration',
-                                         **(calibration_settings or {}))['file']
-    if calibration is not None:
-        from mr_actuator_ros.control.calibration import load_calibration
-        cal = load_calibration(calibration, 'arm')    # a bad file fails here, clearly
-        calibration = str(Path(calibration).resolve())
-        controller_params = {**(controller_params or {}), 'calibration_file': calibration}
-    if scenario.plant != 'arm':
-        raise ValueError(f'scenario {scenario_name!r} runs on the {scenario.plant} plant; over '
-                         'ROS only the 2-DOF arm (arm_sim) is simulated: use --offline')
-    if timing not in TIMINGS:
-        raise ValueError(f'timing: must be one of {TIMINGS}, got {timing!r}')
-    duration = float(duration_s or scenario.duration_s)
-    if duration <= scenario.settle_s:
-        raise ValueError(f'--duration {duration:g} s must exceed the settle window '
-                         f'{scenario.settle_s:g} s of {scenario_name}')
     out = Path(out_dir)
+    calibration, cal = _calibration_for(scenario, calibration, out, seed, calibration_settings)
+    if calibration is not None:
+        controller_params = {**(controller_params or {}), 'calibration_file': calibration}
+    duration = _checked_duration(scenario, timing, duration_s)
     bag = out / 'bag'
     if bag.exists():
         raise FileExistsError(f'{bag}: exists; bags are never overwritten (choose another --out)')
     out.mkdir(parents=True, exist_ok=True)
     started = time.time()
-    lockstep = timing == 'lockstep'
-    custom = [f'scenario={scenario_name}', f'controller={controller}', f'seed={seed}',
-              f'duration_s={duration:g}', f'settle_s={scenario.settle_s:g}', f'timing={timing}',
-              f'calibration={calibration or ""}']
-    if calibration is not None:
-        from mr_actuator_ros.control.calibration import file_sha256
-        residuals = {n: c.figures.get('fit_residual_nm')
-                     for n, c in cal.clutches.items()}
-        custom += [f'calibration_sha256={file_sha256(calibration)}',
-                   f'calibration_fit_residual_nm={json.dumps(residuals)}']
+    custom = _bag_custom_data(scenario, controller, seed, duration, timing, calibration, cal)
     j2 = scenario.joint2_reference
     # the controller holds joint 2 at 0 N*m without a setpoint; anything else is streamed
     joint2_streamed = not (isinstance(j2, Constant) and j2.value_nm == 0.0)
     memory = {}
     with ProcessSet(log_dir=out / 'logs') as procs:
-        probe = _GraphProbe(procs.domain_id, clock=lockstep)
+        probe = _GraphProbe(procs.domain_id, clock=timing == 'lockstep')
         try:
-            if lockstep:
+            if timing == 'lockstep':
                 _start_lockstep(procs, probe, scenario, controller, duration, seed, compression,
                                 controller_params, custom, bag, joint2_streamed, real_time_factor)
                 end_ns = (round(duration * scenario.rate_hz) - 1) * round(1e9 / scenario.rate_hz)
@@ -287,29 +270,7 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
     bad = {k: c for k, c in codes.items() if c != 0}
     if bad:
         raise RuntimeError(f'processes did not stop cleanly: {bad} (logs in {out / "logs"})')
-    from mr_actuator_ros.analysis.bag_analysis import analyze_bag
-    result = analyze_bag(bag, settle_s=scenario.settle_s)
-    analysis = result.to_json()
-    analysis.update(current_figures(result, scenario))
-    summary = summary_from_analysis(analysis, scenario, controller)
-    summary['over_ros'] = True
-    summary['timing'] = timing
-    summary['calibration'] = calibration
-    summary['recording'] = analysis['recording']
-    summary['lockstep'] = lockstep_figures(result.data) if lockstep else None
-    summary['flags'] = analysis['flags']
-    summary['run_ok'] = analysis['flags']['run_ok'] and \
-        (summary['lockstep'] is None or bool(summary['lockstep']['ok']))
-    if lockstep and summary['lockstep']['lockstep_faults']:
-        import sys
-        print(f"mr_arm experiment: warning: {summary['lockstep']['lockstep_faults']} lockstep "
-              f"fault(s): a joint went without commands for lockstep_timeout_s; see "
-              f"{out / 'logs'}", file=sys.stderr)
-    if not summary['run_ok']:
-        import sys
-        for problem in analysis['flags']['problems'] or ['lockstep counters: see summary.json']:
-            print(f'mr_arm experiment: warning: {problem}; RMSE suspect (logs in '
-                  f"{out / 'logs'})", file=sys.stderr)
+    summary = _summary_of_bag(bag, scenario, controller, timing, calibration, out / 'logs')
     # resident memory per process, from a third of the run (start-up and warm-up done) to its end
     summary['memory_mb'] = {k: {'at_third': v[len(v) // 3], 'at_end': v[-1],
                                 'growth': v[-1] - v[len(v) // 3]}
@@ -317,6 +278,83 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
     summary['wall_s'] = time.time() - started
     summary['bag'] = str(bag)
     (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
+    return summary
+
+
+def _calibration_for(scenario, calibration, out: Path, seed: int, settings):
+    """(the calibration file's resolved path or None, its Calibration or None): ``'auto'``
+    calibrates over ROS first into ``out``/calibration.yaml; a bad file fails here, clearly."""
+    if calibration == 'auto':
+        if scenario.plant != 'arm':
+            raise ValueError(f'scenario {scenario.name!r}: over ROS only the arm is simulated')
+        out.mkdir(parents=True, exist_ok=True)
+        calibration = calibrate_over_ros(out / 'calibration.yaml', seed=seed,
+                                         log_dir=out / 'logs_calibration',
+                                         **(settings or {}))['file']
+    if calibration is None:
+        return None, None
+    from mr_actuator_ros.control.calibration import load_calibration
+    cal = load_calibration(calibration, 'arm')
+    return str(Path(calibration).resolve()), cal
+
+
+def _checked_duration(scenario, timing: str, duration_s) -> float:
+    """The run's duration, s (the scenario's if not given); ValueError for what cannot run."""
+    if scenario.plant != 'arm':
+        raise ValueError(f'scenario {scenario.name!r} runs on the {scenario.plant} plant; over '
+                         'ROS only the 2-DOF arm (arm_sim) is simulated: use --offline')
+    if timing not in TIMINGS:
+        raise ValueError(f'timing: must be one of {TIMINGS}, got {timing!r}')
+    duration = float(duration_s or scenario.duration_s)
+    if duration <= scenario.settle_s:
+        raise ValueError(f'--duration {duration:g} s must exceed the settle window '
+                         f'{scenario.settle_s:g} s of {scenario.name}')
+    return duration
+
+
+def _bag_custom_data(scenario, controller, seed, duration, timing, calibration, cal) -> list:
+    """The recorder's ``custom_data`` (metadata.yaml): what the run was, and its calibration."""
+    custom = [f'scenario={scenario.name}', f'controller={controller}', f'seed={seed}',
+              f'duration_s={duration:g}', f'settle_s={scenario.settle_s:g}', f'timing={timing}',
+              f'calibration={calibration or ""}']
+    if calibration is not None:
+        from mr_actuator_ros.control.calibration import file_sha256
+        residuals = {n: c.figures.get('fit_residual_nm') for n, c in cal.clutches.items()}
+        custom += [f'calibration_sha256={file_sha256(calibration)}',
+                   f'calibration_fit_residual_nm={json.dumps(residuals)}']
+    return custom
+
+
+def _summary_of_bag(bag: Path, scenario, controller: str, timing: str, calibration,
+                    logs: Path) -> dict:
+    """The run's summary from its bag (the offline summary's keys, the flags, the lockstep
+    counters); its problems printed as warnings."""
+    import sys
+
+    from mr_actuator_ros.analysis.bag_analysis import analyze_bag
+    result = analyze_bag(bag, settle_s=scenario.settle_s)
+    analysis = result.to_json()
+    analysis.update(current_figures(result, scenario))
+    summary = summary_from_analysis(analysis, scenario, controller)
+    lockstep = timing == 'lockstep'
+    summary.update(over_ros=True, timing=timing, calibration=calibration,
+                   recording=analysis['recording'],
+                   lockstep=lockstep_figures(result.data) if lockstep else None,
+                   flags=analysis['flags'])
+    summary['run_ok'] = analysis['flags']['run_ok'] and \
+        (summary['lockstep'] is None or bool(summary['lockstep']['ok']))
+    if lockstep and summary['lockstep']['lockstep_faults']:
+        print(f"mr_arm experiment: warning: {summary['lockstep']['lockstep_faults']} lockstep "
+              f"fault(s): a joint went without commands for lockstep_timeout_s; see "
+              f"{logs}", file=sys.stderr)
+    first = (summary['lockstep'] or {}).get('first_recorded_stamp_ns')
+    if lockstep and first:
+        print(f'mr_arm experiment: warning: the bag begins at {first * 1e-9:g} s of simulated '
+              'time, not at step 0: the recorder lost the head of the run', file=sys.stderr)
+    if not summary['run_ok']:
+        for problem in analysis['flags']['problems'] or ['lockstep counters: see summary.json']:
+            print(f'mr_arm experiment: warning: {problem}; RMSE suspect (logs in {logs})',
+                  file=sys.stderr)
     return summary
 
 
@@ -361,7 +399,7 @@ def _start_realtime(procs, probe, scenario, controller, duration, seed, compress
                     controller_params, custom, bag, joint2_streamed):
     procs.start('arm_sim', params={'seed': seed, 'mode': 'blocked'})
     procs.start('torque_controller', params={'mode': controller,
-                                             'pid_scenario': f'ros:{scenario.name}',
+                                             'pid_scenario': Deployment.ROS.pid_key(scenario.name),
                                              **(controller_params or {})})
     procs.start('bag_recorder', params={'output': str(bag), 'compression': compression,
                                         'custom_data': custom})
@@ -394,10 +432,14 @@ def lockstep_figures(data) -> dict:
         except (TypeError, ValueError):
             out[k] = None
     js = data.joint_states
-    # joint_states samples in the bag, one per step: the recorder missed none, head or tail
+    # the samples in the bag, one per step from step 0 (stamp 0): the recorder missed none,
+    # head or tail (a reader that falls behind before its first take loses the head unseen)
     out['recorded_steps'] = int(np.unique(js.stamp_ns).size) if js is not None else 0
+    out['first_recorded_stamp_ns'] = int(js.stamp_ns.min()) if js is not None and \
+        js.stamp_ns.size else None
     out['ok'] = out['lockstep_faults'] == 0 and out['extra_commands'] == 0 \
         and out['recorded_steps'] >= (out['steps'] or 0) \
+        and out['first_recorded_stamp_ns'] == 0 \
         if out['lockstep_faults'] is not None else None
     return out
 
