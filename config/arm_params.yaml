@@ -85,7 +85,7 @@
     max_bag_duration_s: 0.0  # >= 0 s; split into a new file past this duration; 0 = off
     chunk_duration_s: 1.0  # > 0 and <= 10 s; a chunk is closed (and the file flushed) at least this often; a killed recorder loses at most this much
     discovery_period_s: 0.5  # > 0 and <= 60 s; period of topic discovery
-    qos_depth: 1000  # >= 1 and <= 100000; history depth of every subscription (1 s at 1 kHz)
+    qos_depth: 10000  # >= 1 and <= 100000; history depth of every subscription (10 s at 1 kHz; a lockstep run at 3x real time fills 1000 in 0.3 s, and a reader full before the recorder's first take loses the run's head unseen); allocated only as messages wait
     executor: poll  # one of: poll, single, events; poll takes every pending message of every topic each poll_period_s in one batch (the default, the cheapest measured); single / events are rclpy's executors
     poll_period_s: 0.002  # > 0 and <= 0.1 s; poll executor period
     custom_data: []  # KEY=VALUE pairs written to the bag's metadata custom_data

@@ -47,9 +47,9 @@ bag_recorder:
     description: period of topic discovery
   qos_depth:
     type: integer
-    default: 1000
+    default: 10000
     range: [1, 100000]
-    description: history depth of every subscription (1 s at 1 kHz)
+    description: history depth of every subscription (10 s at 1 kHz; a lockstep run at 3x real time fills 1000 in 0.3 s, and a reader full before the recorder's first take loses the run's head unseen); allocated only as messages wait
   executor:
     type: string
     default: poll
