@@ -128,14 +128,16 @@ def test_record_sigint_counts_and_decoding(tmp_path, procs):
             for _ in make_reader(fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages():
                 n += 1
     assert n == sum(in_bag.values())
-    # the state stamps inside the messages are the publishers' (JointState header)
-    # (stamped at the tick, published right after: publish_time follows the stamp closely)
-    d = []
+    # the state stamps inside the messages are the publisher's (JointState header): each
+    # sample's own step time, strictly increasing, never after its publish time (1 ms of clock
+    # granularity); how soon after is latency, a benchmark's figure (bench_recorder.py)
+    d, stamps = [], []
     for m in r.messages(topics=['/joint_states']):
         js = r.decode(m)
-        d.append(m.publish_time_ns - (js.header.stamp.sec * 10**9 + js.header.stamp.nanosec))
-    d.sort()
-    assert d[0] >= -1e6 and d[len(d) // 2] < 2e6
+        stamps.append(js.header.stamp.sec * 10**9 + js.header.stamp.nanosec)
+        d.append(m.publish_time_ns - stamps[-1])
+    assert min(d) >= -1e6, min(d)
+    assert all(b > a for a, b in zip(stamps, stamps[1:])), 'one stamp per sample, in order'
 
     # an existing output path is refused and left as it is
     before = sorted((p.name, p.stat().st_size) for p in bag.iterdir())
