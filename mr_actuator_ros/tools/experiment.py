@@ -27,6 +27,7 @@ import sys
 import time
 from pathlib import Path
 
+from ..control.deployment import DEPLOYMENTS
 from ..experiments.offline import run_deployed
 
 # paper section V-B (2-DOF arm, joint 1), N*m
@@ -42,7 +43,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--offline', action='store_true',
                    help='run in-process, without ROS; without it the scenario runs over ROS '
                         '(the installed executables as separate processes, a bag per run)')
-    p.add_argument('--deployment', choices=('paper', 'ros'), default=None,
+    p.add_argument('--deployment', choices=DEPLOYMENTS, default=None,
                    help='offline loop: paper = the paper\'s platform (no actuation delay, '
                         'controller.yaml gains; the default), ros = the ROS deployment (one '
                         'sample of delay, torque_controller.yaml gains, ros: PID gains; the '

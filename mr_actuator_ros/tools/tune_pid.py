@@ -14,6 +14,8 @@ import sys
 
 import yaml
 
+from ..control.deployment import DEPLOYMENTS
+
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog='mr_arm tune-pid', description=__doc__.split('\n\n')[0])
@@ -27,7 +29,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--duration', type=float, default=None,
                    help='override the scenario duration (s)')
     p.add_argument('--out', default=None, help='YAML to write (default: config/pid_gains.yaml)')
-    p.add_argument('--deployment', choices=('paper', 'ros'), default='paper',
+    p.add_argument('--deployment', choices=DEPLOYMENTS, default='paper',
                    help='the loop to tune in (experiments/deployment.py): ros writes the '
                         '`ros:<scenario>` entries the torque_controller node uses')
     return p
