@@ -46,7 +46,7 @@
     # a_per_s: <resolved>  # > 0 and <= 100000 1/s; settable at run time; eq. 12 error gain a; default the deployment's (controller.yaml arm.adaptive for paper, arm.realtime_gains for ros)
     # nu: <resolved>  # >= 0 and <= 1000; settable at run time; eq. 15 adaptation gain nu (units in controller.yaml); default the deployment's, as a_per_s
     # kappa: <resolved>  # >= 0 and <= 1e+07; settable at run time; eq. 16 adaptation gain kappa (units in controller.yaml); default the deployment's, as a_per_s
-    # kp_a_per_nm: <resolved>  # >= 0 and <= 100 A/(N*m); settable at run time; PID proportional gain; default pid_gains.yaml's <pid_scenario> (paper) or ros:<pid_scenario> (realtime)
+    # kp_a_per_nm: <resolved>  # >= 0 and <= 100 A/(N*m); settable at run time; PID proportional gain; default pid_gains.yaml's <pid_scenario> (paper) or ros:<pid_scenario> (deployment ros)
     # ki_a_per_nm_s: <resolved>  # >= 0 and <= 100000 A/(N*m*s); settable at run time; PID integral gain; default as kp_a_per_nm
     # kd_a_s_per_nm: <resolved>  # >= 0 and <= 1 A*s/(N*m); settable at run time; PID derivative gain; default as kp_a_per_nm
     thread_priority: 0  # >= 0 and <= 99; SCHED_FIFO priority of all the node's threads, 1..99; 0 = time-shared (the default; SCHED_FIFO measured worse on this 2-core VM, docs/measurements.md); on a real-time kernel 50, as ros2_control; refused without CAP_SYS_NICE (time-shared, a warning)

@@ -125,7 +125,7 @@ torque_controller:
     unit: A/(N*m)
     range: [0.0, 100.0]
     read_only: false
-    description: PID proportional gain; default pid_gains.yaml's <pid_scenario> (paper) or ros:<pid_scenario> (realtime)
+    description: PID proportional gain; default pid_gains.yaml's <pid_scenario> (paper) or ros:<pid_scenario> (deployment ros)
   ki_a_per_nm_s:
     type: double
     default: null

@@ -361,3 +361,40 @@ def test_one_parameter_path_checks_on_set_and_applies_post_set():
     finally:
         node.destroy_node()
         ctx.shutdown()
+
+
+def test_the_shipped_params_file_declares_every_node():
+    """config/arm_params.yaml, which arm.launch.xml hands all four nodes: each declares from it
+    as it starts (an empty list there, `failed_hall_sensors: []`, reaches rclpy as NOT_SET and
+    is the empty list, not a refusal)."""
+    import rclpy
+    from rclpy.node import Node
+
+    from mr_actuator_ros.experiments.processes import pick_domain_id
+    from mr_actuator_ros.nodes.arm_sim import _plant_defaults
+    from mr_actuator_ros.nodes.common import declare_parameters
+    from mr_actuator_ros.parameters import declarations
+    from mr_actuator_ros.runtime.controller import default_gains
+    from rosutil import ROOT
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    params_file = os.path.join(ROOT, 'config', 'arm_params.yaml')
+    defaults = {'arm_sim': _plant_defaults, 'torque_controller': lambda v: default_gains(v, False),
+                'torque_reference': None, 'bag_recorder': None}
+    for name, resolve in defaults.items():
+        ctx = rclpy.Context()
+        ctx.init(args=['--ros-args', '--params-file', params_file], domain_id=pick_domain_id())
+        node = Node(name, context=ctx)
+        try:
+            p = declare_parameters(node, name, defaults=resolve)
+            assert set(p) == set(declarations(name)), name
+            # (an empty array is declared by its type and stays unset: rclpy has no empty one)
+            assert all(node.get_parameter(k).value == v for k, v in p.items() if v != []), name
+        finally:
+            node.destroy_node()
+            ctx.shutdown()
+        if name == 'arm_sim':
+            assert p['failed_hall_sensors'] == [] and p['motor_speed_rad_s'] > 0
+        if name == 'bag_recorder':
+            assert p['custom_data'] == []
+        if name == 'torque_controller':
+            assert p['deployment'] == 'ros' and p['a_per_s'] == 600.0

@@ -130,3 +130,32 @@ def test_loop_factory_refuses_a_mode_switch_while_tripped():
         f.check(rt, {**p, 'calibration_file': '/nonexistent/calibration.yaml'},
                 {'calibration_file': '/nonexistent/calibration.yaml'})
     assert rt.loop.mode == 'pid' and f.calibration is None
+
+
+def test_loop_factory_refuses_a_calibration_without_every_clutch(tmp_path):
+    """A calibration file is read, and checked to hold every clutch, before the change is taken:
+    a file without joint2's curve is refused there, and the loops keep theirs."""
+    import pytest
+    import yaml
+
+    from mr_actuator_ros.experiments.calibrate import calibrate
+    from mr_actuator_ros.runtime.controller import LoopFactory, default_gains
+    p = {'plant_config': '', 'controller_config': '', 'pid_scenario': '2dof_sine_1hz',
+         'pid_gains_file': '', 'mode': 'adaptive', 'supervisor': True, 'field_timeout_s': 0.1,
+         'setpoint_timeout_s': 0.0, 'calibration_file': ''}
+    p.update(default_gains(p, lockstep=True))
+    f = LoopFactory(p)
+    rt = _runtime(True)
+    rt.loop = f.warm(p, DT, None)
+    whole, part = tmp_path / 'whole.yaml', tmp_path / 'part.yaml'
+    calibrate('arm', ramp_s=2.0, demag_s=0.5, zero_s=0.1).save(whole)
+    doc = yaml.safe_load(whole.read_text())
+    del doc['clutches']['joint2']
+    part.write_text(yaml.safe_dump(doc))
+    with pytest.raises(ValueError, match='joint2'):
+        f.check(rt, {**p, 'calibration_file': str(part)}, {'calibration_file': str(part)})
+    assert f.calibration is None
+    f.check(rt, {**p, 'calibration_file': str(whole)}, {'calibration_file': str(whole)})
+    assert f.apply(rt, {**p, 'calibration_file': str(whole)},
+                   {'calibration_file': str(whole)}) is True
+    assert f.calibration is not None and rt.loop.mode == 'adaptive'

@@ -87,9 +87,12 @@ def declare_parameters(node, stem: str, defaults=None, validate=None, apply=None
     given = {}
     for name, d in decls.items():
         if name in overrides:
-            overrides[name] = _as_declared(d, overrides[name])
+            o = overrides[name] = _as_declared(d, overrides[name])
+            if o.value is None and d.type.endswith('_array'):
+                given[name] = []            # `x: []` in a params file reaches rclpy as NOT_SET
+                continue
             try:
-                given[name] = d.check(overrides[name].value)
+                given[name] = d.check(o.value)
             except ParameterValueError as exc:
                 raise ConfigError(f'{node.get_name()}: parameter {exc}') from None
         else:

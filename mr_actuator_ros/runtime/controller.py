@@ -101,6 +101,8 @@ class LoopFactory:
             pre, self.preloaded = self.preloaded, None
             cal = pre[1] if pre is not None and pre[0] == path else (
                 load_calibration(path, 'arm') if path else None)
+            if cal is not None:
+                cal.for_clutches(CLUTCHES)      # every clutch's curve, or refused here
             self._pending = (path, cal)
 
     def apply(self, rt: ControllerRuntime, p, changes: dict) -> bool:
