@@ -29,9 +29,20 @@ ACTION = '/torque_controller/calibrate'
 
 
 def _client(probe):
+    """An action client whose goals and results are answered. server_is_ready sees the
+    server's request readers, not its replies' way back to this client, and a reply sent
+    before that match completes is lost (20 s without an answer once in a fresh-clone run): a
+    goal the server refuses (ramp_s < 0: nothing runs, nothing is written) goes until one is
+    answered, with its result."""
     client = ActionClient(probe.node, Calibrate, ACTION)
     assert probe.spin_until(client.server_is_ready, 60.0), 'no ~/calibrate action server'
-    return client
+    for _ in range(12):
+        fut = client.send_goal_async(Calibrate.Goal(output_file='/nonexistent/x', ramp_s=-1.0))
+        if probe.spin_until(fut.done, 5.0):
+            result = fut.result().get_result_async()
+            if probe.spin_until(result.done, 5.0):
+                return client
+    raise AssertionError('the ~/calibrate action answered no goal in 2 min')
 
 
 def _send(probe, client, feedback=None, **goal):
