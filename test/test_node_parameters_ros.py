@@ -158,17 +158,14 @@ def test_every_run_time_parameter_takes_effect(arm):
     assert probe.spin_until(lambda: abs(js_period() - 0.002) < 2e-4, 10.0)
     probe.uncollect('/joint_states')
     truth = probe.collect(JointState, '/mr_arm/ground_truth/effort', 5000, raw=True)
-    probe.spin_for(0.3)
-    assert len(truth) > 50
+    assert probe.spin_until(lambda: len(truth) > 50, 20.0)
     assert _set(probe, sim, publish_ground_truth=False) == [(True, '')]
-    seen = [len(truth), time.monotonic()]
-
-    def quiet(s=0.5):
-        if len(truth) != seen[0]:
-            seen[:] = [len(truth), time.monotonic()]
-        return time.monotonic() - seen[1] > s
-    assert probe.spin_until(quiet, 10.0), 'the truth topic stops'
-    assert len(_values(probe, truth, 0.5, len)) == 0
+    # the truth topic stops: judged by the samples' own stamps (the system clock in realtime),
+    # since a probe behind a loaded host still takes samples published before the change
+    off_ns = time.time_ns()
+    probe.spin_for(1.0)
+    late = [cdr.stamp_ns(m) - off_ns for m in truth if cdr.stamp_ns(m) > off_ns]
+    assert not late, f'{len(late)} truth samples stamped after the change'
     probe.uncollect('/mr_arm/ground_truth/effort')
     assert _set(probe, sim, command_timeout_s=0.3) == [(True, '')]
     _diag(probe, diags, 'arm_sim: plant', 'command_timeout_s', '0.3')
