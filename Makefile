@@ -13,7 +13,7 @@ OUT ?= out/demo
 # the installed executable, where `ros2 run mr_actuator_ros mr_arm` finds it
 MR_ARM := install/mr_actuator_ros/lib/mr_actuator_ros/mr_arm
 
-.PHONY: all venv build test test-oldest demo bench lint clean
+.PHONY: all venv build test test-parallel test-oldest demo bench lint clean
 
 all: build
 
@@ -37,6 +37,12 @@ $(BUILD_STAMP): $(VENV_STAMP) $(SOURCES)
 build: $(BUILD_STAMP)
 
 test: $(BUILD_STAMP)
+	source $(VENV)/bin/activate && source install/local_setup.bash && \
+	    python -m pytest -q --durations=15 test
+
+# the same suite on two pytest-xdist workers (each on its own ROS domains): 1.5x faster here,
+# but the second worker's load fails host-timing checks still in the suite (docs/measurements.md)
+test-parallel: $(BUILD_STAMP)
 	source $(VENV)/bin/activate && source install/local_setup.bash && \
 	    python -m pytest -q -n 2 --dist loadfile --durations=15 test
 
