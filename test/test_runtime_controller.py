@@ -100,15 +100,22 @@ def test_setpoint_timeout_and_held_float_setpoints_in_lockstep():
     assert ls.setpoint[0].tolist() == [2.0, 1.5]
 
 
+def _settings() -> dict:
+    """torque_controller's settings as LoopFactory reads them (lockstep: the paper's gains)."""
+    from mr_actuator_ros.runtime.controller import default_gains
+    p = {'plant_config': '', 'controller_config': '', 'pid_scenario': '2dof_sine_1hz',
+         'pid_gains_file': '', 'mode': 'adaptive', 'supervisor': True, 'field_timeout_s': 0.1,
+         'setpoint_timeout_s': 0.0, 'calibration_file': ''}
+    p.update(default_gains(p, lockstep=True))
+    return p
+
+
 def test_loop_factory_refuses_a_mode_switch_while_tripped():
     """A change is checked (nothing changed if refused), then applied."""
     import pytest
 
-    from mr_actuator_ros.runtime.controller import LoopFactory, default_gains
-    p = {'plant_config': '', 'controller_config': '', 'pid_scenario': '2dof_sine_1hz',
-         'pid_gains_file': '', 'mode': 'adaptive', 'supervisor': True, 'field_timeout_s': 0.1,
-         'setpoint_timeout_s': 0.0}
-    p.update(default_gains(p, lockstep=True))
+    from mr_actuator_ros.runtime.controller import LoopFactory
+    p = _settings()
     assert p['deployment'] == 'paper'
     f = LoopFactory(p)
     rt = _runtime(True)
@@ -139,11 +146,8 @@ def test_loop_factory_refuses_a_calibration_without_every_clutch(tmp_path):
     import yaml
 
     from mr_actuator_ros.experiments.calibrate import calibrate
-    from mr_actuator_ros.runtime.controller import LoopFactory, default_gains
-    p = {'plant_config': '', 'controller_config': '', 'pid_scenario': '2dof_sine_1hz',
-         'pid_gains_file': '', 'mode': 'adaptive', 'supervisor': True, 'field_timeout_s': 0.1,
-         'setpoint_timeout_s': 0.0, 'calibration_file': ''}
-    p.update(default_gains(p, lockstep=True))
+    from mr_actuator_ros.runtime.controller import LoopFactory
+    p = _settings()
     f = LoopFactory(p)
     rt = _runtime(True)
     rt.loop = f.warm(p, DT, None)
