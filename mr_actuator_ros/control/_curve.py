@@ -11,8 +11,30 @@ details of the plant's own helper; both read the same table.
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from ..jit import njit
+
+
+class ClutchLanes(NamedTuple):
+    """Per-lane (n,) constants both controllers' kernels read: eq. 6's p1 (m^3) and p2
+    (N*m*s/rad), the current limits i_min, i_max (A), and delta (Pa/T), the floor of the
+    regularised 1/g. The kernels take it as a plain tuple in this order."""
+    p1: np.ndarray
+    p2: np.ndarray
+    i_min: np.ndarray
+    i_max: np.ndarray
+    delta: np.ndarray
+
+
+class CurveTables(NamedTuple):
+    """The datasheet curve on its grid (curve_tables): b_grid (g,) T, tau (k,g) Pa, dtau (k,g)
+    Pa/T, rows (n,) int64, the row of each lane. The kernels take it as a plain tuple."""
+    b_grid: np.ndarray
+    tau_grid: np.ndarray
+    dtau_grid: np.ndarray
+    rows: np.ndarray
 
 
 def curve_table(fluid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -40,11 +40,12 @@ n = 3 (or 1), batched offline runs with n = 3 x (number of arms).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from ..jit import njit
 
-from ._curve import curve_eval, curve_tables, saturate
+from ._curve import ClutchLanes, CurveTables, curve_eval, curve_tables, saturate
 from ._curve import lane as _lane
 
 # layout of the scalar configuration vector passed to the kernel
@@ -99,17 +100,54 @@ class AdaptiveParams:
             raise ValueError('adaptive.saturation_adaptation: must be freeze or directional')
 
 
-@njit(cache=True)
-def adaptive_kernel(b_t, w_rad_s, td_nm, tdd_nm_s,
-                    p1, p2, i_min, i_max, delta,
-                    b_grid, tau_grid, dtau_grid, rows, cfg, v0, alpha0, alpha_max,
-                    v_hat, alpha, sgn, probe_left, b_probe0, w_prev, wdot, started,
-                    out_i, out_est, out_err, out_sat, out_uc):
-    """One sample of eq. 6, 11, 12, 14, 15, 16 for each lane j < n (state arrays updated in place).
+class AdaptivePrior(NamedTuple):
+    """What sigma-modification leaks toward and projection clips to: v0 (n,) the prior v_hat
+    (A*s/T, signed), alpha0 (n,m+1) the prior alpha_hat, alpha_max (m+1,) the |alpha_i| bounds."""
+    v0: np.ndarray
+    alpha0: np.ndarray
+    alpha_max: np.ndarray
 
-    The command uses the parameters of this sample; the adaptation (forward Euler, dt) prepares
-    the next one.
+
+class AdaptiveState(NamedTuple):
+    """The kernel's per-lane state, updated in place: v_hat (n,) = 1/theta_hat (A*s/T), alpha
+    (n,m+1) alpha_hat (eq. 11), sgn (n,) sgn(theta), probe_left (n,) int samples of the step
+    probe, b_probe0 (n,) T the field at its start, w_prev, wdot (n,) the filtered d omega/dt
+    (rad/s, rad/s^2), started (n,) int."""
+    v_hat: np.ndarray
+    alpha: np.ndarray
+    sgn: np.ndarray
+    probe_left: np.ndarray
+    b_probe0: np.ndarray
+    w_prev: np.ndarray
+    wdot: np.ndarray
+    started: np.ndarray
+
+
+class AdaptiveOutputs(NamedTuple):
+    """The kernel's (n,) outputs: current A, estimate T_hat and error e_T N*m (eq. 6), saturated
+    bool, u_c (eq. 14, N*m/s)."""
+    current_a: np.ndarray
+    estimate_nm: np.ndarray
+    error_nm: np.ndarray
+    saturated: np.ndarray
+    u_c: np.ndarray
+
+
+@njit(cache=True)
+def adaptive_kernel(b_t, w_rad_s, td_nm, tdd_nm_s, lanes, curve, cfg, prior, state, out):
+    """One sample of eq. 6, 11, 12, 14, 15, 16 for each lane j < n.
+
+    Inputs (n,): field B (T), slip omega (rad/s), T_d (N*m), dT_d/dt (N*m/s). ``lanes``,
+    ``curve``, ``prior``, ``state`` and ``out`` are plain tuples in the order of ClutchLanes,
+    CurveTables, AdaptivePrior, AdaptiveState and AdaptiveOutputs (state and out are updated in
+    place); ``cfg`` is the scalar vector indexed by the _C_* names. The command uses the
+    parameters of this sample; the adaptation (forward Euler, dt) prepares the next one.
     """
+    p1, p2, i_min, i_max, delta = lanes
+    b_grid, tau_grid, dtau_grid, rows = curve
+    v0, alpha0, alpha_max = prior
+    v_hat, alpha, sgn, probe_left, b_probe0, w_prev, wdot, started = state
+    out_i, out_est, out_err, out_sat, out_uc = out
     n = b_t.shape[0]
     mp1 = alpha.shape[1]
     dt = cfg[_C_DT]
@@ -275,6 +313,13 @@ class AdaptiveController:
         self.error_nm = np.zeros(n)
         self.saturated = np.zeros(n, dtype=np.bool_)
         self.u_c = np.zeros(n)
+        # the kernel's argument groups, as plain tuples (numba types those in C, ~2 us faster
+        # per call than NamedTuples); they hold these same arrays, updated in place
+        self._lanes = tuple(ClutchLanes(self.p1, self.p2, self.i_min, self.i_max, self.delta))
+        self._curve = tuple(CurveTables(self.b_grid, self.tau_grid, self.dtau_grid, self.rows))
+        self._prior = tuple(AdaptivePrior(self._v0, self._alpha0, self._alpha_max))
+        self._out = tuple(AdaptiveOutputs(self.current_a, self.estimate_nm, self.error_nm,
+                                          self.saturated, self.u_c))
         self.reset()
 
     def reset(self):
@@ -297,6 +342,9 @@ class AdaptiveController:
         self._first = True
         self.current_a[:] = 0.0
         self.saturated[:] = False
+        self._state = tuple(AdaptiveState(self.v_hat, self.alpha, self.theta_sign,
+                                          self._probe_left, self._b_probe0, self._w_prev,
+                                          self._wdot, self._started))
 
     def set_gains(self, a_per_s=None, nu=None, kappa=None):
         """Change the eq. 12, 15, 16 gains between samples (the node's ``ros2 param set``)."""
@@ -329,14 +377,9 @@ class AdaptiveController:
             self._b_probe0[:] = field_t
             self._first = False
         was_probing = self._probe_left.any()
-        adaptive_kernel(field_t, slip_rad_s, torque_des_nm, torque_des_dot_nm_s,
-                        self.p1, self.p2, self.i_min, self.i_max, self.delta,
-                        self.b_grid, self.tau_grid, self.dtau_grid, self.rows, self._cfg, self._v0,
-                        self._alpha0, self._alpha_max,
-                        self.v_hat, self.alpha, self.theta_sign, self._probe_left,
-                        self._b_probe0, self._w_prev, self._wdot, self._started,
-                        self.current_a, self.estimate_nm, self.error_nm, self.saturated, self.u_c)
+        adaptive_kernel(field_t, slip_rad_s, torque_des_nm, torque_des_dot_nm_s, self._lanes,
+                        self._curve, self._cfg, self._prior, self._state, self._out)
         if was_probing and not self._probe_left.any():
             self.set_v_hat_sign_from_theta()
-            self._v0 = self.theta_sign * np.abs(self._v0)
+            self._v0[:] = self.theta_sign * np.abs(self._v0)
         return self.current_a

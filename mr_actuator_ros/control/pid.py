@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from ..jit import njit
 
-from ._curve import curve_eval, curve_inverse, curve_tables, saturate
+from ._curve import ClutchLanes, CurveTables, curve_eval, curve_inverse, curve_tables, saturate
 from ._curve import lane as _lane
 
 
@@ -47,10 +47,21 @@ class PidSettings:
 
 
 @njit(cache=True)
-def pid_kernel(t_meas, w, td, tdd, p1, p2, i_min, i_max, delta, kp, ki, kd,
-               b_grid, tau_grid, dtau_grid, rows, ff_on, ff_v, ff_alpha, dt, df,
-               integ, tm_prev, tmdot, started, out_i, out_sat, out_ff):
-    """One PID sample per lane (state arrays updated in place)."""
+def pid_kernel(t_meas, w, td, tdd, lanes, curve, gains, ff, dt, df, state, out):
+    """One PID sample per lane j < n.
+
+    Inputs (n,): measured torque (N*m), slip omega (rad/s), T_d (N*m), dT_d/dt (N*m/s).
+    Plain tuples: ``lanes`` and ``curve`` in the order of ClutchLanes and CurveTables; ``gains``
+    (kp, ki, kd) (n,) each; ``ff`` (on, v_hat, alpha (m+1,)) the datasheet feed-forward; ``state``
+    (integral A, previous torque N*m, its filtered rate N*m/s, started) and ``out`` (current A,
+    saturated, feed-forward A), updated in place. ``dt`` s; ``df`` the rate filter coefficient.
+    """
+    p1, p2, i_min, i_max, delta = lanes
+    b_grid, tau_grid, dtau_grid, rows = curve
+    kp, ki, kd = gains
+    ff_on, ff_v, ff_alpha = ff
+    integ, tm_prev, tmdot, started = state
+    out_i, out_sat, out_ff = out
     n = t_meas.shape[0]
     mp1 = ff_alpha.shape[0]
     for j in range(n):
@@ -122,6 +133,12 @@ class PidController:
         self.current_a = np.zeros(n)
         self.saturated = np.zeros(n, dtype=np.bool_)
         self.feedforward_a = np.zeros(n)
+        # the kernel's argument groups as plain tuples of these same arrays (adaptive.py says why)
+        self._lanes = tuple(ClutchLanes(self.p1, self.p2, self.i_min, self.i_max, self.delta))
+        self._curve = tuple(CurveTables(self.b_grid, self.tau_grid, self.dtau_grid, self.rows))
+        self._gains = (self.kp, self.ki, self.kd)
+        self._ff = (bool(s.feedforward), float(s.ff_v_hat), self._ff_alpha)
+        self._out = (self.current_a, self.saturated, self.feedforward_a)
         self.reset()
 
     def set_gains(self, kp_a_per_nm=None, ki_a_per_nm_s=None, kd_a_s_per_nm=None):
@@ -146,16 +163,13 @@ class PidController:
         self._tm_prev = np.zeros(self.n)
         self._tmdot = np.zeros(self.n)
         self._started = np.zeros(self.n, dtype=np.int64)
+        self._state = (self.integral_a, self._tm_prev, self._tmdot, self._started)
         self.current_a[:] = 0.0
         self.saturated[:] = False
 
     def step(self, torque_meas_nm, slip_rad_s, torque_des_nm, torque_des_dot_nm_s) -> np.ndarray:
         """Advance one sample; returns the (n,) current command (A)."""
-        pid_kernel(torque_meas_nm, slip_rad_s, torque_des_nm, torque_des_dot_nm_s,
-                   self.p1, self.p2, self.i_min, self.i_max, self.delta, self.kp, self.ki, self.kd,
-                   self.b_grid, self.tau_grid, self.dtau_grid, self.rows,
-                   self.settings.feedforward,
-                   float(self.settings.ff_v_hat), self._ff_alpha, self.dt_s, self._df,
-                   self.integral_a, self._tm_prev, self._tmdot, self._started,
-                   self.current_a, self.saturated, self.feedforward_a)
+        pid_kernel(torque_meas_nm, slip_rad_s, torque_des_nm, torque_des_dot_nm_s, self._lanes,
+                   self._curve, self._gains, self._ff, self.dt_s, self._df, self._state,
+                   self._out)
         return self.current_a

@@ -11,6 +11,7 @@ M d'' + C d' + K d = tau; the joint encoders then read q_held + d, d', the load 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from ..jit import njit
@@ -20,24 +21,62 @@ from .fluid import fluid_tau_row
 from .hysteresis import magnetic_substep
 from .arm_dynamics import arm_accel
 
-# mech array layout (arm): see arm.pack_mech
+class PlantState(NamedTuple):
+    """What the kernel advances in place, and its outputs (n plants, nc clutches, nj joints).
+
+    cur, hx, he, mirr, bfield, torque (n,nc): coil current A, Jiles-Atherton states, gap field
+    T, clutch torque N*m; q, qd (n,nj) joint angle rad, rate rad/s; mpos (n,) motor angle rad;
+    tauj (n,nj) joint torque N*m; dq, dqd (n,nj) load-cell deflection rad, rad/s (blocked);
+    lct (n,nj) load-cell torque N*m (K d; free mode: tau).
+    """
+    cur: np.ndarray
+    hx: np.ndarray
+    he: np.ndarray
+    mirr: np.ndarray
+    bfield: np.ndarray
+    torque: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    mpos: np.ndarray
+    tauj: np.ndarray
+    dq: np.ndarray
+    dqd: np.ndarray
+    lct: np.ndarray
+
+
+class PlantTables(NamedTuple):
+    """What the kernel reads: fixed per plant, except the mount that set_mode rewrites in place.
+
+    cpar (nc,12) clutch parameters (clutch.pack_clutch); tau_tab, dtau_tab (nc,G) true fluid
+    tables on b_grid (G,); cjoint (nc,) int joint of each clutch; cdir (nc,) +-1; spring (nj,)
+    N*m constant opposing torques; mech: arm parameters (free mode, nj = 2, arm.pack_mech);
+    qhold (n,nj) held angles rad; ad (n,2nj,2nj), bd (n,2nj,nj) the mount's exact
+    discretisation for the substep; kt (nj,) load-cell torsional stiffness N*m/rad.
+    """
+    cpar: np.ndarray
+    b_grid: np.ndarray
+    tau_tab: np.ndarray
+    dtau_tab: np.ndarray
+    cjoint: np.ndarray
+    cdir: np.ndarray
+    spring: np.ndarray
+    mech: np.ndarray
+    qhold: np.ndarray
+    ad: np.ndarray
+    bd: np.ndarray
+    kt: np.ndarray
 
 
 @njit(cache=True, fastmath=True)
-def plant_step(icmd, cur, hx, he, mirr, bfield, torque, q, qd, mpos, tauj,
-               cpar, b_grid, tau_tab, dtau_tab, cjoint, cdir, spring, mech,
-               motor_speed, dt, nsub, free, dq, dqd, qhold, ad, bd, kt, lct):
-    """Advance all n plants by ``dt`` with ``nsub`` substeps; arrays are updated in place.
-
-    icmd (n,nc) A commands; cur, hx, he, mirr, bfield, torque (n,nc) clutch states/outputs;
-    q, qd, tauj (n,nj); mpos (n,); cpar (nc,12); tau_tab, dtau_tab (nc,G) true fluid tables on
-    b_grid (G,); cjoint (nc,) int joint of each clutch; cdir (nc,) +-1; spring (nj,) N*m
-    constant opposing torques; mech: arm parameters (free mode, nj = 2).
-    Blocked mode: dq, dqd (n,nj) load-cell deflections (rad, rad/s), qhold (n,nj) held angles,
-    ad (n,2nj,2nj), bd (n,2nj,nj) the mount's exact discretisation for the substep dt/nsub,
-    kt (nj,) load-cell torsional stiffness; lct (n,nj) out: load-cell torque (K d; free: tau).
-    ``dt = 0`` evaluates the outputs of the current state without moving anything.
+def plant_step(icmd, state, tables, motor_speed, dt, nsub, free):
+    """Advance all n plants by ``dt`` s with ``nsub`` substeps under the (n,nc) coil current
+    commands ``icmd`` (A); ``state`` (a tuple in PlantState's order) is updated in place,
+    ``tables`` (a tuple in PlantTables' order) is read. ``motor_speed`` rad/s; ``free``: the
+    arm moves, otherwise it sits on its load cells. ``dt = 0`` evaluates the outputs of the
+    current state without moving anything.
     """
+    cur, hx, he, mirr, bfield, torque, q, qd, mpos, tauj, dq, dqd, lct = state
+    cpar, b_grid, tau_tab, dtau_tab, cjoint, cdir, spring, mech, qhold, ad, bd, kt = tables
     n, nc = icmd.shape
     nj = q.shape[1]
     dts = dt / nsub

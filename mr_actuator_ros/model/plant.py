@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .clutch import pack_clutch
-from .kernel import plant_step
+from .kernel import PlantState, PlantTables, plant_step
 from .mount import BlockedMount
 from .sensors import HallSensors, LoadCells
 
@@ -87,6 +87,15 @@ class PlantBase:
         self._bd = np.zeros((self.n, 2 * self.nj, self.nj))
         self.mounts = [None] * self.n
         self._cmd = np.zeros(shp)
+        # the kernel's two argument groups hold the arrays above (same objects, never rebound),
+        # as plain tuples: numba types those in C, a NamedTuple in Python (~2 us more per call)
+        self._state = tuple(PlantState(
+            self._cur, self._hx, self._he, self._mirr, self._b, self._torque, self._q, self._qd,
+            self._mpos, self._tauj, self._dq, self._dqd, self._lct))
+        self._tables = tuple(PlantTables(
+            self._cpar, self._b_grid, self._tau_tab, self._dtau_tab, self._cjoint, self._cdir,
+            self._spring, np.ascontiguousarray(mech, dtype=np.float64), self._qhold, self._ad,
+            self._bd, self._kt))
         self.t = 0.0
         self.steps = 0
         self.mode = None
@@ -97,11 +106,8 @@ class PlantBase:
 
     def _evaluate(self):
         """Outputs (torques, load cells) of the current state, nothing moves (dt = 0)."""
-        self._kernel(self._cmd, self._cur, self._hx, self._he, self._mirr, self._b, self._torque,
-                     self._q, self._qd, self._mpos, self._tauj, self._cpar, self._b_grid,
-                     self._tau_tab, self._dtau_tab, self._cjoint, self._cdir, self._spring,
-                     self._mech, self.motor_speed_rad_s, 0.0, 1, self.mode == 'free',
-                     self._dq, self._dqd, self._qhold, self._ad, self._bd, self._kt, self._lct)
+        self._kernel(self._cmd, self._state, self._tables, self.motor_speed_rad_s, 0.0, 1,
+                     self.mode == 'free')
 
     def set_motor_speed(self, rad_s: float) -> None:
         """The clutches' input (motor) speed from the next step on, rad/s (velocity control:
@@ -152,12 +158,8 @@ class PlantBase:
     def step(self, current_cmd_a):
         """Advance one sample period dt_s with the coil current commands (A), held (ZOH)."""
         cmd = self._commands(current_cmd_a)
-        self._kernel(cmd, self._cur, self._hx, self._he, self._mirr, self._b, self._torque,
-                     self._q, self._qd, self._mpos, self._tauj, self._cpar, self._b_grid,
-                     self._tau_tab, self._dtau_tab, self._cjoint, self._cdir, self._spring,
-                     self._mech, self.motor_speed_rad_s, self.dt_s, self.substeps,
-                     self.mode == 'free', self._dq, self._dqd, self._qhold, self._ad, self._bd,
-                     self._kt, self._lct)
+        self._kernel(cmd, self._state, self._tables, self.motor_speed_rad_s, self.dt_s,
+                     self.substeps, self.mode == 'free')
         self.steps += 1
         self.t = self.steps * self.dt_s
         self._sample()
