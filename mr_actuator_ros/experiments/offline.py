@@ -211,6 +211,113 @@ def calibrate_on(plant, clutches, **settings):
             return proc.result(source='calibrate_first (offline lab day)')
 
 
+class _Log:
+    """The per-sample arrays of one run, (n, N) or (n, N, nc), filled by :meth:`record`; the
+    adaptive parameters every ``decimation``-th sample when ``params`` is set."""
+
+    def __init__(self, n: int, steps: int, nc: int, adaptive: bool, params: bool,
+                 decimation: int, m_deg: int):
+        self.des_f, self.meas, self.true = (np.empty((n, steps)) for _ in range(3))
+        self.cur, self.cdes, self.ctrue = (np.empty((n, steps, nc)) for _ in range(3))
+        self.sat = np.empty((n, steps, nc), dtype=bool)
+        self.est = np.empty((n, steps, nc)) if adaptive else None
+        self.decimation = decimation
+        n_par = (steps + decimation - 1) // decimation
+        self.vh = np.empty((n, n_par, nc)) if params else None
+        self.al = np.empty((n, n_par, nc, m_deg + 1)) if params else None
+
+    def record(self, k: int, m, tr, sample, ctl) -> None:
+        """Sample k: the sensors ``m``, the truth ``tr``, the control sample's outputs."""
+        i, des, clutch_des, saturated, estimate = sample
+        n, nc = i.shape
+        self.des_f[:, k] = des
+        self.meas[:, k] = m.load_cell_nm[:, 0]
+        self.true[:, k] = tr.joint_torque_nm[:, 0]
+        self.cdes[:, k, :] = clutch_des
+        self.ctrue[:, k, :] = tr.clutch_torque_nm
+        self.cur[:, k, :] = i
+        self.sat[:, k, :] = saturated
+        if self.est is not None:
+            self.est[:, k, :] = estimate
+        if self.vh is not None and k % self.decimation == 0:
+            kk = k // self.decimation
+            self.vh[:, kk, :] = ctl.v_hat.reshape(n, nc)
+            self.al[:, kk, :, :] = ctl.alpha.reshape(n, nc, -1)
+
+    def every(self, e: int) -> None:
+        """Keep every e-th sample: the data as logged (the RMSE is computed on these)."""
+        if e > 1:
+            for name in ('des_f', 'meas', 'true', 'cur', 'sat', 'cdes', 'ctrue', 'est'):
+                a = getattr(self, name)
+                setattr(self, name, None if a is None else a[:, ::e])
+
+
+def _plant_and_clutches(sc, pp, n, seed, calibration, calibrate_first):
+    """The scenario's plant (the arm blocked on its load cells, or the bench at the scenario's
+    control rate), its clutches, and the calibration (made here with ``calibrate_first``)."""
+    if sc.plant == 'arm':
+        plant = ArmPlant(pp.arm, n=n, seed=seed, mode='blocked')
+        clutches = pp.arm.clutches
+        if calibrate_first is not None:
+            if n != 1 or calibration is not None:
+                raise ValueError('calibrate_first: one arm (n = 1), and no calibration given')
+            calibration = calibrate_on(plant, clutches, **calibrate_first)
+    else:
+        plant = BenchPlant(replace(pp.bench, dt_s=sc.dt_s), n=n, seed=seed)
+        clutches = [pp.bench.clutch]
+    if abs(1.0 / plant.dt_s - sc.rate_hz) > 1e-6 * sc.rate_hz:
+        raise ValueError(f'scenario {sc.name}: rate_hz {sc.rate_hz:g} does not match the '
+                         f'{sc.plant} plant (1/dt_s = {1.0 / plant.dt_s:g} Hz)')
+    if calibration is not None and calibration.plant != sc.plant:
+        raise ValueError(f'calibration: of the {calibration.plant} plant, scenario '
+                         f'{sc.name} runs on the {sc.plant}')
+    return plant, clutches, calibration
+
+
+def _control_lanes(sc, controller, pp, cp, clutches, dt, t, n, pid_gains, calibration):
+    """The control sample of the arm (_ArmLanes) or the bench (_BenchLanes)."""
+    ref_in = np.asarray(sc.reference(t + sc.reference_lead_s)[0], dtype=float)
+    if sc.plant == 'arm':
+        loop = ArmTorqueLoop(controller, pp.arm, cp, dt, n=n, pid_gains=pid_gains,
+                             calibration=calibration)
+        return _ArmLanes(loop, ref_in, np.asarray(sc.joint2_reference(t)[0], dtype=float), n)
+    fluid = clutches[0].fluid_datasheet
+    zero = np.zeros(len(clutches))
+    if calibration is not None:
+        cals = calibration.for_clutches([c.name for c in clutches])
+        zero = np.array([c.hall_zero_t for c in cals])
+        fluid = [c.curve() for c in cals] * n
+    p1, p2, ilim = (_tile_clutch([getattr(c, a) for c in clutches], n)
+                    for a in ('p1_m3', 'p2_nm_s', 'current_limit_a'))
+    return _BenchLanes(controller, cp, p1, p2, fluid, dt, ilim, n, pid_gains, zero, ref_in)
+
+
+def _run_info(sc, controller, cp, clutches, lanes, log, pid_gains, n, seed, steps, dt,
+              calibration, calibrate_first) -> dict:
+    """RunResult.info: the run's settings and what every command (not only the logged) did."""
+    info = {'seed': seed, 'n': n, 'steps': steps, 'log_rate_hz': sc.rate_hz / sc.log_every,
+            'duration_s': steps * dt,
+            'current_limits_a': [c.current_limit_a for c in clutches],
+            'clutch_names': [c.name for c in clutches],
+            'calibrate_first': calibrate_first is not None}
+    if sc.plant == 'arm' and lanes.loop.supervisor is not None:
+        info['supervisor_tripped_all'] = lanes.loop.supervisor.tripped.tolist()
+    info['max_abs_current_a_all'] = np.max(np.abs(log.cur), axis=(1, 2)).tolist()
+    info['saturated_fraction_all'] = np.mean(log.sat, axis=(1, 2)).tolist()
+    if controller == 'pid' and n == 1:
+        info['pid_gains'] = {'kp_a_per_nm': float(np.ravel(pid_gains.kp_a_per_nm)[0]),
+                             'ki_a_per_nm_s': float(np.ravel(pid_gains.ki_a_per_nm_s)[0]),
+                             'kd_a_s_per_nm': float(np.ravel(pid_gains.kd_a_s_per_nm)[0])}
+    info['calibrated'] = calibration is not None
+    if controller == 'adaptive' and n == 1:
+        a = cp.adaptive
+        info['adaptive_gains'] = {'a_per_s': a.a_per_s, 'nu': a.nu, 'kappa': a.kappa, 'm': a.m,
+                                  'robust': a.robust.enabled}
+        info['final_v_hat'] = np.asarray(lanes.ctl.v_hat).tolist()
+        info['final_alpha'] = lanes.ctl.alpha.tolist()
+    return info
+
+
 def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n: int = 1,
                     seed: int = 0, duration_s: float | None = None,
                     pid_gains: PidGains | None = None,
@@ -224,117 +331,40 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
     pp = plant_params or load_plant_params()
     cp = controller_params or load_controller_params(plant=sc.plant,
                                                      section=sc.controller_section or None)
-    if sc.plant == 'arm':
-        plant = ArmPlant(pp.arm, n=n, seed=seed, mode='blocked')
-        clutches = pp.arm.clutches
-        if calibrate_first is not None:
-            if n != 1 or calibration is not None:
-                raise ValueError('calibrate_first: one arm (n = 1), and no calibration given')
-            calibration = calibrate_on(plant, clutches, **calibrate_first)
-    else:
-        # the bench is sampled and commanded at the scenario's control rate
-        plant = BenchPlant(replace(pp.bench, dt_s=sc.dt_s), n=n, seed=seed)
-        clutches = [pp.bench.clutch]
+    plant, clutches, calibration = _plant_and_clutches(sc, pp, n, seed, calibration,
+                                                       calibrate_first)
     dt = plant.dt_s
-    if abs(1.0 / dt - sc.rate_hz) > 1e-6 * sc.rate_hz:
-        raise ValueError(f'scenario {sc.name}: rate_hz {sc.rate_hz:g} does not match the '
-                         f'{sc.plant} plant (1/dt_s = {1.0 / dt:g} Hz)')
-    nc = len(clutches)
     dur = sc.duration_s if duration_s is None else float(duration_s)
     if not dur > sc.settle_s:
         raise ValueError(f'duration_s: must exceed the settle window {sc.settle_s:g} s, '
                          f'got {dur:g}')
     steps = int(round(dur / dt))
-    fluid = clutches[0].fluid_datasheet
-    zero = np.zeros(len(clutches))
-    if calibration is not None:
-        if calibration.plant != sc.plant:
-            raise ValueError(f'calibration: of the {calibration.plant} plant, scenario '
-                             f'{sc.name} runs on the {sc.plant}')
-        cals = calibration.for_clutches([c.name for c in clutches])
-        zero = np.array([c.hall_zero_t for c in cals])
-        fluid = [c.curve() for c in cals] * n if sc.plant == 'bench' else fluid
-    p1 = _tile_clutch([c.p1_m3 for c in clutches], n)
-    p2 = _tile_clutch([c.p2_nm_s for c in clutches], n)
-    ilim = _tile_clutch([c.current_limit_a for c in clutches], n)
     if controller == 'pid' and pid_gains is None:
         pid_gains = load_pid_gains(sc.name)
     t = np.arange(steps) * dt
-    ref1 = np.asarray(sc.reference(t)[0], dtype=float)
-    # what the controller is fed: the reference at its own tick time (scenario lead, 0 offline;
+    # the controller is fed the reference at its own tick time (scenario lead, 0 offline;
     # the ROS deployment's controller ticks on average half a period after the sample)
-    ref_in = np.asarray(sc.reference(t + sc.reference_lead_s)[0], dtype=float)
-    des_f = np.empty((n, steps))
-    meas = np.empty((n, steps))
-    true = np.empty((n, steps))
-    cur = np.empty((n, steps, nc))
-    sat = np.empty((n, steps, nc), dtype=bool)
-    cdes = np.empty((n, steps, nc))
-    ctrue = np.empty((n, steps, nc))
-    est = np.empty((n, steps, nc)) if controller == 'adaptive' else None
-    m_deg = cp.adaptive.m
+    lanes = _control_lanes(sc, controller, pp, cp, clutches, dt, t, n, pid_gains, calibration)
     rec_p = record_params and controller == 'adaptive'
-    n_par = (steps + param_decimation - 1) // param_decimation
-    vh = np.empty((n, n_par, nc)) if rec_p else None
-    al = np.empty((n, n_par, nc, m_deg + 1)) if rec_p else None
-    if sc.plant == 'arm':
-        lanes = _ArmLanes(ArmTorqueLoop(controller, pp.arm, cp, dt, n=n, pid_gains=pid_gains,
-                                        calibration=calibration),
-                          ref_in, np.asarray(sc.joint2_reference(t)[0], dtype=float), n)
-    else:
-        lanes = _BenchLanes(controller, cp, p1, p2, fluid, dt, ilim, n, pid_gains, zero, ref_in)
-    ctl = lanes.ctl
-    pending = _CommandDelay(sc.delay_samples, (n, nc))
+    log = _Log(n, steps, len(clutches), controller == 'adaptive', rec_p, param_decimation,
+               cp.adaptive.m)
+    pending = _CommandDelay(sc.delay_samples, (n, len(clutches)))
     t0 = time.perf_counter()
     for k in range(steps):
         m = plant.measure()
-        tr = plant.truth()
-        i, des, clutch_des, saturated, estimate = lanes.step(k, m)
-        des_f[:, k] = des
-        meas[:, k] = m.load_cell_nm[:, 0]
-        true[:, k] = tr.joint_torque_nm[:, 0]
-        cdes[:, k, :] = clutch_des
-        ctrue[:, k, :] = tr.clutch_torque_nm
-        cur[:, k, :] = i
-        sat[:, k, :] = saturated
-        if est is not None:
-            est[:, k, :] = estimate
-            if rec_p and k % param_decimation == 0:
-                kk = k // param_decimation
-                vh[:, kk, :] = ctl.v_hat.reshape(n, nc)
-                al[:, kk, :, :] = ctl.alpha.reshape(n, nc, -1)
-        plant.step(pending.push(i))
+        sample = lanes.step(k, m)
+        log.record(k, m, plant.truth(), sample, lanes.ctl)
+        plant.step(pending.push(sample[0]))
     wall = time.perf_counter() - t0
-    info = {'seed': seed, 'n': n, 'steps': steps, 'log_rate_hz': sc.rate_hz / sc.log_every,
-            'duration_s': steps * dt}
-    info['current_limits_a'] = [c.current_limit_a for c in clutches]
-    info['clutch_names'] = [c.name for c in clutches]
-    info['calibrate_first'] = calibrate_first is not None
-    if sc.plant == 'arm' and lanes.loop.supervisor is not None:
-        info['supervisor_tripped_all'] = lanes.loop.supervisor.tripped.tolist()
-    # from every command, not only the logged ones
-    info['max_abs_current_a_all'] = np.max(np.abs(cur), axis=(1, 2)).tolist()
-    info['saturated_fraction_all'] = np.mean(sat, axis=(1, 2)).tolist()
+    info = _run_info(sc, controller, cp, clutches, lanes, log, pid_gains, n, seed, steps, dt,
+                     calibration, calibrate_first)
     t_params = t[::param_decimation] if rec_p else None
     e = sc.log_every
-    if e > 1:            # the data as logged: every e-th sample (the RMSE is computed on these)
-        t, ref1 = t[::e], ref1[::e]
-        des_f, meas, true = des_f[:, ::e], meas[:, ::e], true[:, ::e]
-        cur, sat, cdes, ctrue = cur[:, ::e], sat[:, ::e], cdes[:, ::e], ctrue[:, ::e]
-        est = None if est is None else est[:, ::e]
-    if controller == 'pid' and n == 1:
-        info['pid_gains'] = {'kp_a_per_nm': float(np.ravel(pid_gains.kp_a_per_nm)[0]),
-                             'ki_a_per_nm_s': float(np.ravel(pid_gains.ki_a_per_nm_s)[0]),
-                             'kd_a_s_per_nm': float(np.ravel(pid_gains.kd_a_s_per_nm)[0])}
-    info['calibrated'] = calibration is not None
-    if controller == 'adaptive' and n == 1:
-        a = cp.adaptive
-        info['adaptive_gains'] = {'a_per_s': a.a_per_s, 'nu': a.nu, 'kappa': a.kappa, 'm': a.m,
-                                  'robust': a.robust.enabled}
-        info['final_v_hat'] = np.asarray(ctl.v_hat).tolist()
-        info['final_alpha'] = ctl.alpha.tolist()
-    res = RunResult(sc, controller, t, ref1, des_f, meas, true, cur, sat, cdes, ctrue, est,
-                    vh, al, t_params, wall, info)
+    log.every(e)
+    ref1 = np.asarray(sc.reference(t)[0], dtype=float)
+    t, ref1 = (t[::e], ref1[::e]) if e > 1 else (t, ref1)
+    res = RunResult(sc, controller, t, ref1, log.des_f, log.meas, log.true, log.cur, log.sat,
+                    log.cdes, log.ctrue, log.est, log.vh, log.al, t_params, wall, info)
     res.calibration = calibration           # the one made here with calibrate_first
     return res
 
