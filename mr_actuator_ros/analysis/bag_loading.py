@@ -593,6 +593,135 @@ class _DiagnosticsAcc:
             self.modes += [str(kv.value) for kv in st.values if kv.key == 'mode']
 
 
+class _BagPass:
+    """One pass over a bag's messages: an accumulator per package topic of the namespace
+    ``ns``, the log-time lags, the time span, the per-topic counts and what did not decode."""
+
+    def __init__(self, reader: BagReader, ns: str, expected: dict):
+        self.reader, self.ns = reader, ns
+        self.diagnostics = ns + DIAGNOSTICS if ns + DIAGNOSTICS in expected else DIAGNOSTICS
+        self.js = _NamedAcc(expected.get(ns + JOINT_STATES, 0))
+        self.truth = _NamedAcc(expected.get(ns + TRUTH, 0))
+        self.states = {c: _NamedAcc(expected.get(state_topic(c, ns), 0)) for c in CLUTCHES}
+        self.stamped = {j: _NamedAcc(expected.get(stamped_setpoint_topic(j, ns), 0))
+                        for j in JOINTS}
+        self.combined = {t: _NamedAcc(expected.get(ns + t, 0))
+                         for t in (SENSORS, COMMANDS, STATES, SETPOINTS)}
+        self.named = {ns + JOINT_STATES: self.js, ns + TRUTH: self.truth,
+                      **{state_topic(c, ns): self.states[c] for c in CLUTCHES},
+                      **{stamped_setpoint_topic(j, ns): self.stamped[j] for j in JOINTS},
+                      **{ns + t: acc for t, acc in self.combined.items()}}
+        scalar_topics = [(field_topic(c, ns), _field_series) for c in CLUTCHES] + \
+            [(setpoint_topic(j, ns), _float64_series) for j in JOINTS] + \
+            [(current_topic(c, ns), _float64_series) for c in CLUTCHES]
+        self.scalars = {t: _ScalarAcc(expected.get(t, 0), series) for t, series in scalar_topics}
+        self.diag = _DiagnosticsAcc()
+        self.undecodable: dict[str, int] = {}
+        self.lags, self.lag_parts = [], []   # log time - publish time, ns; then segments in ms
+        self.first = self.last = None
+        self.counts: dict[str, int] = {}
+        self.sample = {}                     # a message per topic: its type for the decoder
+        self.n_read = 0
+
+    def decoder(self, topic):
+        return lambda raw: self.reader.decode(BagMessage(*self.sample[topic][:4], raw))
+
+    def skipper(self, topic):
+        def skip():
+            self.undecodable[topic] = self.undecodable.get(topic, 0) + 1
+        return skip
+
+    def flush(self) -> None:
+        """Kept bytes -> column segments, every FLUSH_MESSAGES messages and at the end."""
+        if self.lags:                  # a Python int per message would cost ~36 B: float32 ms
+            self.lag_parts.append(
+                (np.asarray(self.lags, dtype=np.float64) * 1e-6).astype(np.float32))
+            self.lags.clear()
+        for topic, acc in self.named.items():
+            acc.flush(self.decoder(topic))
+        for topic, acc in self.scalars.items():
+            acc.flush(self.decoder(topic), self.skipper(topic))
+
+    def add(self, msg_tuple) -> None:
+        """One raw message (topic, schema, log time, publish time, data, ...)."""
+        topic, _, t, pub, data, _ = msg_tuple
+        self.n_read += 1
+        if self.n_read % FLUSH_MESSAGES == 0:
+            self.flush()
+        if pub and pub != t:
+            self.lags.append(t - pub)
+        if self.first is None:
+            self.first = self.last = t
+        elif t < self.first:
+            self.first = t
+        elif t > self.last:
+            self.last = t
+        if topic not in self.counts:
+            self.counts[topic] = 0
+            self.sample[topic] = msg_tuple
+        self.counts[topic] += 1
+        acc = self.named.get(topic)
+        if acc is not None:
+            acc.add_raw(t, data)
+            return
+        acc = self.scalars.get(topic)
+        if acc is not None:
+            acc.add(t, data)
+        elif topic == self.diagnostics:
+            try:
+                msg = self.reader.decode(BagMessage(*msg_tuple))
+            except Exception:  # noqa: BLE001 - any decoder failure: skip and count
+                self.skipper(topic)()
+                return
+            self.diag.add(msg, t)
+
+    def result(self, path, custom: dict) -> BagData:
+        """The pass's series as BagData (after the last add)."""
+        if self.first is None:
+            raise AnalysisError(f'{path}: the bag holds no messages')
+        self.flush()
+        ns, diag = self.ns, self.diag
+        data = BagData(str(path), custom, int(self.first), int(self.last),
+                       topic_counts=self.counts, modes=diag.modes, sim_diagnostics=diag.sim,
+                       controller_diagnostics=diag.ctl, diagnostics_errors=diag.errors,
+                       log_lag_ms=np.concatenate(self.lag_parts) if self.lag_parts
+                       else np.empty(0))
+        data.namespace = ns
+        data.joint_states = self.js.result(self.decoder(ns + JOINT_STATES))
+        data.truth = self.truth.result(self.decoder(ns + TRUTH))
+        results = {t: a.result(self.decoder(ns + t)) for t, a in self.combined.items()}
+        concat = {topic[len(ns):]: r for topic, acc in self.scalars.items()
+                  if (r := acc.result()) is not None}
+        data.setpoints = {j: concat[setpoint_topic(j)] for j in JOINTS
+                          if setpoint_topic(j) in concat}
+        data.fields = {c: concat[field_topic(c)] for c in CLUTCHES if field_topic(c) in concat}
+        data.currents = {c: concat[current_topic(c)] for c in CLUTCHES
+                         if current_topic(c) in concat}
+        data.states = {c: n for c, a in self.states.items()
+                       if (n := a.result(self.decoder(state_topic(c, ns)))) is not None}
+        stamped = self._stamped_setpoints()
+        stamped.update(_combined_layout(data, results))
+        for topic, acc in self.named.items():
+            if acc.bad:
+                self.undecodable[topic] = self.undecodable.get(topic, 0) + acc.bad
+        data.undecodable = self.undecodable
+        if stamped:
+            _to_stamp_time(data, stamped)
+        return data
+
+    def _stamped_setpoints(self) -> dict:
+        """Per-joint stamped setpoints (JointState effort) by header stamp: joint -> Scalar."""
+        stamped = {}
+        for j, acc in self.stamped.items():
+            sp = acc.result(self.decoder(stamped_setpoint_topic(j, self.ns)))
+            if sp is not None and j in sp.names:
+                v = sp.col(j, 'effort')
+                ok = np.isfinite(v)
+                t, v = _sorted_by(sp.stamp_ns[ok], v[ok])
+                stamped[j] = Scalar(t, v)
+        return stamped
+
+
 def load_bag(path: str | os.PathLike, namespace: str | None = None) -> BagData:
     """Read the package's topics of a bag into :class:`BagData` (one pass over the messages).
 
@@ -604,114 +733,11 @@ def load_bag(path: str | os.PathLike, namespace: str | None = None) -> BagData:
     reader = BagReader(path)
     custom = dict((reader.metadata or {}).get('custom_data') or {})
     expected = {n: t.message_count for n, t in reader.topics.items()}
-    ns = pick_namespace(path, expected, namespace)
-    diagnostics = ns + DIAGNOSTICS if ns + DIAGNOSTICS in expected else DIAGNOSTICS
-    js = _NamedAcc(expected.get(ns + JOINT_STATES, 0))
-    truth = _NamedAcc(expected.get(ns + TRUTH, 0))
-    states = {c: _NamedAcc(expected.get(state_topic(c, ns), 0)) for c in CLUTCHES}
-    stamped_acc = {j: _NamedAcc(expected.get(stamped_setpoint_topic(j, ns), 0)) for j in JOINTS}
-    combined = {t: _NamedAcc(expected.get(ns + t, 0))
-                for t in (SENSORS, COMMANDS, STATES, SETPOINTS)}
-    named = {ns + JOINT_STATES: js, ns + TRUTH: truth,
-             **{state_topic(c, ns): states[c] for c in CLUTCHES},
-             **{stamped_setpoint_topic(j, ns): stamped_acc[j] for j in JOINTS},
-             **{ns + t: acc for t, acc in combined.items()}}
-    undecodable = {}
-
-    def skipper(topic):
-        def skip():
-            undecodable[topic] = undecodable.get(topic, 0) + 1
-        return skip
-    scalars = {**{field_topic(c, ns): _ScalarAcc(expected.get(field_topic(c, ns), 0),
-                                                 _field_series) for c in CLUTCHES},
-               **{setpoint_topic(j, ns): _ScalarAcc(expected.get(setpoint_topic(j, ns), 0),
-                                                    _float64_series) for j in JOINTS},
-               **{current_topic(c, ns): _ScalarAcc(expected.get(current_topic(c, ns), 0),
-                                                   _float64_series) for c in CLUTCHES}}
-    diag = _DiagnosticsAcc()
-    lags, lag_parts = [], []        # log time - publish time, ns; then segments in ms
-    first, last, counts = None, None, {}
-    sample = {}                     # a message per topic: its type for the bag's decoder
-
-    def decoder(topic):
-        return lambda raw: reader.decode(BagMessage(*sample[topic][:4], raw))
-
-    def flush():
-        """Kept bytes -> column segments, every FLUSH_MESSAGES messages and at the end."""
-        if lags:                       # a Python int per message would cost ~36 B: float32 ms
-            lag_parts.append((np.asarray(lags, dtype=np.float64) * 1e-6).astype(np.float32))
-            lags.clear()
-        for topic, acc in named.items():
-            acc.flush(decoder(topic))
-        for topic, acc in scalars.items():
-            acc.flush(decoder(topic), skipper(topic))
-    n_read = 0
-    # file order (each series is sorted by time below): no heap merge of the chunks
+    bag_pass = _BagPass(reader, pick_namespace(path, expected, namespace), expected)
+    # file order (each series is sorted by time): no heap merge of the chunks
     for msg_tuple in reader.raw_messages():
-        topic, _, t, pub, data, _ = msg_tuple
-        n_read += 1
-        if n_read % FLUSH_MESSAGES == 0:
-            flush()
-        if pub and pub != t:
-            lags.append(t - pub)
-        if first is None:
-            first = last = t
-        elif t < first:
-            first = t
-        elif t > last:
-            last = t
-        if topic not in counts:
-            counts[topic] = 0
-            sample[topic] = msg_tuple
-        counts[topic] += 1
-        acc = named.get(topic)
-        if acc is not None:
-            acc.add_raw(t, data)
-            continue
-        sc = scalars.get(topic)
-        if sc is not None:
-            sc.add(t, data)
-        elif topic == diagnostics:
-            try:
-                msg = reader.decode(BagMessage(*msg_tuple))
-            except Exception:  # noqa: BLE001 - any decoder failure: skip and count
-                skipper(topic)()
-                continue
-            diag.add(msg, t)
-    if first is None:
-        raise AnalysisError(f'{path}: the bag holds no messages')
-    flush()
-    data = BagData(str(path), custom, int(first), int(last), topic_counts=counts,
-                   modes=diag.modes, sim_diagnostics=diag.sim, controller_diagnostics=diag.ctl,
-                   diagnostics_errors=diag.errors,
-                   log_lag_ms=np.concatenate(lag_parts) if lag_parts else np.empty(0))
-    data.namespace = ns
-    data.joint_states = js.result(decoder(ns + JOINT_STATES))
-    data.truth = truth.result(decoder(ns + TRUTH))
-    results = {t: a.result(decoder(ns + t)) for t, a in combined.items()}
-    concat = {topic[len(ns):]: r for topic, acc in scalars.items()
-              if (r := acc.result()) is not None}
-    data.setpoints = {j: concat[setpoint_topic(j)] for j in JOINTS if setpoint_topic(j) in concat}
-    data.fields = {c: concat[field_topic(c)] for c in CLUTCHES if field_topic(c) in concat}
-    data.currents = {c: concat[current_topic(c)] for c in CLUTCHES if current_topic(c) in concat}
-    data.states = {c: n for c, a in states.items()
-                   if (n := a.result(decoder(state_topic(c, ns)))) is not None}
-    stamped = {}
-    for j, acc in stamped_acc.items():
-        sp = acc.result(decoder(stamped_setpoint_topic(j, ns)))
-        if sp is not None and j in sp.names:
-            v = sp.col(j, 'effort')
-            ok = np.isfinite(v)
-            t, v = _sorted_by(sp.stamp_ns[ok], v[ok])
-            stamped[j] = Scalar(t, v)
-    stamped.update(_combined_layout(data, results))
-    for topic, acc in named.items():
-        if acc.bad:
-            undecodable[topic] = undecodable.get(topic, 0) + acc.bad
-    data.undecodable = undecodable
-    if stamped:
-        _to_stamp_time(data, stamped)
-    return data
+        bag_pass.add(msg_tuple)
+    return bag_pass.result(path, custom)
 
 
 def _combined_layout(data: BagData, r: dict) -> dict:
