@@ -35,8 +35,9 @@ def test_one_failed_hall_sensor_leaves_joint1_passive(ros):
     procs, probe = ros
     remanent = max(characterize(load_plant_params(), c, freqs_hz=[1.0])[0][0]['remanent_torque_nm']
                    for c in ('joint1_pos', 'joint1_neg'))
-    # lossy: windows of the newest samples, never a backlog of seconds behind a loaded host
-    truth = probe.collect(JointState, '/mr_arm/ground_truth/effort', 200, raw=True, lossy=True)
+    # lossy: the newest 2 s, never a backlog of seconds behind a loaded host; 2 s so that a
+    # probe late by most of the 1 s failure still holds all of it (depth 200 held 0.199 s once)
+    truth = probe.collect(JointState, '/mr_arm/ground_truth/effort', 2000, raw=True, lossy=True)
     currents = probe.collect(JointState, '/mr_arm/current_command', 200, raw=True, lossy=True)
     procs.start('arm_sim')
     procs.start('torque_controller', params={'supervisor': False})

@@ -1,9 +1,15 @@
 """Two arms side by side in two namespaces (`-r __ns:=/armN`, what a <push_ros_namespace> group
 does), both closed-loop in lockstep with their /clock remapped into their namespace: each tracks
-its own reference, and no topic of one arm reaches the other or the root namespace."""
+its own reference, and no topic of one arm reaches the other or the root namespace. A
+bag_recorder in /arm1 with its default topics records /arm1's arm and nothing else."""
+from pathlib import Path
+
 import numpy as np
+from mcap.reader import make_reader
 from rosutil import joint_sample, needs_install
 from sensor_msgs.msg import JointState
+
+from mr_actuator_ros.analysis.bag_loading import load_bag
 
 pytestmark = needs_install
 ARMS = {'/arm1': (2.0, 1.0), '/arm2': (5.0, 2.0)}     # amplitude N*m, frequency Hz
@@ -23,9 +29,24 @@ def _start_arm(procs, ns, amplitude, freq):
                         'wait_for_clock_subscribers': 2, 'wait_for_setpoint_streams': 1})
 
 
-def test_two_namespaced_arms_without_crosstalk(ros):
+def _bag_channels(bag: Path) -> set:
+    """The topics of a bag's MCAP files, read by the mcap library."""
+    topics = set()
+    for f in sorted(bag.glob('*.mcap')):
+        with f.open('rb') as fh:
+            topics |= {c.topic for c in make_reader(fh).get_summary().channels.values()}
+    return topics
+
+
+def test_two_namespaced_arms_without_crosstalk(ros, tmp_path):
     procs, probe = ros
     js = {ns: probe.collect(JointState, f'{ns}/mr_arm/sensors', 20000, raw=True) for ns in ARMS}
+    bag = tmp_path / 'arm1_bag'
+    procs.start('bag_recorder', '--ros-args', '-r', '__ns:=/arm1', '-r', '/clock:=/arm1/clock',
+                params={'output': str(bag), 'use_sim_time': True})
+    assert probe.spin_until(
+        lambda: probe.node.count_subscribers('/arm1/mr_arm/sensors') >= 2, 30.0), \
+        'the recorder in /arm1 subscribes to /arm1/mr_arm/sensors'
     for ns, (amp, f) in ARMS.items():
         _start_arm(procs, ns, amp, f)
     # 3 s of each arm's simulated time: a budget, not a rate (eight processes and a busy loop
@@ -34,9 +55,10 @@ def test_two_namespaced_arms_without_crosstalk(ros):
         {ns: len(v) for ns, v in js.items()}
     node = probe.node
     for ns in ARMS:
+        # diagnostics: arm_sim, torque_controller, torque_reference, and /arm1's recorder
         for topic, n in (('joint_states', 1), ('mr_arm/sensors', 1), ('mr_arm/current_command', 1),
                          ('mr_arm/torque_setpoint', 1), ('clock', 1),
-                         ('diagnostics', 3)):        # arm_sim, torque_controller, torque_reference
+                         ('diagnostics', 4 if ns == '/arm1' else 3)):
             assert node.count_publishers(f'{ns}/{topic}') == n, (ns, topic)
     for topic in ('/joint_states', '/mr_arm/sensors', '/mr_arm/current_command', '/clock',
                   '/mr_arm/clutch/joint1_pos/current_command', '/mr_arm/torque_setpoint'):
@@ -52,3 +74,11 @@ def test_two_namespaced_arms_without_crosstalk(ros):
         want = amp * np.sin(2 * np.pi * f * (t - 0.0))
         assert np.max(np.abs(lc)) > 0.8 * amp and np.max(np.abs(lc)) < 1.3 * amp, (ns, lc.max())
         assert np.sqrt(np.mean((lc - want) ** 2)) < 0.25 * amp, ns
+    # the recorder: /arm1's topics only, and the bag analyses as /arm1's arm
+    assert procs.stop('bag_recorder', timeout_s=20.0) == 0
+    topics = _bag_channels(bag)
+    assert {'/arm1/mr_arm/sensors', '/arm1/joint_states', '/arm1/diagnostics'} <= topics, topics
+    assert all(t.startswith('/arm1/') for t in topics), topics
+    data = load_bag(bag)
+    assert data.namespace == '/arm1', data.namespace
+    assert len(data.fields['joint1_pos'].t_ns) > 1000, len(data.fields['joint1_pos'].t_ns)
