@@ -6,11 +6,12 @@ import math
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.serialization import deserialize_message
-from rosutil import needs_install
+from rosutil import joint_sample, needs_install
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from mr_actuator_ros import cdr, interface
+from mr_actuator_ros.model import CLUTCHES, ArmPlant, load_plant_params
 
 pytestmark = needs_install
 
@@ -157,3 +158,34 @@ def test_arm_sim_topics_commands_and_timeout(ros):
                                                                       released)
     assert int(_diag_value(diags, 'arm_sim: clutch joint1_pos', 'timeouts')) >= 1
     assert procs.stop('arm_sim') == 0, 'clean exit on SIGINT'
+
+
+def test_free_mode_falls_as_the_offline_plant(ros):
+    """``mode: free`` over ROS: a command publisher that never sends (a controller that hangs)
+    lets the lockstep simulator start; its joints fault after ``lockstep_timeout_s`` and it
+    steps on at 0 A, one period per step. The arm swings under gravity, the spinning motor's
+    viscous drag and its joint limits, and each sample stamped k*dt is the offline plant (the
+    same seed, free) after k steps at 0 A."""
+    procs, probe = ros
+    sensors = probe.collect(JointState, '/mr_arm/sensors', 5000, raw=True)
+    probe.publisher(Float64, '/mr_arm/clutch/joint1_pos/current_command')
+    procs.start('arm_sim', params={'timing': 'lockstep', 'mode': 'free', 'seed': 3,
+                                   'lockstep_timeout_s': 0.2})
+    assert probe.spin_until(lambda: sensors and joint_sample(sensors[-1])[0] >= 1.5, 60.0), \
+        'no 1.5 s of free-mode samples'
+    rows = [joint_sample(raw) for raw in sensors]
+    stamps_s = np.array([r[0] for r in rows])
+    q = np.array([r[2][:2] for r in rows])
+    steps = np.round(stamps_s / 1e-3).astype(int)
+    assert np.all(np.diff(steps) >= 1) and steps[-1] >= 1500, steps[-1]
+    plant = ArmPlant(load_plant_params().arm, n=1, seed=3, mode='free')
+    want = {}
+    for k in range(steps[-1] + 1):
+        want[k] = plant.measure().joint_pos_rad[0].copy()
+        plant.step(np.zeros((1, len(CLUTCHES))))
+    expected = np.array([want[k] for k in steps])
+    assert np.max(np.abs(q - expected)) < 1e-9, np.max(np.abs(q - expected))
+    assert np.ptp(q[:, 0]) > 0.05 or np.ptp(q[:, 1]) > 0.05, 'the arm moves'
+    print(f'free mode: joint travel {np.ptp(q, axis=0)} rad over {steps[-1]} steps, '
+          f'off the offline plant by {np.max(np.abs(q - expected)):.1e} rad')
+    assert procs.stop('arm_sim') == 0
