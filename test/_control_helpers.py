@@ -1,5 +1,8 @@
-"""Shared helpers of test_control_*.py: a small local fluid curve with the FluidCurve interface."""
+"""Shared helpers of the core tests: small local fluid curves with the FluidCurve interface, and
+one sample of the arm's closed loop offline."""
 import numpy as np
+
+from mr_actuator_ros.model import clutch_slip
 
 
 class TableCurve:
@@ -29,3 +32,15 @@ def carlson_like_curve():
     """A smooth saturating tau_y(B) = 48 kPa * tanh(1.6 B) on a fine grid."""
     b = np.linspace(0.0, 3.0, 601)
     return TableCurve(b, 48e3 * np.tanh(1.6 * b), 48e3 * 1.6 / np.cosh(1.6 * b) ** 2)
+
+
+def control_sample(loop, plant, setpoint_nm, *, hold=None, load_cell: bool = True):
+    """One sample of the torque_controller's loop (ArmTorqueLoop) on an offline ArmPlant: read
+    the sensors, compute the (n,3) currents (A) from the (n,2) joint setpoints (N*m), step the
+    plant with them. ``load_cell=False`` withholds the load cells (the supervisor's input).
+    Returns (the measurement the loop read, a copy of the currents)."""
+    m = plant.measure()
+    i = loop.step(setpoint_nm, m.field_t, clutch_slip(m.motor_vel_rad_s, m.joint_vel_rad_s),
+                  m.load_cell_nm if load_cell else None, hold=hold).copy()
+    plant.step(i)
+    return m, i

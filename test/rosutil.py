@@ -104,6 +104,11 @@ class RosProbe:
         self.ctx.shutdown()
 
 
+def status_values(st) -> dict:
+    """A DiagnosticStatus's key/value pairs as a dict (text values, as published)."""
+    return {kv.key: kv.value for kv in st.values}
+
+
 def latest_status(diags, name):
     """The newest DiagnosticStatus called ``name`` in a list of DiagnosticArray, or None."""
     for arr in reversed(diags):

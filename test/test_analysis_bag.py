@@ -16,12 +16,12 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.typesys import Stores, get_typestore
+
+from bagutil import TS
 
 from mr_actuator_ros.model import CLUTCHES, load_plant_params
 from mr_actuator_ros.tools import analyze, replay
 
-TS = get_typestore(Stores.ROS2_JAZZY)
 T = TS.types
 RATE_HZ = 200.0                      # joint_states / field / truth rate (chosen: small bags)
 SP_RATE_HZ = 250.0                   # setpoint rate, deliberately different (ZOH exercised)

@@ -14,7 +14,7 @@ from rclpy._rclpy_pybind11 import RCLError
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
-from rosutil import latest_status, needs_install
+from rosutil import latest_status, needs_install, status_values
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
@@ -42,10 +42,6 @@ def _unusual_joint_states(names: list[str]) -> list[bytes]:
             serialize_message(JointState(name=['nobody'], effort=[1.0])),     # unknown name
             serialize_message(JointState(name=names[:1], effort=[1.0, 2.0])),  # lengths differ
             serialize_message(JointState(name=names[:1] * 2, effort=[0.0, 0.0]))]  # twice
-
-
-def _values(st) -> dict:
-    return {kv.key: kv.value for kv in st.values}
 
 
 def _sent(probe, topics: dict, rounds: int = 3):
@@ -94,7 +90,7 @@ def _topics(rng, lockstep: bool) -> dict:
 
 def _refused(diags, name) -> dict:
     st = latest_status(diags, name)
-    v = _values(st) if st is not None else {}
+    v = status_values(st) if st is not None else {}
     return {k.split(' ', 1)[1]: int(x) for k, x in v.items() if k.startswith('refused_messages ')}
 
 
@@ -126,11 +122,11 @@ def test_bad_bytes_are_refused_and_counted_and_the_loop_runs_on(ros, tmp_path, t
 
     def steps():
         st = latest_status(diags, 'arm_sim: plant')
-        return int(_values(st)['steps']) if st is not None else -1
+        return int(status_values(st)['steps']) if st is not None else -1
 
     def samples():
         st = latest_status(diags, 'torque_controller: loop joint1_pos')
-        return int(_values(st)['control_samples']) if st is not None else -1
+        return int(status_values(st)['control_samples']) if st is not None else -1
     assert probe.spin_until(lambda: steps() > 500 and samples() > 500, 60.0), 'did not start'
     sent = _sent(probe, _topics(random.Random(1), lockstep))
     s0, c0 = steps(), samples()

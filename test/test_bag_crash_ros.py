@@ -16,17 +16,16 @@ from pathlib import Path
 import pytest
 import yaml
 from rosbags.highlevel import AnyReader
-from rosbags.typesys import Stores, get_typestore
 
 from mr_actuator_ros.bag.reader import BagReader
 from mr_actuator_ros.experiments.processes import executable
+from bagutil import TS
 from rosutil import isolated_env
 from mr_actuator_ros.bag.repair import is_complete_mcap
 from mr_actuator_ros.tools import bag as bag_tool
 
 ROOT = Path(__file__).resolve().parents[1]
 BENCH = ROOT / 'benchmarks' / 'bench_recorder.py'
-TS = get_typestore(Stores.ROS2_JAZZY)
 CHUNK_S = 0.5
 
 

@@ -20,15 +20,14 @@ import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
-from rosbags.typesys import Stores, get_typestore
 
 from mr_actuator_ros.bag.reader import BagReader
 from mr_actuator_ros.experiments.processes import executable
+from bagutil import TS
 from rosutil import isolated_env
 
 ROOT = Path(__file__).resolve().parents[1]
 BENCH = ROOT / 'benchmarks' / 'bench_recorder.py'
-TS = get_typestore(Stores.ROS2_JAZZY)
 
 
 ros_env = isolated_env

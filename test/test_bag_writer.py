@@ -19,7 +19,8 @@ from mcap.records import Message
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader as Rosbag2Reader
-from rosbags.typesys import Stores, get_typestore
+
+from bagutil import TS
 
 from mr_actuator_ros.bag import msgdefs
 from mr_actuator_ros.bag.qos import default_qos, load_qos_list
@@ -28,7 +29,6 @@ from mr_actuator_ros.bag.repair import is_complete_mcap, repair_bag, scan_mcap
 from mr_actuator_ros.bag.writer import BagWriter
 
 ROOT = Path(__file__).resolve().parents[1]
-TS = get_typestore(Stores.ROS2_JAZZY)
 T0 = 1_700_000_000_000_000_000
 TOPICS = {
     '/mr_arm/clutch/joint1_pos/field': 'sensor_msgs/msg/MagneticField',

@@ -13,7 +13,7 @@ from rclpy.action import ActionClient
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.serialization import deserialize_message, serialize_message
-from rosutil import needs_install
+from rosutil import needs_install, status_values
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
@@ -102,7 +102,7 @@ def _ctl_values(probe, diags) -> dict:
             continue
         for st in arr.status:
             if st.name == 'torque_controller: loop joint1_pos':
-                return {kv.key: kv.value for kv in st.values}
+                return status_values(st)
     return {}
 
 

@@ -14,7 +14,7 @@ import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
-from rosbags.typesys import Stores, get_typestore
+from bagutil import TS
 from rosutil import needs_install
 
 from mr_actuator_ros.control.calibration import load_calibration
@@ -24,7 +24,6 @@ from mr_actuator_ros.experiments.offline import run_deployed
 from mr_actuator_ros.tools.ros_experiment import run_over_ros
 
 pytestmark = needs_install
-TS = get_typestore(Stores.ROS2_JAZZY)
 CONTRACT_TOPICS = {
     '/mr_arm/sensors': 'sensor_msgs/msg/JointState',
     '/joint_states': 'sensor_msgs/msg/JointState',

@@ -5,7 +5,9 @@ import numpy as np
 
 from mr_actuator_ros.control import load_controller_params
 from mr_actuator_ros.control.arm_loop import ArmTorqueLoop
-from mr_actuator_ros.model import ArmPlant, clutch_slip, load_plant_params
+from mr_actuator_ros.model import ArmPlant, load_plant_params
+
+from _control_helpers import control_sample
 
 
 def _run(hold_lane=None, t_hold=(4.0, 4.3), duration=4.3):
@@ -16,14 +18,12 @@ def _run(hold_lane=None, t_hold=(4.0, 4.3), duration=4.3):
     cur, joint1 = [], []
     for k in range(int(round(duration / plant.dt_s))):
         t = k * plant.dt_s
-        m = plant.measure()
         hold = np.zeros((1, 3), dtype=bool)
         if hold_lane is not None and t_hold[0] <= t < t_hold[1]:
             hold[0, hold_lane] = True
         sp = np.array([[6.0 * np.sin(2 * np.pi * t), 0.0]])
-        i = loop.step(sp, m.field_t, clutch_slip(m.motor_vel_rad_s, m.joint_vel_rad_s), hold=hold)
-        cur.append(i[0].copy())
-        plant.step(i)
+        _, i = control_sample(loop, plant, sp, hold=hold, load_cell=False)
+        cur.append(i[0])
         joint1.append(plant.truth().joint_torque_nm[0, 0])
     return np.array(cur), np.array(joint1), plant
 

@@ -11,7 +11,7 @@ import time
 import pytest
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rosutil import clutch_currents, latest_status, needs_install
+from rosutil import clutch_currents, latest_status, needs_install, status_values
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
@@ -73,10 +73,6 @@ def test_lockstep_equals_offline_quiet_and_under_load(tmp_path, controller):
     assert 0.01 < quiet['rmse_nm'] < 0.5
 
 
-def _values(st) -> dict:
-    return {kv.key: kv.value for kv in st.values}
-
-
 def _start_lockstep(procs, probe, tmp_path, timeout_s):
     procs.start('torque_controller', params={'use_sim_time': True,
                                              'sim_watchdog_timeout_s': timeout_s})
@@ -90,7 +86,7 @@ def _start_lockstep(procs, probe, tmp_path, timeout_s):
 
 def _sim_steps(diags) -> int:
     st = latest_status(diags, 'arm_sim: plant')
-    return int(_values(st)['steps']) if st is not None else -1
+    return int(status_values(st)['steps']) if st is not None else -1
 
 
 def test_lockstep_killed_controller_leaves_the_arm_passive_and_the_bag_whole(ros, tmp_path):
@@ -99,12 +95,12 @@ def test_lockstep_killed_controller_leaves_the_arm_passive_and_the_bag_whole(ros
     _start_lockstep(procs, probe, tmp_path, timeout_s=1.0)
     assert probe.spin_until(lambda: _sim_steps(diags) > 500, 60.0), 'lockstep did not start'
     st = latest_status(diags, 'arm_sim: plant')
-    assert st.level == DiagnosticStatus.OK and _values(st)['lockstep_faults'] == '0', st
+    assert st.level == DiagnosticStatus.OK and status_values(st)['lockstep_faults'] == '0', st
 
     def recording_commands():
         rec = next((s for arr in reversed(diags) for s in arr.status
                     if s.name.startswith('bag_recorder')), None)
-        v = _values(rec) if rec is not None else {}
+        v = status_values(rec) if rec is not None else {}
         return v.get('/mr_arm/current_command', 'received=0 ').split()[0] != 'received=0'
     # the recorder matches the controller's publishers in its own time (seconds on a loaded
     # machine): the commands are in the bag before the kill
@@ -120,12 +116,12 @@ def test_lockstep_killed_controller_leaves_the_arm_passive_and_the_bag_whole(ros
     n0 = _sim_steps(diags)
     probe.spin_for(2.2)
     st = latest_status(diags, 'arm_sim: plant')
-    v = _values(st)
+    v = status_values(st)
     assert st.level == DiagnosticStatus.ERROR and int(v['lockstep_faults']) == 2, v  # both joints
     assert int(v['steps']) > n0, 'the simulation steps on'
     assert int(v['lockstep_fault_steps']) > 0
     for c in CLUTCHES:
-        cs = _values(latest_status(diags, f'arm_sim: clutch {c}'))
+        cs = status_values(latest_status(diags, f'arm_sim: clutch {c}'))
         assert float(cs['command_a']) == 0.0, (c, cs)
     assert procs.stop('bag_recorder') == 0
     bag = BagReader(tmp_path / 'bag')             # the bag is whole: summary and messages

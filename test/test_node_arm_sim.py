@@ -6,7 +6,7 @@ import math
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.serialization import deserialize_message
-from rosutil import joint_sample, needs_install
+from rosutil import joint_sample, needs_install, status_values
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
@@ -20,7 +20,7 @@ def _diag_value(arrays, name, key):
     for arr in reversed(arrays):
         for st in arr.status:
             if st.name == name:
-                return {kv.key: kv.value for kv in st.values}[key]
+                return status_values(st)[key]
     return None
 
 

@@ -5,7 +5,7 @@ refused with the reason and the curve in use stays, a good one is applied and re
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
-from rosutil import latest_status, needs_install
+from rosutil import latest_status, needs_install, status_values
 
 from mr_actuator_ros.control.calibration import file_sha256
 from mr_actuator_ros.experiments.calibrate import calibrate
@@ -44,7 +44,7 @@ def test_calibration_reported_and_swapped_at_run_time(ros, tmp_path):
                     return st
         return None
     assert probe.spin_until(lambda: status() is not None, 60.0), 'no controller diagnostics'
-    values = {kv.key: kv.value for kv in status().values}
+    values = status_values(status())
     assert values['calibration'] == str(good)
     client = AsyncParameterClient(probe.node, 'torque_controller')
     assert client.wait_for_services(timeout_sec=20.0)
@@ -59,5 +59,5 @@ def test_calibration_reported_and_swapped_at_run_time(ros, tmp_path):
     calibrate('arm', ramp_s=2.0, seed=1).save(other)
     fut = client.set_parameters([Parameter('calibration_file', value=str(other))])
     assert probe.spin_until(fut.done, 20.0) and fut.result().results[0].successful
-    assert probe.spin_until(lambda: {kv.key: kv.value for kv in latest_status(
-        diags, status().name).values}.get('calibration_sha256') == file_sha256(other), 10.0)
+    assert probe.spin_until(lambda: status_values(latest_status(
+        diags, status().name)).get('calibration_sha256') == file_sha256(other), 10.0)

@@ -13,7 +13,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import ParameterType
 from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
-from rosutil import latest_status, needs_install
+from rosutil import latest_status, needs_install, status_values
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
@@ -40,7 +40,7 @@ def _diag(probe, diags, name, key, want, timeout_s=5.0):
     """Wait for /diagnostics status ``name`` to report ``key`` == ``want`` (as text)."""
     def ok():
         st = latest_status(diags, name)
-        return st is not None and {kv.key: kv.value for kv in st.values}.get(key) == want
+        return st is not None and status_values(st).get(key) == want
     n = len(diags)
     # a report newer than the set: at least one more after it (1 Hz)
     assert probe.spin_until(lambda: len(diags) >= n + 2 and ok(), timeout_s), \

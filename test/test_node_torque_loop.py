@@ -10,7 +10,8 @@ import time
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rosutil import clutch_currents, clutch_states, joint_sample, latest_status, needs_install
+from rosutil import (clutch_currents, clutch_states, joint_sample, latest_status,
+                     needs_install, status_values)
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
@@ -133,7 +134,7 @@ def test_diagnostics_report_each_loop_and_account_for_every_sample(ros):
             st.level == DiagnosticStatus.WARN and st.message == 'current saturated')), st
         if st.level != DiagnosticStatus.OK:
             print(f'{c}: {st.message}')
-        values = {kv.key: kv.value for kv in st.values}
+        values = status_values(st)
         # thread_priority 0 (config default): time-shared, and the diagnostics say so
         assert values.pop('scheduling') == 'SCHED_OTHER (thread_priority 0)', st
         assert values.pop('timing') == 'realtime' and values.pop('deployment') == 'ros', st

@@ -6,13 +6,14 @@ import json
 
 import numpy as np
 import yaml
+from _control_helpers import control_sample
 from rosutil import needs_install
 
 from mr_actuator_ros.analysis.bag_loading import load_bag
 from mr_actuator_ros.control import load_controller_params
 from mr_actuator_ros.control.arm_loop import ArmTorqueLoop
 from mr_actuator_ros.scenarios import get_scenario
-from mr_actuator_ros.model import ArmPlant, CLUTCHES, clutch_slip, load_plant_params
+from mr_actuator_ros.model import ArmPlant, CLUTCHES, load_plant_params
 from mr_actuator_ros.tools.ros_experiment import rss_mb, run_over_ros
 
 MEMORY_MB = 5.0
@@ -43,10 +44,7 @@ def test_ten_simulated_minutes_of_the_offline_core():
     for k in range(steps):
         t = k * dt
         sp[0, 0] = float(sc.reference(t)[0])
-        m = plant.measure()
-        i = loop.step(sp, m.field_t, clutch_slip(m.motor_vel_rad_s, m.joint_vel_rad_s),
-                      m.load_cell_nm)
-        plant.step(i)
+        m, i = control_sample(loop, plant, sp)
         if k % 1000 == 0:
             v_hat, alpha = loop.parameters
             assert np.all(np.isfinite(i)) and np.all(np.isfinite(m.load_cell_nm)), t

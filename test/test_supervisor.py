@@ -9,8 +9,10 @@ from mr_actuator_ros.control.arm_loop import ArmTorqueLoop
 from mr_actuator_ros.control.supervisor import Supervisor, SupervisorParams
 from mr_actuator_ros.control.deployment import Deployment
 from mr_actuator_ros.scenarios import get_scenario
-from mr_actuator_ros.model import ArmPlant, clutch_slip, load_plant_params
+from mr_actuator_ros.model import ArmPlant, load_plant_params
 from mr_actuator_ros.parameters import declarations
+
+from _control_helpers import control_sample
 
 
 def _run(scenario, controller, deployment='paper', change=None, t_change_s=2.0, duration_s=4.0,
@@ -32,11 +34,8 @@ def _run(scenario, controller, deployment='paper', change=None, t_change_s=2.0, 
         if rearm_s is not None and k == int(round(rearm_s / dt)):
             loop.set_gains(**{key: getattr(gains, key) for key in change})
             loop.rearm()
-        m = plant.measure()
-        i = loop.step(np.array([[r1[k], r2[k]]]), m.field_t,
-                      clutch_slip(m.motor_vel_rad_s, m.joint_vel_rad_s), m.load_cell_nm)
+        m, i = control_sample(loop, plant, np.array([[r1[k], r2[k]]]))
         lc[k], cur[k], trip[k] = m.load_cell_nm[0], i[0], loop.supervisor.tripped[0]
-        plant.step(i)
     return t, lc, cur, trip, loop
 
 

@@ -8,7 +8,7 @@ from rclpy.serialization import deserialize_message
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
-from rosutil import joint_sample, latest_status, needs_install
+from rosutil import joint_sample, latest_status, needs_install, status_values
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
@@ -16,10 +16,6 @@ from std_srvs.srv import Trigger
 
 pytestmark = needs_install
 LOOP = 'torque_controller: loop joint1_pos'
-
-
-def _v(st):
-    return {kv.key: kv.value for kv in st.values}
 
 
 def _hold_3nm_in_lockstep(procs, probe, mode: str, stream: list, n_first: int) -> None:
@@ -47,7 +43,8 @@ def test_too_high_a_gain_trips_reports_and_rearms(ros):
     kp0 = kp.result().values[0].double_value
     probe.spin_for(1.5)
     st = latest_status(diags, LOOP)
-    assert st.level == DiagnosticStatus.OK and _v(st)['supervisor_tripped'] == 'False', st
+    assert st.level == DiagnosticStatus.OK, st
+    assert status_values(st)['supervisor_tripped'] == 'False', st
 
     fut = client.set_parameters([Parameter('kp_a_per_nm', value=1.0)])
     assert probe.spin_until(fut.done, 10.0) and fut.result().results[0].successful
@@ -57,7 +54,7 @@ def test_too_high_a_gain_trips_reports_and_rearms(ros):
         return s is not None and s.level == DiagnosticStatus.ERROR
     assert probe.spin_until(tripped, 10.0), latest_status(diags, LOOP)
     st = latest_status(diags, LOOP)
-    v = _v(st)
+    v = status_values(st)
     assert 'supervisor tripped' in st.message and ('load cell' in st.message or
                                                     'oscillation' in st.message), st.message
     assert v['supervisor_trips'] == '1'
@@ -82,7 +79,7 @@ def test_too_high_a_gain_trips_reports_and_rearms(ros):
         lambda: all(latest_status(diags[n_trip:], f'arm_sim: clutch {c}') is not None
                     for c in clutches), 3.0)
     for c in clutches:
-        s = _v(latest_status(diags[n_trip:], f'arm_sim: clutch {c}'))
+        s = status_values(latest_status(diags[n_trip:], f'arm_sim: clutch {c}'))
         assert float(s['command_a']) == 0.0, (c, s)
     # a mode switch is refused while tripped (the reason says what to do)
     fut = client.set_parameters([Parameter('mode', value='adaptive')])
@@ -104,7 +101,7 @@ def test_too_high_a_gain_trips_reports_and_rearms(ros):
     assert abs(np.mean(lc) - 3.0) < 0.5, np.mean(lc)            # holding the 3 N*m setpoint
     probe.spin_for(1.2)
     st = latest_status(diags, LOOP)
-    assert st.level == DiagnosticStatus.OK and _v(st)['supervisor_trips'] == '1', st
+    assert st.level == DiagnosticStatus.OK and status_values(st)['supervisor_trips'] == '1', st
 
 
 def test_reset_adaptation_takes_the_parameters_back_to_their_priors(ros):
