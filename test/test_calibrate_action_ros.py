@@ -21,6 +21,7 @@ from std_srvs.srv import Trigger
 from mr_actuator_ros.control.calibration import file_sha256, load_calibration
 from mr_actuator_ros.experiments.calibrate import calibrate
 from mr_actuator_ros.model import CLUTCHES
+from mr_actuator_ros.tools.ros_experiment import await_action_replies
 
 pytestmark = needs_install
 Calibrate = pytest.importorskip('mr_actuator_interfaces.action').Calibrate
@@ -29,20 +30,13 @@ ACTION = '/torque_controller/calibrate'
 
 
 def _client(probe):
-    """An action client whose goals and results are answered. server_is_ready sees the
-    server's request readers, not its replies' way back to this client, and a reply sent
-    before that match completes is lost (20 s without an answer once in a fresh-clone run): a
-    goal the server refuses (ramp_s < 0: nothing runs, nothing is written) goes until one is
-    answered, with its result."""
+    """An action client whose goals and results are answered (``await_action_replies``: the
+    first reply of a new client can be lost)."""
     client = ActionClient(probe.node, Calibrate, ACTION)
     assert probe.spin_until(client.server_is_ready, 60.0), 'no ~/calibrate action server'
-    for _ in range(12):
-        fut = client.send_goal_async(Calibrate.Goal(output_file='/nonexistent/x', ramp_s=-1.0))
-        if probe.spin_until(fut.done, 5.0):
-            result = fut.result().get_result_async()
-            if probe.spin_until(result.done, 5.0):
-                return client
-    raise AssertionError('the ~/calibrate action answered no goal in 2 min')
+    assert await_action_replies(client, Calibrate.Goal, probe.spin_until), \
+        'the ~/calibrate action answered no goal in 2 min'
+    return client
 
 
 def _send(probe, client, feedback=None, **goal):

@@ -80,14 +80,19 @@ class SimCore:
 
 
 class _Driver:
-    """What both drivers share: the core, and its plant and counts as attributes."""
+    """What both drivers share: the core, whose plant, period, commands and counts they read
+    through (properties: one owner of each)."""
 
     def __init__(self, core: SimCore):
         self.core = core
-        self.plant = core.plant
-        self.dt_s, self.dt_ns = core.dt_s, core.dt_ns
-        self.command_a = core.command_a
-        self.refused, self.clipped, self.timeouts = core.refused, core.clipped, core.timeouts
+
+    plant = property(lambda self: self.core.plant)
+    dt_s = property(lambda self: self.core.dt_s)
+    dt_ns = property(lambda self: self.core.dt_ns)
+    command_a = property(lambda self: self.core.command_a, doc='(1, 3) next commands, A')
+    refused = property(lambda self: self.core.refused, doc='non-finite commands per clutch')
+    clipped = property(lambda self: self.core.clipped, doc='clipped commands per clutch')
+    timeouts = property(lambda self: self.core.timeouts, doc='command timeouts per clutch')
 
     def start_clock(self, now_s: float) -> None:
         """The wall clock's t = 0."""

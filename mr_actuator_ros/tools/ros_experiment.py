@@ -155,6 +155,16 @@ def calibrate_over_ros(out_file, seed: int = 0, log_dir=None, **settings) -> dic
                                            'wait_for_subscribers': 2})
             client = ActionClient(node, Calibrate, '/torque_controller/calibrate')
             spin_until(client.server_is_ready, CONNECT_TIMEOUT_S, 'the ~/calibrate action')
+
+            def answered(predicate, timeout_s: float) -> bool:
+                try:
+                    spin_until(predicate, timeout_s, 'an answer of ~/calibrate')
+                    return True
+                except TimeoutError:
+                    return False
+            if not await_action_replies(client, Calibrate.Goal, answered):
+                raise TimeoutError('calibration over ROS: ~/calibrate answered no goal in '
+                                   f'{CONNECT_TIMEOUT_S:g} s')
             goal = Calibrate.Goal(output_file=str(out_file),
                                   **{k: float(v) for k, v in settings.items()})
             result = _send_until_running(client, goal, spin_until)
@@ -172,6 +182,22 @@ def calibrate_over_ros(out_file, seed: int = 0, log_dir=None, **settings) -> dic
             node.destroy_node()
             ctx.shutdown()
     return _calibration_result(r.result, seed)
+
+
+def await_action_replies(client, goal_type, spin, attempts: int = 12,
+                         wait_s: float = 5.0) -> bool:
+    """Send ``goal_type(ramp_s=-1)``, a goal ~/calibrate refuses (nothing runs, nothing is
+    written), until one is answered with its result; False after ``attempts`` (each up to
+    ``wait_s`` s per reply). ``server_is_ready`` sees the server's request readers, not its
+    replies' way back, and a reply sent before that match completes is lost (20 s without an
+    answer once in a fresh-clone run). ``spin(predicate, timeout_s) -> bool`` spins the
+    client's node until the predicate holds."""
+    for _ in range(attempts):
+        sent = client.send_goal_async(goal_type(output_file='/nonexistent/x', ramp_s=-1.0))
+        if spin(sent.done, wait_s):
+            if spin(sent.result().get_result_async().done, wait_s):
+                return True
+    return False
 
 
 def _send_until_running(client, goal, spin_until):
