@@ -155,16 +155,6 @@ def calibrate_over_ros(out_file, seed: int = 0, log_dir=None, **settings) -> dic
                                            'wait_for_subscribers': 2})
             client = ActionClient(node, Calibrate, '/torque_controller/calibrate')
             spin_until(client.server_is_ready, CONNECT_TIMEOUT_S, 'the ~/calibrate action')
-
-            def answered(predicate, timeout_s: float) -> bool:
-                try:
-                    spin_until(predicate, timeout_s, 'an answer of ~/calibrate')
-                    return True
-                except TimeoutError:
-                    return False
-            if not await_action_replies(client, Calibrate.Goal, answered):
-                raise TimeoutError('calibration over ROS: ~/calibrate answered no goal in '
-                                   f'{CONNECT_TIMEOUT_S:g} s')
             goal = Calibrate.Goal(output_file=str(out_file),
                                   **{k: float(v) for k, v in settings.items()})
             result = _send_until_running(client, goal, spin_until)
@@ -203,7 +193,16 @@ def await_action_replies(client, goal_type, spin, attempts: int = 12,
 def _send_until_running(client, goal, spin_until):
     """Send the ~/calibrate goal until it runs (it waits for step 0); its result future. The
     goal is refused until the controller has read arm_sim's mode (/diagnostics, 1 Hz): sent
-    again every 0.5 s, for CONNECT_TIMEOUT_S of wall time. RuntimeError for another refusal."""
+    again every 0.5 s, for CONNECT_TIMEOUT_S of wall time. RuntimeError for another refusal.
+    First the replies' way back is made sure of (:func:`await_action_replies`)."""
+    def answered(predicate, timeout_s: float) -> bool:
+        try:
+            spin_until(predicate, timeout_s, 'an answer of ~/calibrate')
+            return True
+        except TimeoutError:
+            return False
+    if not await_action_replies(client, type(goal), answered):
+        raise TimeoutError('calibration over ROS: ~/calibrate answered no goal in 2 min')
     deadline = time.monotonic() + CONNECT_TIMEOUT_S
     while True:
         sent = client.send_goal_async(goal)
