@@ -27,6 +27,7 @@
   <exec_depend>mcap-ros2-support</exec_depend>    <!-- pip mcap-ros2-support, which brings mcap, zstandard and lz4 -->
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>urdfdom_py</test_depend>            <!-- the URDF's tests: ROS's own parser (pip urdf-parser-py) -->
 
   <export>
     <build_type>ament_python</build_type>

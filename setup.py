@@ -14,6 +14,7 @@ setup(
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', sorted(glob('config/*.yaml') + glob('config/*.xml'))),
         ('share/' + PACKAGE + '/launch', sorted(glob('launch/*.launch.xml'))),
+        ('share/' + PACKAGE + '/urdf', sorted(glob('urdf/*.urdf'))),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

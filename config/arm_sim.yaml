@@ -87,6 +87,10 @@ arm_sim:
     default: true
     read_only: false
     description: publish /mr_arm/ground_truth/effort (simulation-only truth) every step
+  publish_robot_description:
+    type: bool
+    default: true
+    description: publish the URDF of the arm simulated (model/urdf.py, from plant_config) on robot_description as robot_state_publisher does (std_msgs/String, reliable, transient local); false when a robot_state_publisher publishes it
   failed_hall_sensors:
     type: string_array
     default: []

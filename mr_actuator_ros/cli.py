@@ -27,6 +27,8 @@ COMMANDS = {
     'params': ('mr_actuator_ros.tools.params',
                "the nodes' parameters: the params file (config/arm_params.yaml), "
                "docs/parameters.md's tables"),
+    'urdf': ('mr_actuator_ros.tools.urdf',
+             'the URDF of the simulated arm and bench, from config/plant.yaml'),
     'bag': ('mr_actuator_ros.tools.bag',
             'bag utilities: `mr_arm bag repair DIR`, `mr_arm bag info DIR`'),
 }

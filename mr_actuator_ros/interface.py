@@ -29,6 +29,7 @@ CURRENT_COMMAND = 'mr_arm/current_command'
 TORQUE_SETPOINT = 'mr_arm/torque_setpoint'
 CONTROLLER_STATE = 'mr_arm/controller_state'
 JOINT_STATES = 'joint_states'
+JOINT_STATE_NAMES = ('joint1', 'joint2', 'motor')   # /joint_states, and the URDF's joints
 GROUND_TRUTH = 'mr_arm/ground_truth/effort'
 
 SENSOR_NAMES = (('joint1_position', 'joint2_position', 'motor_position',

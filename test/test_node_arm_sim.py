@@ -8,10 +8,12 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.serialization import deserialize_message
 from rosutil import joint_sample, needs_install, status_values
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float64, String
 
 from mr_actuator_ros import cdr, interface
 from mr_actuator_ros.model import CLUTCHES, ArmPlant, load_plant_params
+from mr_actuator_ros.model.urdf import arm_urdf
 
 pytestmark = needs_install
 
@@ -165,7 +167,7 @@ def test_free_mode_falls_as_the_offline_plant(ros):
     lets the lockstep simulator start; its joints fault after ``lockstep_timeout_s`` and it
     steps on at 0 A, one period per step. The arm swings under gravity, the spinning motor's
     viscous drag and its joint limits, and each sample stamped k*dt is the offline plant (the
-    same seed, free) after k steps at 0 A."""
+    same seed, free) after k steps at 0 A. Its URDF is latched on /robot_description."""
     procs, probe = ros
     sensors = probe.collect(JointState, '/mr_arm/sensors', 5000, raw=True)
     probe.publisher(Float64, '/mr_arm/clutch/joint1_pos/current_command')
@@ -186,6 +188,13 @@ def test_free_mode_falls_as_the_offline_plant(ros):
     expected = np.array([want[k] for k in steps])
     assert np.max(np.abs(q - expected)) < 1e-9, np.max(np.abs(q - expected))
     assert np.ptp(q[:, 0]) > 0.05 or np.ptp(q[:, 1]) > 0.05, 'the arm moves'
+    # a viewer that joins late (as RViz or Foxglove) still gets the arm's URDF
+    desc = []
+    probe.node.create_subscription(String, '/robot_description', desc.append, QoSProfile(
+        depth=1, reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    assert probe.spin_until(lambda: desc, 10.0), 'no robot_description for a late subscriber'
+    assert desc[0].data == arm_urdf(load_plant_params().arm)
     print(f'free mode: joint travel {np.ptp(q, axis=0)} rad over {steps[-1]} steps, '
           f'off the offline plant by {np.max(np.abs(q - expected)):.1e} rad')
     assert procs.stop('arm_sim') == 0

@@ -9,6 +9,8 @@ Publishes (interface.py has the layouts):
   mr_arm/ground_truth/effort  sensor_msgs/JointState  every step, simulation ground truth
                                                       (evaluation only): joint and clutch torques
   /clock                      rosgraph_msgs/Clock     lockstep: every clock_divider steps
+  robot_description           std_msgs/String         once, latched (transient local): the URDF
+                                                      of the arm simulated (model/urdf.py)
   /diagnostics                diagnostic_msgs/DiagnosticArray, 1 Hz (wall clock)
 Subscribes:
   mr_arm/current_command      sensor_msgs/JointState  name = clutches, effort = coil current, A
@@ -37,10 +39,11 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, String
 
 from mr_actuator_ros import cdr, interface
 from mr_actuator_ros.model import CLUTCHES, load_plant_params
+from mr_actuator_ros.model.urdf import arm_urdf
 from mr_actuator_ros.nodes.common import RawInputs, declare_parameters, run, status
 from mr_actuator_ros.runtime.simulator import sim_runtime
 
@@ -85,6 +88,12 @@ class ArmSim(Node):
         self.js_pub = self.create_publisher(JointState, interface.JOINT_STATES, PUB_QOS)
         self.truth_pub = self.create_publisher(JointState, interface.GROUND_TRUTH, PUB_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
+        if p['publish_robot_description']:
+            # as robot_state_publisher: one message, kept for viewers that join late
+            self.description_pub = self.create_publisher(String, 'robot_description', QoSProfile(
+                depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                durability=DurabilityPolicy.TRANSIENT_LOCAL))
+            self.description_pub.publish(String(data=arm_urdf(arm)))
         self.js_divider = int(p['joint_states_divider'])
         self.failed_hall = self._failed(p['failed_hall_sensors'])
         self.clock_divider = int(p['clock_divider'])
@@ -102,9 +111,9 @@ class ArmSim(Node):
         self.sensors_tpl = _template(JointState(name=list(interface.SENSOR_NAMES),
                                                 position=[0.0] * len(interface.SENSOR_NAMES)),
                                      cdr.joint_state_layout)
-        self.js_tpl = _template(JointState(name=['joint1', 'joint2', 'motor'], position=[0.0] * 3,
-                                           velocity=[0.0] * 3, effort=[0.0] * 3),
-                                cdr.joint_state_layout)
+        self.js_tpl = _template(JointState(name=list(interface.JOINT_STATE_NAMES),
+                                           position=[0.0] * 3, velocity=[0.0] * 3,
+                                           effort=[0.0] * 3), cdr.joint_state_layout)
         self.truth_tpl = _template(JointState(name=TRUTH_NAMES, effort=[0.0] * len(TRUTH_NAMES)),
                                    cdr.joint_state_layout)
         self.steps_published = 0

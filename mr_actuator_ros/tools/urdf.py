@@ -1,0 +1,54 @@
+"""\
+``mr_arm urdf``: the URDF of the simulated arm and bench, generated from config/plant.yaml.
+
+    mr_arm urdf                   # print the arm's URDF
+    mr_arm urdf --bench           # print the bench's
+    mr_arm urdf --plant-config F  # from another plant.yaml
+    mr_arm urdf --write           # (re)write urdf/mr_arm.urdf and urdf/mr_bench.urdf
+    mr_arm urdf --check           # exit 1 if either file differs from plant.yaml's
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from mr_actuator_ros.model import load_plant_params
+from mr_actuator_ros.model.urdf import arm_urdf, bench_urdf
+
+URDF_DIR = Path(__file__).resolve().parents[2] / 'urdf'
+
+
+def generated(plant_config=None) -> dict[str, str]:
+    """File name -> URDF text of the arm and the bench."""
+    pp = load_plant_params(plant_config)
+    return {'mr_arm.urdf': arm_urdf(pp.arm), 'mr_bench.urdf': bench_urdf(pp.bench)}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog='mr_arm urdf', description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument('--bench', action='store_true', help="print the bench's URDF")
+    ap.add_argument('--plant-config', help='plant.yaml to describe (default: the shipped one)')
+    ap.add_argument('--write', action='store_true', help=f'write the files into {URDF_DIR}')
+    ap.add_argument('--check', action='store_true', help='exit 1 if the files are stale')
+    args = ap.parse_args(argv)
+    files = generated(args.plant_config)
+    if args.write:
+        URDF_DIR.mkdir(exist_ok=True)
+        for name, text in files.items():
+            (URDF_DIR / name).write_text(text)
+            print(f'wrote {URDF_DIR / name}')
+        return 0
+    if args.check:
+        stale = [n for n, t in files.items()
+                 if not (URDF_DIR / n).exists() or (URDF_DIR / n).read_text() != t]
+        for n in stale:
+            print(f'{URDF_DIR / n}: stale (run `mr_arm urdf --write`)', file=sys.stderr)
+        return 1 if stale else 0
+    sys.stdout.write(files['mr_bench.urdf' if args.bench else 'mr_arm.urdf'])
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
