@@ -11,6 +11,7 @@
   <arg name="plant_mode" default="blocked" description="arm_sim mode: blocked (outputs on load cells, the paper's experiments) or free (the arm moves)"/>
   <arg name="calibration" default="auto" description="auto: the controller calibrates first (calibrate_at_start, 73.5 s with the outputs blocked) and the reference starts after it; none: the datasheet curve, raw Hall readings; or a calibration YAML (of the ~/calibrate action or mr_arm calibrate)"/>
   <arg name="params_file" default="$(find-pkg-share mr_actuator_ros)/config/arm_params.yaml" description="ROS 2 params file for all four nodes (the shipped defaults: config/arm_params.yaml)"/>
+  <arg name="robot_state_publisher" default="false" description="true: start robot_state_publisher (apt ros-jazzy-robot-state-publisher) on the shipped urdf/mr_arm.urdf, for /tf; it then publishes robot_description instead of arm_sim"/>
 
   <!-- simulated time follows timing, and so does the controller's deployment (its gains' defaults, unless given) -->
   <let name="use_sim_time" value="$(eval '\'$(var timing)\' == \'lockstep\'')"/>
@@ -57,5 +58,10 @@
     <param name="wait_for_clock_subscribers" value="$(eval '1 + $(var n_rec) + $(var n_ref)')"/>
     <!-- auto: the stream begins after the calibration (the controller awaits it there) -->
     <param name="wait_for_setpoint_streams" value="$(var n_sim_streams)"/>
+    <param name="publish_robot_description" value="$(eval '\'$(var robot_state_publisher)\' != \'true\'')"/>
+  </node>
+  <node pkg="robot_state_publisher" exec="robot_state_publisher" name="robot_state_publisher" output="screen" if="$(var robot_state_publisher)">
+    <param name="robot_description" type="str" value="$(command 'cat $(find-pkg-share mr_actuator_ros)/urdf/mr_arm.urdf')"/>
+    <param name="use_sim_time" value="$(var use_sim_time)"/>
   </node>
 </launch>

@@ -17,6 +17,8 @@ from mr_actuator_ros.parameters import declarations
 LAUNCH = Path(ROOT) / 'launch'
 FILES = sorted(LAUNCH.glob('*.launch.xml'))
 TAGS = {'launch', 'arg', 'node', 'param', 'set_env', 'group', 'push_ros_namespace', 'let'}
+# nodes of other packages a launch file may start (behind an argument), with their parameters
+FOREIGN = {'robot_state_publisher': {'robot_description', 'use_sim_time'}}
 SUB = re.compile(r'\$\((\w[\w-]*)\s+([^()$]*)\)')      # an innermost substitution
 
 
@@ -64,6 +66,10 @@ def test_launch_file_is_declarative_and_matches_the_nodes(path):
     nodes = list(root.iter('node'))
     assert nodes
     for node in nodes:
+        if node.get('pkg') in FOREIGN:
+            assert node.get('exec') == node.get('pkg') and node.get('if'), node.attrib
+            assert {prm.get('name') for prm in node.iter('param')} <= FOREIGN[node.get('pkg')]
+            continue
         assert node.get('pkg') == 'mr_actuator_ros' and node.get('exec') in exes, node.attrib
         decls = declarations(node.get('exec'))
         for prm in node.iter('param'):
@@ -87,12 +93,14 @@ def test_every_argument_value_the_description_names_is_accepted():
     args = {a.get('name'): a.get('default') for a in root.iter('arg')}
     cases = [{'controller': 'pid'}, {'timing': 'realtime'}, {'record': 'true', 'bag': 'b'},
              {'plant_mode': 'free'}, {'scenario': ''}, {'scenario': '2dof_sine_5hz'},
-             {'calibration': 'calibration.yaml'}]
+             {'calibration': 'calibration.yaml'}, {'robot_state_publisher': 'true'}]
     for case in cases:
         env = {**args, **case}
         for let in root.iter('let'):
             env[let.get('name')] = _resolve(let.get('value'), env)
         for node in root.iter('node'):
+            if node.get('pkg') in FOREIGN:
+                continue
             decls = declarations(node.get('exec'))
             for prm in node.iter('param'):
                 if prm.get('name') in decls:
@@ -122,3 +130,22 @@ def test_installed_where_ros2_launch_looks():
         installed = share / 'launch' / f.name
         assert installed.exists() and installed.read_text() == f.read_text(), installed
     assert (share / 'config' / 'arm_params.yaml').exists()
+
+
+@pytest.mark.parametrize('rsp, publishes', [('false', True), ('true', False)])
+def test_one_robot_description_publisher(rsp, publishes):
+    """robot_state_publisher:=true starts it on the shipped URDF and arm_sim stops publishing
+    robot_description; false leaves it to arm_sim (two latched publishers would race)."""
+    root = ET.parse(LAUNCH / 'arm.launch.xml').getroot()
+    env = {a.get('name'): a.get('default') for a in root.iter('arg')}
+    env['robot_state_publisher'] = rsp
+    for let in root.iter('let'):
+        env[let.get('name')] = _resolve(let.get('value'), env)
+    sim = next(n for n in root.iter('node') if n.get('exec') == 'arm_sim')
+    prm = next(p for p in sim.iter('param') if p.get('name') == 'publish_robot_description')
+    assert yaml.safe_load(_resolve(prm.get('value'), env)) is publishes
+    rsp_node = next(n for n in root.iter('node') if n.get('pkg') == 'robot_state_publisher')
+    assert _resolve(rsp_node.get('if'), env) == rsp
+    desc = next(p for p in rsp_node.iter('param') if p.get('name') == 'robot_description')
+    assert desc.get('type') == 'str'             # a URDF is not YAML: launch must not parse it
+    assert 'urdf/mr_arm.urdf' in desc.get('value')
