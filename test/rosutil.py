@@ -160,3 +160,21 @@ def clutch_states(raw: bytes):
         c, q = n.split('/', 1)
         out.setdefault(c, {})[q] = v
     return stamp, out
+
+
+def aggregator_groups(status_name: str, analyzers: dict) -> list:
+    """The analyzers of a diagnostic_aggregator params file (``analyzers.ros__parameters``)
+    whose GenericAnalyzer rules match ``status_name``: its name among ``expected`` or ``name``,
+    a ``startswith`` prefix, a ``contains`` part or a ``regex`` (full match), as
+    generic_analyzer.cpp's match()."""
+    import re
+    out = []
+    for key, a in analyzers.items():
+        if not isinstance(a, dict) or a.get('type') != 'diagnostic_aggregator/GenericAnalyzer':
+            continue
+        if (status_name in a.get('expected', []) + a.get('name', [])
+                or any(status_name.startswith(s) for s in a.get('startswith', []))
+                or any(s in status_name for s in a.get('contains', []))
+                or any(re.fullmatch(r, status_name) for r in a.get('regex', []))):
+            out.append(key)
+    return out

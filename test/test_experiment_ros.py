@@ -7,6 +7,7 @@ matches what the recorder reported, every message decodes — and the RMSE recom
 few lines with `rosbags` equals the summary's within 1e-9. A realtime run (wall clocks) is
 checked for its contract only: its figures depend on the host."""
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,7 +16,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 from bagutil import TS
-from rosutil import needs_install
+from rosutil import aggregator_groups, needs_install
 
 from mr_actuator_ros.control.calibration import load_calibration
 from mr_actuator_ros.experiments.calibrate import calibrate
@@ -24,6 +25,7 @@ from mr_actuator_ros.experiments.offline import run_deployed
 from mr_actuator_ros.tools.ros_experiment import run_over_ros
 
 pytestmark = needs_install
+ROOT = Path(__file__).resolve().parents[1]
 CONTRACT_TOPICS = {
     '/mr_arm/sensors': 'sensor_msgs/msg/JointState',
     '/joint_states': 'sensor_msgs/msg/JointState',
@@ -205,3 +207,25 @@ def test_the_bag_says_which_calibration_ran(run, capsys):
     printed = capsys.readouterr().out
     assert (f'calibration: {path} (sha256 {c["sha256"][:12]}' in printed and
             'uncalibrated' not in printed)
+
+
+def test_every_status_lands_in_one_aggregator_group(run):
+    """config/diagnostic_aggregator.yaml against the statuses all four nodes published in the
+    run (its bag's /diagnostics): each name matches exactly one analyzer, and each analyzer's
+    ``expected`` names were published."""
+    out, _, _ = run
+    names = set()
+    with AnyReader([out / 'bag'], default_typestore=TS) as ar:
+        conns = [c for c in ar.connections if c.topic == '/diagnostics']
+        for conn, _, raw in ar.messages(connections=conns):
+            names |= {st.name for st in ar.deserialize(raw, conn.msgtype).status}
+    cfg = yaml.safe_load((ROOT / 'config' / 'diagnostic_aggregator.yaml').read_text())
+    analyzers = cfg['analyzers']['ros__parameters']
+    assert {n.split(':')[0] for n in names} == {'arm_sim', 'torque_controller',
+                                                 'torque_reference', 'bag_recorder'}, names
+    for name in names:
+        assert len(aggregator_groups(name, analyzers)) == 1, (name,
+                                                              aggregator_groups(name, analyzers))
+    for key, a in analyzers.items():
+        if isinstance(a, dict):
+            assert set(a.get('expected', [])) <= names, (key, set(a['expected']) - names)
