@@ -58,7 +58,7 @@
     <param name="wait_for_clock_subscribers" value="$(eval '1 + $(var n_rec) + $(var n_ref)')"/>
     <!-- auto: the stream begins after the calibration (the controller awaits it there) -->
     <param name="wait_for_setpoint_streams" value="$(var n_sim_streams)"/>
-    <param name="publish_robot_description" value="$(eval '\'$(var robot_state_publisher)\' != \'true\'')"/>
+    <param name="publish_robot_description" value="$(eval '\'$(var robot_state_publisher)\' not in [\'true\', \'True\', \'TRUE\', \'1\']')"/>
   </node>
   <node pkg="robot_state_publisher" exec="robot_state_publisher" name="robot_state_publisher" output="screen" if="$(var robot_state_publisher)">
     <param name="robot_description" type="str" value="$(command 'cat $(find-pkg-share mr_actuator_ros)/urdf/mr_arm.urdf')"/>

@@ -132,7 +132,8 @@ def test_installed_where_ros2_launch_looks():
     assert (share / 'config' / 'arm_params.yaml').exists()
 
 
-@pytest.mark.parametrize('rsp, publishes', [('false', True), ('true', False)])
+@pytest.mark.parametrize('rsp, publishes', [('false', True), ('true', False), ('True', False),
+                                           ('1', False), ('0', True)])
 def test_one_robot_description_publisher(rsp, publishes):
     """robot_state_publisher:=true starts it on the shipped URDF and arm_sim stops publishing
     robot_description; false leaves it to arm_sim (two latched publishers would race)."""
@@ -145,7 +146,9 @@ def test_one_robot_description_publisher(rsp, publishes):
     prm = next(p for p in sim.iter('param') if p.get('name') == 'publish_robot_description')
     assert yaml.safe_load(_resolve(prm.get('value'), env)) is publishes
     rsp_node = next(n for n in root.iter('node') if n.get('pkg') == 'robot_state_publisher')
-    assert _resolve(rsp_node.get('if'), env) == rsp
+    # launch's IfCondition: 'true'/'1' (any case) start it, 'false'/'0' do not
+    assert _resolve(rsp_node.get('if'), env).lower() in (('true', '1') if not publishes
+                                                          else ('false', '0'))
     desc = next(p for p in rsp_node.iter('param') if p.get('name') == 'robot_description')
     assert desc.get('type') == 'str'             # a URDF is not YAML: launch must not parse it
     assert 'urdf/mr_arm.urdf' in desc.get('value')

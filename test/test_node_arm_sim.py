@@ -165,8 +165,9 @@ def test_arm_sim_topics_commands_and_timeout(ros):
 def test_free_mode_falls_as_the_offline_plant(ros):
     """``mode: free`` over ROS: a command publisher that never sends (a controller that hangs)
     lets the lockstep simulator start; its joints fault after ``lockstep_timeout_s`` and it
-    steps on at 0 A, one period per step. The arm swings under gravity, the spinning motor's
-    viscous drag and its joint limits, and each sample stamped k*dt is the offline plant (the
+    steps on at 0 A, one period per step. The arm swings under the clutches' viscous drag (the
+    motor spins; plant.yaml's arm is in a horizontal plane) and its stops, and each sample
+    stamped k*dt is the offline plant (the
     same seed, free) after k steps at 0 A. Its URDF is latched on /robot_description."""
     procs, probe = ros
     sensors = probe.collect(JointState, '/mr_arm/sensors', 5000, raw=True)
@@ -178,7 +179,7 @@ def test_free_mode_falls_as_the_offline_plant(ros):
     rows = [joint_sample(raw) for raw in sensors]
     stamps_s = np.array([r[0] for r in rows])
     q = np.array([r[2][:2] for r in rows])
-    steps = np.round(stamps_s / 1e-3).astype(int)
+    steps = np.round(stamps_s / load_plant_params().arm.dt_s).astype(int)
     assert np.all(np.diff(steps) >= 1) and steps[-1] >= 1500, steps[-1]
     plant = ArmPlant(load_plant_params().arm, n=1, seed=3, mode='free')
     want = {}

@@ -254,7 +254,8 @@ class _Log:
 
 def _plant_and_clutches(sc, pp, n, seed, calibration, calibrate_first):
     """The scenario's plant (the arm blocked on its load cells, or the bench at the scenario's
-    control rate), its clutches, and the calibration (made here with ``calibrate_first``)."""
+    control rate), its clutches, and the calibration (made here with ``calibrate_first``).
+    ValueError if the plant's rate is not the scenario's."""
     if sc.plant == 'arm':
         plant = ArmPlant(pp.arm, n=n, seed=seed, mode='blocked')
         clutches = pp.arm.clutches
@@ -268,9 +269,6 @@ def _plant_and_clutches(sc, pp, n, seed, calibration, calibrate_first):
     if abs(1.0 / plant.dt_s - sc.rate_hz) > 1e-6 * sc.rate_hz:
         raise ValueError(f'scenario {sc.name}: rate_hz {sc.rate_hz:g} does not match the '
                          f'{sc.plant} plant (1/dt_s = {1.0 / plant.dt_s:g} Hz)')
-    if calibration is not None and calibration.plant != sc.plant:
-        raise ValueError(f'calibration: of the {calibration.plant} plant, scenario '
-                         f'{sc.name} runs on the {sc.plant}')
     return plant, clutches, calibration
 
 
@@ -339,6 +337,9 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
         raise ValueError(f'duration_s: must exceed the settle window {sc.settle_s:g} s, '
                          f'got {dur:g}')
     steps = int(round(dur / dt))
+    if calibration is not None and calibration.plant != sc.plant:
+        raise ValueError(f'calibration: of the {calibration.plant} plant, scenario '
+                         f'{sc.name} runs on the {sc.plant}')
     if controller == 'pid' and pid_gains is None:
         pid_gains = load_pid_gains(sc.name)
     t = np.arange(steps) * dt

@@ -21,6 +21,7 @@ from .fluid import fluid_tau_row
 from .hysteresis import magnetic_substep
 from .arm_dynamics import arm_accel
 
+
 class PlantState(NamedTuple):
     """What the kernel advances in place, and its outputs (n plants, nc clutches, nj joints).
 

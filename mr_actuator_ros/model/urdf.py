@@ -1,10 +1,12 @@
 """URDF descriptions of the simulated hardware, generated from its parameters (config/plant.yaml).
 
-The arm (paper section V): a planar two-link arm turning about z, in the x-y plane, with
-joint angles 0 along x. The joints are named as on /joint_states: ``joint1``, ``joint2`` and
+The arm (paper section V): a planar two-link arm with joint angles 0 along x. With
+``gravity_m_s2`` 0 (the shipped horizontal plane) it turns about z in the x-y plane; otherwise
+the plane is vertical, x-z with z up, and the joints turn about -y, so that a positive angle
+lifts the link against gravity as in model/arm_dynamics.py. The joints are named as on /joint_states: ``joint1``, ``joint2`` and
 ``motor``, the clutches' input shaft, which turns at ``motor_speed_rad_s``. Each link carries
 its mass, its centre of mass on the link's x axis (``com_m``) and its inertia about that centre
-(``inertia_kg_m2``, as izz; a planar arm needs no other component). Joint limits are the
+(``inertia_kg_m2`` about the joint axis; a planar arm needs no other component). Joint limits are the
 mechanical stops (``joint_limits_rad``). Efforts are the clutch's rated torque, 75 N*m.
 
 The inertia of each actuator, reflected to its joint (``actuator_inertia_kg_m2``), is not in the
@@ -29,8 +31,8 @@ def _f(x: float) -> str:
 
 
 def _inertial(mass_kg: float, com_x_m: float, izz_kg_m2: float) -> str:
-    # only izz is the dynamics' (planar); ixx, iyy those of a slender box along x, so that the
-    # tensor is physical (ixx + iyy >= izz) for the tools that check it
+    # only the component about the joint axis (z, or y in a vertical plane) is the dynamics';
+    # the link is a slender box along x, so iyy = izz and a small ixx (a physical tensor)
     ixx = mass_kg * LINK_WIDTH_M ** 2 / 6.0
     iyy = izz_kg_m2
     return (f'    <inertial>\n      <origin xyz="{_f(com_x_m)} 0 0" rpy="0 0 0"/>\n'
@@ -51,12 +53,13 @@ def _box(length_m: float, colour: str, centred: bool = False) -> str:
 
 def _joint(name: str, kind: str, parent: str, child: str, x_m: float, z_m: float = 0.0,
            limits: tuple | None = None, effort_nm: float = RATED_TORQUE_NM,
-           velocity_rad_s: float = MOTOR_SPEED_LIMIT_RAD_S, damping: float = 0.0) -> str:
+           velocity_rad_s: float = MOTOR_SPEED_LIMIT_RAD_S, damping: float = 0.0,
+           axis: str = '0 0 1') -> str:
     lim = f' lower="{_f(limits[0])}" upper="{_f(limits[1])}"' if limits else ''
     return (f'  <joint name="{name}" type="{kind}">\n'
             f'    <parent link="{parent}"/>\n    <child link="{child}"/>\n'
             f'    <origin xyz="{_f(x_m)} 0 {_f(z_m)}" rpy="0 0 0"/>\n'
-            f'    <axis xyz="0 0 1"/>\n'
+            f'    <axis xyz="{axis}"/>\n'
             f'    <limit effort="{_f(effort_nm)}" velocity="{_f(velocity_rad_s)}"{lim}/>\n'
             f'    <dynamics damping="{_f(damping)}" friction="0"/>\n  </joint>\n')
 
@@ -75,6 +78,7 @@ def arm_urdf(arm: ArmParams, name: str = 'mr_arm') -> str:
     a1, a2 = arm.actuator_inertia_kg_m2
     b1, b2 = arm.joint_damping_nm_s
     lim1, lim2 = arm.joint_limits_rad
+    axis = '0 0 1' if arm.gravity_m_s2 == 0 else '0 -1 0'      # horizontal or vertical plane
     return (
         '<?xml version="1.0"?>\n'
         '<!-- generated from config/plant.yaml (arm) by mr_arm urdf: do not edit -->\n'
@@ -86,10 +90,11 @@ def arm_urdf(arm: ArmParams, name: str = 'mr_arm') -> str:
         + _joint('motor', 'continuous', 'base_link', 'motor_shaft', 0.0, -0.05,
                  effort_nm=RATED_TORQUE_NM * 3)
         + '  <link name="link1">\n' + _inertial(m1, c1, i1) + _box(l1, 'blue') + '  </link>\n'
-        + _joint('joint1', 'revolute', 'base_link', 'link1', 0.0, 0.0, lim1, damping=b1)
+        + _joint('joint1', 'revolute', 'base_link', 'link1', 0.0, 0.0, lim1, damping=b1,
+                 axis=axis)
         + '  <link name="link2">\n' + _inertial(m2, c2, i2) + _box(l2, 'orange')
         + '  </link>\n'
-        + _joint('joint2', 'revolute', 'link1', 'link2', l1, 0.0, lim2, damping=b2)
+        + _joint('joint2', 'revolute', 'link1', 'link2', l1, 0.0, lim2, damping=b2, axis=axis)
         + '  <link name="tool0"/>\n'
         + f'  <joint name="tool0_fixed" type="fixed">\n    <parent link="link2"/>\n'
         f'    <child link="tool0"/>\n    <origin xyz="{_f(l2)} 0 0" rpy="0 0 0"/>\n'

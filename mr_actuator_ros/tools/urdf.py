@@ -13,10 +13,14 @@ import argparse
 import sys
 from pathlib import Path
 
+from mr_actuator_ros.config import config_dir
 from mr_actuator_ros.model import load_plant_params
 from mr_actuator_ros.model.urdf import arm_urdf, bench_urdf
 
-URDF_DIR = Path(__file__).resolve().parents[2] / 'urdf'
+
+def urdf_dir() -> Path:
+    """urdf/ beside config/: the checkout's, or the installed share/mr_actuator_ros/urdf."""
+    return config_dir().parent / 'urdf'
 
 
 def generated(plant_config=None) -> dict[str, str]:
@@ -30,10 +34,12 @@ def main(argv: list[str] | None = None) -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('--bench', action='store_true', help="print the bench's URDF")
     ap.add_argument('--plant-config', help='plant.yaml to describe (default: the shipped one)')
-    ap.add_argument('--write', action='store_true', help=f'write the files into {URDF_DIR}')
-    ap.add_argument('--check', action='store_true', help='exit 1 if the files are stale')
+    what = ap.add_mutually_exclusive_group()
+    what.add_argument('--write', action='store_true', help=f'write the files into {urdf_dir()}')
+    what.add_argument('--check', action='store_true', help='exit 1 if the files are stale')
     args = ap.parse_args(argv)
     files = generated(args.plant_config)
+    URDF_DIR = urdf_dir()
     if args.write:
         URDF_DIR.mkdir(exist_ok=True)
         for name, text in files.items():
