@@ -3,11 +3,12 @@
 The arm (paper section V): a planar two-link arm with joint angles 0 along x. With
 ``gravity_m_s2`` 0 (the shipped horizontal plane) it turns about z in the x-y plane; otherwise
 the plane is vertical, x-z with z up, and the joints turn about -y, so that a positive angle
-lifts the link against gravity as in model/arm_dynamics.py. The joints are named as on /joint_states: ``joint1``, ``joint2`` and
-``motor``, the clutches' input shaft, which turns at ``motor_speed_rad_s``. Each link carries
-its mass, its centre of mass on the link's x axis (``com_m``) and its inertia about that centre
-(``inertia_kg_m2`` about the joint axis; a planar arm needs no other component). Joint limits are the
-mechanical stops (``joint_limits_rad``). Efforts are the clutch's rated torque, 75 N*m.
+lifts the link against gravity as in model/arm_dynamics.py. The joints are named as on
+/joint_states: ``joint1``, ``joint2`` and ``motor``, the clutches' input shaft, which turns at
+``motor_speed_rad_s``. Each link carries its mass, its centre of mass on the link's x axis
+(``com_m``) and its inertia about that centre (``inertia_kg_m2``, about the joint axis; a planar
+arm needs no other component). Joint limits are the mechanical stops (``joint_limits_rad``).
+Efforts are the clutch's rated torque, 75 N*m.
 
 The inertia of each actuator, reflected to its joint (``actuator_inertia_kg_m2``), is not in the
 URDF. A rotor on the ground that drives a joint through a transmission has no URDF field
