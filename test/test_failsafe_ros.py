@@ -6,6 +6,7 @@ the remanent torque `mr_arm characterize` reports at zero current; joint 2 keeps
 The failure is judged on the truth samples the plant stamped inside it (realtime stamps are the
 system clock), not on when the test's probe received them: a probe behind a loaded host catches
 up first."""
+import re
 import time
 
 import numpy as np
@@ -23,6 +24,22 @@ pytestmark = needs_install
 FAILED_S = 1.0
 CATCH_UP_S = 60.0     # a probe starved on a loaded host falls seconds behind the plant
 LAG_MARGIN_S = 0.3     # how late the controller may see a sample on a loaded host
+
+
+def _stale_overlap_s(log: str, lane: str, t0_s: float, t1_s: float) -> float:
+    """How long, s, the controller log has ``lane``'s field stale within [t0_s, t1_s] (its
+    'field data stale' and 'fresh again' lines, stamped on the system clock)."""
+    marks = re.findall(rf'\[(\d+\.\d+)\] \[torque_controller\]: {lane}: field data '
+                       r'(stale|fresh again)', log)
+    total, since = 0.0, None
+    for stamp, what in marks + [(str(t1_s), 'fresh again')]:
+        t = float(stamp)
+        if what == 'stale' and since is None:
+            since = t
+        elif what != 'stale' and since is not None:
+            total += max(0.0, min(t, t1_s) - max(since, t0_s))
+            since = None
+    return total
 
 
 def _set(probe, client, value):
@@ -87,10 +104,12 @@ def test_one_failed_hall_sensor_leaves_joint1_passive(ros):
     assert passive.sum() >= 20 and np.ptp(t[passive]) > 0.25, (passive.sum(), np.ptp(t[passive]))
     assert np.max(np.abs(j[passive, 0])) < remanent + 0.2, (np.max(np.abs(j[passive, 0])),
                                                              remanent)
-    # joint 2 keeps its loop: its field never stale, so the fail-safe never held it, and it
-    # still carries its 2 N*m (the median: a loaded host's late ticks can ring it a moment,
-    # -2.6 N*m once in a fresh-clone run under the suite's second worker)
-    assert 'joint2: field data stale' not in ctl_log.read_text()
+    # joint 2 keeps its loop: the fail-safe did not hold it through joint 1's failure (a stall
+    # of the host's whole sample stream makes every clutch stale for a moment, ~10 ms once on an
+    # idle machine, and is not the fail-safe's doing), and it still carries its 2 N*m (the
+    # median: a loaded host's late ticks can ring it a moment, -2.6 N*m once)
+    held_s = _stale_overlap_s(ctl_log.read_text(), 'joint2', last_ns * 1e-9, resumed_ns * 1e-9)
+    assert held_s < 0.25 * gap_s, (held_s, gap_s)
     assert np.median(j[passive, 1]) > 1.0, np.median(j[passive, 1])
     print(f'joint 2 during the failure: median {np.median(j[passive, 1]):.2f} N*m, '
           f'min {np.min(j[passive, 1]):.2f} N*m')
