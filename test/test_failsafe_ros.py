@@ -104,10 +104,10 @@ def test_one_failed_hall_sensor_leaves_joint1_passive(ros):
     assert passive.sum() >= 20 and np.ptp(t[passive]) > 0.25, (passive.sum(), np.ptp(t[passive]))
     assert np.max(np.abs(j[passive, 0])) < remanent + 0.2, (np.max(np.abs(j[passive, 0])),
                                                              remanent)
-    # joint 2 keeps its loop: the fail-safe did not hold it through joint 1's failure (a stall
-    # of the host's whole sample stream makes every clutch stale for a moment, ~10 ms once on an
-    # idle machine, and is not the fail-safe's doing), and it still carries its 2 N*m (the
-    # median: a loaded host's late ticks can ring it a moment, -2.6 N*m once)
+    # joint 2 keeps its loop: the fail-safe did not hold it through joint 1's failure (a pause
+    # of the whole sample stream past field_timeout_s makes every clutch stale together for a
+    # moment, 9 ms once on an idle machine, and is not the fail-safe's doing), and it still
+    # carries its 2 N*m (the median: a loaded host's late ticks can ring it, -2.6 N*m once)
     held_s = _stale_overlap_s(ctl_log.read_text(), 'joint2', last_ns * 1e-9, resumed_ns * 1e-9)
     assert held_s < 0.25 * gap_s, (held_s, gap_s)
     assert np.median(j[passive, 1]) > 1.0, np.median(j[passive, 1])
