@@ -20,6 +20,13 @@
   kd_a_s_per_nm: 0.000504737      # A*s/(N*m) ; derivative (tuned)
   rmse_nm: 0.141933            # N*m ; RMSE of these gains in the search (informational)
   evaluated: 672               # - ; gain sets tried (informational)
+2dof_free_swing:
+  command: "mr_arm tune-pid --scenario 2dof_free_swing --batch 96 --rounds 6"   # - ; how these gains were produced
+  kp_a_per_nm: 0.000148974        # A/(N*m) ; proportional (tuned, see header)
+  ki_a_per_nm_s: 67.433      # A/(N*m*s) ; integral (tuned)
+  kd_a_s_per_nm: 0.000473278      # A*s/(N*m) ; derivative (tuned)
+  rmse_nm: 0.0233576            # N*m ; RMSE of these gains in the search (informational)
+  evaluated: 672               # - ; gain sets tried (informational)
 2dof_sine_1hz:
   command: "mr_arm tune-pid --scenario all --batch 96 --rounds 6"   # - ; how these gains were produced
   kp_a_per_nm: 3.80726e-05        # A/(N*m) ; proportional (tuned, see header)
@@ -33,6 +40,13 @@
   ki_a_per_nm_s: 38.3973      # A/(N*m*s) ; integral (tuned)
   kd_a_s_per_nm: 1.33016e-07      # A*s/(N*m) ; derivative (tuned)
   rmse_nm: 0.229244            # N*m ; RMSE of these gains in the search (informational)
+  evaluated: 672               # - ; gain sets tried (informational)
+ros:2dof_free_swing:
+  command: "mr_arm tune-pid --scenario 2dof_free_swing --batch 96 --rounds 6 --deployment ros"   # - ; how these gains were produced
+  kp_a_per_nm: 0.000186745        # A/(N*m) ; proportional (tuned, see header)
+  ki_a_per_nm_s: 64.7703      # A/(N*m*s) ; integral (tuned)
+  kd_a_s_per_nm: 0.000524739      # A*s/(N*m) ; derivative (tuned)
+  rmse_nm: 0.0235016            # N*m ; RMSE of these gains in the search (informational)
   evaluated: 672               # - ; gain sets tried (informational)
 ros:2dof_sine_1hz:
   command: "mr_arm tune-pid --scenario 2dof_sine_1hz --scenario 2dof_sine_5hz --batch 96 --rounds 6 --deployment ros"   # - ; how these gains were produced

@@ -68,3 +68,30 @@
   settle_s: 4.0                   # s ; as 1dof_multisine
   delay_samples: 0               # - ; as 1dof_multisine
   reference: *bench_multisine     # - ; as 1dof_multisine
+
+2dof_free_swing:
+  # The arm free (no load cells holding the outputs), in its horizontal plane: not one of the
+  # paper's experiments, something to watch (a 3D view of /joint_states in Foxglove or RViz).
+  # Each joint follows a slow swing through an impedance law of its own angle and velocity
+  # (control/impedance.py): an open-loop torque on a free link integrates every tracking error
+  # into drift until a stop. The torque loops track the law's setpoints as any others.
+  plant: arm                      # - ; the 2-DOF arm (section V-B) with its outputs free
+  plant_mode: free                # - ; arm_sim mode:=free (calibration needs the outputs blocked: calibrate first, or calibration:=none)
+  rate_hz: 1000.0                 # Hz ; as 2dof_sine_1hz
+  duration_s: 12.0                # s ; chosen here: settle + 5 periods
+  settle_s: 2.0                   # s ; chosen here: the first swing from rest is excluded
+  delay_samples: 0                # - ; as 2dof_sine_1hz
+  reference:                      # joint-1 torque setpoint, N*m, from joint 1's own state
+    type: impedance
+    stiffness_nm_rad: 8.0         # N*m/rad ; chosen here: ~1.8 Hz on joint 1's ~0.06 kg*m^2 (joint 2 free), above the 0.5 Hz swing
+    damping_nm_s_rad: 0.6         # N*m*s/rad ; chosen here: damping ratio ~0.4
+    center_rad: 0.0               # rad ; chosen here: the middle of joint 1's travel (+-1.5 rad stops, plant.yaml)
+    amplitude_rad: 0.6            # rad ; chosen here: the arm swings +-0.72 rad (offline), well inside the stops
+    frequency_hz: 0.5             # Hz ; chosen here
+  joint2_reference:               # joint-2 torque setpoint (clutch minus spring), N*m
+    type: impedance
+    stiffness_nm_rad: 2.0         # N*m/rad ; chosen here: ~2 Hz on link 2's 0.0127 kg*m^2
+    damping_nm_s_rad: 0.15        # N*m*s/rad ; chosen here: damping ratio ~0.5
+    center_rad: 0.5               # rad ; the start angle (plant.yaml initial_joint_pos_rad)
+    amplitude_rad: 0.3            # rad ; chosen here: swings 0.07-0.9 rad (offline), inside the +-2 rad stops
+    frequency_hz: 0.5             # Hz ; with joint 1

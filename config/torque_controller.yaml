@@ -71,7 +71,7 @@ torque_controller:
     type: integer
     default: 0
     range: [0, 2]
-    description: lockstep with calibrate_at_start, the loops' first sample after the calibration waits for the stamped setpoint streams of this many joints (joint1, then joint2; torque_reference start_after_calibration begins there)
+    description: lockstep, the loops wait for the stamped setpoint streams of this many joints (joint1, then joint2) from their first sample on, step 0 or, with calibrate_at_start, the first after the calibration (torque_reference start_after_calibration begins there); an impedance reference, which answers each sample, needs it
   outputs:
     type: string
     default: arm_sim

@@ -8,6 +8,7 @@
   <arg name="timing" default="lockstep" description="lockstep: simulated time, arm_sim waits for every step's commands (deterministic); realtime: wall clocks, as hardware"/>
   <arg name="record" default="false" description="true: record the arm's topics with bag_recorder"/>
   <arg name="bag" default="" description="bag directory for record:=true; empty: rosbag2_DATE-TIME in the working directory"/>
+  <arg name="joint2_reference" default="false" description="true: a second torque_reference streams the scenario's joint-2 reference (2dof_free_swing); false: the controller holds joint 2 at 0 N*m"/>
   <arg name="plant_mode" default="blocked" description="arm_sim mode: blocked (outputs on load cells, the paper's experiments) or free (the arm moves)"/>
   <arg name="calibration" default="auto" description="auto: the controller calibrates first (calibrate_at_start, 73.5 s with the outputs blocked) and the reference starts after it; none: the datasheet curve, raw Hall readings; or a calibration YAML (of the ~/calibrate action or mr_arm calibrate)"/>
   <arg name="params_file" default="$(find-pkg-share mr_actuator_ros)/config/arm_params.yaml" description="ROS 2 params file for all four nodes (the shipped defaults: config/arm_params.yaml)"/>
@@ -19,8 +20,9 @@
   <let name="n_sim" value="$(eval '1 if \'$(var timing)\' == \'lockstep\' else 0')"/>
   <let name="cal_auto" value="$(eval '\'$(var calibration)\' == \'auto\'')"/>
   <let name="calibration_file" value="$(eval '\'\' if \'$(var calibration)\' == \'none\' or \'$(var calibration)\' == \'auto\' else \'$(var calibration)\'')"/>
-  <let name="n_ref" value="$(eval '0 if \'$(var scenario)\' == \'\' else 1')"/>
-  <!-- arm_sim reads the setpoint stream before step 0 unless it begins after a calibration -->
+  <let name="n_ref1" value="$(eval '0 if \'$(var scenario)\' == \'\' else 1')"/>
+  <let name="n_ref" value="$(eval '$(var n_ref1) * 2 if \'$(var joint2_reference)\' == \'true\' else $(var n_ref1)')"/>
+  <!-- arm_sim reads the setpoint streams before step 0 unless they begin after a calibration -->
   <let name="n_sim_streams" value="$(eval '0 if $(var cal_auto) else $(var n_ref)')"/>
   <!-- Fast DDS writer heartbeats every 50 ms (reliable repair at 1 kHz), unless the user set a profile -->
   <set_env name="FASTRTPS_DEFAULT_PROFILES_FILE" value="$(env FASTRTPS_DEFAULT_PROFILES_FILE '$(find-pkg-share mr_actuator_ros)/config/fastdds_profiles.xml')"/>
@@ -33,7 +35,8 @@
     <!-- auto: calibrate at step 0, with arm_sim's mode as the outputs' state; then wait for the reference -->
     <param name="calibrate_at_start" value="$(var cal_auto)"/>
     <param name="outputs" value="$(var plant_mode)"/>
-    <param name="await_setpoint_streams" value="$(eval '$(var n_ref) if $(var cal_auto) else 0')"/>
+    <!-- lockstep: every step waits for the streams' setpoints (from step 0, or after the calibration) -->
+    <param name="await_setpoint_streams" value="$(var n_ref)"/>
   </node>
   <node pkg="mr_actuator_ros" exec="bag_recorder" name="bag_recorder" output="screen" if="$(var record)">
     <param from="$(var params_file)"/>
@@ -46,6 +49,15 @@
     <param name="use_sim_time" value="$(var use_sim_time)"/>
     <param name="scenario" value="$(var scenario)"/>
     <param name="joint" value="joint1"/>
+    <param name="start_after_calibration" value="$(var cal_auto)"/>
+    <!-- the controller, the recorder, and in lockstep arm_sim (it starts once the stream has) -->
+    <param name="wait_for_subscribers" value="$(eval '1 + $(var n_rec) + $(var n_sim) * $(var n_sim_streams)')"/>
+  </node>
+  <node pkg="mr_actuator_ros" exec="torque_reference" name="torque_reference_joint2" output="screen" if="$(eval '$(var n_ref) == 2')">
+    <param from="$(var params_file)"/>
+    <param name="use_sim_time" value="$(var use_sim_time)"/>
+    <param name="scenario" value="$(var scenario)"/>
+    <param name="joint" value="joint2"/>
     <param name="start_after_calibration" value="$(var cal_auto)"/>
     <!-- the controller, the recorder, and in lockstep arm_sim (it starts once the stream has) -->
     <param name="wait_for_subscribers" value="$(eval '1 + $(var n_rec) + $(var n_sim) * $(var n_sim_streams)')"/>

@@ -6,8 +6,10 @@ from dataclasses import dataclass
 
 from .config import ConfigError, config_path, load_section
 from .control import trajectories
+from .control.impedance import JointImpedance
 
 PLANTS = ('arm', 'bench')
+PLANT_MODES = ('blocked', 'free')   # the arm's outputs on their load cells, or moving
 
 
 @dataclass(frozen=True)
@@ -23,6 +25,7 @@ class Scenario:
     reference_lead_s: float = 0.0  # the controller sees the reference at t_k + this (s)
     log_rate_hz: float = 0.0   # the data's rate (every rate/log_rate-th sample); 0 = rate_hz
     controller_section: str = ''   # controller.yaml section of the gains; '' = the plant's
+    plant_mode: str = 'blocked'    # arm: 'blocked' (the paper's experiments) or 'free' (it moves)
 
     @property
     def dt_s(self) -> float:
@@ -39,6 +42,26 @@ class Scenario:
         return float(getattr(self.reference, 'amplitude_nm', 0.0))
 
 
+def _reference(sec, plant_mode: str):
+    """A reference: a trajectory of time, or (``type: impedance``, a free arm only) a joint
+    impedance law of the joint's own state (control/impedance.py)."""
+    if sec.raw('type', '') != 'impedance':
+        return trajectories.from_config(sec)
+    if plant_mode != 'free':
+        raise sec.error('type', 'impedance: a law of the joint\'s motion, for plant_mode: free')
+    try:
+        return JointImpedance(sec.nonneg('stiffness_nm_rad'), sec.nonneg('damping_nm_s_rad'),
+                              sec.number('center_rad'), sec.nonneg('amplitude_rad'),
+                              sec.positive('frequency_hz'))
+    except ValueError as exc:
+        raise sec.error('type', str(exc)) from None
+
+
+def is_impedance(reference) -> bool:
+    """A reference that reads the joint's state (not a trajectory of time alone)."""
+    return isinstance(reference, JointImpedance)
+
+
 def load_scenarios(path=None) -> dict[str, Scenario]:
     """All scenarios of scenarios.yaml, by name."""
     top = load_section(path or config_path('scenarios.yaml'))
@@ -50,10 +73,14 @@ def load_scenarios(path=None) -> dict[str, Scenario]:
         settle = sec.nonneg('settle_s')
         if settle >= dur:
             raise sec.error('settle_s', f'must be < duration_s ({dur:g} s), got {settle:g}')
-        ref = trajectories.from_config(sec.section('reference'))
+        mode = sec.choice('plant_mode', PLANT_MODES) if sec.has('plant_mode') else 'blocked'
+        if mode != 'blocked' and plant != 'arm':
+            raise sec.error('plant_mode', f'only the arm has a free mode, got {mode!r} on the '
+                                          f'{plant}')
+        ref = _reference(sec.section('reference'), mode)
         j2 = None
         if plant == 'arm':
-            j2 = (trajectories.from_config(sec.section('joint2_reference'))
+            j2 = (_reference(sec.section('joint2_reference'), mode)
                   if sec.has('joint2_reference') else trajectories.Constant(0.0))
         rate = sec.positive('rate_hz')
         log_rate = sec.positive('log_rate_hz') if sec.has('log_rate_hz') else rate
@@ -63,7 +90,7 @@ def load_scenarios(path=None) -> dict[str, Scenario]:
         ctl = str(sec.raw('controller', plant))
         out[name] = Scenario(name, plant, rate, dur, settle, ref, j2,
                              sec.integer('delay_samples', ge=0), log_rate_hz=log_rate,
-                             controller_section=ctl)
+                             controller_section=ctl, plant_mode=mode)
     return out
 
 

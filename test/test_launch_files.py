@@ -93,7 +93,9 @@ def test_every_argument_value_the_description_names_is_accepted():
     args = {a.get('name'): a.get('default') for a in root.iter('arg')}
     cases = [{'controller': 'pid'}, {'timing': 'realtime'}, {'record': 'true', 'bag': 'b'},
              {'plant_mode': 'free'}, {'scenario': ''}, {'scenario': '2dof_sine_5hz'},
-             {'calibration': 'calibration.yaml'}, {'robot_state_publisher': 'true'}]
+             {'calibration': 'calibration.yaml'}, {'robot_state_publisher': 'true'},
+             {'scenario': '2dof_free_swing', 'joint2_reference': 'true', 'plant_mode': 'free',
+              'calibration': 'none'}]
     for case in cases:
         env = {**args, **case}
         for let in root.iter('let'):
@@ -152,3 +154,30 @@ def test_one_robot_description_publisher(rsp, publishes):
     desc = next(p for p in rsp_node.iter('param') if p.get('name') == 'robot_description')
     assert desc.get('type') == 'str'             # a URDF is not YAML: launch must not parse it
     assert 'urdf/mr_arm.urdf' in desc.get('value')
+
+
+@pytest.mark.parametrize('joint2, cal', [('false', 'auto'), ('true', 'auto'), ('true', 'none')])
+def test_joint2_reference_starts_a_second_stream_the_nodes_wait_for(joint2, cal):
+    """joint2_reference:=true starts a torque_reference on joint 2 beside joint 1's, and the
+    controller (every step) and arm_sim (before step 0, without a calibration first) count both
+    streams."""
+    root = ET.parse(LAUNCH / 'arm.launch.xml').getroot()
+    env = {a.get('name'): a.get('default') for a in root.iter('arg')}
+    env.update(joint2_reference=joint2, calibration=cal)
+    for let in root.iter('let'):
+        env[let.get('name')] = _resolve(let.get('value'), env)
+    refs = [n for n in root.iter('node') if n.get('exec') == 'torque_reference']
+    started = [n for n in refs if (_resolve(n.get('if', 'True'), env) == 'True'
+                                   and _resolve(n.get('unless', 'False'), env) == 'False')]
+    joints = [next(p.get('value') for p in n.iter('param') if p.get('name') == 'joint')
+              for n in started]
+    assert joints == (['joint1', 'joint2'] if joint2 == 'true' else ['joint1'])
+    assert len({n.get('name') for n in refs}) == len(refs)        # distinct node names
+
+    def param(exe, name):
+        node = next(n for n in root.iter('node') if n.get('exec') == exe)
+        return int(_resolve(next(p for p in node.iter('param')
+                                 if p.get('name') == name).get('value'), env))
+    assert param('torque_controller', 'await_setpoint_streams') == len(joints)
+    assert param('arm_sim', 'wait_for_setpoint_streams') == (0 if cal == 'auto' else len(joints))
+    assert param('arm_sim', 'wait_for_clock_subscribers') == 1 + len(joints)

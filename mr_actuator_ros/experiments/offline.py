@@ -37,7 +37,7 @@ from ..control.calibration_procedure import OP_TORQUE_NM, CalibrationProcedure
 from ..model import ArmPlant, BenchPlant, clutch_slip, load_plant_params
 from ..model.clutch import CLUTCH_DIR, CLUTCH_JOINT
 from ..model.params import replace
-from ..scenarios import Scenario, get_scenario
+from ..scenarios import Scenario, get_scenario, is_impedance
 from . import deployment as dep
 
 CONTROLLERS = ('adaptive', 'pid')
@@ -49,7 +49,8 @@ class RunResult:
     scenario: Scenario
     controller: str
     t_s: np.ndarray                       # (N,)
-    desired_nm: np.ndarray                # (N,) the scenario's reference (joint 1 / bench clutch)
+    desired_nm: np.ndarray                # (N,) the scenario's reference (joint 1 / bench clutch);
+                                          # (n, N) an impedance law's setpoints
     desired_filtered_nm: np.ndarray       # (n, N) after the prefilter (what the controller got)
     measured_nm: np.ndarray               # load-cell joint torque
     true_nm: np.ndarray                   # plant's true joint torque
@@ -63,6 +64,7 @@ class RunResult:
     t_params_s: np.ndarray | None = None          # (M,)
     wall_s: float = 0.0
     info: dict = field(default_factory=dict)
+    joint_position_rad: np.ndarray | None = None  # (n, N, 2) a free arm's joint angles
 
     def rmse_nm(self) -> np.ndarray:
         return rmse(self.t_s, np.broadcast_to(self.desired_nm, self.measured_nm.shape),
@@ -138,17 +140,27 @@ class _CommandDelay:
 class _ArmLanes:
     """The arm's control sample: the very object the torque_controller node drives
     (control/arm_loop.py). ``step(k, m)`` -> (currents, desired joint-1 torque, desired clutch
-    torques, saturated, estimates), each (n, ...) as run_closed_loop logs them."""
+    torques, saturated, estimates), each (n, ...) as run_closed_loop logs them. A joint whose
+    reference is an impedance law (``laws[j]``) gets its setpoint from the sample ``m``, at
+    t_k = k * dt; ``setpoint_nm`` (n, N, 2) keeps every setpoint given."""
 
-    def __init__(self, loop: ArmTorqueLoop, ref_in: np.ndarray, ref2: np.ndarray, n: int):
+    def __init__(self, loop: ArmTorqueLoop, ref_in: np.ndarray, ref2: np.ndarray, n: int,
+                 laws=(None, None), dt: float = 0.0):
         self.loop, self.ctl = loop, loop.controller
-        self.ref_in, self.ref2 = ref_in, ref2
+        self.refs, self.laws, self.dt = (ref_in, ref2), laws, dt
         self.sp = np.empty((n, 2))
+        self.setpoint_nm = np.empty((n, len(ref_in), 2)) if any(laws) else None
 
     def step(self, k: int, m):
         loop = self.loop
-        self.sp[:, 0] = self.ref_in[k]
-        self.sp[:, 1] = self.ref2[k]
+        for j, law in enumerate(self.laws):
+            if law is None:
+                self.sp[:, j] = self.refs[j][k]
+            else:
+                self.sp[:, j] = law.torque_nm(k * self.dt, m.joint_pos_rad[:, j],
+                                              m.joint_vel_rad_s[:, j])
+        if self.setpoint_nm is not None:
+            self.setpoint_nm[:, k, :] = self.sp
         slip = clutch_slip(m.motor_vel_rad_s, m.joint_vel_rad_s)
         i = loop.step(self.sp, m.field_t, slip, m.load_cell_nm)
         return (i, loop.joint_des_nm[:, 0], loop.clutch_des_nm, loop.saturated,
@@ -221,6 +233,7 @@ class _Log:
         self.cur, self.cdes, self.ctrue = (np.empty((n, steps, nc)) for _ in range(3))
         self.sat = np.empty((n, steps, nc), dtype=bool)
         self.est = np.empty((n, steps, nc)) if adaptive else None
+        self.pos = None                 # joint angles (n, N, 2), rad: set for a free arm
         self.decimation = decimation
         n_par = (steps + decimation - 1) // decimation
         self.vh = np.empty((n, n_par, nc)) if params else None
@@ -239,6 +252,8 @@ class _Log:
         self.sat[:, k, :] = saturated
         if self.est is not None:
             self.est[:, k, :] = estimate
+        if self.pos is not None:
+            self.pos[:, k, :] = m.joint_pos_rad
         if self.vh is not None and k % self.decimation == 0:
             kk = k // self.decimation
             self.vh[:, kk, :] = ctl.v_hat.reshape(n, nc)
@@ -247,21 +262,24 @@ class _Log:
     def every(self, e: int) -> None:
         """Keep every e-th sample: the data as logged (the RMSE is computed on these)."""
         if e > 1:
-            for name in ('des_f', 'meas', 'true', 'cur', 'sat', 'cdes', 'ctrue', 'est'):
+            for name in ('des_f', 'meas', 'true', 'cur', 'sat', 'cdes', 'ctrue', 'est', 'pos'):
                 a = getattr(self, name)
                 setattr(self, name, None if a is None else a[:, ::e])
 
 
 def _plant_and_clutches(sc, pp, n, seed, calibration, calibrate_first):
-    """The scenario's plant (the arm blocked on its load cells, or the bench at the scenario's
-    control rate), its clutches, and the calibration (made here with ``calibrate_first``).
-    ValueError if the plant's rate is not the scenario's."""
+    """The scenario's plant (the arm in its ``plant_mode``, blocked on its load cells or free,
+    or the bench at the scenario's control rate), its clutches, and the calibration (made here
+    with ``calibrate_first``). ValueError if the plant's rate is not the scenario's."""
     if sc.plant == 'arm':
-        plant = ArmPlant(pp.arm, n=n, seed=seed, mode='blocked')
+        plant = ArmPlant(pp.arm, n=n, seed=seed, mode=sc.plant_mode)
         clutches = pp.arm.clutches
         if calibrate_first is not None:
             if n != 1 or calibration is not None:
                 raise ValueError('calibrate_first: one arm (n = 1), and no calibration given')
+            if sc.plant_mode != 'blocked':
+                raise ValueError(f'calibrate_first: the calibration needs the outputs blocked; '
+                                 f'scenario {sc.name} runs the arm {sc.plant_mode}')
             calibration = calibrate_on(plant, clutches, **calibrate_first)
     else:
         plant = BenchPlant(replace(pp.bench, dt_s=sc.dt_s), n=n, seed=seed)
@@ -274,11 +292,15 @@ def _plant_and_clutches(sc, pp, n, seed, calibration, calibrate_first):
 
 def _control_lanes(sc, controller, pp, cp, clutches, dt, t, n, pid_gains, calibration):
     """The control sample of the arm (_ArmLanes) or the bench (_BenchLanes)."""
-    ref_in = np.asarray(sc.reference(t + sc.reference_lead_s)[0], dtype=float)
+    def series(ref, lead_s=0.0):
+        return (np.zeros(len(t)) if is_impedance(ref)
+                else np.asarray(ref(t + lead_s)[0], dtype=float))
+    ref_in = series(sc.reference, sc.reference_lead_s)
     if sc.plant == 'arm':
         loop = ArmTorqueLoop(controller, pp.arm, cp, dt, n=n, pid_gains=pid_gains,
                              calibration=calibration)
-        return _ArmLanes(loop, ref_in, np.asarray(sc.joint2_reference(t)[0], dtype=float), n)
+        laws = tuple(r if is_impedance(r) else None for r in (sc.reference, sc.joint2_reference))
+        return _ArmLanes(loop, ref_in, series(sc.joint2_reference), n, laws, dt)
     fluid = clutches[0].fluid_datasheet
     zero = np.zeros(len(clutches))
     if calibration is not None:
@@ -349,6 +371,8 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
     rec_p = record_params and controller == 'adaptive'
     log = _Log(n, steps, len(clutches), controller == 'adaptive', rec_p, param_decimation,
                cp.adaptive.m)
+    if sc.plant == 'arm' and sc.plant_mode == 'free':
+        log.pos = np.empty((n, steps, 2))
     pending = _CommandDelay(sc.delay_samples, (n, len(clutches)))
     t0 = time.perf_counter()
     for k in range(steps):
@@ -362,11 +386,14 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
     t_params = t[::param_decimation] if rec_p else None
     e = sc.log_every
     log.every(e)
-    ref1 = np.asarray(sc.reference(t)[0], dtype=float)
-    t, ref1 = (t[::e], ref1[::e]) if e > 1 else (t, ref1)
+    ref1 = (lanes.setpoint_nm[:, :, 0] if is_impedance(sc.reference)
+            else np.asarray(sc.reference(t)[0], dtype=float))
+    if e > 1:
+        t, ref1 = t[::e], ref1[..., ::e]
     res = RunResult(sc, controller, t, ref1, log.des_f, log.meas, log.true, log.cur, log.sat,
                     log.cdes, log.ctrue, log.est, log.vh, log.al, t_params, wall, info)
     res.calibration = calibration           # the one made here with calibrate_first
+    res.joint_position_rad = log.pos
     return res
 
 

@@ -136,6 +136,7 @@ class ArmSim(Node):
                 JointState, interface.TORQUE_SETPOINT, self._setpoint_seen, QoSProfile(
                     depth=10, reliability=ReliabilityPolicy.RELIABLE,
                     durability=DurabilityPolicy.TRANSIENT_LOCAL))
+            self.setpoint_topic = self.resolve_topic_name(interface.TORQUE_SETPOINT)
             self._start_timer = self.create_timer(0.02, self._lockstep_start, clock=wall)
             self.create_timer(0.01, self._lockstep_watchdog, clock=wall)
         else:
@@ -206,16 +207,27 @@ class ArmSim(Node):
         _, index, _ = self.setpoint_reader.named_efforts(raw, interface.JOINTS)
         self.streams_begun.update(index)
 
+    def _setpoint_laws(self) -> int:
+        """Setpoint publishers that read the samples (an impedance torque_reference answers
+        each one, from step 0): their stream begins with step 0's sample, which they must
+        not miss."""
+        def nodes(infos):
+            return {(i.node_namespace, i.node_name) for i in infos}
+        return len(nodes(self.get_publishers_info_by_topic(self.setpoint_topic))
+                   & nodes(self.get_subscriptions_info_by_topic(self.sensors_pub.topic_name)))
+
     def _lockstep_start(self):
         """Step 0 goes out once every sample topic has ``wait_for_subscribers`` subscribers,
         /clock ``wait_for_clock_subscribers``, ``wait_for_setpoint_streams`` joints' setpoint
-        streams have begun and a command topic has a publisher, steadily for 0.3 s (both ends of
-        each match settled). A torque_reference whose /clock reader matches late streams only
-        its first lead_steps setpoints, and the controller stalls there; one that begins after
-        step 0 leaves the steps before it without their setpoints."""
-        ok = self.sensors_pub.get_subscription_count() >= self.wait_subs and \
+        streams have begun (a setpoint law that reads the samples counts as one begun, and as one
+        more subscriber they need) and a command topic has a publisher, steadily for 0.3 s (both
+        ends of each match settled). A torque_reference whose /clock reader matches late streams
+        only its first lead_steps setpoints, and the controller stalls there; one that begins
+        after step 0 leaves the steps before it without their setpoints."""
+        laws = self._setpoint_laws() if self.wait_streams else 0
+        ok = self.sensors_pub.get_subscription_count() >= self.wait_subs + laws and \
             self.clock_pub.get_subscription_count() >= self.wait_clock_subs and \
-            len(self.streams_begun) >= self.wait_streams and \
+            len(self.streams_begun) + laws >= self.wait_streams and \
             any(sub.get_publisher_count() >= 1 for sub in self.cmd_subs)
         now = time.monotonic()
         if not ok:

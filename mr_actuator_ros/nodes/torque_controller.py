@@ -109,6 +109,9 @@ class TorqueController(Node):
         self.cal_handle = self.cal_future = None
         self.Calibrate = None
         self.calibrate_at_start = bool(p['calibrate_at_start'])
+        if self.sim_time and not self.calibrate_at_start:
+            # the streams that begin at step 0 (an impedance reference answers each sample)
+            self.rt.await_streams(int(p['await_setpoint_streams']))
         self._calibrate_server()
         # subscriptions last: a simulator waiting for this node starts once the loops are warm
         self.inputs = RawInputs(self)

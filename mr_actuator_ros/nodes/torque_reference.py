@@ -15,6 +15,11 @@ simulated time (t = 0 at the simulation's step 0, or with ``start_after_calibrat
 controller's first loop sample after its start-up calibration, where the stream begins). The
 trajectories are those of ``mr_actuator_ros.control.trajectories`` (the offline experiments use the
 same objects).
+
+An impedance reference (a scenario's ``type: impedance``, control/impedance.py, for a free arm)
+reads the joint's angle and velocity on ``mr_arm/sensors`` and answers every sample with the
+setpoint of that sample, stamped as it (lockstep: part of the step, the controller waits for
+it; realtime: stamped with the wall clock, as it is sent).
 """
 from __future__ import annotations
 
@@ -34,6 +39,7 @@ from mr_actuator_ros.config import ConfigError, Section
 from mr_actuator_ros.control import trajectories
 from mr_actuator_ros.nodes.common import RawInputs, declare_parameters, run, status
 from mr_actuator_ros.runtime.calibration import startup_calibration_samples
+from mr_actuator_ros.scenarios import is_impedance
 
 TRAJECTORY_KEYS = ('type', 'amplitude_nm', 'offset_nm', 'frequency_hz', 'phase_rad', 'f_min_hz',
                    'f_max_hz', 'n_freq', 'times_s', 'levels_nm', 't0_s', 't1_s', 'v0_nm',
@@ -77,7 +83,9 @@ class TorqueReference(Node):
         self.create_timer(1.0, self._diagnostics, clock=Clock(clock_type=ClockType.STEADY_TIME))
         raw = serialize_message(JointState(name=[p['joint']], effort=[0.0]))
         self.tpl = cdr.Template(raw, cdr.joint_state_layout(raw))
-        if self.sim_time:
+        if is_impedance(self.trajectory):
+            self._impedance_stream(topic)
+        elif self.sim_time:
             self.pub = self.create_publisher(JointState, topic, QoSProfile(
                 depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                 durability=DurabilityPolicy.TRANSIENT_LOCAL))
@@ -106,26 +114,72 @@ class TorqueReference(Node):
                                + '(' + ('simulated time' if self.sim_time
                                         else format(p['rate_hz'], 'g') + ' Hz') + ')')
 
+    def _impedance_stream(self, topic: str):
+        """An impedance law: one setpoint per sample of mr_arm/sensors, from that sample."""
+        self.pub = self.create_publisher(JointState, topic, QoSProfile(
+            depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL if self.sim_time
+            else DurabilityPolicy.VOLATILE))
+        self.period_ns = round(self.period_s * 1e9)
+        self.state_names = (f'{self.joint}_position', f'{self.joint}_velocity')
+        self.reader, self.state_index = cdr.NamedReader(), None
+        self.t0 = 0.0 if self.sim_time else None
+        self.inputs.subscribe(JointState, interface.SENSORS, self._on_sample, QoSProfile(
+            depth=10, reliability=ReliabilityPolicy.RELIABLE))
+
+    def _on_sample(self, raw: bytes):
+        stamp_ns, index, pos, _, _ = self.reader.read(raw)
+        if self.state_index is None or index is not self.state_index[0]:
+            try:
+                self.state_index = (index, *(index[n] for n in self.state_names))
+            except KeyError as e:
+                self.state_index = None
+                raise ValueError(f'no {e} in its names') from None
+        if len(pos) != len(index):
+            raise ValueError(f'{len(pos)} values for {len(index)} names')
+        _, iq, iv = self.state_index
+        if self.sim_time:
+            k = stamp_ns // self.period_ns
+            if k < self.start_k:
+                return                         # the controller calibrates: no stream yet
+            t, stamp = (k - self.start_k) * self.period_s, stamp_ns
+        else:
+            now = time.monotonic()
+            if self.t0 is None:
+                self.t0 = now + self.start_k * self.period_s
+            if now < self.t0:
+                return
+            t, stamp = now - self.t0, time.time_ns()
+        if self.duration_s > 0 and t > self.duration_s:
+            t = self.duration_s
+        self.pub.publish(self.tpl.fill(stamp, effort=(
+            self.trajectory.torque_nm(t, pos[iq], pos[iv]),)))
+        self.samples += 1
+
     def _value(self, t: float) -> float:
         if self.duration_s > 0 and t > self.duration_s:
             t = self.duration_s
         return float(self.trajectory(t)[0])
 
-    @staticmethod
-    def _trajectory(p, changes: dict):
+    def _trajectory(self, p, changes: dict):
         """The trajectory of the settings ``p`` after ``ros2 param set`` of ``changes``;
-        ValueError if they do not make one."""
+        ValueError if they do not make one (or switch between a law and a trajectory)."""
         ignored = sorted(set(changes) & set(TRAJECTORY_KEYS))
         if p['scenario'] and ignored:
             raise ValueError(f"{', '.join(ignored)}: no effect while scenario is "
                              f"{p['scenario']!r} (set scenario to '' first, or in the same call)")
-        return trajectory_from_parameters(p)
+        trajectory = trajectory_from_parameters(p)
+        current = getattr(self, 'trajectory', None)
+        if current is not None and is_impedance(trajectory) != is_impedance(current):
+            raise ValueError('scenario: an impedance law and a trajectory of time stream '
+                             'differently; restart the node to switch between them')
+        return trajectory
 
     def _apply_parameters(self, p, changes: dict) -> None:
         """The trajectory rebuilt from the settings (checked), on the same time axis, from the
         next sample on."""
-        self.p = p
         trajectory = self._trajectory(p, changes)
+        self.p = p
         self.trajectory, self.duration_s = trajectory, p['duration_s']
         self.get_logger().info(f'torque_reference: now {trajectory}')
 
@@ -192,7 +246,7 @@ class TorqueReference(Node):
         self.diag_pub.publish(arr)
 
     def close(self):
-        if not self.sim_time:
+        if getattr(self, '_thread', None) is not None:
             self._stop.set()
             self._thread.join(1.0)
 

@@ -23,7 +23,7 @@ import numpy as np
 from mr_actuator_ros.experiments.processes import ProcessSet
 from mr_actuator_ros.control.deployment import Deployment
 from mr_actuator_ros.control.trajectories import Constant
-from mr_actuator_ros.scenarios import get_scenario
+from mr_actuator_ros.scenarios import get_scenario, is_impedance
 from mr_actuator_ros.model import CLUTCHES
 
 CONNECT_TIMEOUT_S = 60.0
@@ -389,8 +389,15 @@ def _start_lockstep(procs, probe, scenario, controller, duration, seed, compress
     sends step 0 once the controller and the recorder subscribe to every sample topic and every
     reference's stream has begun."""
     sim = {'use_sim_time': True}
+    joints = ['joint1'] + (['joint2'] if joint2_streamed else [])
+    # an impedance reference answers each sample (it reads mr_arm/sensors): the controller
+    # awaits its stream from step 0 (arm_sim counts it begun once it reads the samples)
+    laws = sum(is_impedance(scenario.reference if j == 'joint1' else scenario.joint2_reference)
+               for j in joints)
     procs.start('torque_controller', params={**sim, 'mode': controller,
                                              'pid_scenario': scenario.name,
+                                             **({'await_setpoint_streams': len(joints)}
+                                                if laws else {}),
                                              **(controller_params or {})})
     # the recorder (1 s of publisher history) and the references (lead_steps ahead) are off the
     # step's critical path: niced, they do not preempt the simulator and the controller
@@ -399,21 +406,21 @@ def _start_lockstep(procs, probe, scenario, controller, duration, seed, compress
     procs.start('bag_recorder', params={**sim, 'output': str(bag), 'compression': compression,
                                         'custom_data': custom, 'dds_thread_priority': 60},
                 nice=OFF_PATH_NICE)
-    joints = ['joint1'] + (['joint2'] if joint2_streamed else [])
     for joint in joints:
         key = 'torque_reference' if joint == 'joint1' else 'torque_reference_joint2'
         procs.start('torque_reference', key=key, node_name=key,
                     # the controller, the recorder and arm_sim (which awaits the stream)
                     params={**sim, 'scenario': scenario.name, 'joint': joint,
                             'duration_s': duration, 'wait_for_subscribers': 3},
-                    nice=OFF_PATH_NICE)
+                    nice=0 if laws else OFF_PATH_NICE)     # a law is on the step's path
     _wait(lambda: probe.subscribers('/mr_arm/torque_setpoint') >= 2 and
           probe.publishers('/mr_arm/torque_setpoint') >= len(joints) and
           probe.subscribers('/mr_arm/controller_state') >= 1,
           CONNECT_TIMEOUT_S, 'torque_controller, bag_recorder and torque_reference to connect',
           procs)
-    procs.start('arm_sim', params={'seed': seed, 'mode': 'blocked', 'timing': 'lockstep',
-                                   'end_time_s': duration, 'wait_for_subscribers': 2,
+    procs.start('arm_sim', params={'seed': seed, 'mode': scenario.plant_mode,
+                                   'timing': 'lockstep', 'end_time_s': duration,
+                                   'wait_for_subscribers': 2,
                                    # the controller's and recorder's TimeSource, the references
                                    'wait_for_clock_subscribers': 2 + len(joints),
                                    'wait_for_setpoint_streams': len(joints),
@@ -422,7 +429,7 @@ def _start_lockstep(procs, probe, scenario, controller, duration, seed, compress
 
 def _start_realtime(procs, probe, scenario, controller, duration, seed, compression,
                     controller_params, custom, bag, joint2_streamed):
-    procs.start('arm_sim', params={'seed': seed, 'mode': 'blocked'})
+    procs.start('arm_sim', params={'seed': seed, 'mode': scenario.plant_mode})
     procs.start('torque_controller', params={'mode': controller,
                                              'pid_scenario': Deployment.ROS.pid_key(scenario.name),
                                              **(controller_params or {})})
