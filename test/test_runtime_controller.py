@@ -78,7 +78,8 @@ def test_lockstep_one_sample_per_step_when_every_input_is_in():
     rt.stamped_setpoint(0, 1_000_000, 2.0)
     rt.stamped_setpoint(1, 1_000_000, 1.0)
     assert rt.lockstep_sample(0.001)[1] == 1_000_000 and rt.samples == 2
-    assert not rt.watchdog(0.5) and rt.watchdog(1.5)   # no sample for watchdog_s: 0 A
+    checks = [rt.watchdog(0.1 * i) for i in range(1, 16)]   # every 0.1 s, as the node
+    assert not any(checks[:10]) and checks[-1]          # no sample for watchdog_s: 0 A
     assert rt.diagnostics(1.5)[0][0] == ERROR
     assert np.isfinite(np.array(rt.state_rows(cur, 3))[:, :5]).all()
 
@@ -163,3 +164,15 @@ def test_loop_factory_refuses_a_calibration_without_every_clutch(tmp_path):
     assert f.apply(rt, {**p, 'calibration_file': str(whole)},
                    {'calibration_file': str(whole)}) is True
     assert f.calibration is not None and rt.loop.mode == 'adaptive'
+
+
+def test_the_watchdog_does_not_count_a_pause_of_its_own_process():
+    """A watchdog check far later than its 0.1 s period: this process (or the machine) was
+    paused, and the samples queued meanwhile are still to be read; it trips only on a silence
+    it was running through."""
+    rt = _runtime(True)
+    _feed(rt, 0.0, 0)
+    assert not rt.watchdog(0.1)
+    assert not rt.watchdog(3.1)                          # paused 3 s (watchdog_s 1 s)
+    assert not any(rt.watchdog(3.1 + 0.1 * i) for i in range(1, 9))
+    assert rt.watchdog(4.2) and rt.watchdog_tripped      # then 1.1 s of silence while running

@@ -37,6 +37,35 @@ def test_realtime_steps_stamps_and_command_timeout():
     assert plant[2]['overruns'] >= 1 and [c[1] for c in clutches][1].startswith('command timeout')
 
 
+def _checks_until(rt, t0_s, t1_s, period_s=0.01):
+    """The node's 10 ms checks from t0_s to t1_s; the last one's result."""
+    n = round((t1_s - t0_s) / period_s)
+    for i in range(1, n):
+        out = rt.check_lockstep(t0_s + i * period_s)
+        if out != ([], 0):
+            return out
+    return rt.check_lockstep(t1_s)
+
+
+def test_a_paused_machine_is_not_a_silent_controller():
+    """A check far later than its 10 ms period: this process (or the whole machine) did not
+    run, nor could the controller; the pause does not count toward lockstep_timeout_s, and the
+    answers queued meanwhile still count. A controller silent while this process runs is
+    faulted after the timeout as ever."""
+    rt = _runtime(True)
+    rt.begin_step(0.0)
+    assert _checks_until(rt, 0.0, 0.1) == ([], 0)
+    assert rt.check_lockstep(3.1) == ([], 0)                # paused 3 s (> the 0.2 s timeout)
+    assert _checks_until(rt, 3.1, 3.15) == ([], 0)          # still 0.05 s of it left
+    assert rt.command(0, 1.0, 3.15)[1] is False and rt.command(1, 1.0, 3.15)[1] is False
+    assert rt.command(2, 1.0, 3.15) == (None, True)         # the step completes, no fault
+    assert rt.barrier.faults == 0
+    rt.advance()
+    rt.begin_step(3.2)
+    faulted, _ = _checks_until(rt, 3.2, 3.5)                # then nobody answers: faulted
+    assert sorted(faulted) == [0, 1] and rt.barrier.faults == 2
+
+
 def test_lockstep_barrier_fault_and_end():
     rt = _runtime(True, end_time_s=0.003)
     assert rt.diagnostics(0.0)[0][:2] == (OK, 'waiting for subscribers and the controller')
@@ -47,8 +76,9 @@ def test_lockstep_barrier_fault_and_end():
     assert rt.advance() and rt.k == 1
     assert rt.begin_step(0.001)[0] == 1_000_000
     rt.command(2, 1.0, 0.001)                              # joint 1 silent
-    assert rt.check_lockstep(0.1) == ([], 0)
-    faulted, steps = rt.check_lockstep(0.25)
+    for i in range(1, 21):                                 # the node checks every 10 ms
+        assert rt.check_lockstep(0.01 * i) == ([], 0)
+    faulted, steps = _checks_until(rt, 0.2, 0.25)
     assert faulted == [0] and steps == 1                   # joint 1 passive, joint 2 answered
     assert rt.diagnostics(0.25)[0][0] == ERROR
     assert rt.advance() and rt.command_a[0].tolist() == [0.0, 0.0, 1.0]

@@ -29,7 +29,7 @@ from ..control.setpoint_stream import SetpointStream
 from ..loop_stats import LoopStats
 from ..model import CLUTCHES, load_plant_params
 from ..model.clutch import CLUTCH_DIR, CLUTCH_JOINT
-from ..timing import CatchUp, SampleSetBarrier, StaleHold
+from ..timing import CatchUp, SampleSetBarrier, StaleHold, unrun_s
 from . import ERROR, OK, WARN
 
 # each clutch's slip w_motor - dir * w_joint, as model.clutch.clutch_slip (plain floats: 1 kHz)
@@ -304,6 +304,9 @@ class ControllerRuntime:
         return {}
 
 
+WATCHDOG_GAP_S = 0.3   # a watchdog check this late (0.1 s period): this process was paused
+
+
 class LockstepController(ControllerRuntime):
     """Simulated time: one control sample once a step's samples are all in
     (timing.SampleSetBarrier), :meth:`lockstep_sample`; a watchdog on the wall clock for a
@@ -318,6 +321,7 @@ class LockstepController(ControllerRuntime):
         self.watchdog_s = watchdog_s
         self.last_sample_s = None               # wall time of the newest sample (watchdog), s
         self.watchdog_tripped = False
+        self._checked_s = None                  # the watchdog's previous check, s
 
     def stale_sensors(self) -> str:
         """The simulation stopped answering (before its first sample they are awaited)."""
@@ -369,7 +373,13 @@ class LockstepController(ControllerRuntime):
         return current, s
 
     def watchdog(self, now_s: float) -> bool:
-        """True while no sample came for ``watchdog_s`` (the simulation stopped): command 0 A."""
+        """True while no sample came for ``watchdog_s`` (the simulation stopped): command 0 A.
+        Checked every 0.1 s; a check far later than that (this process, or the machine, was
+        paused) does not count the pause: samples that came meanwhile are still queued."""
+        paused = unrun_s(self._checked_s, now_s, WATCHDOG_GAP_S)
+        self._checked_s = now_s
+        if paused and self.last_sample_s is not None:
+            self.last_sample_s += paused
         if self.last_sample_s is None or now_s - self.last_sample_s <= self.watchdog_s:
             return False
         self.watchdog_tripped = True

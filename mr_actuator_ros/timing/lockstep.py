@@ -20,6 +20,15 @@ from __future__ import annotations
 import math
 
 
+def unrun_s(last_s: float | None, now_s: float, gap_s: float) -> float:
+    """The wall time since a periodic check's previous run (``last_s``) in which this process did
+    not run, s: all of it when the check comes more than ``gap_s`` late (the process, or the
+    whole machine, was paused: nobody could answer meanwhile, so it does not count toward a
+    timeout), else 0."""
+    late = 0.0 if last_s is None else now_s - last_s
+    return late if late > gap_s else 0.0
+
+
 def step_stamp_ns(k: int, dt_ns: int) -> int:
     """Simulated time of step k, int ns (exact: no float accumulation)."""
     return int(k) * int(dt_ns)
