@@ -210,4 +210,3 @@ def test_a_reference_that_begins_late_holds_step_0(ros, tmp_path):
     assert result.data.setpoints['joint1'].t_ns[0] == 0, 'the stream from step 0'
     rmse = result.to_json()['joints']['joint1']['rmse_nm']
     assert abs(rmse - offline['rmse_nm']) < EXACT_NM, (rmse, offline['rmse_nm'])
-
