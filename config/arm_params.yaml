@@ -19,6 +19,8 @@
     command_timeout_s: 0.1  # > 0 and <= 10 s; settable at run time; realtime, time without a current command on any clutch of a joint before every clutch of that joint goes to 0 A
     max_catch_up_steps: 5  # >= 1 and <= 1000; realtime, steps the plant may take in one tick to stay on wall-clock time
     publish_ground_truth: true  # settable at run time; publish /mr_arm/ground_truth/effort (simulation-only truth) every step
+    publish_joint_states: true  # publish /joint_states (every joint_states_divider steps); false leaves it to a joint_state_broadcaster of a ros2_control system on robot_state_topic
+    robot_state_topic: ''  # also publish joint1 and joint2 (position rad, velocity rad/s, effort = load-cell N*m) every step on this topic, for a topic-based ros2_control system (topic_based_ros2_control joint_states_topic, e.g. mr_arm/robot_joint_states); '' = not published
     publish_robot_description: true  # publish the URDF of the arm simulated (model/urdf.py, from plant_config) on robot_description as robot_state_publisher does (std_msgs/String, reliable, transient local); false when a robot_state_publisher publishes it
     failed_hall_sensors: []  # settable at run time; fault injection, the clutches (joint1_pos, joint1_neg, joint2) whose Hall sensor reads NaN in mr_arm/sensors while listed, as a failed sensor would
     joint_states_divider: 10  # >= 1 and <= 100000; settable at run time; publish /joint_states every this many steps (10 = 100 Hz at 1 kHz; the controller reads mr_arm/sensors every step)

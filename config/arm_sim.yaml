@@ -87,6 +87,14 @@ arm_sim:
     default: true
     read_only: false
     description: publish /mr_arm/ground_truth/effort (simulation-only truth) every step
+  publish_joint_states:
+    type: bool
+    default: true
+    description: publish /joint_states (every joint_states_divider steps); false leaves it to a joint_state_broadcaster of a ros2_control system on robot_state_topic
+  robot_state_topic:
+    type: string
+    default: ''
+    description: also publish joint1 and joint2 (position rad, velocity rad/s, effort = load-cell N*m) every step on this topic, for a topic-based ros2_control system (topic_based_ros2_control joint_states_topic, e.g. mr_arm/robot_joint_states); '' = not published
   publish_robot_description:
     type: bool
     default: true

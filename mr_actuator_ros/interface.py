@@ -11,6 +11,11 @@ All combined messages are ``sensor_msgs/JointState``. Names are relative (a name
   carries an effort command); the stamp is the sample the command answers.
 - ``mr_arm/torque_setpoint`` (torque_reference or a user -> controller): ``name`` = joints,
   ``effort`` = desired joint torque, N*m, at ``header.stamp`` (simulated time in lockstep).
+- ``mr_arm/joint_command`` (a topic-based ros2_control system or a user -> controller): the
+  same layout as the setpoint, held: applies from the controller's next sample until the next
+  one (the stamp is not a step; topic_based_ros2_control's ``joint_commands_topic``).
+- arm_sim's ``robot_state_topic`` (off by default; every step): ``name`` = joints, position rad,
+  velocity rad/s, effort = load-cell torque N*m (its ``joint_states_topic``).
 - ``mr_arm/controller_state`` (controller, every ``state_publish_divider`` samples): a named
   array, ``<clutch>/<quantity>`` for each clutch and :data:`STATE_QUANTITIES`, value in
   ``position``.
@@ -27,6 +32,7 @@ JOINTS = ('joint1', 'joint2')
 SENSORS = 'mr_arm/sensors'
 CURRENT_COMMAND = 'mr_arm/current_command'
 TORQUE_SETPOINT = 'mr_arm/torque_setpoint'
+JOINT_COMMAND = 'mr_arm/joint_command'
 CONTROLLER_STATE = 'mr_arm/controller_state'
 JOINT_STATES = 'joint_states'
 JOINT_STATE_NAMES = ('joint1', 'joint2', 'motor')   # /joint_states, and the URDF's joints

@@ -81,6 +81,8 @@ def _topics(rng, lockstep: bool) -> dict:
         '/mr_arm/torque_setpoint': (JointState, _payloads(sp, rng) +
                                     _unusual_joint_states(['joint1', 'joint2'])),
         '/mr_arm/joint2/torque_setpoint': (Float64, _payloads(f64, rng) + [_be_float64(0.0)]),
+        '/mr_arm/joint_command': (JointState, _payloads(sp, rng) +
+                                  _unusual_joint_states(['joint1', 'joint2'])),
     }
     if lockstep:
         clk = serialize_message(Clock())
@@ -137,7 +139,8 @@ def test_bad_bytes_are_refused_and_counted_and_the_loop_runs_on(ros, tmp_path, t
     ctl = _refused(diags, 'torque_controller: loop joint1_pos')
     sim = _refused(diags, 'arm_sim: plant')
     # every topic refused some of what was sent, and never more than was sent
-    for topic in ('/mr_arm/sensors', '/mr_arm/torque_setpoint', '/mr_arm/joint2/torque_setpoint'):
+    for topic in ('/mr_arm/sensors', '/mr_arm/torque_setpoint', '/mr_arm/joint2/torque_setpoint',
+                  '/mr_arm/joint_command'):
         assert 0 < ctl.get(topic, 0) <= sent[topic], (topic, ctl)
     for topic in ('/mr_arm/current_command', '/mr_arm/clutch/joint2/current_command'):
         assert 0 < sim.get(topic, 0) <= sent[topic], (topic, sim)

@@ -6,6 +6,10 @@ Publishes (interface.py has the layouts):
                                                       load cells N*m, Hall fields T)
   /joint_states               sensor_msgs/JointState  every joint_states_divider steps: joint1,
                                                       joint2 (effort = load cell N*m), motor
+                                                      (publish_joint_states)
+  <robot_state_topic>         sensor_msgs/JointState  every step, if set: joint1, joint2
+                                                      (rad, rad/s, load cell N*m), for a
+                                                      topic-based ros2_control system
   mr_arm/ground_truth/effort  sensor_msgs/JointState  every step, simulation ground truth
                                                       (evaluation only): joint and clutch torques
   /clock                      rosgraph_msgs/Clock     lockstep: every clock_divider steps
@@ -85,7 +89,8 @@ class ArmSim(Node):
         self.plant = self.rt.plant
 
         self.sensors_pub = self.create_publisher(JointState, interface.SENSORS, PUB_QOS)
-        self.js_pub = self.create_publisher(JointState, interface.JOINT_STATES, PUB_QOS)
+        self.js_pub = (self.create_publisher(JointState, interface.JOINT_STATES, PUB_QOS)
+                       if p['publish_joint_states'] else None)
         self.truth_pub = self.create_publisher(JointState, interface.GROUND_TRUTH, PUB_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
         if p['publish_robot_description']:
@@ -95,6 +100,10 @@ class ArmSim(Node):
                 durability=DurabilityPolicy.TRANSIENT_LOCAL))
             self.description_pub.publish(String(data=arm_urdf(arm)))
         self.js_divider = int(p['joint_states_divider'])
+        # a topic-based ros2_control system's joint states, every step (reliable: readers with
+        # SensorDataQoS or the default QoS both match)
+        self.state_pub = (self.create_publisher(JointState, p['robot_state_topic'], PUB_QOS)
+                          if p['robot_state_topic'] else None)
         self.failed_hall = self._failed(p['failed_hall_sensors'])
         self.clock_divider = int(p['clock_divider'])
         self.inputs = RawInputs(self)
@@ -114,6 +123,9 @@ class ArmSim(Node):
         self.js_tpl = _template(JointState(name=list(interface.JOINT_STATE_NAMES),
                                            position=[0.0] * 3, velocity=[0.0] * 3,
                                            effort=[0.0] * 3), cdr.joint_state_layout)
+        self.state_tpl = _template(JointState(name=list(interface.JOINTS), position=[0.0] * 2,
+                                              velocity=[0.0] * 2, effort=[0.0] * 2),
+                                   cdr.joint_state_layout)
         self.truth_tpl = _template(JointState(name=TRUTH_NAMES, effort=[0.0] * len(TRUTH_NAMES)),
                                    cdr.joint_state_layout)
         self.steps_published = 0
@@ -295,10 +307,13 @@ class ArmSim(Node):
             z[k] = math.nan
         self.sensors_pub.publish(self.sensors_tpl.fill(
             stamp_ns, position=(q[0], q[1], qm, qd[0], qd[1], qdm, lc[0], lc[1], *z)))
-        if self.steps_published % self.js_divider == 0:
+        if self.js_pub is not None and self.steps_published % self.js_divider == 0:
             self.js_pub.publish(self.js_tpl.fill(
                 stamp_ns, position=(q[0], q[1], qm), velocity=(qd[0], qd[1], qdm),
                 effort=(lc[0], lc[1], math.nan)))
+        if self.state_pub is not None:
+            self.state_pub.publish(self.state_tpl.fill(
+                stamp_ns, position=(q[0], q[1]), velocity=(qd[0], qd[1]), effort=(lc[0], lc[1])))
         self.steps_published += 1
         if self.publish_truth:
             t = self.plant.truth()

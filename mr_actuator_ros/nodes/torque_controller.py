@@ -8,6 +8,9 @@ Subscribes (raw CDR, parsed without building message objects; interface.py has t
   mr_arm/torque_setpoint               sensor_msgs/JointState  name = joints, effort = N*m at the
                                                                stamp (lockstep: the step it
                                                                applies at)
+  mr_arm/joint_command                 sensor_msgs/JointState  name = joints, effort = N*m, held
+                                                               from the next sample (a topic-based
+                                                               ros2_control system's commands)
   mr_arm/joint1/torque_setpoint,
   mr_arm/joint2/torque_setpoint        std_msgs/Float64        N*m, by hand (non-finite: refused)
 Publishes:
@@ -99,6 +102,7 @@ class TorqueController(Node):
         raw = serialize_message(JointState(name=list(CLUTCHES), effort=[0.0] * len(CLUTCHES)))
         self.cmd_tpl = cdr.Template(raw, cdr.joint_state_layout(raw))
         self.sensors_reader, self.setpoint_reader = cdr.NamedReader(), cdr.NamedReader()
+        self.command_reader = cdr.NamedReader()
         self.sensor_index = None
         self.create_service(Trigger, '~/reset_adaptation', self._reset_cb)
         self.create_service(Trigger, '~/rearm', self._rearm_cb)
@@ -118,6 +122,10 @@ class TorqueController(Node):
         self.inputs.subscribe(JointState, interface.SENSORS, self._sensors_cb, QOS)
         self.inputs.subscribe(JointState, interface.TORQUE_SETPOINT, self._setpoints_cb,
                               STAMPED_QOS if self.sim_time else QOS)
+        # held commands at their sender's rate: best effort matches reliable and best-effort
+        # publishers (topic_based_ros2_control's are reliable, depth 1); each is read in turn
+        self.inputs.subscribe(JointState, interface.JOINT_COMMAND, self._joint_command_cb,
+                              QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
         for j, joint in enumerate(interface.JOINTS):
             self.inputs.subscribe(Float64, interface.joint_setpoint_topic(joint),
                                   self._setpoint_cb(j), QOS)
@@ -343,6 +351,16 @@ class TorqueController(Node):
                                         throttle_duration_sec=1.0)
         if self.sim_time:
             self._lockstep_tick()
+
+    def _joint_command_cb(self, raw: bytes):
+        """Joint effort commands (a topic-based ros2_control system): held, as the Float64
+        setpoints, from the next sample on; the stamp is not a step."""
+        _, index, effort = self.command_reader.named_efforts(raw, interface.JOINTS)
+        now = time.monotonic()
+        for name, i in index.items():
+            if not self.rt.setpoint_in(interface.JOINTS.index(name), effort[i], now):
+                self.get_logger().error(f'{name}: refused non-finite joint command {effort[i]}',
+                                        throttle_duration_sec=1.0)
 
     def _setpoint_cb(self, j: int):
         joint = interface.JOINTS[j]

@@ -1,0 +1,103 @@
+"""The arm behind a topic-based ros2_control system (topic_based_ros2_control, which is not
+installable here): an rclpy client in its role reads arm_sim's ``robot_state_topic`` with
+SensorDataQoS and answers each state with effort-only JointState commands (joint1, joint2, N*m)
+on mr_arm/joint_command at QoS depth 1, as its write() does. Its own law, a PD on the joint
+angles, drives the free arm to a pose and holds it through the adaptive torque loops, in
+lockstep and in realtime; arm_sim leaves /joint_states to a joint_state_broadcaster. Commands
+it cannot use (unknown names, lengths that differ, NaN) are refused with a reason, counted on
+/diagnostics, and the arm holds its pose through them."""
+import math
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.qos import QoSProfile, qos_profile_sensor_data
+from rclpy.serialization import deserialize_message, serialize_message
+from rosutil import latest_status, needs_install, status_values
+from sensor_msgs.msg import JointState
+
+pytestmark = needs_install
+STATE_TOPIC = '/mr_arm/robot_joint_states'
+TARGET_RAD = (0.5, 0.8)                     # from the start pose (0, 0.5) rad
+# (N*m/rad, N*m*s/rad, N*m/(rad*s)) per joint, chosen here: slow enough (crossovers of a few
+# rad/s) for the latency of a loop that is not in step with the simulation; the integral takes
+# out the uncalibrated joint-2 clutch's bias against its spring
+GAINS = ((2.0, 0.35, 1.0), (1.0, 0.1, 1.0))
+
+
+class Ros2ControlClient:
+    """topic_based_ros2_control's side: read() the newest state, write() the commands."""
+
+    def __init__(self, node):
+        self.pub = node.create_publisher(JointState, '/mr_arm/joint_command', QoSProfile(depth=1))
+        node.create_subscription(JointState, STATE_TOPIC, self.on_state, qos_profile_sensor_data,
+                                 raw=True)
+        self.states = []                    # (stamp s, q1, q2, qd1, qd2)
+        self.integral = [0.0, 0.0]          # rad*s
+        self.last_s = None
+
+    def on_state(self, raw: bytes):
+        m = deserialize_message(raw, JointState)
+        assert list(m.name) == ['joint1', 'joint2'] and not math.isnan(m.effort[0])
+        q, qd = m.position, m.velocity
+        self.states.append((m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec, *q, *qd))
+        t_s = self.states[-1][0]
+        dt = 0.0 if self.last_s is None else min(max(t_s - self.last_s, 0.0), 0.05)
+        self.last_s = t_s
+        effort = []
+        for j, (kp, kd, ki) in enumerate(GAINS):
+            e = TARGET_RAD[j] - q[j]
+            self.integral[j] = min(max(self.integral[j] + e * dt, -1.0), 1.0)
+            effort.append(kp * e + ki * self.integral[j] - kd * qd[j])
+        self.pub.publish(JointState(name=['joint1', 'joint2'], effort=effort))
+
+
+def _refused(diags) -> tuple[int, int]:
+    st = latest_status(diags, 'torque_controller: loop joint1_pos')
+    v = status_values(st) if st is not None else {}
+    return (int(v.get('refused_messages /mr_arm/joint_command', 0)),
+            int(v.get('refused_setpoints', 0)))
+
+
+@pytest.mark.parametrize('timing', ['lockstep', 'realtime'])
+def test_a_topic_based_ros2_control_client_drives_the_free_arm(ros, timing):
+    procs, probe = ros
+    lockstep = timing == 'lockstep'
+    client = Ros2ControlClient(probe.node)
+    diags = probe.collect(DiagnosticArray, '/diagnostics', 100)
+    procs.start('torque_controller', params={'use_sim_time': lockstep, 'mode': 'adaptive'})
+    sim = {'timing': timing, 'mode': 'free', 'robot_state_topic': STATE_TOPIC,
+           'publish_joint_states': False}
+    if lockstep:        # paced at real time at most, as the client's loop runs on the wall clock
+        sim.update(wait_for_subscribers=1, wait_for_clock_subscribers=1, real_time_factor=1.0)
+    procs.start('arm_sim', params=sim)
+    assert probe.spin_until(lambda: len(client.states) > 100, 60.0), 'no joint states'
+    assert probe.node.count_publishers('/joint_states') == 0       # the broadcaster's to own
+
+    def settled():
+        return client.states[-1][0] - client.states[0][0] > 10.0
+    assert probe.spin_until(settled, 120.0), 'the arm did not run 10 s'
+    s = np.array(client.states)
+    last = s[s[:, 0] > s[-1, 0] - 1.0]                  # the last second
+    for j in range(2):
+        assert np.abs(last[:, 1 + j] - TARGET_RAD[j]).max() < 0.05, (j, last[-1])
+        assert np.abs(last[:, 3 + j]).max() < 0.1, (j, last[-1])
+    assert np.ptp(s[:, 1]) > 0.4                        # it moved there
+
+    # bad commands between the client's: refused with the reason, counted; the arm holds
+    n = len(client.states)
+    raw = probe.node.create_publisher(JointState, '/mr_arm/joint_command', QoSProfile(depth=1))
+    bad = [JointState(name=['joint3'], effort=[1.0]),                  # unknown name
+           JointState(name=['joint1', 'joint2'], effort=[1.0]),        # lengths differ
+           JointState(name=['joint1'], effort=[math.nan])]             # not a number
+    for msg in bad:
+        raw.publish(serialize_message(msg))
+        probe.spin_for(0.2)
+    raw.publish(b'\x00\x01\x00\x00\xff\xff')                           # not a JointState
+    assert probe.spin_until(lambda: _refused(diags) >= (3, 1), 10.0), _refused(diags)
+    after = np.array(client.states[n:])
+    for j in range(2):
+        assert len(after) > 10 and np.abs(after[:, 1 + j] - TARGET_RAD[j]).max() < 0.05, j
+    log = (procs.log_dir / 'torque_controller.log').read_text()
+    assert "names ['joint3']" in log and 'refused non-finite joint command' in log, log[-2000:]
+    assert procs.alive('torque_controller') and procs.alive('arm_sim')
