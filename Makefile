@@ -7,7 +7,7 @@ VENV := .venv
 VPY := $(VENV)/bin/python
 VENV_STAMP := $(VENV)/.requirements-installed
 BUILD_STAMP := install/.colcon-built
-SOURCES := $(shell find mr_actuator_ros config launch urdf -type f \( -name '*.py' -o -name '*.yaml' -o -name '*.xml' -o -name '*.urdf' \)) \
+SOURCES := $(shell find mr_actuator_ros config launch urdf layouts -type f \( -name '*.py' -o -name '*.yaml' -o -name '*.xml' -o -name '*.urdf' -o -name '*.json' \)) \
            setup.py setup.cfg package.xml $(wildcard mr_actuator_interfaces/*.* mr_actuator_interfaces/action/*)
 OUT ?= out/demo
 # the installed executable, where `ros2 run mr_actuator_ros mr_arm` finds it

@@ -15,6 +15,7 @@ setup(
         ('share/' + PACKAGE + '/config', sorted(glob('config/*.yaml') + glob('config/*.xml'))),
         ('share/' + PACKAGE + '/launch', sorted(glob('launch/*.launch.xml'))),
         ('share/' + PACKAGE + '/urdf', sorted(glob('urdf/*.urdf'))),
+        ('share/' + PACKAGE + '/layouts', sorted(glob('layouts/*'))),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

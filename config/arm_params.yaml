@@ -12,6 +12,7 @@
     real_time_factor: 0.0  # >= 0 and <= 100; lockstep, 0 = as fast as the loop goes; 1 = no faster than the wall clock
     lockstep_timeout_s: 2.0  # > 0 and <= 3600 s; lockstep, wall-clock time without a joint's commands of a step before that joint's clutches go to 0 A (ERROR) and the simulation steps on
     wait_for_subscribers: 1  # >= 0 and <= 100; lockstep, step 0 goes out once every sample topic has this many subscribers (the controller; 2 with a recorder)
+    wait_for_recorders: 0  # >= 0 and <= 100; lockstep, step 0 also waits until /joint_states and the ground truth have this many subscribers (a bag_recorder, which picks them up by discovery a little after mr_arm/sensors, would miss their head)
     wait_for_clock_subscribers: 0  # >= 0 and <= 100; lockstep, ... and /clock this many (every node on simulated time, controller, recorder, each torque_reference)
     wait_for_setpoint_streams: 0  # >= 0 and <= 2; lockstep, ... and the stamped setpoint streams of this many joints begun (a sample of each on mr_arm/torque_setpoint; a torque_reference starts once its subscribers, this node's among them, are matched); 0 = none awaited
     end_time_s: 0.0  # >= 0 and <= 1e+06 s; lockstep, stop stepping at this simulated time; 0 = run on
@@ -81,7 +82,7 @@
 /**/bag_recorder:
   ros__parameters:
     output: ''  # bag directory to create; '' = rosbag2_<date>-<time> in the working directory, as ros2 bag record
-    topics: [mr_arm, joint_states, diagnostics]  # topic names or prefixes to record (a selects a/b), relative ones resolved in the node's namespace; topics that appear later are picked up by discovery
+    topics: [mr_arm, joint_states, diagnostics, robot_description]  # topic names or prefixes to record (a selects a/b), relative ones resolved in the node's namespace; topics that appear later are picked up by discovery
     scenario: ''  # the scenario name of scenarios.yaml the run follows, written to the bag's custom_data; `mr_arm analyze` then takes its settle window
     compression: none  # one of: none, zstd; MCAP chunk compression
     max_bag_size_bytes: 0  # >= 0 B; split into a new file past this size; 0 = off

@@ -47,6 +47,11 @@ arm_sim:
     default: 1
     range: [0, 100]
     description: lockstep, step 0 goes out once every sample topic has this many subscribers (the controller; 2 with a recorder)
+  wait_for_recorders:
+    type: integer
+    default: 0
+    range: [0, 100]
+    description: lockstep, step 0 also waits until /joint_states and the ground truth have this many subscribers (a bag_recorder, which picks them up by discovery a little after mr_arm/sensors, would miss their head)
   wait_for_clock_subscribers:
     type: integer
     default: 0

@@ -8,7 +8,7 @@ bag_recorder:
     description: bag directory to create; '' = rosbag2_<date>-<time> in the working directory, as ros2 bag record
   topics:
     type: string_array
-    default: [mr_arm, joint_states, diagnostics]
+    default: [mr_arm, joint_states, diagnostics, robot_description]
     description: topic names or prefixes to record (a selects a/b), relative ones resolved in the node's namespace; topics that appear later are picked up by discovery
   scenario:
     type: string

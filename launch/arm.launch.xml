@@ -67,6 +67,7 @@
     <param name="timing" value="$(var timing)"/>
     <param name="mode" value="$(var plant_mode)"/>
     <param name="wait_for_subscribers" value="$(eval '1 + $(var n_rec)')"/>
+    <param name="wait_for_recorders" value="$(var n_rec)"/>
     <param name="wait_for_clock_subscribers" value="$(eval '1 + $(var n_rec) + $(var n_ref)')"/>
     <!-- auto: the stream begins after the calibration (the controller awaits it there) -->
     <param name="wait_for_setpoint_streams" value="$(var n_sim_streams)"/>

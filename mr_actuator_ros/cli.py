@@ -29,6 +29,8 @@ COMMANDS = {
                "docs/parameters.md's tables"),
     'urdf': ('mr_actuator_ros.tools.urdf',
              'the URDF of the simulated arm and bench, from config/plant.yaml'),
+    'layouts': ('mr_actuator_ros.tools.layouts',
+                'the Foxglove and PlotJuggler layouts of layouts/, from the interface'),
     'bag': ('mr_actuator_ros.tools.bag',
             'bag utilities: `mr_arm bag repair DIR`, `mr_arm bag info DIR`'),
 }

@@ -17,8 +17,8 @@ All combined messages are ``sensor_msgs/JointState``. Names are relative (a name
 - arm_sim's ``robot_state_topic`` (off by default; every step): ``name`` = joints, position rad,
   velocity rad/s, effort = load-cell torque N*m (its ``joint_states_topic``).
 - ``mr_arm/controller_state`` (controller, every ``state_publish_divider`` samples): a named
-  array, ``<clutch>/<quantity>`` for each clutch and :data:`STATE_QUANTITIES`, value in
-  ``position``.
+  array, ``<clutch>/<quantity>`` for each clutch and :data:`STATE_QUANTITIES`, then
+  ``joints/<joint>/torque_desired``, value in ``position``.
 
 The per-clutch ``mr_arm/clutch/<c>/current_command`` and per-joint
 ``mr_arm/<joint>/torque_setpoint`` (std_msgs/Float64) stay as inputs for ``ros2 topic pub`` by
@@ -51,9 +51,12 @@ STATE_QUANTITIES = ('torque_desired', 'torque_estimate', 'error', 'current_comma
 
 
 def state_names(n_alpha: int) -> list[str]:
-    """controller_state's names: per clutch the quantities, then alpha_0..alpha_{n_alpha-1}."""
+    """controller_state's names: per clutch the quantities, then alpha_0..alpha_{n_alpha-1};
+    then per joint ``joints/<joint>/torque_desired`` (the joint torque the loops track, N*m;
+    ``joints/`` keeps it apart from the clutch named joint2)."""
     q = list(STATE_QUANTITIES) + [f'alpha_{i}' for i in range(n_alpha)]
-    return [f'{c}/{x}' for c in CLUTCHES for x in q]
+    joints = [f'joints/{j}/torque_desired' for j in JOINTS]
+    return [f'{c}/{x}' for c in CLUTCHES for x in q] + joints
 
 
 def clutch_command_topic(clutch: str) -> str:

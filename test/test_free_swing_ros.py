@@ -1,26 +1,44 @@
 """The free-mode scenario over ROS, as `mr_arm experiment --scenario 2dof_free_swing` runs it:
 arm_sim free, one torque_reference per joint answering each sample with its impedance law's
 setpoint, in lockstep. The bag's summary equals the offline run to the last digit, and the
-recorded /joint_states show the arm swinging."""
+recorded /joint_states show the arm swinging. The bag is the layouts' demo bag: every topic,
+field and index the Foxglove and PlotJuggler layouts (layouts/) name is in it, and the URDF the
+Foxglove 3D panel animates is recorded with it."""
+import glob
+import json
+import re
+import xml.etree.ElementTree as ET
+
 import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
 from rosutil import needs_install
+from urdf_parser_py.urdf import URDF
 
 from mr_actuator_ros.analysis.bag_loading import load_bag
 from mr_actuator_ros.experiments.offline import run_deployed
+from mr_actuator_ros.tools import layouts
 from mr_actuator_ros.tools.ros_experiment import run_over_ros
 
 pytestmark = needs_install
 DURATION_S = 4.0
 
 
-def test_free_swing_over_ros_is_the_offline_run(tmp_path):
-    s = run_over_ros('2dof_free_swing', 'adaptive', DURATION_S, tmp_path / 'run')
+@pytest.fixture(scope='module')
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp('free_swing')
+    return out, run_over_ros('2dof_free_swing', 'adaptive', DURATION_S, out / 'run')
+
+
+def test_free_swing_over_ros_is_the_offline_run(run):
+    out, s = run
     assert s['timing'] == 'lockstep' and s['lockstep']['ok'] is True, s['lockstep']
     assert s['run_ok'], s
     twin = run_deployed('2dof_free_swing', 'adaptive', 'paper', duration_s=DURATION_S)
     t = twin.summary()
     assert s['rmse_nm'] == t['rmse_nm'] and s['rmse_true_nm'] == t['rmse_true_nm']
-    data = load_bag(tmp_path / 'run' / 'bag')
+    data = load_bag(out / 'run' / 'bag')
     assert data.sim_diagnostics['mode'] == 'free'
     js = data.joint_states
     q = js.position[:, [js.names.index('joint1'), js.names.index('joint2')]]
@@ -30,3 +48,63 @@ def test_free_swing_over_ros_is_the_offline_run(tmp_path):
     for joint in ('joint1', 'joint2'):                  # each law's stream, every step
         sp = data.setpoints[joint]
         assert len(sp.value) == round(DURATION_S * 1000)
+
+
+def _last_messages(bag) -> tuple[dict, dict]:
+    """({topic: schema text}, {topic: its last decoded message}) of the bag's MCAP file."""
+    path = glob.glob(str(bag / '*.mcap'))[0]
+    schemas, last = {}, {}
+    with open(path, 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for schema, channel, _, msg in reader.iter_decoded_messages():
+            schemas[channel.topic] = schema.data.decode()
+            last[channel.topic] = msg
+    return schemas, last
+
+
+def _field_in_schema(schema: str, field: str) -> bool:
+    first = schema.split('\n=====', 1)[0]             # the message's own definition
+    return re.search(rf'^\s*\S+\[\]\s+{field}\b', first, re.M) is not None
+
+
+def test_every_path_of_the_layouts_is_in_the_bag(run):
+    out, _ = run
+    schemas, last = _last_messages(out / 'run' / 'bag')
+    fox = json.loads((layouts.layouts_dir() / layouts.FOXGLOVE_FILE).read_text())
+    paths, urdf_layers = [], []
+
+    def walk(node):
+        if isinstance(node, dict):
+            if node.get('panelType') == 'Plot':
+                paths.extend((p['value'], p['label']) for p in node['config']['paths'])
+            if node.get('layerId') == 'foxglove.Urdf':
+                urdf_layers.append(node)
+            for v in node.values():
+                walk(v)
+        elif isinstance(node, list):
+            for v in node:
+                walk(v)
+    walk(fox)
+    assert paths and urdf_layers
+    expected = {layouts.foxglove_path(t, f, n): n
+                for _, _, series in layouts.plots() for _, t, f, n in series}
+    for value, _ in paths:
+        topic, field, idx = re.fullmatch(r'(/[\w/]+)\.(\w+)\[(\d+)\]', value).groups()
+        assert topic in last, (value, sorted(last))
+        assert _field_in_schema(schemas[topic], field), (value, schemas[topic][:300])
+        msg = last[topic]
+        assert int(idx) < len(getattr(msg, field)), value
+        assert msg.name[int(idx)] == expected[value], (value, list(msg.name))
+    for layer in urdf_layers:
+        assert layer['controlMode'] == 'jointStates'
+        robot = URDF.from_xml_string(last[layer['topic']].data)
+        movable = {j.name for j in robot.joints if j.type != 'fixed'}
+        assert movable <= set(last[layer['jointStatesTopic']].name), movable
+    pj = ET.parse(layouts.layouts_dir() / layouts.PLOTJUGGLER_FILE).getroot()
+    curves = [c.get('name') for c in pj.iter('curve')]
+    assert curves
+    for curve in curves:                                # <topic>/<name>/<field>
+        topic = next(t for t in last if curve.startswith(t + '/'))
+        name, field = curve[len(topic) + 1:].rsplit('/', 1)
+        msg = last[topic]
+        assert name in msg.name and len(getattr(msg, field)) == len(msg.name), curve

@@ -61,7 +61,8 @@ def test_calibrate_then_compare_in_one_run_equals_the_offline_twin(ros, tmp_path
                                             'start_after_calibration': True,
                                             'wait_for_subscribers': 2, 'duration_s': DURATION_S})
     procs.start('arm_sim', params={'timing': 'lockstep', 'mode': 'blocked',
-                                   'wait_for_subscribers': 2, 'wait_for_clock_subscribers': 3,
+                                   'wait_for_subscribers': 2, 'wait_for_recorders': 1,
+                                   'wait_for_clock_subscribers': 3,
                                    'wait_for_setpoint_streams': 0, 'end_time_s': end_s})
     end_ns = round((end_s - sc.dt_s) * 1e9)
     assert probe.spin_until(lambda: clock and cdr.stamp_ns(clock[-1]) >= end_ns, 900.0), \

@@ -78,7 +78,7 @@ def _start_lockstep(procs, probe, tmp_path, timeout_s):
                                              'sim_watchdog_timeout_s': timeout_s})
     procs.start('bag_recorder', params={'use_sim_time': True, 'output': str(tmp_path / 'bag')})
     procs.start('arm_sim', params={'timing': 'lockstep', 'lockstep_timeout_s': timeout_s,
-                                   'wait_for_subscribers': 2})
+                                   'wait_for_subscribers': 2, 'wait_for_recorders': 1})
     sp = probe.publisher(Float64, '/mr_arm/joint1/torque_setpoint')
     assert probe.spin_until(lambda: sp.get_subscription_count() >= 1, 30.0)
     sp.publish(Float64(data=3.0))          # a Float64 setpoint: applies from the next step
@@ -183,7 +183,7 @@ def test_a_reference_that_begins_late_holds_step_0(ros, tmp_path):
                                             'duration_s': DURATION_S, 'wait_for_subscribers': 4})
     procs.start('arm_sim', params={'seed': 0, 'mode': 'blocked', 'timing': 'lockstep',
                                    'end_time_s': DURATION_S, 'wait_for_subscribers': 2,
-                                   'wait_for_clock_subscribers': 3,
+                                   'wait_for_recorders': 1, 'wait_for_clock_subscribers': 3,
                                    'wait_for_setpoint_streams': 1})
     node, logs = probe.node, procs.log_dir
     # every other start condition met: the sample topics' and /clock's readers, the commands

@@ -81,7 +81,9 @@ def test_lockstep_one_sample_per_step_when_every_input_is_in():
     checks = [rt.watchdog(0.1 * i) for i in range(1, 16)]   # every 0.1 s, as the node
     assert not any(checks[:10]) and checks[-1]          # no sample for watchdog_s: 0 A
     assert rt.diagnostics(1.5)[0][0] == ERROR
-    assert np.isfinite(np.array(rt.state_rows(cur, 3))[:, :5]).all()
+    rows = rt.state_rows(cur, 3)
+    assert np.isfinite(np.array(rows[:-1])[:, :5]).all()
+    assert rows[-1] == rt.loop.joint_des_nm[0].tolist()     # the prefiltered joint setpoints
 
 
 def test_setpoint_timeout_and_held_float_setpoints_in_lockstep():

@@ -139,6 +139,7 @@ class ArmSim(Node):
                 durability=DurabilityPolicy.TRANSIENT_LOCAL))
             self.clock_tpl = _template(ClockMsg(), cdr.header_only_layout)
             self.wait_subs = int(p['wait_for_subscribers'])
+            self.wait_recorders = int(p['wait_for_recorders'])
             self.wait_clock_subs = int(p['wait_for_clock_subscribers'])
             self.ready_since = None
             # the setpoint streams that must have begun before step 0 (read until it goes out)
@@ -229,7 +230,8 @@ class ArmSim(Node):
                    & nodes(self.get_subscriptions_info_by_topic(self.sensors_pub.topic_name)))
 
     def _lockstep_start(self):
-        """Step 0 goes out once every sample topic has ``wait_for_subscribers`` subscribers,
+        """Step 0 goes out once mr_arm/sensors has ``wait_for_subscribers`` subscribers (and
+        /joint_states and the ground truth ``wait_for_recorders``),
         /clock ``wait_for_clock_subscribers``, ``wait_for_setpoint_streams`` joints' setpoint
         streams have begun (a setpoint law that reads the samples counts as one begun, and as one
         more subscriber they need) and a command topic has a publisher, steadily for 0.3 s (both
@@ -237,7 +239,10 @@ class ArmSim(Node):
         only its first lead_steps setpoints, and the controller stalls there; one that begins
         after step 0 leaves the steps before it without their setpoints."""
         laws = self._setpoint_laws() if self.wait_streams else 0
+        recorded = [pub for pub in (self.js_pub, self.truth_pub if self.publish_truth else None)
+                    if pub is not None]
         ok = self.sensors_pub.get_subscription_count() >= self.wait_subs + laws and \
+            all(pub.get_subscription_count() >= self.wait_recorders for pub in recorded) and \
             self.clock_pub.get_subscription_count() >= self.wait_clock_subs and \
             len(self.streams_begun) + laws >= self.wait_streams and \
             any(sub.get_publisher_count() >= 1 for sub in self.cmd_subs)

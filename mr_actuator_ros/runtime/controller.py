@@ -249,7 +249,8 @@ class ControllerRuntime:
 
     def state_rows(self, current, n_alpha: int) -> list[list[float]]:
         """Per clutch: torque_desired, torque_estimate, error (N*m), current_command (A), v_hat
-        (A*s/T), alpha_0..alpha_m (``n_alpha`` of them; NaN in PID mode)."""
+        (A*s/T), alpha_0..alpha_m (``n_alpha`` of them; NaN in PID mode); then one row of the
+        joints' desired torques (N*m), as interface.state_names orders them."""
         loop = self.loop
         des, est = loop.clutch_des_nm[0].tolist(), loop.estimate_nm[0].tolist()
         v_hat, alpha = loop.parameters
@@ -258,6 +259,7 @@ class ControllerRuntime:
         for k in range(len(CLUTCHES)):
             a = alpha[0, k].tolist() if alpha.shape[-1] else [math.nan] * n_alpha
             rows.append([des[k], est[k], des[k] - est[k], cur[k], v_hat[k]] + a)
+        rows.append(loop.joint_des_nm[0].tolist())
         return rows
 
     def diagnostics(self, now_s: float) -> list[tuple[int, str, dict]]:

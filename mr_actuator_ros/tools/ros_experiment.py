@@ -420,7 +420,7 @@ def _start_lockstep(procs, probe, scenario, controller, duration, seed, compress
           procs)
     procs.start('arm_sim', params={'seed': seed, 'mode': scenario.plant_mode,
                                    'timing': 'lockstep', 'end_time_s': duration,
-                                   'wait_for_subscribers': 2,
+                                   'wait_for_subscribers': 2, 'wait_for_recorders': 1,
                                    # the controller's and recorder's TimeSource, the references
                                    'wait_for_clock_subscribers': 2 + len(joints),
                                    'wait_for_setpoint_streams': len(joints),
