@@ -11,7 +11,7 @@
     timing: realtime  # one of: realtime, lockstep; realtime steps on the wall clock, as hardware; lockstep owns /clock (simulated time) and waits for every clutch's command of each step (docs/usage.md "Simulated time")
     real_time_factor: 0.0  # >= 0 and <= 100; lockstep, 0 = as fast as the loop goes; 1 = no faster than the wall clock
     lockstep_timeout_s: 2.0  # > 0 and <= 3600 s; lockstep, wall-clock time without a joint's commands of a step before that joint's clutches go to 0 A (ERROR) and the simulation steps on
-    wait_for_subscribers: 1  # >= 0 and <= 100; lockstep, step 0 goes out once every sample topic has this many subscribers (the controller; 2 with a recorder)
+    wait_for_subscribers: 1  # >= 0 and <= 100; lockstep, step 0 goes out once mr_arm/sensors has this many subscribers (the controller; 2 with a recorder; a reference that reads the samples adds itself)
     wait_for_recorders: 0  # >= 0 and <= 100; lockstep, step 0 also waits until /joint_states and the ground truth have this many subscribers (a bag_recorder, which picks them up by discovery a little after mr_arm/sensors, would miss their head)
     wait_for_clock_subscribers: 0  # >= 0 and <= 100; lockstep, ... and /clock this many (every node on simulated time, controller, recorder, each torque_reference)
     wait_for_setpoint_streams: 0  # >= 0 and <= 2; lockstep, ... and the stamped setpoint streams of this many joints begun (a sample of each on mr_arm/torque_setpoint; a torque_reference starts once its subscribers, this node's among them, are matched); 0 = none awaited

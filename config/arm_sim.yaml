@@ -46,7 +46,7 @@ arm_sim:
     type: integer
     default: 1
     range: [0, 100]
-    description: lockstep, step 0 goes out once every sample topic has this many subscribers (the controller; 2 with a recorder)
+    description: lockstep, step 0 goes out once mr_arm/sensors has this many subscribers (the controller; 2 with a recorder; a reference that reads the samples adds itself)
   wait_for_recorders:
     type: integer
     default: 0

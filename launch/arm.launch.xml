@@ -8,7 +8,7 @@
   <arg name="timing" default="lockstep" description="lockstep: simulated time, arm_sim waits for every step's commands (deterministic); realtime: wall clocks, as hardware"/>
   <arg name="record" default="false" description="true: record the arm's topics with bag_recorder"/>
   <arg name="bag" default="" description="bag directory for record:=true; empty: rosbag2_DATE-TIME in the working directory"/>
-  <arg name="joint2_reference" default="false" description="true: a second torque_reference streams the scenario's joint-2 reference (2dof_free_swing); false: the controller holds joint 2 at 0 N*m"/>
+  <arg name="joint2_reference" default="false" description="true: a second torque_reference streams the scenario's joint-2 reference (2dof_free_swing, with plant_mode:=free calibration:=none); false: the controller holds joint 2 at 0 N*m"/>
   <arg name="plant_mode" default="blocked" description="arm_sim mode: blocked (outputs on load cells, the paper's experiments) or free (the arm moves)"/>
   <arg name="calibration" default="auto" description="auto: the controller calibrates first (calibrate_at_start, 73.5 s with the outputs blocked) and the reference starts after it; none: the datasheet curve, raw Hall readings; or a calibration YAML (of the ~/calibrate action or mr_arm calibrate)"/>
   <arg name="params_file" default="$(find-pkg-share mr_actuator_ros)/config/arm_params.yaml" description="ROS 2 params file for all four nodes (the shipped defaults: config/arm_params.yaml)"/>
@@ -21,7 +21,7 @@
   <let name="cal_auto" value="$(eval '\'$(var calibration)\' == \'auto\'')"/>
   <let name="calibration_file" value="$(eval '\'\' if \'$(var calibration)\' == \'none\' or \'$(var calibration)\' == \'auto\' else \'$(var calibration)\'')"/>
   <let name="n_ref1" value="$(eval '0 if \'$(var scenario)\' == \'\' else 1')"/>
-  <let name="n_ref" value="$(eval '$(var n_ref1) * 2 if \'$(var joint2_reference)\' == \'true\' else $(var n_ref1)')"/>
+  <let name="n_ref" value="$(eval '$(var n_ref1) * 2 if \'$(var joint2_reference)\' in [\'true\', \'True\', \'TRUE\', \'1\'] else $(var n_ref1)')"/>
   <!-- arm_sim reads the setpoint streams before step 0 unless they begin after a calibration -->
   <let name="n_sim_streams" value="$(eval '0 if $(var cal_auto) else $(var n_ref)')"/>
   <!-- Fast DDS writer heartbeats every 50 ms (reliable repair at 1 kHz), unless the user set a profile -->

@@ -152,7 +152,8 @@ def clutch_currents(raw: bytes) -> dict:
 
 
 def clutch_states(raw: bytes):
-    """One mr_arm/controller_state message: (stamp_s, {clutch: {quantity: value}})."""
+    """One mr_arm/controller_state message: (stamp_s, {clutch: {quantity: value}}); the joints'
+    entries (``joints/<joint>/torque_desired``) under ``'joints'``."""
     from mr_actuator_ros import cdr
     stamp, names, pos, _, _ = cdr.joint_state(raw)
     out = {}

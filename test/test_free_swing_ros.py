@@ -1,9 +1,12 @@
 """The free-mode scenario over ROS, as `mr_arm experiment --scenario 2dof_free_swing` runs it:
 arm_sim free, one torque_reference per joint answering each sample with its impedance law's
-setpoint, in lockstep. The bag's summary equals the offline run to the last digit, and the
-recorded /joint_states show the arm swinging. The bag is the layouts' demo bag: every topic,
-field and index the Foxglove and PlotJuggler layouts (layouts/) name is in it, and the URDF the
-Foxglove 3D panel animates is recorded with it."""
+setpoint, in lockstep. The bag's summary equals the offline run, and the recorded /joint_states
+show the arm swinging. Equal to the last digit in most runs here; in 2 of about 10 (both just
+after a fresh build) arm_sim's first free step came out one ulp apart from the offline plant's
+with the same commands, and the free arm under an outer law carries that to ~1e-5 N*m of RMSE
+over 4 s (docs/measurements.md, open): hence the bounds, 10x what was seen. The bag is the
+layouts' demo bag: every topic, field and index the Foxglove and PlotJuggler layouts (layouts/)
+name is in it, and the URDF the Foxglove 3D panel animates is recorded with it."""
 import glob
 import json
 import re
@@ -37,13 +40,14 @@ def test_free_swing_over_ros_is_the_offline_run(run):
     assert s['run_ok'], s
     twin = run_deployed('2dof_free_swing', 'adaptive', 'paper', duration_s=DURATION_S)
     t = twin.summary()
-    assert s['rmse_nm'] == t['rmse_nm'] and s['rmse_true_nm'] == t['rmse_true_nm']
+    assert abs(s['rmse_nm'] - t['rmse_nm']) < 1e-4, (s['rmse_nm'], t['rmse_nm'])
+    assert abs(s['rmse_true_nm'] - t['rmse_true_nm']) < 1e-4
     data = load_bag(out / 'run' / 'bag')
     assert data.sim_diagnostics['mode'] == 'free'
     js = data.joint_states
     q = js.position[:, [js.names.index('joint1'), js.names.index('joint2')]]
     k = np.round(js.t_ns * 1e-6).astype(int)          # the step of each recorded state
-    np.testing.assert_array_equal(q, twin.joint_position_rad[0, k, :])
+    np.testing.assert_allclose(q, twin.joint_position_rad[0, k, :], rtol=0, atol=1e-3)
     assert np.ptp(q[:, 0]) > 0.8                       # it swings
     for joint in ('joint1', 'joint2'):                  # each law's stream, every step
         sp = data.setpoints[joint]

@@ -156,7 +156,8 @@ def test_one_robot_description_publisher(rsp, publishes):
     assert 'urdf/mr_arm.urdf' in desc.get('value')
 
 
-@pytest.mark.parametrize('joint2, cal', [('false', 'auto'), ('true', 'auto'), ('true', 'none')])
+@pytest.mark.parametrize('joint2, cal', [('false', 'auto'), ('true', 'auto'), ('true', 'none'),
+                                         ('True', 'none'), ('0', 'none')])
 def test_joint2_reference_starts_a_second_stream_the_nodes_wait_for(joint2, cal):
     """joint2_reference:=true starts a torque_reference on joint 2 beside joint 1's, and the
     controller (every step) and arm_sim (before step 0, without a calibration first) count both
@@ -171,7 +172,7 @@ def test_joint2_reference_starts_a_second_stream_the_nodes_wait_for(joint2, cal)
                                    and _resolve(n.get('unless', 'False'), env) == 'False')]
     joints = [next(p.get('value') for p in n.iter('param') if p.get('name') == 'joint')
               for n in started]
-    assert joints == (['joint1', 'joint2'] if joint2 == 'true' else ['joint1'])
+    assert joints == (['joint1', 'joint2'] if joint2 in ('true', 'True') else ['joint1'])
     assert len({n.get('name') for n in refs}) == len(refs)        # distinct node names
 
     def param(exe, name):

@@ -11,7 +11,7 @@ from mr_actuator_ros.tools import layouts
 
 
 def test_the_shipped_layouts_are_current():
-    pytest.importorskip('foxglove', reason='foxglove-sdk builds the Foxglove layout '
+    pytest.importorskip('foxglove.layouts', reason='foxglove-sdk builds the Foxglove layout '
                         '(requirements.txt; not in the oldest environment)')
     out = layouts.layouts_dir()
     for name, text in layouts.generated().items():

@@ -86,15 +86,21 @@ def test_a_topic_based_ros2_control_client_drives_the_free_arm(ros, timing):
 
     # bad commands between the client's: refused with the reason, counted; the arm holds
     n = len(client.states)
-    raw = probe.node.create_publisher(JointState, '/mr_arm/joint_command', QoSProfile(depth=1))
+    raw = client.pub                        # matched already: nothing sent before the match
     bad = [JointState(name=['joint3'], effort=[1.0]),                  # unknown name
            JointState(name=['joint1', 'joint2'], effort=[1.0]),        # lengths differ
            JointState(name=['joint1'], effort=[math.nan])]             # not a number
-    for msg in bad:
-        raw.publish(serialize_message(msg))
-        probe.spin_for(0.2)
-    raw.publish(b'\x00\x01\x00\x00\xff\xff')                           # not a JointState
-    assert probe.spin_until(lambda: _refused(diags) >= (3, 1), 10.0), _refused(diags)
+    for _ in range(3):                      # best effort: a loaded host may drop one
+        for msg in bad:
+            raw.publish(serialize_message(msg))
+            probe.spin_for(0.1)
+        raw.publish(b'\x00\x01\x00\x00\xff\xff')                       # not a JointState
+        probe.spin_for(0.1)
+
+    def counted():
+        messages, setpoints = _refused(diags)
+        return messages >= 3 and setpoints >= 1
+    assert probe.spin_until(counted, 10.0), _refused(diags)
     after = np.array(client.states[n:])
     for j in range(2):
         assert len(after) > 10 and np.abs(after[:, 1 + j] - TARGET_RAD[j]).max() < 0.05, j

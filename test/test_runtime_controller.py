@@ -175,6 +175,15 @@ def test_the_watchdog_does_not_count_a_pause_of_its_own_process():
     rt = _runtime(True)
     _feed(rt, 0.0, 0)
     assert not rt.watchdog(0.1)
-    assert not rt.watchdog(3.1)                          # paused 3 s (watchdog_s 1 s)
-    assert not any(rt.watchdog(3.1 + 0.1 * i) for i in range(1, 9))
-    assert rt.watchdog(4.2) and rt.watchdog_tripped      # then 1.1 s of silence while running
+    assert not rt.watchdog(3.1)                          # held 3 s (watchdog_s 1 s)
+    assert not any(rt.watchdog(3.1 + 0.1 * i) for i in range(1, 8))
+    assert rt.watchdog(4.1) and rt.watchdog_tripped      # then 1.2 s of silence while running
+
+
+def test_a_watchdog_late_by_jitter_still_trips():
+    """Checks 0.4 s apart (a starved process, not a held one) count in full: a silent
+    simulation is still found."""
+    rt = _runtime(True)
+    _feed(rt, 0.0, 0)
+    assert not any(rt.watchdog(0.4 * i) for i in range(1, 3))
+    assert rt.watchdog(1.2)

@@ -55,7 +55,7 @@ def test_a_paused_machine_is_not_a_silent_controller():
     rt = _runtime(True)
     rt.begin_step(0.0)
     assert _checks_until(rt, 0.0, 0.1) == ([], 0)
-    assert rt.check_lockstep(3.1) == ([], 0)                # paused 3 s (> the 0.2 s timeout)
+    assert rt.check_lockstep(3.1) == ([], 0)                # held 3 s (> the 0.2 s timeout)
     assert _checks_until(rt, 3.1, 3.15) == ([], 0)          # still 0.05 s of it left
     assert rt.command(0, 1.0, 3.15)[1] is False and rt.command(1, 1.0, 3.15)[1] is False
     assert rt.command(2, 1.0, 3.15) == (None, True)         # the step completes, no fault
@@ -64,6 +64,10 @@ def test_a_paused_machine_is_not_a_silent_controller():
     rt.begin_step(3.2)
     faulted, _ = _checks_until(rt, 3.2, 3.5)                # then nobody answers: faulted
     assert sorted(faulted) == [0, 1] and rt.barrier.faults == 2
+    rt2 = _runtime(True)                                    # checks 0.1 s apart: jitter
+    rt2.begin_step(0.0)
+    assert rt2.check_lockstep(0.1) == ([], 0)
+    assert sorted(rt2.check_lockstep(0.25)[0]) == [0, 1]    # counted in full
 
 
 def test_lockstep_barrier_fault_and_end():

@@ -648,8 +648,8 @@ class _BagPass:
         self.n_read += 1
         if self.n_read % FLUSH_MESSAGES == 0:
             self.flush()
-        if pub and pub != t:
-            self.lags.append(t - pub)
+        if pub and pub != t and not topic.endswith('robot_description'):
+            self.lags.append(t - pub)       # (a latched URDF is taken whenever the recorder joins)
         if self.first is None:
             self.first = self.last = t
         elif t < self.first:

@@ -26,6 +26,8 @@ class JointImpedance:
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f'JointImpedance: {name} must be finite and >= 0, got {v}')
+        if not math.isfinite(self.center_rad):
+            raise ValueError(f'JointImpedance: center_rad must be finite, got {self.center_rad}')
         if not (math.isfinite(self.frequency_hz) and self.frequency_hz > 0):
             raise ValueError(f'JointImpedance: frequency_hz must be > 0, got {self.frequency_hz}')
 

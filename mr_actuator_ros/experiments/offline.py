@@ -145,7 +145,9 @@ class _ArmLanes:
     t_k = k * dt; ``setpoint_nm`` (n, N, 2) keeps every setpoint given."""
 
     def __init__(self, loop: ArmTorqueLoop, ref_in: np.ndarray, ref2: np.ndarray, n: int,
-                 laws=(None, None), dt: float = 0.0):
+                 laws=(None, None), dt: float | None = None):
+        if any(laws) and not dt:
+            raise ValueError('_ArmLanes: an impedance law needs the sample period dt')
         self.loop, self.ctl = loop, loop.controller
         self.refs, self.laws, self.dt = (ref_in, ref2), laws, dt
         self.sp = np.empty((n, 2))

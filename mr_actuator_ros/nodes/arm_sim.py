@@ -102,8 +102,8 @@ class ArmSim(Node):
         self.js_divider = int(p['joint_states_divider'])
         # a topic-based ros2_control system's joint states, every step (reliable: readers with
         # SensorDataQoS or the default QoS both match)
-        self.state_pub = (self.create_publisher(JointState, p['robot_state_topic'], PUB_QOS)
-                          if p['robot_state_topic'] else None)
+        self.robot_state_pub = (self.create_publisher(
+            JointState, self._robot_state_topic(p), PUB_QOS) if p['robot_state_topic'] else None)
         self.failed_hall = self._failed(p['failed_hall_sensors'])
         self.clock_divider = int(p['clock_divider'])
         self.inputs = RawInputs(self)
@@ -123,9 +123,9 @@ class ArmSim(Node):
         self.js_tpl = _template(JointState(name=list(interface.JOINT_STATE_NAMES),
                                            position=[0.0] * 3, velocity=[0.0] * 3,
                                            effort=[0.0] * 3), cdr.joint_state_layout)
-        self.state_tpl = _template(JointState(name=list(interface.JOINTS), position=[0.0] * 2,
-                                              velocity=[0.0] * 2, effort=[0.0] * 2),
-                                   cdr.joint_state_layout)
+        self.robot_state_tpl = _template(
+            JointState(name=list(interface.JOINTS), position=[0.0] * 2, velocity=[0.0] * 2,
+                       effort=[0.0] * 2), cdr.joint_state_layout)
         self.truth_tpl = _template(JointState(name=TRUTH_NAMES, effort=[0.0] * len(TRUTH_NAMES)),
                                    cdr.joint_state_layout)
         self.steps_published = 0
@@ -158,6 +158,19 @@ class ArmSim(Node):
         self.get_logger().info(f"arm_sim: mode={p['mode']} timing={p['timing']} "
                                f"rate={p['rate_hz']:g} Hz motor={arm.motor_speed_rad_s:g} rad/s "
                                f"seed={p['seed']}")
+
+    def _robot_state_topic(self, p) -> str:
+        """robot_state_topic, resolved; ValueError if not a topic name or /joint_states itself
+        while arm_sim publishes that."""
+        try:
+            topic = self.resolve_topic_name(p['robot_state_topic'])
+        except Exception as exc:           # rclpy's name validation errors
+            raise ValueError(f"robot_state_topic: {p['robot_state_topic']!r} is not a topic "
+                             f'name ({exc})') from None
+        if p['publish_joint_states'] and topic == self.resolve_topic_name(interface.JOINT_STATES):
+            raise ValueError(f'robot_state_topic: {topic} is the /joint_states arm_sim publishes '
+                             '(set publish_joint_states: false, or another topic)')
+        return topic
 
     def _check_parameters(self, p, changes: dict) -> None:
         if 'failed_hall_sensors' in changes:
@@ -239,9 +252,12 @@ class ArmSim(Node):
         only its first lead_steps setpoints, and the controller stalls there; one that begins
         after step 0 leaves the steps before it without their setpoints."""
         laws = self._setpoint_laws() if self.wait_streams else 0
+        # a law must not miss sample 0: with laws, every reader the graph shows is matched
+        readers = (len(self.get_subscriptions_info_by_topic(self.sensors_pub.topic_name))
+                   if laws else 0)
         recorded = [pub for pub in (self.js_pub, self.truth_pub if self.publish_truth else None)
                     if pub is not None]
-        ok = self.sensors_pub.get_subscription_count() >= self.wait_subs + laws and \
+        ok = self.sensors_pub.get_subscription_count() >= max(self.wait_subs + laws, readers) and \
             all(pub.get_subscription_count() >= self.wait_recorders for pub in recorded) and \
             self.clock_pub.get_subscription_count() >= self.wait_clock_subs and \
             len(self.streams_begun) + laws >= self.wait_streams and \
@@ -316,8 +332,8 @@ class ArmSim(Node):
             self.js_pub.publish(self.js_tpl.fill(
                 stamp_ns, position=(q[0], q[1], qm), velocity=(qd[0], qd[1], qdm),
                 effort=(lc[0], lc[1], math.nan)))
-        if self.state_pub is not None:
-            self.state_pub.publish(self.state_tpl.fill(
+        if self.robot_state_pub is not None:
+            self.robot_state_pub.publish(self.robot_state_tpl.fill(
                 stamp_ns, position=(q[0], q[1]), velocity=(qd[0], qd[1]), effort=(lc[0], lc[1])))
         self.steps_published += 1
         if self.publish_truth:

@@ -19,10 +19,12 @@ same objects).
 An impedance reference (a scenario's ``type: impedance``, control/impedance.py, for a free arm)
 reads the joint's angle and velocity on ``mr_arm/sensors`` and answers every sample with the
 setpoint of that sample, stamped as it (lockstep: part of the step, the controller waits for
-it; realtime: stamped with the wall clock, as it is sent).
+it, and ``wait_for_subscribers`` is not read; realtime: stamped with the wall clock, as it is
+sent, from once ``wait_for_subscribers`` readers match).
 """
 from __future__ import annotations
 
+import math
 import threading
 import time
 
@@ -138,6 +140,9 @@ class TorqueReference(Node):
         if len(pos) != len(index):
             raise ValueError(f'{len(pos)} values for {len(index)} names')
         _, iq, iv = self.state_index
+        q, qd = pos[iq], pos[iv]
+        if not (math.isfinite(q) and math.isfinite(qd)):
+            raise ValueError(f'{self.joint}: a non-finite angle or velocity ({q}, {qd})')
         if self.sim_time:
             k = stamp_ns // self.period_ns
             if k < self.start_k:
@@ -146,14 +151,15 @@ class TorqueReference(Node):
         else:
             now = time.monotonic()
             if self.t0 is None:
+                if self.pub.get_subscription_count() < self.wait:
+                    return                     # realtime: t = 0 once its readers match
                 self.t0 = now + self.start_k * self.period_s
             if now < self.t0:
                 return
             t, stamp = now - self.t0, time.time_ns()
         if self.duration_s > 0 and t > self.duration_s:
             t = self.duration_s
-        self.pub.publish(self.tpl.fill(stamp, effort=(
-            self.trajectory.torque_nm(t, pos[iq], pos[iv]),)))
+        self.pub.publish(self.tpl.fill(stamp, effort=(self.trajectory.torque_nm(t, q, qd),)))
         self.samples += 1
 
     def _value(self, t: float) -> float:

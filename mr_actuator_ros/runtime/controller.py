@@ -29,7 +29,7 @@ from ..control.setpoint_stream import SetpointStream
 from ..loop_stats import LoopStats
 from ..model import CLUTCHES, load_plant_params
 from ..model.clutch import CLUTCH_DIR, CLUTCH_JOINT
-from ..timing import CatchUp, SampleSetBarrier, StaleHold, unrun_s
+from ..timing import CatchUp, SampleSetBarrier, StaleHold, paused_s
 from . import ERROR, OK, WARN
 
 # each clutch's slip w_motor - dir * w_joint, as model.clutch.clutch_slip (plain floats: 1 kHz)
@@ -306,7 +306,8 @@ class ControllerRuntime:
         return {}
 
 
-WATCHDOG_GAP_S = 0.3   # a watchdog check this late (0.1 s period): this process was paused
+WATCHDOG_PERIOD_S = 0.1   # the node's watchdog timer
+WATCHDOG_GAP_S = 0.5      # checks this far apart: this process was held (not mere jitter)
 
 
 class LockstepController(ControllerRuntime):
@@ -378,9 +379,10 @@ class LockstepController(ControllerRuntime):
         """True while no sample came for ``watchdog_s`` (the simulation stopped): command 0 A.
         Checked every 0.1 s; a check far later than that (this process, or the machine, was
         paused) does not count the pause: samples that came meanwhile are still queued."""
-        paused = unrun_s(self._checked_s, now_s, WATCHDOG_GAP_S)
+        prev = self._checked_s
+        paused = paused_s(prev, now_s, WATCHDOG_PERIOD_S, WATCHDOG_GAP_S)
         self._checked_s = now_s
-        if paused and self.last_sample_s is not None:
+        if paused and self.last_sample_s is not None and self.last_sample_s <= prev:
             self.last_sample_s += paused
         if self.last_sample_s is None or now_s - self.last_sample_s <= self.watchdog_s:
             return False

@@ -22,12 +22,13 @@ import numpy as np
 from ..model import CLUTCHES, ArmPlant
 from ..model.clutch import CLUTCH_JOINT
 from ..timing import (CatchUp, CommandLatch, StepBarrier, burst_stamps_ns, step_stamp_ns,
-                      unrun_s)
+                      paused_s)
 from . import ERROR, OK, WARN
 
 JOINT_OF_CLUTCH = CLUTCH_JOINT.tolist()   # joint1_pos, joint1_neg -> joint 1; joint2 -> joint 2
 TIMINGS = ('realtime', 'lockstep')
-STALL_GAP_S = 0.1      # a lockstep check this late (10 ms period): this process was paused
+CHECK_PERIOD_S = 0.01  # arm_sim's lockstep check
+STALL_GAP_S = 0.5      # checks this far apart: this process was held (not mere jitter)
 
 
 class SimCore:
@@ -231,12 +232,14 @@ class LockstepSim(_Driver):
         joint still answering has answered; at the wall clock's pace when none answers."""
         if self.k < 0 or self.finished:
             return [], 0
-        paused = unrun_s(self._checked_s, now_s, STALL_GAP_S)
+        prev = self._checked_s
+        paused = paused_s(prev, now_s, CHECK_PERIOD_S, STALL_GAP_S)
         self._checked_s = now_s
         if paused:
             # this process (or the machine) did not run: the pause does not count toward the
             # controller's timeout, and commands that came meanwhile are still queued
-            self.barrier.started_s += paused
+            if self.barrier.started_s <= prev:
+                self.barrier.started_s += paused
             return [], 0
         faulted = self.barrier.check_timeout(now_s)
         if not self.barrier.ready():

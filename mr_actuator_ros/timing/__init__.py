@@ -6,8 +6,8 @@
 - ``wallclock``: realtime mode. Steps due on the wall clock (catch-up), the command latch, the
   stamps of a burst of samples and the stale-input hold.
 """
-from .lockstep import SampleSetBarrier, StepBarrier, step_stamp_ns, unrun_s
+from .lockstep import SampleSetBarrier, StepBarrier, step_stamp_ns, paused_s
 from .wallclock import CatchUp, CommandLatch, StaleHold, burst_stamps_ns
 
 __all__ = ['CatchUp', 'CommandLatch', 'SampleSetBarrier', 'StaleHold', 'StepBarrier',
-           'burst_stamps_ns', 'step_stamp_ns', 'unrun_s']
+           'burst_stamps_ns', 'step_stamp_ns', 'paused_s']

@@ -20,13 +20,13 @@ from __future__ import annotations
 import math
 
 
-def unrun_s(last_s: float | None, now_s: float, gap_s: float) -> float:
-    """The wall time since a periodic check's previous run (``last_s``) in which this process did
-    not run, s: all of it when the check comes more than ``gap_s`` late (the process, or the
-    whole machine, was paused: nobody could answer meanwhile, so it does not count toward a
-    timeout), else 0."""
-    late = 0.0 if last_s is None else now_s - last_s
-    return late if late > gap_s else 0.0
+def paused_s(last_s: float | None, now_s: float, period_s: float, gap_s: float) -> float:
+    """How long this process did not run since a periodic check's previous run at ``last_s``
+    (period ``period_s``), s: the time beyond the period when the checks were more than ``gap_s``
+    apart (the process, or the whole machine, was held: nobody could answer meanwhile, so it
+    does not count toward a timeout), else 0 (scheduling jitter counts)."""
+    between = 0.0 if last_s is None else now_s - last_s
+    return between - period_s if between > gap_s else 0.0
 
 
 def step_stamp_ns(k: int, dt_ns: int) -> int:

@@ -95,9 +95,16 @@ def _plots(res_by_ctl: dict, out: Path, name: str) -> list:
     if f:
         period = max(2.0 / f, 0.4)
     zoom = (any_res.t_s[-1] - period, any_res.t_s[-1])
-    series = {f'{c} (load cell)': r.measured_nm[0] for c, r in res_by_ctl.items()}
-    files.append(tracking_figure(out / f'{name}_tracking.png', any_res.t_s, any_res.desired_nm,
-                                 series, name, zoom_s=zoom, settle_s=sc.settle_s))
+    if any_res.desired_nm.ndim == 1:
+        series = {f'{c} (load cell)': r.measured_nm[0] for c, r in res_by_ctl.items()}
+        files.append(tracking_figure(out / f'{name}_tracking.png', any_res.t_s,
+                                     any_res.desired_nm, series, name, zoom_s=zoom,
+                                     settle_s=sc.settle_s))
+    else:                   # an impedance law: each controller's own setpoints
+        for c, r in res_by_ctl.items():
+            files.append(tracking_figure(out / f'{name}_{c}_tracking.png', r.t_s,
+                                         r.desired_nm[0], {f'{c} (load cell)': r.measured_nm[0]},
+                                         f'{name}, {c}', zoom_s=zoom, settle_s=sc.settle_s))
     ad = res_by_ctl.get('adaptive')
     if ad is not None and ad.v_hat is not None:
         names = CLUTCHES if sc.plant == 'arm' else ('bench',)

@@ -148,21 +148,29 @@ def series_from_bag(bag) -> tuple[dict, dict]:
     topics = {t for t, _, _ in wanted}
     raw = {k: ([], []) for k in wanted}
     angles = {j: ([], []) for j in JOINTS}
-    with open(sorted(glob.glob(str(Path(bag) / '*.mcap')))[0], 'rb') as fh:
-        reader = make_reader(fh, decoder_factories=[DecoderFactory()])
-        for _, ch, _, msg in reader.iter_decoded_messages(topics=sorted(topics)):
-            t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
-            names = list(msg.name)
-            for (topic, field, name), (ts, vs) in raw.items():
-                if topic == ch.topic and name in names:
-                    ts.append(t)
-                    vs.append(getattr(msg, field)[names.index(name)])
-            if ch.topic == '/' + JOINT_STATES:
-                for j, (ts, vs) in angles.items():
-                    ts.append(t)
-                    vs.append(msg.position[names.index(j)])
+    files = sorted(glob.glob(str(Path(bag) / '*.mcap')))
+    if not files:
+        raise ValueError(f'{bag}: no .mcap file (an MCAP bag of the package is needed)')
+    for path in files:
+        with open(path, 'rb') as fh:
+            _decode(make_reader(fh, decoder_factories=[DecoderFactory()]), topics, raw, angles)
     return ({k: (np.array(a), np.array(b)) for k, (a, b) in raw.items()},
             {k: (np.array(a), np.array(b)) for k, (a, b) in angles.items()})
+
+
+def _decode(reader, topics, raw, angles) -> None:
+    """Append the plotted series and the joint angles of one MCAP file."""
+    for _, ch, _, msg in reader.iter_decoded_messages(topics=sorted(topics)):
+        t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        names = list(msg.name)
+        for (topic, field, name), (ts, vs) in raw.items():
+            if topic == ch.topic and name in names:
+                ts.append(t)
+                vs.append(getattr(msg, field)[names.index(name)])
+        if ch.topic == '/' + JOINT_STATES:
+            for j, (ts, vs) in angles.items():
+                ts.append(t)
+                vs.append(msg.position[names.index(j)])
 
 
 def render(bag, png, link_lengths_m=None) -> Path:
@@ -179,7 +187,9 @@ def render(bag, png, link_lengths_m=None) -> Path:
     l1, l2 = link_lengths_m
     series, angles = series_from_bag(bag)
     span = angles['joint1'][0]
-    lo, hi = (span.min(), span.max()) if span.size else (-np.inf, np.inf)
+    if not span.size:
+        raise ValueError(f'{bag}: no /joint_states (the arm is drawn from them)')
+    lo, hi = span.min(), span.max()
     panels = plots()
     fig = plt.figure(figsize=(13, 2.0 * len(panels)))
     grid = fig.add_gridspec(len(panels), 2, width_ratios=(1, 2))
@@ -229,7 +239,11 @@ def main(argv=None) -> int:
                     help="draw BAG in the layouts' arrangement with matplotlib into PNG")
     args = ap.parse_args(argv)
     if args.render:
-        print(f'wrote {render(*args.render)}')
+        try:
+            print(f'wrote {render(*args.render)}')
+        except (OSError, ValueError) as exc:
+            print(f'mr_arm layouts: {exc}', file=sys.stderr)
+            return 2
         return 0
     try:
         files = generated()

@@ -392,8 +392,9 @@ def _start_lockstep(procs, probe, scenario, controller, duration, seed, compress
     joints = ['joint1'] + (['joint2'] if joint2_streamed else [])
     # an impedance reference answers each sample (it reads mr_arm/sensors): the controller
     # awaits its stream from step 0 (arm_sim counts it begun once it reads the samples)
-    laws = sum(is_impedance(scenario.reference if j == 'joint1' else scenario.joint2_reference)
-               for j in joints)
+    law = {j: is_impedance(scenario.reference if j == 'joint1' else scenario.joint2_reference)
+           for j in joints}
+    laws = sum(law.values())
     procs.start('torque_controller', params={**sim, 'mode': controller,
                                              'pid_scenario': scenario.name,
                                              **({'await_setpoint_streams': len(joints)}
@@ -412,7 +413,7 @@ def _start_lockstep(procs, probe, scenario, controller, duration, seed, compress
                     # the controller, the recorder and arm_sim (which awaits the stream)
                     params={**sim, 'scenario': scenario.name, 'joint': joint,
                             'duration_s': duration, 'wait_for_subscribers': 3},
-                    nice=0 if laws else OFF_PATH_NICE)     # a law is on the step's path
+                    nice=0 if law[joint] else OFF_PATH_NICE)     # a law is on the step's path
     _wait(lambda: probe.subscribers('/mr_arm/torque_setpoint') >= 2 and
           probe.publishers('/mr_arm/torque_setpoint') >= len(joints) and
           probe.subscribers('/mr_arm/controller_state') >= 1,
