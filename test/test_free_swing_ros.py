@@ -75,24 +75,14 @@ def test_every_path_of_the_layouts_is_in_the_bag(run):
     out, _ = run
     schemas, last = _last_messages(out / 'run' / 'bag')
     fox = json.loads((layouts.layouts_dir() / layouts.FOXGLOVE_FILE).read_text())
-    paths, urdf_layers = [], []
-
-    def walk(node):
-        if isinstance(node, dict):
-            if node.get('panelType') == 'Plot':
-                paths.extend((p['value'], p['label']) for p in node['config']['paths'])
-            if node.get('layerId') == 'foxglove.Urdf':
-                urdf_layers.append(node)
-            for v in node.values():
-                walk(v)
-        elif isinstance(node, list):
-            for v in node:
-                walk(v)
-    walk(fox)
+    nodes = list(layouts.layout_nodes(fox))
+    paths = [p['value'] for node in nodes if node.get('panelType') == 'Plot'
+             for p in node['config']['paths']]
+    urdf_layers = [node for node in nodes if node.get('layerId') == 'foxglove.Urdf']
     assert paths and urdf_layers
     expected = {layouts.foxglove_path(t, f, n): n
                 for _, _, series in layouts.plots() for _, t, f, n in series}
-    for value, _ in paths:
+    for value in paths:
         topic, field, idx = re.fullmatch(r'(/[\w/]+)\.(\w+)\[(\d+)\]', value).groups()
         assert topic in last, (value, sorted(last))
         assert _field_in_schema(schemas[topic], field), (value, schemas[topic][:300])

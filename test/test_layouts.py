@@ -30,18 +30,8 @@ def test_every_named_array_the_layouts_index_has_unique_names():
 
 def test_both_layouts_plot_the_same_series():
     fox = json.loads((layouts.layouts_dir() / layouts.FOXGLOVE_FILE).read_text())
-    values = []
-
-    def walk(node):
-        if isinstance(node, dict):
-            if node.get('panelType') == 'Plot':
-                values.extend(p['value'] for p in node['config']['paths'])
-            for v in node.values():
-                walk(v)
-        elif isinstance(node, list):
-            for v in node:
-                walk(v)
-    walk(fox)
+    values = [p['value'] for node in layouts.layout_nodes(fox)
+              if node.get('panelType') == 'Plot' for p in node['config']['paths']]
     pj = ET.parse(layouts.layouts_dir() / layouts.PLOTJUGGLER_FILE).getroot()
     curves = [c.get('name') for c in pj.iter('curve')]
     expected = [(t, f, n) for _, _, series in layouts.plots() for _, t, f, n in series]

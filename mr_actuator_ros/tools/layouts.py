@@ -24,6 +24,7 @@ from ..config import config_dir
 from ..interface import (CONTROLLER_STATE, CURRENT_COMMAND, JOINT_STATE_NAMES, JOINT_STATES,
                          JOINTS, SENSOR_NAMES, SENSORS, state_names)
 from ..model import CLUTCHES
+from .generated_files import check_files, write_files
 
 FOXGLOVE_FILE, PLOTJUGGLER_FILE = 'mr_arm.foxglove.json', 'mr_arm.plotjuggler.xml'
 COLORS = ('#1f77b4', '#d62728', '#2ca02c', '#ff7f0e', '#9467bd', '#8c564b')
@@ -102,6 +103,18 @@ def foxglove_layout() -> str:
         fl.SplitItem(proportion=2, content=fl.SplitContainer(direction='column',
                                                              items=panels))]))
     return json.dumps(json.loads(layout.to_json()), indent=2) + '\n'
+
+
+def layout_nodes(node):
+    """Every JSON object of a Foxglove layout (parsed), depth first: its panels, configs,
+    series and layers."""
+    if isinstance(node, dict):
+        yield node
+        for v in node.values():
+            yield from layout_nodes(v)
+    elif isinstance(node, list):
+        for v in node:
+            yield from layout_nodes(v)
 
 
 def plotjuggler_path(topic: str, field: str, name: str) -> str:
@@ -251,20 +264,10 @@ def main(argv=None) -> int:
         print(f'mr_arm layouts: {exc}: the Foxglove layout is built with foxglove-sdk '
               '(pip install foxglove-sdk==0.30.3)', file=sys.stderr)
         return 2
-    out = layouts_dir()
-    stale = [n for n, text in files.items()
-             if not (out / n).exists() or (out / n).read_text() != text]
     if args.write:
-        out.mkdir(exist_ok=True)
-        for n, text in files.items():
-            (out / n).write_text(text)
-            print(f'wrote {out / n}')
-        return 0
+        return write_files(files, layouts_dir())
     if args.check:
-        for n in stale:
-            print(f'mr_arm layouts: {out / n} is not current (mr_arm layouts --write)',
-                  file=sys.stderr)
-        return 1 if stale else 0
+        return check_files(files, layouts_dir(), 'mr_arm layouts --write')
     for n, text in files.items():
         print(f'--- {n}\n{text}')
     return 0

@@ -16,6 +16,7 @@ from pathlib import Path
 from mr_actuator_ros.config import config_dir
 from mr_actuator_ros.model import load_plant_params
 from mr_actuator_ros.model.urdf import arm_urdf, bench_urdf
+from mr_actuator_ros.tools.generated_files import check_files, write_files
 
 
 def urdf_dir() -> Path:
@@ -39,19 +40,10 @@ def main(argv: list[str] | None = None) -> int:
     what.add_argument('--check', action='store_true', help='exit 1 if the files are stale')
     args = ap.parse_args(argv)
     files = generated(args.plant_config)
-    URDF_DIR = urdf_dir()
     if args.write:
-        URDF_DIR.mkdir(exist_ok=True)
-        for name, text in files.items():
-            (URDF_DIR / name).write_text(text)
-            print(f'wrote {URDF_DIR / name}')
-        return 0
+        return write_files(files, urdf_dir())
     if args.check:
-        stale = [n for n, t in files.items()
-                 if not (URDF_DIR / n).exists() or (URDF_DIR / n).read_text() != t]
-        for n in stale:
-            print(f'{URDF_DIR / n}: stale (run `mr_arm urdf --write`)', file=sys.stderr)
-        return 1 if stale else 0
+        return check_files(files, urdf_dir(), 'mr_arm urdf --write')
     sys.stdout.write(files['mr_bench.urdf' if args.bench else 'mr_arm.urdf'])
     return 0
 
