@@ -125,13 +125,18 @@ def test_readme_argument_table_is_the_launch_files():
 
 
 @needs_install
-def test_installed_where_ros2_launch_looks():
+def test_installed_where_ros2_tools_look():
+    """launch/, config/, layouts/ and urdf/ in share/ (`make test` only: the oldest environment
+    has no colcon build)."""
     from ament_index_python.packages import get_package_share_directory
     share = Path(get_package_share_directory('mr_actuator_ros'))
     for f in FILES:
         installed = share / 'launch' / f.name
         assert installed.exists() and installed.read_text() == f.read_text(), installed
     assert (share / 'config' / 'arm_params.yaml').exists()
+    for shipped in [*(Path(ROOT) / 'layouts').iterdir(), *(Path(ROOT) / 'urdf').iterdir()]:
+        installed = share / shipped.parent.name / shipped.name
+        assert installed.read_text() == shipped.read_text(), installed
 
 
 @pytest.mark.parametrize('rsp, publishes', [('false', True), ('true', False), ('True', False),

@@ -1,11 +1,10 @@
-"""The shipped layouts (layouts/) are what `mr_arm layouts` builds from the interface, and are
-installed; that every path they name is in a recorded bag: test_free_swing_ros.py."""
+"""The shipped layouts (layouts/) are what `mr_arm layouts` builds from the interface; that they
+are installed: test_launch_files.py; that every path they name is in a recorded bag:
+test_free_swing_ros.py."""
 import json
 import xml.etree.ElementTree as ET
 
 import pytest
-
-from rosutil import needs_install
 
 from mr_actuator_ros.tools import layouts
 
@@ -39,12 +38,3 @@ def test_both_layouts_plot_the_same_series():
     assert curves == [layouts.plotjuggler_path(*s) for s in expected]
     assert len(expected) >= 12 and {t for t, _, _ in expected} == {
         '/mr_arm/controller_state', '/joint_states', '/mr_arm/current_command', '/mr_arm/sensors'}
-
-
-@needs_install
-def test_installed_with_the_package():
-    from ament_index_python.packages import get_package_share_directory
-    from pathlib import Path
-    share = Path(get_package_share_directory('mr_actuator_ros')) / 'layouts'
-    for name in (layouts.FOXGLOVE_FILE, layouts.PLOTJUGGLER_FILE):
-        assert (share / name).read_text() == (layouts.layouts_dir() / name).read_text()
