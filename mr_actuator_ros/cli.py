@@ -21,6 +21,9 @@ COMMANDS = {
                   'torque curves (YAML)'),
     'tune-pid': ('mr_actuator_ros.tools.tune_pid',
                  'search PID gains minimising torque RMSE on a scenario (batched simulator)'),
+    'study': ('mr_actuator_ros.tools.study',
+              'Monte Carlo of the ranking over the unvalidated plant values, PID re-tuned per '
+              'draw (dask)'),
     'analyze': ('mr_actuator_ros.tools.analyze', 'RMSE comparison and plots from bags'),
     'replay': ('mr_actuator_ros.tools.replay',
                'what-if: re-run the sensorless torque estimator on a recorded bag'),

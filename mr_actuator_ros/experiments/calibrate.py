@@ -41,11 +41,13 @@ def calibrate(plant: str = 'arm', *, seed: int = 0, plant_params=None,
     p, clutches, cjoint, cdir = _plant(plant, pp, seed)
     op = OP_TORQUE_NM[plant] if op_torque_nm is None else op_torque_nm
     proc = CalibrationProcedure(clutches, cjoint, cdir, p.dt_s, plant, op_torque_nm=op, **settings)
+    steps = 0
     while not proc.done:
         p.step(proc.command()[None, :])
         m = p.measure()
         proc.observe(m.field_t[0], m.load_cell_nm[0])
-    return proc.result(seed=int(seed))
+        steps += 1
+    return proc.result(seed=int(seed), duration_s=steps * p.dt_s)
 
 
 def held_out_fluid(clutch, plant_params=None):

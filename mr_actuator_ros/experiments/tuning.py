@@ -40,14 +40,15 @@ class TuneResult:
     wall_s: float
 
 
-def _score(sc, kp, ki, kd, seed, duration_s, delays=None):
+def _score(sc, kp, ki, kd, seed, duration_s, delays=None, **run):
     """Load-cell RMSE of each gain set; with ``delays``, the worst over those actuation delays
-    (a deployment whose delay varies needs gains that hold for all of them)."""
+    (a deployment whose delay varies needs gains that hold for all of them). ``run``: further
+    run_closed_loop arguments (plant_params, calibration)."""
     out = None
     for d in (delays or (sc.delay_samples,)):
         scd = dataclasses.replace(sc, delay_samples=int(d))
         r = run_closed_loop(scd, 'pid', n=kp.size, seed=seed, duration_s=duration_s,
-                            pid_gains=PidGains(kp, ki, kd), record_params=False)
+                            pid_gains=PidGains(kp, ki, kd), record_params=False, **run)
         s = r.rmse_nm()
         s = np.where(np.isfinite(s), s, np.inf)
         out = s if out is None else np.maximum(out, s)
@@ -56,8 +57,10 @@ def _score(sc, kp, ki, kd, seed, duration_s, delays=None):
 
 def tune_pid(scenario: Scenario | str, *, batch: int = 48, rounds: int = 3, seed: int = 0,
              sim_seed: int = 0, duration_s: float | None = None, box: dict | None = None,
-             delays=None, log=print) -> TuneResult:
-    """Search kp, ki, kd minimising the scenario's load-cell RMSE; see the module docstring."""
+             delays=None, log=print, plant_params=None, calibration=None) -> TuneResult:
+    """Search kp, ki, kd minimising the scenario's load-cell RMSE; see the module docstring.
+    ``plant_params`` / ``calibration``: the plant tuned on and the controllers' calibration
+    (default: the shipped plant, uncalibrated)."""
     sc = get_scenario(scenario) if isinstance(scenario, str) else scenario
     if batch < 4 or rounds < 1:
         raise ValueError('tune_pid: batch must be >= 4 and rounds >= 1')
@@ -75,7 +78,7 @@ def tune_pid(scenario: Scenario | str, *, batch: int = 48, rounds: int = 3, seed
             x[0] = best_x                 # keep the incumbent (scores are deterministic)
         g = 10.0 ** x
         s = _score(sc, g[:, 0].copy(), g[:, 1].copy(), g[:, 2].copy(), sim_seed, duration_s,
-                   delays)
+                   delays, plant_params=plant_params, calibration=calibration)
         for row, v in zip(g, s):
             history.append((float(row[0]), float(row[1]), float(row[2]), float(v)))
         k = int(np.argmin(s))

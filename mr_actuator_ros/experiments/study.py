@@ -1,0 +1,342 @@
+"""Monte Carlo study of the ranking (``mr_arm study``): how likely the adaptive loop beats a
+PID tuned as well as the paper's, over plant values nobody has validated (config/study.yaml).
+
+Per draw i, as a lab would do it: the values are drawn jointly from the generator seeded by
+(seed, i) alone, so a draw's result does not depend on how the work is split; the arm and the
+bench are calibrated (experiments/calibrate.py) on that draw's plant; per scenario the PID is
+tuned on it (experiments/tuning.py: the paper's "optimized to obtain the best result"), and
+both controllers run on the calibration. The unit of work is a chunk of draws; a draw's lanes
+are its tuner's gain sets, run in one batched plant (the plant's parameters are shared by its
+lanes, so different draws cannot share one).
+
+The summary: P(adaptive RMSE < PID RMSE) per scenario with a Wilson 95 % interval, the ratio's
+quantiles and histogram, and the Spearman rank correlation of the ratio with each drawn value.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+
+from ..config import ConfigError, Section, config_path, load_section
+from ..model import load_plant_params
+from ..model.clutch import CLUTCHES
+from ..scenarios import get_scenario, load_scenarios
+from .calibrate import calibrate
+from .offline import run_closed_loop
+from .tuning import tune_pid
+
+CLUTCH_NAMES = (*CLUTCHES, 'bench')
+PER_CLUTCH = ('fluid_tau_scale', 'fluid_b_scale', 'hall_offset_t')
+# (low, high, open bounds) of each value's physical range: a distribution must stay inside it
+PHYSICAL = {
+    'fluid_tau_scale': (0.0, math.inf, 'a yield-stress factor is > 0'),
+    'fluid_b_scale': (0.0, math.inf, 'a field-axis factor is > 0'),
+    'hall_offset_t': (-0.1, 0.1, 'a Hall offset beyond 0.1 T is not an offset'),
+    'hall_noise_std_t': (0.0, math.inf, 'a noise std is >= 0'),
+    'load_cell_stiffness_factor': (0.0, math.inf, 'a stiffness is > 0'),
+    'blocked_damping_ratio': (0.0, 1.0, 'the held modes are underdamped: 0 < zeta < 1'),
+    'amp_bandwidth_hz': (0.0, math.inf, 'a bandwidth is > 0'),
+    'motor_speed_factor': (0.0, math.inf, 'the motor turns: factor > 0'),
+    'noise_floor_nm': (0.0, math.inf, 'a noise std is >= 0'),
+}
+NONNEG = ('hall_noise_std_t', 'noise_floor_nm')     # these may reach their lower bound 0
+DISTS = ('uniform', 'loguniform', 'fixed')
+TOP_KEYS = ('scenarios', 'duration_s', 'tuning', 'values')
+
+
+@dataclasses.dataclass(frozen=True)
+class StudySpec:
+    """config/study.yaml, validated: scenarios, an optional duration override (s), the tuner's
+    batch and rounds, and per value (dist, low, high)."""
+    scenarios: tuple
+    duration_s: float | None
+    tuning_batch: int
+    tuning_rounds: int
+    values: dict          # name -> (dist, low, high); fixed: low == high
+    source: str = ''
+
+
+def _value(sec: Section, name: str):
+    v = sec.section(name)
+    unknown = set(v.keys()) - {'dist', 'low', 'high', 'value', 'unit', 'source'}
+    if unknown:
+        raise v.error(sorted(unknown)[0], 'unknown key')
+    for k in ('unit', 'source'):
+        if not str(v.raw(k, '')).strip():
+            raise v.error(k, 'missing key (every value says its unit and its source)')
+    dist = v.choice('dist', DISTS)
+    lo_phys, hi_phys, why = PHYSICAL[name]
+    if dist == 'fixed':
+        lo = hi = v.number('value')
+    else:
+        lo, hi = v.number('low'), v.number('high')
+        if not lo < hi:
+            raise v.error('high', f'must be > low ({lo:g}), got {hi:g}')
+    low_ok = lo >= lo_phys if name in NONNEG else lo > lo_phys
+    if not low_ok or not hi < hi_phys:
+        raise v.error('value' if dist == 'fixed' else ('low' if not low_ok else 'high'),
+                      f'outside the physical range ({why}): [{lo:g}, {hi:g}]')
+    if dist == 'loguniform' and not lo > 0:
+        raise v.error('low', f'loguniform: must be > 0, got {lo:g}')
+    return dist, float(lo), float(hi)
+
+
+def load_study_spec(path=None) -> StudySpec:
+    """Load and validate config/study.yaml (or ``path``); ConfigError names the key."""
+    path = config_path('study.yaml') if path is None else path
+    top = load_section(path)
+    unknown = set(top.keys()) - set(TOP_KEYS)
+    if unknown:
+        raise top.error(sorted(unknown)[0], f'unknown key (known: {", ".join(TOP_KEYS)})')
+    scen = top.raw('scenarios')
+    known = load_scenarios()
+    if not isinstance(scen, list) or not scen:
+        raise top.error('scenarios', f'must be a non-empty list, got {scen!r}')
+    for s in scen:
+        if s not in known:
+            raise top.error('scenarios', f'unknown scenario {s!r} (known: {", ".join(known)})')
+        if known[s].plant_mode != 'blocked':
+            raise top.error('scenarios', f'{s}: the calibrated comparison needs the outputs '
+                                         'blocked on their load cells')
+    dur = top.raw('duration_s', None)
+    if dur is not None:
+        dur = top.number('duration_s', gt=max(get_scenario(s).settle_s for s in scen))
+    tu = top.section('tuning')
+    unknown = set(tu.keys()) - {'batch', 'rounds'}
+    if unknown:
+        raise tu.error(sorted(unknown)[0], 'unknown key (known: batch, rounds)')
+    vals = top.section('values')
+    unknown = set(vals.keys()) - set(PHYSICAL)
+    if unknown:
+        raise vals.error(sorted(unknown)[0], f'unknown value (known: {", ".join(PHYSICAL)})')
+    missing = set(PHYSICAL) - set(vals.keys())
+    if missing:
+        raise vals.error(sorted(missing)[0], 'missing key')
+    return StudySpec(tuple(scen), dur, tu.integer('batch', ge=4), tu.integer('rounds', ge=1),
+                     {name: _value(vals, name) for name in PHYSICAL}, str(path))
+
+
+def draw_values(spec: StudySpec, seed: int, i: int) -> dict:
+    """Draw i's values (a float, or a {clutch: float} for per-clutch values), from the
+    generator of (seed, i) alone, in PHYSICAL's order."""
+    rng = np.random.default_rng([int(seed), int(i)])
+    out = {}
+    for name in PHYSICAL:
+        dist, lo, hi = spec.values[name]
+        size = len(CLUTCH_NAMES) if name in PER_CLUTCH else None
+        u = rng.random(size)
+        if dist == 'uniform':
+            x = lo + u * (hi - lo)
+        elif dist == 'loguniform':
+            x = np.exp(np.log(lo) + u * (np.log(hi) - np.log(lo)))
+        else:
+            x = np.full_like(u, lo) if size else lo
+        out[name] = ({c: float(v) for c, v in zip(CLUTCH_NAMES, x)} if size else float(x))
+    return out
+
+
+def draw_seed(seed: int, i: int) -> int:
+    """The sensor-noise seed of draw i (calibration, tuning and runs)."""
+    return int(np.random.SeedSequence([int(seed), int(i)]).generate_state(1)[0])
+
+
+def plant_for_draw(pp0, values: dict):
+    """PlantParams with draw ``values`` applied to the arm and the bench (module docstring)."""
+    def clutch(c):
+        ts, bs = values['fluid_tau_scale'][c.name], values['fluid_b_scale'][c.name]
+        true = c.fluid_datasheet.perturbed(ts, bs, shape=c.fluid_true.shape)
+        true.name = f'{c.name} true fluid (drawn)'
+        return dataclasses.replace(c, fluid_true=true,
+                                   hall_offset_t=values['hall_offset_t'][c.name],
+                                   amp_bandwidth_hz=values['amp_bandwidth_hz'])
+
+    def load_cell(lc):
+        return dataclasses.replace(
+            lc, stiffness_nm_rad=lc.stiffness_nm_rad * values['load_cell_stiffness_factor'],
+            noise_std_nm=math.hypot(lc.noise_std_nm, values['noise_floor_nm']))
+
+    hall = dataclasses.replace(pp0.arm.hall, noise_std_t=values['hall_noise_std_t'])
+    common = {'hall': hall, 'blocked_damping_ratio': values['blocked_damping_ratio']}
+    arm = dataclasses.replace(
+        pp0.arm, clutches=tuple(clutch(c) for c in pp0.arm.clutches),
+        load_cell=load_cell(pp0.arm.load_cell),
+        motor_speed_rad_s=pp0.arm.motor_speed_rad_s * values['motor_speed_factor'], **common)
+    bench = dataclasses.replace(
+        pp0.bench, clutch=clutch(pp0.bench.clutch), load_cell=load_cell(pp0.bench.load_cell),
+        motor_speed_rad_s=pp0.bench.motor_speed_rad_s * values['motor_speed_factor'], **common)
+    return dataclasses.replace(pp0, arm=arm, bench=bench, source=f'{pp0.source} + study draw')
+
+
+def run_draw(spec: StudySpec, seed: int, i: int, pp0=None) -> dict:
+    """Draw i end to end: calibrate, tune, run; JSON-able. ``arm_s``: simulated arm-seconds
+    (lanes x duration) of the calibrations, the tuning and the runs."""
+    t0 = time.perf_counter()
+    values = draw_values(spec, seed, i)
+    pp = plant_for_draw(pp0 or load_plant_params(), values)
+    s = draw_seed(seed, i)
+    plants = sorted({get_scenario(n).plant for n in spec.scenarios})
+    cal, arm_s = {}, 0.0
+    for plant in plants:
+        cal[plant] = calibrate(plant, seed=s, plant_params=pp)
+        arm_s += cal[plant].procedure['duration_s']
+    rows = {}
+    for name in spec.scenarios:
+        sc = get_scenario(name)
+        dur = spec.duration_s or sc.duration_s
+        tuned = tune_pid(sc, batch=spec.tuning_batch, rounds=spec.tuning_rounds, seed=s,
+                         sim_seed=s, duration_s=dur, log=lambda *_: None, plant_params=pp,
+                         calibration=cal[sc.plant])
+        run = {'seed': s, 'plant_params': pp, 'duration_s': dur, 'calibration': cal[sc.plant],
+               'record_params': False}
+        a = float(run_closed_loop(sc, 'adaptive', **run).rmse_nm()[0])
+        p = float(run_closed_loop(sc, 'pid', pid_gains=tuned.best, **run).rmse_nm()[0])
+        arm_s += dur * (tuned.evaluated + 2)
+        rows[name] = {'adaptive_rmse_nm': a, 'pid_rmse_nm': p,
+                      'ratio': a / p if p > 0 else math.inf,
+                      'pid_gains': dataclasses.asdict(tuned.best),
+                      # an RMSE above the reference's amplitude: that loop does not track
+                      'pid_tracks': bool(p <= sc.amplitude_nm),
+                      'adaptive_tracks': bool(a <= sc.amplitude_nm)}
+    return {'draw': int(i), 'seed': s, 'values': values, 'scenarios': rows, 'arm_s': arm_s,
+            'wall_s': time.perf_counter() - t0}
+
+
+def run_chunk(spec: StudySpec, seed: int, draws, pp0=None) -> list:
+    """The unit of work: draws ``draws`` (indices) one after another."""
+    return [run_draw(spec, seed, i, pp0) for i in draws]
+
+
+def chunks(n_draws: int, chunk_draws: int):
+    if n_draws < 1 or chunk_draws < 1:
+        raise ValueError(f'draws and chunk size must be >= 1, got {n_draws}, {chunk_draws}')
+    return [tuple(range(a, min(a + chunk_draws, n_draws))) for a in range(0, n_draws, chunk_draws)]
+
+
+def wilson_interval(k: int, n: int, z: float = 1.959964) -> tuple:
+    """Wilson score interval of a binomial proportion k/n (95 % by default)."""
+    if n == 0:
+        return (0.0, 1.0)
+    p = k / n
+    den = 1 + z * z / n
+    mid = (p + z * z / (2 * n)) / den
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return (max(0.0, mid - half), min(1.0, mid + half))
+
+
+def _ranks(x: np.ndarray) -> np.ndarray:
+    """Average ranks (ties share their mean rank), 0-based."""
+    order = np.argsort(x, kind='mergesort')
+    r = np.empty(len(x))
+    r[order] = np.arange(len(x))
+    for v in np.unique(x):
+        m = x == v
+        if m.sum() > 1:
+            r[m] = r[m].mean()
+    return r
+
+
+def spearman(x, y) -> float:
+    """Spearman's rank correlation (Pearson's of the ranks); NaN when one side is constant."""
+    rx, ry = _ranks(np.asarray(x, float)), _ranks(np.asarray(y, float))
+    sx, sy = rx.std(), ry.std()
+    if sx == 0 or sy == 0:
+        return float('nan')
+    return float(np.mean((rx - rx.mean()) * (ry - ry.mean())) / (sx * sy))
+
+
+def flat_values(values: dict) -> dict:
+    """{'name' or 'name[clutch]': float} of one draw's values."""
+    out = {}
+    for k, v in values.items():
+        if isinstance(v, dict):
+            out.update({f'{k}[{c}]': x for c, x in v.items()})
+        else:
+            out[k] = v
+    return out
+
+
+def summarize(draws: list, spec: StudySpec) -> dict:
+    """Per scenario: P(adaptive < PID) and its interval, the ratio's distribution, and the
+    values ranked by |Spearman rho| with the ratio (the values that vary, and of the clutches the
+    scenario's plant has)."""
+    draws = sorted(draws, key=lambda d: d['draw'])
+    out = {}
+    for name in spec.scenarios:
+        ratio = np.array([d['scenarios'][name]['ratio'] for d in draws])
+        wins = int(np.sum(ratio < 1.0))
+        n = len(ratio)
+        flat = [flat_values(d['values']) for d in draws]
+        rho = {}
+        own = ('bench',) if get_scenario(name).plant == 'bench' else CLUTCHES
+        for key in [k for k in flat[0] if '[' not in k or k[k.index('[') + 1:-1] in own]:
+            r = spearman([f[key] for f in flat], ratio)
+            if np.isfinite(r):
+                rho[key] = r
+        ranked = sorted(rho.items(), key=lambda kv: -abs(kv[1]))
+        q = np.quantile(ratio, [0.05, 0.25, 0.5, 0.75, 0.95]) if n else [math.nan] * 5
+        out[name] = {
+            'draws': n, 'adaptive_better': wins, 'p_adaptive_better': wins / n if n else None,
+            'p_interval_95': list(wilson_interval(wins, n)),
+            'ratio_quantiles': dict(zip(('q05', 'q25', 'q50', 'q75', 'q95'),
+                                        (float(v) for v in q))),
+            'pid_not_tracking': int(sum(not d['scenarios'][name]['pid_tracks'] for d in draws)),
+            'adaptive_not_tracking': int(sum(not d['scenarios'][name]['adaptive_tracks']
+                                             for d in draws)),
+            'spearman_ratio': dict(ranked),
+            'most_influential': ranked[0][0] if ranked else None,
+        }
+    return out
+
+
+def spec_json(spec: StudySpec) -> dict:
+    return {'scenarios': list(spec.scenarios), 'duration_s': spec.duration_s,
+            'tuning': {'batch': spec.tuning_batch, 'rounds': spec.tuning_rounds},
+            'values': {k: {'dist': d, 'low': lo, 'high': hi}
+                       for k, (d, lo, hi) in spec.values.items()},
+            'source': spec.source}
+
+
+def study_figure(path, result: dict):
+    """Per scenario: the ratio's histogram, and the ratio against its most influential value."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    names = list(result['summary'])
+    fig, axes = plt.subplots(2, len(names), figsize=(4.4 * len(names), 7.0), squeeze=False)
+    draws = result['draws']
+    for j, name in enumerate(names):
+        s = result['summary'][name]
+        ratio = np.array([d['scenarios'][name]['ratio'] for d in draws])
+        ax = axes[0, j]
+        ax.hist(ratio, bins=max(5, min(40, len(ratio) // 3)), color='tab:blue', alpha=0.8)
+        ax.axvline(1.0, color='0.3', lw=0.8)
+        ax.axvline(0.81, color='tab:red', ls='--', lw=0.8, label='paper 1 Hz (0.81)')
+        lo, hi = s['p_interval_95']
+        ax.set_title(f'{name}\nP(adaptive < PID) = {s["p_adaptive_better"]:.2f} '
+                     f'[{lo:.2f}, {hi:.2f}], n = {s["draws"]}', fontsize=9)
+        ax.set_xlabel('RMSE adaptive / PID (PID tuned per draw)')
+        ax.set_ylabel('draws')
+        ax.legend(fontsize=7)
+        key = s['most_influential']
+        ax = axes[1, j]
+        if key:
+            x = [flat_values(d['values'])[key] for d in draws]
+            ax.scatter(x, ratio, s=10)
+            ax.set_xlabel(f'{key} (rho = {s["spearman_ratio"][key]:+.2f})')
+        ax.axhline(1.0, color='0.3', lw=0.8)
+        ax.set_ylabel('RMSE adaptive / PID')
+        ax.grid(True, lw=0.3)
+    fig.suptitle(f'Monte Carlo over the unvalidated plant values (config/study.yaml), seed '
+                 f'{result["seed"]}: each draw calibrated, its PID re-tuned', fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+__all__ = ['ConfigError', 'StudySpec', 'load_study_spec', 'draw_values', 'plant_for_draw',
+           'run_draw', 'run_chunk', 'chunks', 'summarize', 'wilson_interval', 'spearman',
+           'study_figure']

@@ -1,0 +1,103 @@
+"""Where a study's chunks run: in this process, on a dask LocalCluster of this machine's cores,
+or on an existing dask cluster (``scheduler`` address). The chunk results are collected by draw
+index; a chunk that a dead worker lost is redone by the scheduler, and each draw is kept once.
+"""
+from __future__ import annotations
+
+import os
+import sys
+import time
+
+from .study import chunks, run_chunk
+
+CONNECT_TIMEOUT_S = 5.0
+
+
+class SchedulerUnreachable(RuntimeError):
+    """The dask scheduler did not answer within CONNECT_TIMEOUT_S."""
+
+
+class Progress:
+    """One line on a terminal: draws done, elapsed, ETA from the mean rate so far."""
+
+    def __init__(self, total: int, stream=None, label: str = 'study'):
+        self.total, self.done, self.t0 = total, 0, time.perf_counter()
+        self.stream = stream or sys.stderr
+        self.label = label
+
+    def update(self, n: int) -> None:
+        self.done += n
+        el = time.perf_counter() - self.t0
+        eta = el / self.done * (self.total - self.done) if self.done else float('nan')
+        width = 30
+        fill = int(width * self.done / self.total)
+        end = '\n' if self.done >= self.total else ''
+        self.stream.write(f'\r{self.label} [{"#" * fill}{"-" * (width - fill)}] '
+                          f'{self.done}/{self.total} draws, {el:6.0f} s, ETA {eta:6.0f} s{end}')
+        self.stream.flush()
+
+
+def connect(scheduler: str):
+    """A dask Client on ``scheduler``; SchedulerUnreachable (one line) if it does not answer."""
+    from distributed import Client
+    try:
+        return Client(scheduler, timeout=f'{CONNECT_TIMEOUT_S}s')
+    except (OSError, TimeoutError) as exc:
+        raise SchedulerUnreachable(f'dask scheduler {scheduler}: not reachable within '
+                                   f'{CONNECT_TIMEOUT_S:g} s ({type(exc).__name__})') from None
+
+
+def local_cluster(workers: int):
+    """A LocalCluster of ``workers`` one-thread worker processes (numba kernels hold the GIL
+    between calls: processes, not threads), and its Client."""
+    from distributed import Client, LocalCluster
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=40)
+    return Client(cluster), cluster
+
+
+def run_chunks(spec, seed: int, n_draws: int, *, chunk_draws: int = 1, workers: int | None = None,
+               scheduler: str | None = None, client=None, pp0=None, progress=None,
+               on_submitted=None) -> list:
+    """Every draw of the study, sorted by index. ``workers`` 0: in this process (no dask);
+    else a LocalCluster of that many workers (default: the cores); ``scheduler`` / ``client``:
+    an existing cluster. ``on_submitted(client, futures)``: called once the chunks are queued."""
+    parts = chunks(n_draws, chunk_draws)
+    got = {}
+
+    def keep(rows):
+        for r in rows:
+            if r['draw'] in got:
+                raise RuntimeError(f'draw {r["draw"]}: returned twice')
+            got[r['draw']] = r
+        if progress:
+            progress.update(len(rows))
+
+    if client is None and scheduler is None and workers == 0:
+        for p in parts:
+            keep(run_chunk(spec, seed, p, pp0))
+    else:
+        from distributed import as_completed
+        own = None
+        if client is None:
+            if scheduler:
+                client = connect(scheduler)
+            else:
+                client, own = local_cluster(workers or os.cpu_count() or 1)
+        try:
+            futures = [client.submit(run_chunk, spec, seed, p, pp0, pure=False,
+                                     key=f'mr_arm-study-{seed}-{p[0]}-{p[-1]}-{id(parts)}')
+                       for p in parts]
+            if on_submitted:
+                on_submitted(client, futures)
+            for fut in as_completed(futures):
+                keep(fut.result())
+        finally:
+            if own is not None or scheduler:
+                client.close()
+            if own is not None:
+                own.close()
+    missing = sorted(set(range(n_draws)) - set(got))
+    if missing:
+        raise RuntimeError(f'draws missing from the results: {missing[:10]}')
+    return [got[i] for i in range(n_draws)]

@@ -1,0 +1,96 @@
+"""The study on dask.distributed (experiments/study_runner.py): a 2-worker LocalCluster gives
+the in-process numbers to the bit; a worker killed mid-study has its chunk redone, nothing lost
+or counted twice; an unreachable scheduler is one line, within 10 s."""
+import os
+import signal
+import socket
+import time
+from pathlib import Path
+
+import pytest
+
+distributed = pytest.importorskip('distributed', reason='dask.distributed (requirements.txt)')
+
+from mr_actuator_ros.experiments import study as S  # noqa: E402
+from mr_actuator_ros.experiments.study_runner import (SchedulerUnreachable, connect,  # noqa: E402
+                                                      run_chunks)
+from mr_actuator_ros.model import load_plant_params  # noqa: E402
+
+SMALL = Path(__file__).parent / 'data' / 'study_small.yaml'
+DRAWS = 4
+
+
+def _strip(draws):
+    return [{k: v for k, v in d.items() if k != 'wall_s'} for d in draws]
+
+
+@pytest.fixture(scope='module')
+def spec():
+    return S.load_study_spec(SMALL)
+
+
+@pytest.fixture(scope='module')
+def in_process(spec):
+    return run_chunks(spec, 11, DRAWS, workers=0, pp0=load_plant_params())
+
+
+@pytest.fixture()
+def cluster():
+    c = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                 dashboard_address=None, silence_logs=50)
+    client = distributed.Client(c)
+    yield client
+    client.close()
+    c.close()
+
+
+def test_two_local_workers_give_the_in_process_results_to_the_bit(spec, in_process, cluster):
+    got = run_chunks(spec, 11, DRAWS, client=cluster, pp0=load_plant_params())
+    assert _strip(got) == _strip(in_process)
+
+
+def test_a_worker_killed_mid_study_has_its_chunk_redone(spec, in_process, cluster):
+    """SIGKILL the process of a worker running a chunk: the scheduler marks the chunk
+    suspicious and runs it again elsewhere; every draw comes back once, as in process."""
+    killed = {}
+
+    def kill_one(client, futures):
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            busy = [w for w, keys in client.processing().items() if keys]
+            if busy:
+                pids = client.run(os.getpid, workers=[busy[0]])
+                killed['pid'] = pids[busy[0]]
+                os.kill(killed['pid'], signal.SIGKILL)
+                break
+            time.sleep(0.05)
+        while time.monotonic() < deadline:       # the scheduler has seen the loss
+            lost = client.run_on_scheduler(lambda dask_scheduler: sum(
+                ts.suspicious for ts in dask_scheduler.tasks.values()))
+            if lost:
+                killed['suspicious'] = lost
+                return
+            time.sleep(0.05)
+
+    got = run_chunks(spec, 11, DRAWS, client=cluster, pp0=load_plant_params(),
+                     on_submitted=kill_one)
+    assert killed.get('pid') and killed.get('suspicious', 0) >= 1, killed
+    with pytest.raises(ProcessLookupError):
+        os.kill(killed['pid'], 0)
+    assert [d['draw'] for d in got] == list(range(DRAWS))
+    assert _strip(got) == _strip(in_process)
+
+
+def test_an_unreachable_scheduler_is_one_line_within_10_s(capsys):
+    with socket.socket() as s:                     # a port nobody listens on
+        s.bind(('127.0.0.1', 0))
+        port = s.getsockname()[1]
+    t0 = time.monotonic()
+    with pytest.raises(SchedulerUnreachable, match=f'127.0.0.1:{port}'):
+        connect(f'tcp://127.0.0.1:{port}')
+    assert time.monotonic() - t0 < 10.0
+    from mr_actuator_ros.tools import study as tool
+    assert tool.main(['--scheduler', f'tcp://127.0.0.1:{port}', '--draws', '1',
+                      '--config', str(SMALL), '--out', '/nonexistent/unused']) == 1
+    err = capsys.readouterr().err.strip()
+    assert '\n' not in err and 'not reachable' in err
