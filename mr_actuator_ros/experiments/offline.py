@@ -401,17 +401,19 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
 
 def run_deployed(scenario: str, controller: str, deployment: str = 'paper', *, seed: int = 0,
                  duration_s=None, pid_gains_path=None, n: int = 1, calibration=None,
-                 calibrate_first: dict | None = None) -> RunResult:
+                 calibrate_first: dict | None = None, plant_params=None,
+                 pid_gains: PidGains | None = None) -> RunResult:
     """run_closed_loop in a deployment's loop (experiments/deployment.py: the paper's platform
     or the ROS deployment's twin), with the controllers calibrated if ``calibration``
-    (control.calibration.Calibration) is given."""
+    (control.calibration.Calibration) is given; ``plant_params`` (default the shipped plant),
+    ``pid_gains`` (default pid_gains.yaml's entry)."""
     sc = dep.scenario_for(get_scenario(scenario), deployment)
     cp = dep.controller_params_for(load_controller_params(
         plant=sc.plant, section=sc.controller_section or None), deployment)
-    gains = (load_pid_gains(dep.pid_key(scenario, deployment), pid_gains_path)
+    gains = (pid_gains or load_pid_gains(dep.pid_key(scenario, deployment), pid_gains_path)
              if controller == 'pid' else None)
     res = run_closed_loop(sc, controller, n=n, seed=seed, duration_s=duration_s,
                           pid_gains=gains, controller_params=cp, calibration=calibration,
-                          calibrate_first=calibrate_first)
+                          calibrate_first=calibrate_first, plant_params=plant_params)
     res.info['deployment'] = deployment
     return res

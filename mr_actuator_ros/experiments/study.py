@@ -23,6 +23,7 @@ import numpy as np
 from ..config import ConfigError, Section, config_path, load_section
 from ..model import load_plant_params
 from ..model.clutch import CLUTCHES
+from ..model.profiles import with_load_cell_noise_floor
 from ..scenarios import get_scenario, load_scenarios
 from .calibrate import calibrate
 from .offline import run_closed_loop
@@ -155,8 +156,7 @@ def plant_for_draw(pp0, values: dict):
 
     def load_cell(lc):
         return dataclasses.replace(
-            lc, stiffness_nm_rad=lc.stiffness_nm_rad * values['load_cell_stiffness_factor'],
-            noise_std_nm=math.hypot(lc.noise_std_nm, values['noise_floor_nm']))
+            lc, stiffness_nm_rad=lc.stiffness_nm_rad * values['load_cell_stiffness_factor'])
 
     hall = dataclasses.replace(pp0.arm.hall, noise_std_t=values['hall_noise_std_t'])
     common = {'hall': hall, 'blocked_damping_ratio': values['blocked_damping_ratio']}
@@ -167,7 +167,9 @@ def plant_for_draw(pp0, values: dict):
     bench = dataclasses.replace(
         pp0.bench, clutch=clutch(pp0.bench.clutch), load_cell=load_cell(pp0.bench.load_cell),
         motor_speed_rad_s=pp0.bench.motor_speed_rad_s * values['motor_speed_factor'], **common)
-    return dataclasses.replace(pp0, arm=arm, bench=bench, source=f'{pp0.source} + study draw')
+    return with_load_cell_noise_floor(
+        dataclasses.replace(pp0, arm=arm, bench=bench, source=f'{pp0.source} + study draw'),
+        values['noise_floor_nm'])
 
 
 def run_draw(spec: StudySpec, seed: int, i: int, pp0=None) -> dict:

@@ -4,6 +4,7 @@
                       [--seed N] [--json PATH] [--pid-gains YAML] [--plots DIR]
                       [--calibration FILE]
     mr_arm experiment --offline --paper-table [--out DIR] [--json PATH] [--seed N]
+                      [--plant-profile {default,paper_rig}]
     mr_arm experiment --offline --sensitivity [--scenario NAME ...] [--draws 3] [--out DIR]
                       (writes DIR/sensitivity.json and DIR/sensitivity.png)
 
@@ -12,7 +13,8 @@
 
 --calibration FILE (of `mr_arm calibrate`) gives the controllers the calibrated torque curves and
 Hall zeros; without it they run on the datasheet curve and the raw Hall readings. The
---paper-table makes its own calibrations (seeded) and shows both.
+--paper-table makes its own calibrations (seeded) and shows both; --plant-profile runs it on a
+profile of config/plant_profiles.yaml, with the PID re-tuned on that plant.
 
 --offline runs the closed loop of plant and controller in this process (no ROS), deterministic
 for a seed. Without --offline the scenario runs over ROS, the installed executables as separate
@@ -22,6 +24,7 @@ processes: in lockstep (simulated time, the paper's platform; the default) or on
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -79,6 +82,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help='the ranking against the mount damping, load-cell stiffness and net curve '
                         'error at the operating point (experiments/sensitivity.py); with '
                         '--scenario (repeatable; default both arm scenarios)')
+    p.add_argument('--plant-profile', default='default',
+                   help='--paper-table: a profile of config/plant_profiles.yaml (paper_rig: the '
+                        'load-cell noise floor inferred from the paper\'s table); other than '
+                        'default, the PID is re-tuned on that plant, calibrated')
     p.add_argument('--draws', type=int, default=3,
                    help='--sensitivity: random sign draws of the clutches\' errors per point')
     return p
@@ -124,6 +131,8 @@ def run_offline(args) -> int:
         if args.calibration and (args.paper_table or args.sensitivity):
             raise ValueError('--calibration: not with --paper-table (it makes its own) or '
                              '--sensitivity (it runs uncalibrated curves)')
+        if args.plant_profile != 'default' and not args.paper_table:
+            raise ValueError('--plant-profile: with --paper-table only')
         if args.paper_table:
             return _paper_table(args)
         if args.sensitivity:
@@ -202,22 +211,37 @@ def _paper_table(args) -> int:
     from ..experiments.calibrate import calibrate, evaluate
     from ..scenarios import get_scenario
     from ..model import ArmPlant, BenchPlant, load_plant_params
+    from ..model.profiles import apply_plant_profile, load_plant_profile
     t0 = time.perf_counter()
     out = Path(args.out or 'out/paper_table')
-    pp = load_plant_params()
+    profile = load_plant_profile(args.plant_profile)
+    pp = apply_plant_profile(load_plant_params(), profile)
     deployment = args.deployment or 'paper'
+    if args.plant_profile != 'default' and deployment != 'paper':
+        raise ValueError('--plant-profile: the paper deployment only (the PID is re-tuned there)')
     # the ROS deployment simulates the 2-DOF arm only (arm_sim): no bench rows there
     names = [n for n in TABLE_SCENARIOS if deployment == 'paper' or not n.startswith('1dof')]
     plants = sorted({get_scenario(n).plant for n in names})
-    cals = {pl: calibrate(pl, seed=args.seed) for pl in plants}
-    rows, results = [], {}
+    cals = {pl: calibrate(pl, seed=args.seed, plant_params=pp) for pl in plants}
+    rows, results, retuned = [], {}, {}
     for name in names:
         sc = get_scenario(name)
         cal = cals[sc.plant]
+        gains = None
+        if args.plant_profile != 'default':
+            # "optimized to obtain the best result" on this plant: the shipped gains were tuned
+            # on the default one
+            from ..experiments.tuning import tune_pid
+            t = tune_pid(sc, seed=args.seed, plant_params=pp, calibration=cal,
+                         log=lambda *_: None)
+            gains = t.best
+            retuned[name] = dataclasses.asdict(t.best) | {'rmse_nm': t.best_rmse_nm}
         per, per_cal = {}, {}
         for ctl in ('adaptive', 'pid'):
-            per[ctl] = run_deployed(name, ctl, deployment, seed=args.seed)
-            per_cal[ctl] = run_deployed(name, ctl, deployment, seed=args.seed, calibration=cal)
+            per[ctl] = run_deployed(name, ctl, deployment, seed=args.seed, plant_params=pp,
+                                    pid_gains=gains)
+            per_cal[ctl] = run_deployed(name, ctl, deployment, seed=args.seed, calibration=cal,
+                                        plant_params=pp, pid_gains=gains)
         results[name] = {c: r.summary() for c, r in per.items()}
         results[name].update({f'{c}_calibrated': r.summary() for c, r in per_cal.items()})
         # the calibration's residual at the scenario's operating point: each clutch's mean
@@ -265,7 +289,12 @@ def _paper_table(args) -> int:
           + ', '.join(f'{f:.0f}' for f in modes['bench_hz'])
           + f' Hz, damping ratio {pp.arm.blocked_damping_ratio:g}')
     print(f'plots (calibrated runs) in {out}/ ; wall time {wall:.1f} s')
+    print(f'plant profile {profile["name"]}: {profile["description"]}'
+          + ('; PID re-tuned on it (calibrated): ' + '; '.join(
+              f'{n} kp={g["kp_a_per_nm"]:.3g} ki={g["ki_a_per_nm_s"]:.3g} '
+              f'kd={g["kd_a_s_per_nm"]:.3g}' for n, g in retuned.items()) if retuned else ''))
     summary = {'scenarios': results, 'wall_s': wall, 'load_cell_modes': modes,
+               'plant_profile': profile, 'pid_retuned': retuned,
                'ratio_adaptive_over_pid': {n: r['adaptive']['rmse_nm'] / r['pid']['rmse_nm']
                                            for n, r, _ in rows},
                'ratio_adaptive_over_pid_calibrated': {

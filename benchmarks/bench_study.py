@@ -1,0 +1,90 @@
+"""Benchmark of `mr_arm study` (issue 24): arm-seconds per wall second of the study on this
+machine, in one process and on a dask LocalCluster of 2 workers, against the batch plant's own
+rate (1024 free arms stepped together, one thread), in one invocation. Not a test.
+
+Prints the cost of one draw (calibrations + tuning + runs, in arm-seconds and wall seconds),
+the 2-worker speed-up over one process (target >= 1.7x), and the projected wall time of a
+1,000-draw study here and on N workers.
+
+    python benchmarks/bench_study.py [--draws 6] [--config config/study.yaml]
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import os
+import sys
+import time
+
+os.environ.setdefault('NUMBA_NUM_THREADS', '1')
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..'))
+
+import numpy as np  # noqa: E402
+
+from mr_actuator_ros.experiments.study import load_study_spec, run_draw  # noqa: E402
+from mr_actuator_ros.experiments.study_runner import local_cluster, run_chunks  # noqa: E402
+from mr_actuator_ros.model import ArmPlant, load_plant_params  # noqa: E402
+
+
+def batch_plant_rate(n=1024, steps=400) -> float:
+    """arm-s per wall-s of n free arms stepped together (benchmarks/bench_plant.py's case)."""
+    pp = load_plant_params()
+    plant = ArmPlant(pp.arm, n=n, seed=0, mode='free')
+    cmd = np.random.default_rng(0).uniform(0.5, 2.5, (n, 3))
+    plant.step(cmd)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        plant.step(cmd)
+        plant.measure()
+        plant.truth()
+    return n * steps * pp.arm.dt_s / (time.perf_counter() - t0)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    ap.add_argument('--draws', type=int, default=6, help='draws per case (>= 4 for 2 workers)')
+    ap.add_argument('--config', default=None, help='study YAML (default: config/study.yaml)')
+    args = ap.parse_args(argv)
+    spec = load_study_spec(args.config)
+    pp0 = load_plant_params()
+    print(f'study benchmark {datetime.date.today()}: {os.cpu_count()} cores, '
+          f'scenarios {", ".join(spec.scenarios)}, tuner {spec.tuning_batch} sets x '
+          f'{spec.tuning_rounds + 1} evaluations')
+    run_draw(spec, 999, 0, pp0)                       # compile the kernels (numba cache)
+    plant_rate = batch_plant_rate()
+    print(f'  batch plant, 1024 free arms, one thread: {plant_rate:7.0f} arm-s per wall-s')
+
+    t0 = time.perf_counter()
+    one = run_chunks(spec, 0, args.draws, workers=0, pp0=pp0)
+    w1 = time.perf_counter() - t0
+    arm_s = sum(d['arm_s'] for d in one)
+    print(f'  study, one process:  {args.draws} draws in {w1:6.1f} s: {arm_s / w1:7.1f} arm-s '
+          f'per wall-s ({arm_s / w1 / plant_rate:.1%} of the batch plant)')
+
+    client, cluster = local_cluster(2)
+    try:
+        client.submit(run_draw, spec, 998, 0, pp0, pure=False).result()   # each worker warm
+        client.submit(run_draw, spec, 998, 1, pp0, pure=False).result()
+        t0 = time.perf_counter()
+        two = run_chunks(spec, 0, args.draws, client=client, pp0=pp0)
+        w2 = time.perf_counter() - t0
+    finally:
+        client.close()
+        cluster.close()
+    same = [{k: v for k, v in d.items() if k != 'wall_s'} for d in one] == \
+        [{k: v for k, v in d.items() if k != 'wall_s'} for d in two]
+    speedup = w1 / w2
+    print(f'  study, 2 workers:    {args.draws} draws in {w2:6.1f} s: {arm_s / w2:7.1f} arm-s '
+          f'per wall-s, {speedup:.2f}x one process (target >= 1.7x: '
+          f'{"met" if speedup >= 1.7 else "NOT met"}); same numbers: {same}')
+    per_draw_s = w1 / args.draws
+    print(f'  one draw: {arm_s / args.draws:.0f} arm-s, {per_draw_s:.1f} s on one core')
+    print(f'  1,000 draws: {1000 * per_draw_s / 3600:.1f} h in one process, '
+          f'{1000 * w2 / args.draws / 3600:.1f} h on 2 local workers; on N workers '
+          f'~{1000 * per_draw_s / 3600:.1f} h / N x {speedup / 2:.2f} (2-worker efficiency), '
+          f'e.g. {1000 * per_draw_s / 32 / 60 * 2 / speedup:.0f} min on 32')
+    return 0 if same else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
