@@ -94,3 +94,42 @@ def test_an_unreachable_scheduler_is_one_line_within_10_s(capsys):
                       '--config', str(SMALL), '--out', '/nonexistent/unused']) == 1
     err = capsys.readouterr().err.strip()
     assert '\n' not in err and 'not reachable' in err
+
+
+def test_a_study_on_a_scheduler_and_worker_started_by_their_commands(spec, in_process, tmp_path):
+    """`dask scheduler` and `dask worker` as separate processes (docs/usage.md), then
+    `mr_arm study --scheduler`: the in-process numbers to the bit."""
+    import json
+    import subprocess
+    import sys
+    with socket.socket() as s:
+        s.bind(('127.0.0.1', 0))
+        port = s.getsockname()[1]
+    dask = [sys.executable, '-m', 'distributed.cli.dask_scheduler']
+    addr = f'tcp://127.0.0.1:{port}'
+    procs = [subprocess.Popen([*dask, '--host', '127.0.0.1', '--port', str(port),
+                               '--no-dashboard'], stderr=subprocess.DEVNULL)]
+    try:
+        procs.append(subprocess.Popen(
+            [sys.executable, '-m', 'distributed.cli.dask_worker', addr, '--nworkers', '2',
+             '--nthreads', '1', '--no-dashboard'], stderr=subprocess.DEVNULL))
+        with distributed.Client(addr, timeout='30s') as c:
+            c.wait_for_workers(2, timeout=60)
+        from mr_actuator_ros.tools import study as tool
+        out = tmp_path / 'study'
+        assert tool.main(['--scheduler', addr, '--draws', str(DRAWS), '--seed', '11',
+                          '--config', str(SMALL), '--out', str(out)]) == 0
+        got = json.loads((out / 'study.json').read_text())
+        assert _strip(got['draws']) == json.loads(json.dumps(_strip(in_process)))
+        assert (out / 'study.png').stat().st_size > 10_000
+        s = got['summary']['1dof_multisine_250hz']
+        assert s['draws'] == DRAWS and got['cost']['where'] == addr
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+        for p in reversed(procs):
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
