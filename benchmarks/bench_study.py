@@ -63,8 +63,7 @@ def main(argv=None) -> int:
 
     client, cluster = local_cluster(2)
     try:
-        client.submit(run_draw, spec, 998, 0, pp0, pure=False).result()   # each worker warm
-        client.submit(run_draw, spec, 998, 1, pp0, pure=False).result()
+        client.run(run_draw, spec, 998, 0, pp0)       # every worker loads its kernels
         t0 = time.perf_counter()
         two = run_chunks(spec, 0, args.draws, client=client, pp0=pp0)
         w2 = time.perf_counter() - t0
@@ -78,11 +77,13 @@ def main(argv=None) -> int:
           f'per wall-s, {speedup:.2f}x one process (target >= 1.7x: '
           f'{"met" if speedup >= 1.7 else "NOT met"}); same numbers: {same}')
     per_draw_s = w1 / args.draws
-    print(f'  one draw: {arm_s / args.draws:.0f} arm-s, {per_draw_s:.1f} s on one core')
+    print(f'  one draw: {arm_s / args.draws:.0f} arm-s (2-DOF arm and 1-DOF bench seconds, '
+          f'lanes x duration), {per_draw_s:.1f} s on one core')
+    eff = speedup / 2
     print(f'  1,000 draws: {1000 * per_draw_s / 3600:.1f} h in one process, '
-          f'{1000 * w2 / args.draws / 3600:.1f} h on 2 local workers; on N workers '
-          f'~{1000 * per_draw_s / 3600:.1f} h / N x {speedup / 2:.2f} (2-worker efficiency), '
-          f'e.g. {1000 * per_draw_s / 32 / 60 * 2 / speedup:.0f} min on 32')
+          f'{1000 * w2 / args.draws / 3600:.1f} h on 2 local workers; on N workers of this '
+          f'speed ~{1000 * per_draw_s / 3600:.1f} h / (N x {eff:.2f}), the 2-worker efficiency '
+          f'(e.g. {1000 * per_draw_s / (32 * eff) / 60:.0f} min on 32)')
     return 0 if same else 1
 
 

@@ -19,12 +19,18 @@ values:
     high: 1.08
     unit: '-'
     source: chosen here (plant.yaml ships 0.96-1.04, "calibrated error 3-4 %"; doubled for batch and temperature)
-  fluid_b_scale:                 # the same fluid's field axis, the b above (the curve's shape)
+  fluid_b_scale:                 # the same fluid's field axis, the b above
     dist: uniform
     low: 0.97
     high: 1.03
     unit: '-'
     source: chosen here (plant.yaml ships 0.98-1.02)
+  fluid_shape_tilt:              # the true fluid's shape: plant.yaml's true_points factors times 1 + tilt*s, s from -1 (lowest H) to +1 (highest)
+    dist: uniform
+    low: -0.05
+    high: 0.05
+    unit: '-'
+    source: chosen here (the data sheet's points sit 0.85-1.05x Carlson's fit; another batch's shape within a quarter of that spread)
   hall_offset_t:                 # Hall zero offset before the calibration's zeroing
     dist: uniform
     low: -2.0e-3
@@ -61,9 +67,9 @@ values:
     high: 1.5
     unit: '-'
     source: chosen here
-  noise_floor_nm:                # broadband load-cell noise, added in quadrature to the chain's own
+  noise_floor_nm:                # broadband load-cell noise, in quadrature with the chain's own; the same N*m on the bench's (an extrapolation: inferred on the arm)
     dist: uniform
     low: 0.0
-    high: 0.22
+    high: 0.222
     unit: N*m
     source: inferred from the paper's table, not sourced (issue 24 - sqrt(0.2243^2 - 0.032^2) = 0.222, sqrt(0.2365^2 - 0.087^2) = 0.220 N*m)

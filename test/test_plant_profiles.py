@@ -2,7 +2,6 @@
 load-cell noise floor to both load cells, and says it is inferred; bad input refused."""
 import math
 
-import numpy as np
 import pytest
 
 from mr_actuator_ros.config import ConfigError
@@ -10,6 +9,8 @@ from mr_actuator_ros.model import BenchPlant, load_plant_params
 from mr_actuator_ros.model.profiles import (apply_plant_profile, load_plant_profile,
                                             profile_names)
 from mr_actuator_ros.tools import experiment
+
+from _noise import spread_at_rest
 
 
 def test_default_is_the_shipped_plant_and_paper_rig_adds_the_inferred_floor():
@@ -26,12 +27,8 @@ def test_default_is_the_shipped_plant_and_paper_rig_adds_the_inferred_floor():
         assert new.noise_std_nm == pytest.approx(math.hypot(old.noise_std_nm, floor))
         assert new.stiffness_nm_rad == old.stiffness_nm_rad
     # the reading at rest spreads by it
-    b = BenchPlant(pp.bench, seed=1)
-    reads = []
-    for _ in range(3000):
-        b.step(np.zeros((1, 1)))
-        reads.append(b.measure().load_cell_nm[0, 0])
-    assert np.std(reads) == pytest.approx(pp.bench.load_cell.noise_std_nm, rel=0.06)
+    spread = spread_at_rest(BenchPlant(pp.bench, seed=1))
+    assert spread['load_cell_nm'] == pytest.approx(pp.bench.load_cell.noise_std_nm, rel=0.06)
 
 
 def test_bad_profiles_are_refused(tmp_path, capsys):

@@ -75,8 +75,7 @@ def test_a_worker_killed_mid_study_has_its_chunk_redone(spec, in_process, cluste
     got = run_chunks(spec, 11, DRAWS, client=cluster, pp0=load_plant_params(),
                      on_submitted=kill_one)
     assert killed.get('pid') and killed.get('suspicious', 0) >= 1, killed
-    with pytest.raises(ProcessLookupError):
-        os.kill(killed['pid'], 0)
+    assert killed['pid'] not in cluster.run(os.getpid).values()      # the nanny started another
     assert [d['draw'] for d in got] == list(range(DRAWS))
     assert _strip(got) == _strip(in_process)
 
@@ -94,6 +93,8 @@ def test_an_unreachable_scheduler_is_one_line_within_10_s(capsys):
                       '--config', str(SMALL), '--out', '/nonexistent/unused']) == 1
     err = capsys.readouterr().err.strip()
     assert '\n' not in err and 'not reachable' in err
+    with pytest.raises(SchedulerUnreachable, match='not an address'):
+        connect('scheduler-host-without-port')
 
 
 def test_a_study_on_a_scheduler_and_worker_started_by_their_commands(spec, in_process, tmp_path):
@@ -102,17 +103,20 @@ def test_a_study_on_a_scheduler_and_worker_started_by_their_commands(spec, in_pr
     import json
     import subprocess
     import sys
-    with socket.socket() as s:
-        s.bind(('127.0.0.1', 0))
-        port = s.getsockname()[1]
-    dask = [sys.executable, '-m', 'distributed.cli.dask_scheduler']
-    addr = f'tcp://127.0.0.1:{port}'
-    procs = [subprocess.Popen([*dask, '--host', '127.0.0.1', '--port', str(port),
-                               '--no-dashboard'], stderr=subprocess.DEVNULL)]
+    sched_file = tmp_path / 'scheduler.json'
+    cli = [sys.executable, '-m']
+    procs = [subprocess.Popen(
+        [*cli, 'distributed.cli.dask_scheduler', '--host', '127.0.0.1', '--port', '0',
+         '--no-dashboard', '--scheduler-file', str(sched_file)],
+        stderr=subprocess.DEVNULL, start_new_session=True)]
     try:
+        deadline = time.monotonic() + 60
+        while not sched_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        addr = json.loads(sched_file.read_text())['address']
         procs.append(subprocess.Popen(
-            [sys.executable, '-m', 'distributed.cli.dask_worker', addr, '--nworkers', '2',
-             '--nthreads', '1', '--no-dashboard'], stderr=subprocess.DEVNULL))
+            [*cli, 'distributed.cli.dask_worker', addr, '--nworkers', '2', '--nthreads', '1',
+             '--no-dashboard'], stderr=subprocess.DEVNULL, start_new_session=True))
         with distributed.Client(addr, timeout='30s') as c:
             c.wait_for_workers(2, timeout=60)
         from mr_actuator_ros.tools import study as tool
@@ -125,11 +129,18 @@ def test_a_study_on_a_scheduler_and_worker_started_by_their_commands(spec, in_pr
         s = got['summary']['1dof_multisine_250hz']
         assert s['draws'] == DRAWS and got['cost']['where'] == addr
     finally:
-        for p in reversed(procs):
-            p.terminate()
+        for p in reversed(procs):          # each in a session of its own: the nannies' children
+            _signal_group(p, signal.SIGTERM)
         for p in reversed(procs):
             try:
                 p.wait(timeout=20)
             except subprocess.TimeoutExpired:
-                p.kill()
+                _signal_group(p, signal.SIGKILL)
                 p.wait()
+
+
+def _signal_group(proc, sig):
+    try:
+        os.killpg(proc.pid, sig)
+    except ProcessLookupError:
+        pass

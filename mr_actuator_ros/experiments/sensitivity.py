@@ -30,6 +30,7 @@ import numpy as np
 from ..control import load_pid_gains
 from ..control.calibration_procedure import OP_TORQUE_NM
 from ..model import load_plant_params
+from ..model.profiles import with_mount
 from .calibrate import field_at_torque
 from .offline import run_closed_loop
 from ..scenarios import get_scenario
@@ -59,20 +60,12 @@ def clutch_with_net_error(clutch, net_error: float, op_torque_nm: float):
 def plant_for(pp, plant: str, *, errors, damping=None, stiffness=1.0):
     """PlantParams with per-clutch net errors ``errors`` and the mount's damping / stiffness."""
     op = OP_TORQUE_NM[plant]
+    pp = with_mount(pp, stiffness_factor=stiffness, damping_ratio=damping, plants=(plant,))
     if plant == 'arm':
-        a = pp.arm
-        cl = tuple(clutch_with_net_error(c, e, op) for c, e in zip(a.clutches, errors))
-        lc = dataclasses.replace(a.load_cell,
-                                 stiffness_nm_rad=a.load_cell.stiffness_nm_rad * stiffness)
-        a = dataclasses.replace(a, clutches=cl, load_cell=lc,
-                                blocked_damping_ratio=damping or a.blocked_damping_ratio)
-        return dataclasses.replace(pp, arm=a)
-    b = pp.bench
-    lc = dataclasses.replace(b.load_cell,
-                             stiffness_nm_rad=b.load_cell.stiffness_nm_rad * stiffness)
-    b = dataclasses.replace(b, clutch=clutch_with_net_error(b.clutch, errors[0], op), load_cell=lc,
-                            blocked_damping_ratio=damping or b.blocked_damping_ratio)
-    return dataclasses.replace(pp, bench=b)
+        cl = tuple(clutch_with_net_error(c, e, op) for c, e in zip(pp.arm.clutches, errors))
+        return dataclasses.replace(pp, arm=dataclasses.replace(pp.arm, clutches=cl))
+    return dataclasses.replace(pp, bench=dataclasses.replace(
+        pp.bench, clutch=clutch_with_net_error(pp.bench.clutch, errors[0], op)))
 
 
 # |net error| of every clutch on the mount axes: a calibrated clutch (mr_arm calibrate leaves

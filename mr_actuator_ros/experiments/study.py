@@ -4,10 +4,11 @@ PID tuned as well as the paper's, over plant values nobody has validated (config
 Per draw i, as a lab would do it: the values are drawn jointly from the generator seeded by
 (seed, i) alone, so a draw's result does not depend on how the work is split; the arm and the
 bench are calibrated (experiments/calibrate.py) on that draw's plant; per scenario the PID is
-tuned on it (experiments/tuning.py: the paper's "optimized to obtain the best result"), and
-both controllers run on the calibration. The unit of work is a chunk of draws; a draw's lanes
-are its tuner's gain sets, run in one batched plant (the plant's parameters are shared by its
-lanes, so different draws cannot share one).
+tuned on it (experiments/tuning.py: the paper's "optimized to obtain the best result"; from
+config/pid_gains.yaml's gains, kept unless beaten), and both controllers run on the
+calibration. The unit of work is a chunk of draws. A draw's lanes are its tuner's gain sets, in
+one batched plant; the plant's parameters are shared by its lanes, so different draws cannot
+share one (per-lane plant parameters would let a chunk be a batch of draws).
 
 The summary: P(adaptive RMSE < PID RMSE) per scenario with a Wilson 95 % interval, the ratio's
 quantiles and histogram, and the Spearman rank correlation of the ratio with each drawn value.
@@ -20,21 +21,24 @@ import time
 
 import numpy as np
 
+from ..analysis.paper_comparison import PAPER_RMSE_NM, scenario_frequency_hz
 from ..config import ConfigError, Section, config_path, load_section
+from ..control import load_pid_gains
 from ..model import load_plant_params
 from ..model.clutch import CLUTCHES
-from ..model.profiles import with_load_cell_noise_floor
+from ..model.profiles import with_load_cell_noise_floor, with_mount
 from ..scenarios import get_scenario, load_scenarios
 from .calibrate import calibrate
 from .offline import run_closed_loop
 from .tuning import tune_pid
 
 CLUTCH_NAMES = (*CLUTCHES, 'bench')
-PER_CLUTCH = ('fluid_tau_scale', 'fluid_b_scale', 'hall_offset_t')
+PER_CLUTCH = ('fluid_tau_scale', 'fluid_b_scale', 'fluid_shape_tilt', 'hall_offset_t')
 # (low, high, open bounds) of each value's physical range: a distribution must stay inside it
 PHYSICAL = {
     'fluid_tau_scale': (0.0, math.inf, 'a yield-stress factor is > 0'),
     'fluid_b_scale': (0.0, math.inf, 'a field-axis factor is > 0'),
+    'fluid_shape_tilt': (-1.0, 1.0, 'the shape factors stay > 0: |tilt| < 1'),
     'hall_offset_t': (-0.1, 0.1, 'a Hall offset beyond 0.1 T is not an offset'),
     'hall_noise_std_t': (0.0, math.inf, 'a noise std is >= 0'),
     'load_cell_stiffness_factor': (0.0, math.inf, 'a stiffness is > 0'),
@@ -70,6 +74,9 @@ def _value(sec: Section, name: str):
             raise v.error(k, 'missing key (every value says its unit and its source)')
     dist = v.choice('dist', DISTS)
     lo_phys, hi_phys, why = PHYSICAL[name]
+    extra = ({'low', 'high'} if dist == 'fixed' else {'value'}) & set(v.keys())
+    if extra:
+        raise v.error(sorted(extra)[0], f'not a key of a {dist} distribution')
     if dist == 'fixed':
         lo = hi = v.number('value')
     else:
@@ -96,6 +103,8 @@ def load_study_spec(path=None) -> StudySpec:
     known = load_scenarios()
     if not isinstance(scen, list) or not scen:
         raise top.error('scenarios', f'must be a non-empty list, got {scen!r}')
+    if len(set(map(str, scen))) != len(scen):
+        raise top.error('scenarios', f'a scenario twice: {scen}')
     for s in scen:
         if s not in known:
             raise top.error('scenarios', f'unknown scenario {s!r} (known: {", ".join(known)})')
@@ -144,32 +153,37 @@ def draw_seed(seed: int, i: int) -> int:
     return int(np.random.SeedSequence([int(seed), int(i)]).generate_state(1)[0])
 
 
+def tilted_shape(shape, tilt: float):
+    """The true fluid's shape factors (plant.yaml true_points: H_f points, factors) tilted:
+    each factor times 1 + tilt * s, s linear in H_f from -1 at the first point to +1 at the
+    last (tilt > 0: softer at low field, stronger towards saturation)."""
+    h, g = (np.asarray(v, float) for v in shape)
+    s = 2.0 * (h - h[0]) / (h[-1] - h[0]) - 1.0
+    return tuple(h.tolist()), tuple((g * (1.0 + tilt * s)).tolist())
+
+
 def plant_for_draw(pp0, values: dict):
     """PlantParams with draw ``values`` applied to the arm and the bench (module docstring)."""
     def clutch(c):
         ts, bs = values['fluid_tau_scale'][c.name], values['fluid_b_scale'][c.name]
-        true = c.fluid_datasheet.perturbed(ts, bs, shape=c.fluid_true.shape)
+        true = c.fluid_datasheet.perturbed(
+            ts, bs, shape=tilted_shape(c.fluid_true.shape, values['fluid_shape_tilt'][c.name]))
         true.name = f'{c.name} true fluid (drawn)'
         return dataclasses.replace(c, fluid_true=true,
                                    hall_offset_t=values['hall_offset_t'][c.name],
                                    amp_bandwidth_hz=values['amp_bandwidth_hz'])
 
-    def load_cell(lc):
-        return dataclasses.replace(
-            lc, stiffness_nm_rad=lc.stiffness_nm_rad * values['load_cell_stiffness_factor'])
-
     hall = dataclasses.replace(pp0.arm.hall, noise_std_t=values['hall_noise_std_t'])
-    common = {'hall': hall, 'blocked_damping_ratio': values['blocked_damping_ratio']}
     arm = dataclasses.replace(
-        pp0.arm, clutches=tuple(clutch(c) for c in pp0.arm.clutches),
-        load_cell=load_cell(pp0.arm.load_cell),
-        motor_speed_rad_s=pp0.arm.motor_speed_rad_s * values['motor_speed_factor'], **common)
+        pp0.arm, clutches=tuple(clutch(c) for c in pp0.arm.clutches), hall=hall,
+        motor_speed_rad_s=pp0.arm.motor_speed_rad_s * values['motor_speed_factor'])
     bench = dataclasses.replace(
-        pp0.bench, clutch=clutch(pp0.bench.clutch), load_cell=load_cell(pp0.bench.load_cell),
-        motor_speed_rad_s=pp0.bench.motor_speed_rad_s * values['motor_speed_factor'], **common)
-    return with_load_cell_noise_floor(
-        dataclasses.replace(pp0, arm=arm, bench=bench, source=f'{pp0.source} + study draw'),
-        values['noise_floor_nm'])
+        pp0.bench, clutch=clutch(pp0.bench.clutch), hall=hall,
+        motor_speed_rad_s=pp0.bench.motor_speed_rad_s * values['motor_speed_factor'])
+    pp = dataclasses.replace(pp0, arm=arm, bench=bench, source=f'{pp0.source} + study draw')
+    pp = with_mount(pp, stiffness_factor=values['load_cell_stiffness_factor'],
+                    damping_ratio=values['blocked_damping_ratio'])
+    return with_load_cell_noise_floor(pp, values['noise_floor_nm'])
 
 
 def run_draw(spec: StudySpec, seed: int, i: int, pp0=None) -> dict:
@@ -188,22 +202,36 @@ def run_draw(spec: StudySpec, seed: int, i: int, pp0=None) -> dict:
     for name in spec.scenarios:
         sc = get_scenario(name)
         dur = spec.duration_s or sc.duration_s
+        # from the shipped gains (tuned on the default plant with a larger budget), kept unless
+        # a set beats them on this draw's plant
         tuned = tune_pid(sc, batch=spec.tuning_batch, rounds=spec.tuning_rounds, seed=s,
                          sim_seed=s, duration_s=dur, log=lambda *_: None, plant_params=pp,
-                         calibration=cal[sc.plant])
+                         calibration=cal[sc.plant], start=load_pid_gains(name))
         run = {'seed': s, 'plant_params': pp, 'duration_s': dur, 'calibration': cal[sc.plant],
                'record_params': False}
         a = float(run_closed_loop(sc, 'adaptive', **run).rmse_nm()[0])
         p = float(run_closed_loop(sc, 'pid', pid_gains=tuned.best, **run).rmse_nm()[0])
         arm_s += dur * (tuned.evaluated + 2)
-        rows[name] = {'adaptive_rmse_nm': a, 'pid_rmse_nm': p,
-                      'ratio': a / p if p > 0 else math.inf,
+        rows[name] = {'adaptive_rmse_nm': _finite(a), 'pid_rmse_nm': _finite(p),
+                      # None: a loop that diverged (NaN / inf RMSE), or a PID at 0
+                      'ratio': _finite(a / p) if p > 0 else None,
                       'pid_gains': dataclasses.asdict(tuned.best),
                       # an RMSE above the reference's amplitude: that loop does not track
                       'pid_tracks': bool(p <= sc.amplitude_nm),
                       'adaptive_tracks': bool(a <= sc.amplitude_nm)}
     return {'draw': int(i), 'seed': s, 'values': values, 'scenarios': rows, 'arm_s': arm_s,
             'wall_s': time.perf_counter() - t0}
+
+
+def _finite(x: float):
+    """x, or None (JSON null) when not finite."""
+    return float(x) if math.isfinite(x) else None
+
+
+def adaptive_better(row: dict) -> bool:
+    """The adaptive loop's RMSE below the PID's; a diverged loop (None) counts as +inf."""
+    a, p = (math.inf if v is None else v for v in (row['adaptive_rmse_nm'], row['pid_rmse_nm']))
+    return a < p
 
 
 def run_chunk(spec: StudySpec, seed: int, draws, pp0=None) -> list:
@@ -267,23 +295,28 @@ def summarize(draws: list, spec: StudySpec) -> dict:
     draws = sorted(draws, key=lambda d: d['draw'])
     out = {}
     for name in spec.scenarios:
-        ratio = np.array([d['scenarios'][name]['ratio'] for d in draws])
-        wins = int(np.sum(ratio < 1.0))
-        n = len(ratio)
-        flat = [flat_values(d['values']) for d in draws]
+        rows = [d['scenarios'][name] for d in draws]
+        wins = int(sum(adaptive_better(r) for r in rows))
+        n = len(rows)
+        ok = [i for i, r in enumerate(rows) if r['ratio'] is not None]
+        ratio = np.array([rows[i]['ratio'] for i in ok])
+        draws_ok = [draws[i] for i in ok]
+        flat = [flat_values(d['values']) for d in draws_ok]
         rho = {}
         own = ('bench',) if get_scenario(name).plant == 'bench' else CLUTCHES
-        for key in [k for k in flat[0] if '[' not in k or k[k.index('[') + 1:-1] in own]:
+        for key in [k for k in (flat[0] if flat else {})
+                    if '[' not in k or k[k.index('[') + 1:-1] in own]:
             r = spearman([f[key] for f in flat], ratio)
             if np.isfinite(r):
                 rho[key] = r
         ranked = sorted(rho.items(), key=lambda kv: -abs(kv[1]))
-        q = np.quantile(ratio, [0.05, 0.25, 0.5, 0.75, 0.95]) if n else [math.nan] * 5
+        q = np.quantile(ratio, [0.05, 0.25, 0.5, 0.75, 0.95]) if len(ratio) else [None] * 5
         out[name] = {
             'draws': n, 'adaptive_better': wins, 'p_adaptive_better': wins / n if n else None,
+            'draws_without_ratio': n - len(ok),
             'p_interval_95': list(wilson_interval(wins, n)),
             'ratio_quantiles': dict(zip(('q05', 'q25', 'q50', 'q75', 'q95'),
-                                        (float(v) for v in q))),
+                                        (None if v is None else float(v) for v in q))),
             'pid_not_tracking': int(sum(not d['scenarios'][name]['pid_tracks'] for d in draws)),
             'adaptive_not_tracking': int(sum(not d['scenarios'][name]['adaptive_tracks']
                                              for d in draws)),
@@ -311,21 +344,26 @@ def study_figure(path, result: dict):
     draws = result['draws']
     for j, name in enumerate(names):
         s = result['summary'][name]
-        ratio = np.array([d['scenarios'][name]['ratio'] for d in draws])
+        ok = [d for d in draws if d['scenarios'][name]['ratio'] is not None]
+        ratio = np.array([d['scenarios'][name]['ratio'] for d in ok])
         ax = axes[0, j]
         ax.hist(ratio, bins=max(5, min(40, len(ratio) // 3)), color='tab:blue', alpha=0.8)
         ax.axvline(1.0, color='0.3', lw=0.8)
-        ax.axvline(0.81, color='tab:red', ls='--', lw=0.8, label='paper 1 Hz (0.81)')
+        f = scenario_frequency_hz(name) if get_scenario(name).plant == 'arm' else None
+        paper = PAPER_RMSE_NM.get(float(f)) if f is not None else None
+        if paper:
+            r = paper['adaptive'] / paper['pid']
+            ax.axvline(r, color='tab:red', ls='--', lw=0.8, label=f'paper ({r:.2f})')
+            ax.legend(fontsize=7)
         lo, hi = s['p_interval_95']
         ax.set_title(f'{name}\nP(adaptive < PID) = {s["p_adaptive_better"]:.2f} '
                      f'[{lo:.2f}, {hi:.2f}], n = {s["draws"]}', fontsize=9)
         ax.set_xlabel('RMSE adaptive / PID (PID tuned per draw)')
         ax.set_ylabel('draws')
-        ax.legend(fontsize=7)
         key = s['most_influential']
         ax = axes[1, j]
         if key:
-            x = [flat_values(d['values'])[key] for d in draws]
+            x = [flat_values(d['values'])[key] for d in ok]
             ax.scatter(x, ratio, s=10)
             ax.set_xlabel(f'{key} (rho = {s["spearman_ratio"][key]:+.2f})')
         ax.axhline(1.0, color='0.3', lw=0.8)

@@ -7,10 +7,12 @@ from __future__ import annotations
 import os
 import sys
 import time
+import uuid
 
 from .study import chunks, run_chunk
 
 CONNECT_TIMEOUT_S = 5.0
+WORKERS_TIMEOUT_S = 60.0
 
 
 class SchedulerUnreachable(RuntimeError):
@@ -37,14 +39,26 @@ class Progress:
         self.stream.flush()
 
 
-def connect(scheduler: str):
-    """A dask Client on ``scheduler``; SchedulerUnreachable (one line) if it does not answer."""
+def connect(scheduler: str, workers_timeout_s: float = WORKERS_TIMEOUT_S):
+    """A dask Client on ``scheduler`` with at least one worker; SchedulerUnreachable (one line)
+    if the address is malformed, the scheduler does not answer within CONNECT_TIMEOUT_S, or
+    no worker joins it within ``workers_timeout_s``."""
     from distributed import Client
     try:
-        return Client(scheduler, timeout=f'{CONNECT_TIMEOUT_S}s')
+        client = Client(scheduler, timeout=f'{CONNECT_TIMEOUT_S}s')
+    except ValueError as exc:
+        raise SchedulerUnreachable(f'dask scheduler {scheduler!r}: not an address '
+                                   f'({str(exc).splitlines()[0]})') from None
     except (OSError, TimeoutError) as exc:
         raise SchedulerUnreachable(f'dask scheduler {scheduler}: not reachable within '
                                    f'{CONNECT_TIMEOUT_S:g} s ({type(exc).__name__})') from None
+    try:
+        client.wait_for_workers(1, timeout=workers_timeout_s)
+    except (TimeoutError, OSError) as exc:
+        client.close()
+        raise SchedulerUnreachable(f'dask scheduler {scheduler}: no worker joined within '
+                                   f'{workers_timeout_s:g} s') from exc
+    return client
 
 
 def local_cluster(workers: int):
@@ -60,8 +74,9 @@ def run_chunks(spec, seed: int, n_draws: int, *, chunk_draws: int = 1, workers: 
                scheduler: str | None = None, client=None, pp0=None, progress=None,
                on_submitted=None) -> list:
     """Every draw of the study, sorted by index. ``workers`` 0: in this process (no dask);
-    else a LocalCluster of that many workers (default: the cores); ``scheduler`` / ``client``:
-    an existing cluster. ``on_submitted(client, futures)``: called once the chunks are queued."""
+    else a LocalCluster of that many workers (default: the cores this process may use);
+    ``scheduler`` / ``client``: an existing cluster. ``on_submitted(client, futures)``: called
+    once the chunks are queued."""
     parts = chunks(n_draws, chunk_draws)
     got = {}
 
@@ -83,16 +98,19 @@ def run_chunks(spec, seed: int, n_draws: int, *, chunk_draws: int = 1, workers: 
             if scheduler:
                 client = connect(scheduler)
             else:
-                client, own = local_cluster(workers or os.cpu_count() or 1)
+                client, own = local_cluster(workers or len(os.sched_getaffinity(0)))
+        futures = []
         try:
+            run = uuid.uuid4().hex[:8]        # two studies on one scheduler never share a key
             futures = [client.submit(run_chunk, spec, seed, p, pp0, pure=False,
-                                     key=f'mr_arm-study-{seed}-{p[0]}-{p[-1]}-{id(parts)}')
+                                     key=f'mr_arm-study-{run}-draws-{p[0]}-{p[-1]}')
                        for p in parts]
             if on_submitted:
                 on_submitted(client, futures)
             for fut in as_completed(futures):
                 keep(fut.result())
         finally:
+            client.cancel([f for f in futures if not f.done()])   # after an error: stop the rest
             if own is not None or scheduler:
                 client.close()
             if own is not None:

@@ -57,10 +57,12 @@ def _score(sc, kp, ki, kd, seed, duration_s, delays=None, **run):
 
 def tune_pid(scenario: Scenario | str, *, batch: int = 48, rounds: int = 3, seed: int = 0,
              sim_seed: int = 0, duration_s: float | None = None, box: dict | None = None,
-             delays=None, log=print, plant_params=None, calibration=None) -> TuneResult:
+             delays=None, log=print, plant_params=None, calibration=None,
+             start: PidGains | None = None) -> TuneResult:
     """Search kp, ki, kd minimising the scenario's load-cell RMSE; see the module docstring.
     ``plant_params`` / ``calibration``: the plant tuned on and the controllers' calibration
-    (default: the shipped plant, uncalibrated)."""
+    (default: the shipped plant, uncalibrated); ``start``: gains tried first and kept unless a
+    set beats them (e.g. the shipped ones, when re-tuning on another plant)."""
     sc = get_scenario(scenario) if isinstance(scenario, str) else scenario
     if batch < 4 or rounds < 1:
         raise ValueError('tune_pid: batch must be >= 4 and rounds >= 1')
@@ -76,6 +78,9 @@ def tune_pid(scenario: Scenario | str, *, batch: int = 48, rounds: int = 3, seed
         x = lo + u * (hi - lo)
         if best_x is not None:
             x[0] = best_x                 # keep the incumbent (scores are deterministic)
+        elif start is not None:
+            x[0] = np.log10([float(np.ravel(g)[0]) for g in (
+                start.kp_a_per_nm, start.ki_a_per_nm_s, start.kd_a_s_per_nm)])
         g = 10.0 ** x
         s = _score(sc, g[:, 0].copy(), g[:, 1].copy(), g[:, 2].copy(), sim_seed, duration_s,
                    delays, plant_params=plant_params, calibration=calibration)

@@ -23,6 +23,20 @@ def with_load_cell_noise_floor(pp, floor_nm: float):
                                                          load_cell=lc(pp.bench.load_cell)))
 
 
+def with_mount(pp, *, stiffness_factor: float = 1.0, damping_ratio: float | None = None,
+               plants=('arm', 'bench')):
+    """PlantParams whose outputs sit on load cells ``stiffness_factor`` times as stiff, with the
+    held modes' damping ratio ``damping_ratio`` (default: kept), on ``plants``."""
+    changes = {}
+    for name in plants:
+        p = getattr(pp, name)
+        lc = dataclasses.replace(p.load_cell,
+                                 stiffness_nm_rad=p.load_cell.stiffness_nm_rad * stiffness_factor)
+        changes[name] = dataclasses.replace(
+            p, load_cell=lc, blocked_damping_ratio=damping_ratio or p.blocked_damping_ratio)
+    return dataclasses.replace(pp, **changes)
+
+
 def load_plant_profile(name: str, path=None) -> dict:
     """The profile ``name``: {'description': str, 'load_cell_noise_floor_nm_inferred': float}."""
     path = config_path('plant_profiles.yaml') if path is None else path

@@ -231,9 +231,10 @@ def _paper_table(args) -> int:
         if args.plant_profile != 'default':
             # "optimized to obtain the best result" on this plant: the shipped gains were tuned
             # on the default one
+            from ..control import load_pid_gains
             from ..experiments.tuning import tune_pid
             t = tune_pid(sc, seed=args.seed, plant_params=pp, calibration=cal,
-                         log=lambda *_: None)
+                         log=lambda *_: None, start=load_pid_gains(name))
             gains = t.best
             retuned[name] = dataclasses.asdict(t.best) | {'rmse_nm': t.best_rmse_nm}
         per, per_cal = {}, {}
