@@ -39,8 +39,9 @@ def main(argv=None) -> int:
     from ..experiments.study import load_study_spec, spec_json, study_figure, summarize
     from ..experiments.study_runner import Progress, SchedulerUnreachable, run_chunks
     from ..model import load_plant_params
-    if args.draws < 1 or args.chunk_draws < 1 or (args.workers is not None and args.workers < 0):
-        print('mr_arm study: --draws and --chunk-draws must be >= 1, --workers >= 0',
+    if (args.draws < 1 or args.chunk_draws < 1 or args.seed < 0
+            or (args.workers is not None and args.workers < 0)):
+        print('mr_arm study: --draws and --chunk-draws must be >= 1, --seed and --workers >= 0',
               file=sys.stderr)
         return 2
     try:
