@@ -187,3 +187,5 @@ def test_a_small_study_in_process_does_not_depend_on_its_chunking(spec):
     assert s['adaptive_better'] == sum(r < 1 for r in ratios)
     assert s['p_interval_95'] == list(S.wilson_interval(s['adaptive_better'], 3))
     assert all(k.endswith('[bench]') or '[' not in k for k in s['spearman_ratio'])
+    assert s['adaptive_runs_flagged'] == sum(
+        not d['scenarios']['1dof_multisine_250hz']['adaptive_run_ok'] for d in one)

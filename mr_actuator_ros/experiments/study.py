@@ -209,8 +209,9 @@ def run_draw(spec: StudySpec, seed: int, i: int, pp0=None) -> dict:
                          calibration=cal[sc.plant], start=load_pid_gains(name))
         run = {'seed': s, 'plant_params': pp, 'duration_s': dur, 'calibration': cal[sc.plant],
                'record_params': False}
-        a = float(run_closed_loop(sc, 'adaptive', **run).rmse_nm()[0])
-        p = float(run_closed_loop(sc, 'pid', pid_gains=tuned.best, **run).rmse_nm()[0])
+        ra = run_closed_loop(sc, 'adaptive', **run).summary()
+        rp = run_closed_loop(sc, 'pid', pid_gains=tuned.best, **run).summary()
+        a, p = ra['rmse_nm'], rp['rmse_nm']
         arm_s += dur * (tuned.evaluated + 2)
         rows[name] = {'adaptive_rmse_nm': _finite(a), 'pid_rmse_nm': _finite(p),
                       # None: a loop that diverged (NaN / inf RMSE), or a PID at 0
@@ -218,7 +219,10 @@ def run_draw(spec: StudySpec, seed: int, i: int, pp0=None) -> dict:
                       'pid_gains': dataclasses.asdict(tuned.best),
                       # an RMSE above the reference's amplitude: that loop does not track
                       'pid_tracks': bool(p <= sc.amplitude_nm),
-                      'adaptive_tracks': bool(a <= sc.amplitude_nm)}
+                      'adaptive_tracks': bool(a <= sc.amplitude_nm),
+                      # the run's flags (analysis/run_flags.py): a supervisor trip, a clutch held
+                      # at its current limit; such a run still counts, as a failed one would
+                      'adaptive_run_ok': bool(ra['run_ok']), 'pid_run_ok': bool(rp['run_ok'])}
     return {'draw': int(i), 'seed': s, 'values': values, 'scenarios': rows, 'arm_s': arm_s,
             'wall_s': time.perf_counter() - t0}
 
@@ -320,6 +324,8 @@ def summarize(draws: list, spec: StudySpec) -> dict:
             'pid_not_tracking': int(sum(not d['scenarios'][name]['pid_tracks'] for d in draws)),
             'adaptive_not_tracking': int(sum(not d['scenarios'][name]['adaptive_tracks']
                                              for d in draws)),
+            'adaptive_runs_flagged': int(sum(not r.get('adaptive_run_ok', True) for r in rows)),
+            'pid_runs_flagged': int(sum(not r.get('pid_run_ok', True) for r in rows)),
             'spearman_ratio': dict(ranked),
             'most_influential': ranked[0][0] if ranked else None,
         }
@@ -347,7 +353,10 @@ def study_figure(path, result: dict):
         ok = [d for d in draws if d['scenarios'][name]['ratio'] is not None]
         ratio = np.array([d['scenarios'][name]['ratio'] for d in ok])
         ax = axes[0, j]
-        ax.hist(ratio, bins=max(5, min(40, len(ratio) // 3)), color='tab:blue', alpha=0.8)
+        nb = max(5, min(40, len(ratio) // 3))
+        lo_r, hi_r = (min(ratio.min(), 0.5), max(ratio.max(), 2.0)) if len(ratio) else (0.5, 2)
+        ax.hist(ratio, bins=np.geomspace(lo_r, hi_r, nb + 1), color='tab:blue', alpha=0.8)
+        ax.set_xscale('log')
         ax.axvline(1.0, color='0.3', lw=0.8)
         f = scenario_frequency_hz(name) if get_scenario(name).plant == 'arm' else None
         paper = PAPER_RMSE_NM.get(float(f)) if f is not None else None
@@ -365,6 +374,7 @@ def study_figure(path, result: dict):
         if key:
             x = [flat_values(d['values'])[key] for d in ok]
             ax.scatter(x, ratio, s=10)
+            ax.set_yscale('log')
             ax.set_xlabel(f'{key} (rho = {s["spearman_ratio"][key]:+.2f})')
         ax.axhline(1.0, color='0.3', lw=0.8)
         ax.set_ylabel('RMSE adaptive / PID')

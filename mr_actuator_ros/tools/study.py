@@ -84,7 +84,8 @@ def main(argv=None) -> int:
         print(f'{name}: P(adaptive < PID) = {s["p_adaptive_better"]:.3f} [{lo:.3f}, {hi:.3f}] '
               f'over {s["draws"]} draws; ratio median {s["ratio_quantiles"]["q50"]:.3f} '
               f'(5-95 %: {s["ratio_quantiles"]["q05"]:.3f}-{s["ratio_quantiles"]["q95"]:.3f}); '
-              f'rank correlation: {top}')
+              f'rank correlation: {top}; runs flagged (supervisor trip, clutch at its limit): '
+              f'adaptive {s["adaptive_runs_flagged"]}, PID {s["pid_runs_flagged"]}')
     c = result['cost']
     print(f'cost: {c["arm_s_per_draw"]:.0f} arm-s per draw, {c["arm_s_per_wall_s"]:.0f} arm-s '
           f'per wall-s, {wall:.0f} s ({c["where"]}); wrote {out / "study.json"}, '
