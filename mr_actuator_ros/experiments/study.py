@@ -113,7 +113,7 @@ def load_study_spec(path=None) -> StudySpec:
                                          'blocked on their load cells')
     dur = top.raw('duration_s', None)
     if dur is not None:
-        dur = top.number('duration_s', gt=max(get_scenario(s).settle_s for s in scen))
+        dur = top.number('duration_s', gt=max(known[s].settle_s for s in scen))
     tu = top.section('tuning')
     unknown = set(tu.keys()) - {'batch', 'rounds'}
     if unknown:

@@ -212,6 +212,8 @@ def _paper_table(args) -> int:
     from ..scenarios import get_scenario
     from ..model import ArmPlant, BenchPlant, load_plant_params
     from ..model.profiles import apply_plant_profile, load_plant_profile
+    from ..control import load_pid_gains
+    from ..experiments.tuning import tune_pid
     t0 = time.perf_counter()
     out = Path(args.out or 'out/paper_table')
     profile = load_plant_profile(args.plant_profile)
@@ -231,8 +233,6 @@ def _paper_table(args) -> int:
         if args.plant_profile != 'default':
             # "optimized to obtain the best result" on this plant: the shipped gains were tuned
             # on the default one
-            from ..control import load_pid_gains
-            from ..experiments.tuning import tune_pid
             t = tune_pid(sc, seed=args.seed, plant_params=pp, calibration=cal,
                          log=lambda *_: None, start=load_pid_gains(name))
             gains = t.best
