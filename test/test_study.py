@@ -189,3 +189,21 @@ def test_a_small_study_in_process_does_not_depend_on_its_chunking(spec):
     assert all(k.endswith('[bench]') or '[' not in k for k in s['spearman_ratio'])
     assert s['adaptive_runs_flagged'] == sum(
         not d['scenarios']['1dof_multisine_250hz']['adaptive_run_ok'] for d in one)
+
+
+def test_an_arm_chunk_runs_its_draws_as_one_batch_and_gives_each_its_own_result(spec):
+    """The arm's stages (three clutches, per-arm calibrations, the supervisor) over a chunk of
+    two draws as lane groups: each draw's numbers are the ones it gives alone, to the bit."""
+    import dataclasses
+    arm = dataclasses.replace(spec, scenarios=('2dof_sine_5hz',), duration_s=5.0)
+    pp0 = load_plant_params()
+    batch = S.run_chunk(arm, 4, [0, 1], pp0)
+    alone = [S.run_draw(arm, 4, i, pp0) for i in (0, 1)]
+    strip = [{k: v for k, v in d.items() if k != 'wall_s'} for d in batch]
+    assert strip == [{k: v for k, v in d.items() if k != 'wall_s'} for d in alone]
+    r = [d['scenarios']['2dof_sine_5hz'] for d in batch]
+    assert r[0]['adaptive_rmse_nm'] != r[1]['adaptive_rmse_nm']       # two plants
+    assert all(0 < x['adaptive_rmse_nm'] < 5 and 0 < x['pid_rmse_nm'] < 5 for x in r)
+    # the chunk's wall time is shared out by arm-seconds
+    assert batch[0]['wall_s'] / batch[1]['wall_s'] == pytest.approx(
+        batch[0]['arm_s'] / batch[1]['arm_s'])

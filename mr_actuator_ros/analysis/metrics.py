@@ -41,7 +41,9 @@ def rmse(t_s, desired, actual, settle_s: float = 0.0, axis: int = -1) -> np.ndar
     err = np.moveaxis(d - a, axis, -1)
     if err.shape[-1] != mask.size:
         raise ValueError(f'rmse: time axis has {err.shape[-1]} samples, t_s has {mask.size}')
-    out = np.sqrt(np.mean(err[..., mask] ** 2, axis=-1))
+    # contiguous rows: each row's mean is numpy's pairwise sum of that row alone, the same
+    # for a lane whatever the batch around it (err[..., mask] comes out in Fortran order)
+    out = np.sqrt(np.mean(np.ascontiguousarray(err[..., mask]) ** 2, axis=-1))
     return float(out) if np.ndim(out) == 0 else out
 
 

@@ -26,8 +26,9 @@ class ArmTorqueLoop:
 
     ``arm`` is model.ArmParams (geometry p1/p2, the DATASHEET fluid, current limits, spring);
     ``ctrl`` is control.ControllerParams for the arm; ``pid_gains`` a PidGains (mode 'pid');
-    ``calibration`` a control.calibration.Calibration of the arm: its per-clutch curves replace
-    the datasheet curve and its Hall zeros are subtracted from the field readings.
+    ``calibration`` a control.calibration.Calibration of the arm (or a sequence of n, one per
+    arm): its per-clutch curves replace the datasheet curve and its Hall zeros are subtracted
+    from the field readings.
     """
 
     def __init__(self, mode: str, arm, ctrl, dt_s: float, n: int = 1,
@@ -45,9 +46,8 @@ class ArmTorqueLoop:
         fluid = clutches[0].fluid_datasheet
         self.hall_zero_t = np.zeros(lanes)
         if calibration is not None:
-            cals = calibration.for_clutches([c.name for c in clutches])
-            fluid = [c.curve() for c in cals] * self.n          # lane 3*j + k: clutch k
-            self.hall_zero_t = np.tile([c.hall_zero_t for c in cals], self.n)
+            fluid, zero = per_arm_curves(calibration, [c.name for c in clutches], self.n)
+            self.hall_zero_t = zero                            # lane 3*j + k: clutch k
         self.calibration = calibration
         self.spring_torque_nm = float(arm.spring_torque_nm)
         self.prefilter = SetpointPrefilter(ctrl.prefilter, self.dt_s, n=2 * self.n)
@@ -176,6 +176,23 @@ class ArmTorqueLoop:
             c = self.controller
             return c.v_hat.reshape(self.n, 3), c.alpha.reshape(self.n, 3, -1)
         return np.zeros((self.n, 3)), np.zeros((self.n, 3, 0))
+
+
+def per_arm_curves(calibration, names, n: int):
+    """(curves, Hall zeros T) of n arms' clutch lanes (arm j's clutch k at lane len(names)*j +
+    k) from one Calibration or a sequence of n; one curve object per distinct calibration, so
+    the controllers' tables (control/_curve.py) hold each once."""
+    per_arm = list(calibration) if isinstance(calibration, (list, tuple)) else [calibration] * n
+    if len(per_arm) != n:
+        raise ValueError(f'calibration: one, or one per arm ({n}), got {len(per_arm)}')
+    made = {}
+    for cal in per_arm:
+        if id(cal) not in made:
+            cc = cal.for_clutches(names)
+            made[id(cal)] = ([c.curve() for c in cc], [c.hall_zero_t for c in cc])
+    curves = [c for cal in per_arm for c in made[id(cal)][0]]
+    zero = np.array([z for cal in per_arm for z in made[id(cal)][1]], dtype=float)
+    return curves, zero
 
 
 def warm_up(arm, ctrl, dt_s: float, pid_gains: PidGains, steps: int = 120) -> None:

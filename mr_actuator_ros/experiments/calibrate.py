@@ -19,16 +19,23 @@ from ..control.calibration_procedure import (DEFAULTS, OP_TORQUE_NM, Calibration
 from ..model import ArmPlant, BenchPlant, load_plant_params
 from ..model.clutch import CLUTCH_DIR, CLUTCH_JOINT
 
-__all__ = ['DEFAULTS', 'calibrate', 'evaluate', 'field_at_torque', 'held_out_fluid']
+__all__ = ['DEFAULTS', 'calibrate', 'calibrate_many', 'evaluate', 'field_at_torque',
+           'held_out_fluid']
 
 
-def _plant(plant: str, params, seed: int):
+def _plant(plant: str, params, seed):
+    """The plant, its clutches and their joints and directions; ``params`` and ``seed`` one
+    each or lists (lane groups of one lane, model/plant.py)."""
+    many = isinstance(params, list)
+    pps = params if many else [params]
     if plant == 'arm':
-        p = ArmPlant(params.arm, n=1, seed=seed, mode='blocked')
-        return p, list(params.arm.clutches), CLUTCH_JOINT, CLUTCH_DIR
+        arms = [p.arm for p in pps]
+        p = ArmPlant(arms if many else arms[0], n=1, seed=seed, mode='blocked')
+        return p, list(pps[0].arm.clutches), CLUTCH_JOINT, CLUTCH_DIR
     if plant == 'bench':
-        p = BenchPlant(params.bench, n=1, seed=seed)
-        return p, [params.bench.clutch], np.array([0]), np.array([1.0])
+        benches = [p.bench for p in pps]
+        p = BenchPlant(benches if many else benches[0], n=1, seed=seed)
+        return p, [pps[0].bench.clutch], np.array([0]), np.array([1.0])
     raise ValueError(f"plant: must be 'arm' or 'bench', got {plant!r}")
 
 
@@ -36,18 +43,39 @@ def calibrate(plant: str = 'arm', *, seed: int = 0, plant_params=None,
               op_torque_nm: float | None = None, **settings) -> Calibration:
     """Run the procedure on a fresh plant of ``seed``; returns the Calibration (its figures at
     ``op_torque_nm``, N*m, default the scenarios' operating torque)."""
+    return calibrate_many(plant, seeds=[seed], plant_params=[plant_params or load_plant_params()],
+                          op_torque_nm=op_torque_nm, **settings)[0]
+
+
+def calibrate_many(plant: str, *, seeds, plant_params, op_torque_nm: float | None = None,
+                   **settings) -> list:
+    """:func:`calibrate` on several plants at once (``plant_params[g]`` with ``seeds[g]``), one
+    lane each of one batched plant: each procedure commands the same open-loop schedule (the
+    clutches' current limits, which the plants share) and fits its own lane's samples. Returns
+    one Calibration per plant, each what :func:`calibrate` gives it alone."""
     check_settings(settings)
-    pp = plant_params or load_plant_params()
-    p, clutches, cjoint, cdir = _plant(plant, pp, seed)
+    seeds, pps = list(seeds), list(plant_params)
+    if len(seeds) != len(pps) or not pps:
+        raise ValueError(f'calibrate_many: one seed per plant, got {len(seeds)} for {len(pps)}')
+    p, clutches, cjoint, cdir = _plant(plant, pps if len(pps) > 1 else pps[0],
+                                       seeds if len(pps) > 1 else seeds[0])
     op = OP_TORQUE_NM[plant] if op_torque_nm is None else op_torque_nm
-    proc = CalibrationProcedure(clutches, cjoint, cdir, p.dt_s, plant, op_torque_nm=op, **settings)
+    limits = [c.current_limit_a for c in clutches]
+    procs = []
+    for pp in pps:
+        own = list(pp.arm.clutches) if plant == 'arm' else [pp.bench.clutch]
+        if [c.current_limit_a for c in own] != limits:
+            raise ValueError('calibrate_many: the plants\' current limits differ (the schedule)')
+        procs.append(CalibrationProcedure(own, cjoint, cdir, p.dt_s, plant, op_torque_nm=op,
+                                          **settings))
     steps = 0
-    while not proc.done:
-        p.step(proc.command()[None, :])
+    while not procs[0].done:
+        p.step(np.stack([pr.command() for pr in procs]))
         m = p.measure()
-        proc.observe(m.field_t[0], m.load_cell_nm[0])
+        for g, pr in enumerate(procs):
+            pr.observe(m.field_t[g], m.load_cell_nm[g])
         steps += 1
-    return proc.result(seed=int(seed), duration_s=steps * p.dt_s)
+    return [pr.result(seed=int(s), duration_s=steps * p.dt_s) for pr, s in zip(procs, seeds)]
 
 
 def held_out_fluid(clutch, plant_params=None):

@@ -32,7 +32,7 @@ from ..analysis.metrics import TRACKING_BAND_HZ, band_rms, rmse, settle_mask
 from ..analysis.run_flags import AT_LIMIT_S, longest_run_s
 from ..control import (AdaptiveController, PidController, PidGains, SetpointPrefilter,
                        load_controller_params, load_pid_gains)
-from ..control.arm_loop import ArmTorqueLoop
+from ..control.arm_loop import ArmTorqueLoop, per_arm_curves
 from ..control.calibration_procedure import OP_TORQUE_NM, CalibrationProcedure
 from ..model import ArmPlant, BenchPlant, clutch_slip, load_plant_params
 from ..model.clutch import CLUTCH_DIR, CLUTCH_JOINT
@@ -194,7 +194,7 @@ class _BenchLanes:
         y, dy = self.pref.step(self.x_in)
         slip = np.ascontiguousarray(m.motor_vel_rad_s, dtype=float).reshape(n)
         if self.adaptive:
-            i = ctl.step(np.ascontiguousarray(m.field_t[:, 0] - self.zero[0]), slip, y, dy)
+            i = ctl.step(np.ascontiguousarray(m.field_t[:, 0] - self.zero), slip, y, dy)
             estimate = ctl.estimate_nm.reshape(n, 1)
         else:
             i = ctl.step(np.ascontiguousarray(m.load_cell_nm[:, 0]), slip, y, dy)
@@ -269,23 +269,45 @@ class _Log:
                 setattr(self, name, None if a is None else a[:, ::e])
 
 
+def _controller_view(pps, plant: str):
+    """What the controllers know of the plant (geometry, limits, data-sheet fluid), which the
+    lane groups ``pps`` must share: the drawn values are the plant's, not the controller's."""
+    def view(pp):
+        cs = pp.arm.clutches if plant == 'arm' else [pp.bench.clutch]
+        return [(c.name, c.p1_m3, c.p2_nm_s, c.current_limit_a, c.capacity_datasheet_nm,
+                 c.fluid_datasheet.table()[1].tobytes()) for c in cs] + (
+            [pp.arm.spring_torque_nm] if plant == 'arm' else [])
+    v0 = view(pps[0])
+    for k, pp in enumerate(pps[1:], 1):
+        if view(pp) != v0:
+            raise ValueError(f'plant_params[{k}]: its clutches\' geometry, limits or data-sheet '
+                             'fluid differ from [0]; lane groups share the controller')
+
+
 def _plant_and_clutches(sc, pp, n, seed, calibration, calibrate_first):
     """The scenario's plant (the arm in its ``plant_mode``, blocked on its load cells or free,
     or the bench at the scenario's control rate), its clutches, and the calibration (made here
-    with ``calibrate_first``). ValueError if the plant's rate is not the scenario's."""
+    with ``calibrate_first``); ``pp`` a PlantParams, or a list of them (lane groups of n lanes,
+    ``seed`` a list). ValueError if the plant's rate is not the scenario's."""
+    groups = isinstance(pp, list)
+    if groups:
+        _controller_view(pp, sc.plant)
+    pps = pp if groups else [pp]
     if sc.plant == 'arm':
-        plant = ArmPlant(pp.arm, n=n, seed=seed, mode=sc.plant_mode)
-        clutches = pp.arm.clutches
+        arms = [p.arm for p in pps]
+        plant = ArmPlant(arms if groups else arms[0], n=n, seed=seed, mode=sc.plant_mode)
+        clutches = pps[0].arm.clutches
         if calibrate_first is not None:
-            if n != 1 or calibration is not None:
+            if n != 1 or calibration is not None or groups:
                 raise ValueError('calibrate_first: one arm (n = 1), and no calibration given')
             if sc.plant_mode != 'blocked':
                 raise ValueError(f'calibrate_first: the calibration needs the outputs blocked; '
                                  f'scenario {sc.name} runs the arm {sc.plant_mode}')
             calibration = calibrate_on(plant, clutches, **calibrate_first)
     else:
-        plant = BenchPlant(replace(pp.bench, dt_s=sc.dt_s), n=n, seed=seed)
-        clutches = [pp.bench.clutch]
+        benches = [replace(p.bench, dt_s=sc.dt_s) for p in pps]
+        plant = BenchPlant(benches if groups else benches[0], n=n, seed=seed)
+        clutches = [pps[0].bench.clutch]
     if abs(1.0 / plant.dt_s - sc.rate_hz) > 1e-6 * sc.rate_hz:
         raise ValueError(f'scenario {sc.name}: rate_hz {sc.rate_hz:g} does not match the '
                          f'{sc.plant} plant (1/dt_s = {1.0 / plant.dt_s:g} Hz)')
@@ -304,11 +326,9 @@ def _control_lanes(sc, controller, pp, cp, clutches, dt, t, n, pid_gains, calibr
         laws = tuple(r if is_impedance(r) else None for r in (sc.reference, sc.joint2_reference))
         return _ArmLanes(loop, ref_in, series(sc.joint2_reference), n, laws, dt)
     fluid = clutches[0].fluid_datasheet
-    zero = np.zeros(len(clutches))
+    zero = np.zeros(n * len(clutches))
     if calibration is not None:
-        cals = calibration.for_clutches([c.name for c in clutches])
-        zero = np.array([c.hall_zero_t for c in cals])
-        fluid = [c.curve() for c in cals] * n
+        fluid, zero = per_arm_curves(calibration, [c.name for c in clutches], n)
     p1, p2, ilim = (_tile_clutch([getattr(c, a) for c in clutches], n)
                     for a in ('p1_m3', 'p2_nm_s', 'current_limit_a'))
     return _BenchLanes(controller, cp, p1, p2, fluid, dt, ilim, n, pid_gains, zero, ref_in)
@@ -346,24 +366,36 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
                     plant_params=None, controller_params=None, record_params: bool = True,
                     param_decimation: int = 10, calibration=None,
                     calibrate_first: dict | None = None) -> RunResult:
-    """Run ``n`` copies of the scenario's closed loop; see the module docstring."""
+    """Run ``n`` copies of the scenario's closed loop; see the module docstring.
+
+    Lane groups: ``plant_params`` a list of G PlantParams (e.g. a study's draws), ``seed`` a
+    list of G seeds, ``calibration`` None or a list of G: n lanes per group, G*n in all, lane
+    g*n + j of group g. Each lane computes what it would alone (model/plant.py)."""
     sc = get_scenario(scenario) if isinstance(scenario, str) else scenario
     if controller not in CONTROLLERS:
         raise ValueError(f'controller: must be one of {CONTROLLERS}, got {controller!r}')
-    pp = plant_params or load_plant_params()
+    groups = isinstance(plant_params, (list, tuple))
+    pp = list(plant_params) if groups else (plant_params or load_plant_params())
     cp = controller_params or load_controller_params(plant=sc.plant,
                                                      section=sc.controller_section or None)
     plant, clutches, calibration = _plant_and_clutches(sc, pp, n, seed, calibration,
                                                        calibrate_first)
+    if groups:
+        if calibration is not None:
+            if not isinstance(calibration, (list, tuple)) or len(calibration) != len(pp):
+                raise ValueError(f'calibration: one per lane group ({len(pp)})')
+            calibration = [c for c in calibration for _ in range(n)]
+        pp, n = pp[0], plant.n          # the controllers: one per lane, as the plant's
     dt = plant.dt_s
     dur = sc.duration_s if duration_s is None else float(duration_s)
     if not dur > sc.settle_s:
         raise ValueError(f'duration_s: must exceed the settle window {sc.settle_s:g} s, '
                          f'got {dur:g}')
     steps = int(round(dur / dt))
-    if calibration is not None and calibration.plant != sc.plant:
-        raise ValueError(f'calibration: of the {calibration.plant} plant, scenario '
-                         f'{sc.name} runs on the {sc.plant}')
+    for cal in (calibration if isinstance(calibration, list) else [calibration]):
+        if cal is not None and cal.plant != sc.plant:
+            raise ValueError(f'calibration: of the {cal.plant} plant, scenario '
+                             f'{sc.name} runs on the {sc.plant}')
     if controller == 'pid' and pid_gains is None:
         pid_gains = load_pid_gains(sc.name)
     t = np.arange(steps) * dt

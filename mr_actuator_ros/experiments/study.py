@@ -6,9 +6,9 @@ Per draw i, as a lab would do it: the values are drawn jointly from the generato
 bench are calibrated (experiments/calibrate.py) on that draw's plant; per scenario the PID is
 tuned on it (experiments/tuning.py: the paper's "optimized to obtain the best result"; from
 config/pid_gains.yaml's gains, kept unless beaten), and both controllers run on the
-calibration. The unit of work is a chunk of draws. A draw's lanes are its tuner's gain sets, in
-one batched plant; the plant's parameters are shared by its lanes, so different draws cannot
-share one (per-lane plant parameters would let a chunk be a batch of draws).
+calibration. The unit of work is a chunk of draws, run as one batch: every stage (calibration,
+each tuning round, each run) steps all the chunk's draws in one batched plant, a lane group per
+draw (model/plant.py), and a draw's lanes compute what they would alone.
 
 The summary: P(adaptive RMSE < PID RMSE) per scenario with a Wilson 95 % interval, the ratio's
 quantiles and histogram, and the Spearman rank correlation of the ratio with each drawn value.
@@ -23,14 +23,14 @@ import numpy as np
 
 from ..analysis.paper_comparison import PAPER_RMSE_NM, scenario_frequency_hz
 from ..config import ConfigError, Section, config_path, load_section
-from ..control import load_pid_gains
+from ..control import PidGains, load_pid_gains
 from ..model import load_plant_params
 from ..model.clutch import CLUTCHES
 from ..model.profiles import with_load_cell_noise_floor, with_mount
 from ..scenarios import get_scenario, load_scenarios
-from .calibrate import calibrate
+from .calibrate import calibrate_many
 from .offline import run_closed_loop
-from .tuning import tune_pid
+from .tuning import tune_pid_many
 
 CLUTCH_NAMES = (*CLUTCHES, 'bench')
 PER_CLUTCH = ('fluid_tau_scale', 'fluid_b_scale', 'fluid_shape_tilt', 'hall_offset_t')
@@ -187,44 +187,68 @@ def plant_for_draw(pp0, values: dict):
 
 
 def run_draw(spec: StudySpec, seed: int, i: int, pp0=None) -> dict:
-    """Draw i end to end: calibrate, tune, run; JSON-able. ``arm_s``: simulated arm-seconds
-    (lanes x duration) of the calibrations, the tuning and the runs."""
+    """Draw i end to end: calibrate, tune, run; JSON-able (a chunk of one draw)."""
+    return run_chunk(spec, seed, [i], pp0)[0]
+
+
+def run_chunk(spec: StudySpec, seed: int, draws, pp0=None) -> list:
+    """The unit of work: draws ``draws`` (indices) end to end, batched: each stage runs every
+    draw's plant as a lane group of one batched plant (model/plant.py), so a draw's result is
+    what it gives alone. Per draw, JSON-able; ``arm_s``: its simulated arm-seconds (lanes x
+    duration) of the calibrations, the tuning and the runs; ``wall_s``: the chunk's wall time
+    shared out by arm-seconds."""
     t0 = time.perf_counter()
-    values = draw_values(spec, seed, i)
-    pp = plant_for_draw(pp0 or load_plant_params(), values)
-    s = draw_seed(seed, i)
+    draws = [int(i) for i in draws]
+    if not draws:
+        return []
+    pp0 = pp0 or load_plant_params()
+    values = [draw_values(spec, seed, i) for i in draws]
+    pps = [plant_for_draw(pp0, v) for v in values]
+    seeds = [draw_seed(seed, i) for i in draws]
+    G = len(draws)
     plants = sorted({get_scenario(n).plant for n in spec.scenarios})
-    cal, arm_s = {}, 0.0
+    cal, arm_s = {}, np.zeros(G)
     for plant in plants:
-        cal[plant] = calibrate(plant, seed=s, plant_params=pp)
-        arm_s += cal[plant].procedure['duration_s']
-    rows = {}
+        cal[plant] = calibrate_many(plant, seeds=seeds, plant_params=pps)
+        arm_s += [c.procedure['duration_s'] for c in cal[plant]]
+    rows = [{} for _ in range(G)]
+    one = G == 1
     for name in spec.scenarios:
         sc = get_scenario(name)
         dur = spec.duration_s or sc.duration_s
         # from the shipped gains (tuned on the default plant with a larger budget), kept unless
         # a set beats them on this draw's plant
-        tuned = tune_pid(sc, batch=spec.tuning_batch, rounds=spec.tuning_rounds, seed=s,
-                         sim_seed=s, duration_s=dur, log=lambda *_: None, plant_params=pp,
-                         calibration=cal[sc.plant], start=load_pid_gains(name))
-        run = {'seed': s, 'plant_params': pp, 'duration_s': dur, 'calibration': cal[sc.plant],
+        tuned = tune_pid_many(sc, pps, cal[sc.plant], seeds=seeds, sim_seeds=seeds,
+                              batch=spec.tuning_batch, rounds=spec.tuning_rounds,
+                              duration_s=dur, log=lambda *_: None, start=load_pid_gains(name))
+        run = {'seed': seeds[0] if one else seeds, 'plant_params': pps[0] if one else pps,
+               'duration_s': dur, 'calibration': cal[sc.plant][0] if one else cal[sc.plant],
                'record_params': False}
-        ra = run_closed_loop(sc, 'adaptive', **run).summary()
-        rp = run_closed_loop(sc, 'pid', pid_gains=tuned.best, **run).summary()
-        a, p = ra['rmse_nm'], rp['rmse_nm']
-        arm_s += dur * (tuned.evaluated + 2)
-        rows[name] = {'adaptive_rmse_nm': _finite(a), 'pid_rmse_nm': _finite(p),
-                      # None: a loop that diverged (NaN / inf RMSE), or a PID at 0
-                      'ratio': _finite(a / p) if p > 0 else None,
-                      'pid_gains': dataclasses.asdict(tuned.best),
-                      # an RMSE above the reference's amplitude: that loop does not track
-                      'pid_tracks': bool(p <= sc.amplitude_nm),
-                      'adaptive_tracks': bool(a <= sc.amplitude_nm),
-                      # the run's flags (analysis/run_flags.py): a supervisor trip, a clutch held
-                      # at its current limit; such a run still counts, as a failed one would
-                      'adaptive_run_ok': bool(ra['run_ok']), 'pid_run_ok': bool(rp['run_ok'])}
-    return {'draw': int(i), 'seed': s, 'values': values, 'scenarios': rows, 'arm_s': arm_s,
-            'wall_s': time.perf_counter() - t0}
+        ra = run_closed_loop(sc, 'adaptive', **run)
+        best = [t.best for t in tuned]
+        gains = best[0] if one else PidGains(
+            *(np.array([getattr(b, k) for b in best]) for k in
+              ('kp_a_per_nm', 'ki_a_per_nm_s', 'kd_a_s_per_nm')))
+        rp = run_closed_loop(sc, 'pid', pid_gains=gains, **run)
+        for g in range(G):
+            sa, sp = ra.summary(lane=g), rp.summary(lane=g)
+            a, p = sa['rmse_nm'], sp['rmse_nm']
+            arm_s[g] += dur * (tuned[g].evaluated + 2)
+            rows[g][name] = {
+                'adaptive_rmse_nm': _finite(a), 'pid_rmse_nm': _finite(p),
+                # None: a loop that diverged (NaN / inf RMSE), or a PID at 0
+                'ratio': _finite(a / p) if p > 0 else None,
+                'pid_gains': dataclasses.asdict(tuned[g].best),
+                # an RMSE above the reference's amplitude: that loop does not track
+                'pid_tracks': bool(p <= sc.amplitude_nm),
+                'adaptive_tracks': bool(a <= sc.amplitude_nm),
+                # the run's flags (analysis/run_flags.py): a supervisor trip, a clutch held at
+                # its current limit; such a run still counts, as a failed one would
+                'adaptive_run_ok': bool(sa['run_ok']), 'pid_run_ok': bool(sp['run_ok'])}
+    wall = time.perf_counter() - t0
+    return [{'draw': i, 'seed': s, 'values': v, 'scenarios': r, 'arm_s': float(a),
+             'wall_s': wall * float(a) / float(arm_s.sum())}
+            for i, s, v, r, a in zip(draws, seeds, values, rows, arm_s)]
 
 
 def _finite(x: float):
@@ -236,11 +260,6 @@ def adaptive_better(row: dict) -> bool:
     """The adaptive loop's RMSE below the PID's; a diverged loop (None) counts as +inf."""
     a, p = (math.inf if v is None else v for v in (row['adaptive_rmse_nm'], row['pid_rmse_nm']))
     return a < p
-
-
-def run_chunk(spec: StudySpec, seed: int, draws, pp0=None) -> list:
-    """The unit of work: draws ``draws`` (indices) one after another."""
-    return [run_draw(spec, seed, i, pp0) for i in draws]
 
 
 def chunks(n_draws: int, chunk_draws: int):

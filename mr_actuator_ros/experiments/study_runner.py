@@ -12,6 +12,7 @@ import uuid
 from .study import chunks, run_chunk
 
 CONNECT_TIMEOUT_S = 5.0
+CHUNK_DRAWS_MAX = 8       # draws per task by default: ~3x one draw's rate (docs/measurements.md)
 WORKERS_TIMEOUT_S = 60.0
 
 
@@ -70,14 +71,24 @@ def local_cluster(workers: int):
     return Client(cluster), cluster
 
 
-def run_chunks(spec, seed: int, n_draws: int, *, chunk_draws: int = 1, workers: int | None = None,
-               scheduler: str | None = None, client=None, pp0=None, progress=None,
-               on_submitted=None) -> list:
+def auto_chunk_draws(n_draws: int, workers: int) -> int:
+    """Draws per chunk: as many as give every worker a chunk, at most CHUNK_DRAWS_MAX (a chunk
+    runs its draws as one batch; more draws per batch run faster, up to the memory of its
+    logs)."""
+    return max(1, min(CHUNK_DRAWS_MAX, -(-n_draws // max(1, workers))))
+
+
+def run_chunks(spec, seed: int, n_draws: int, *, chunk_draws: int | None = None,
+               workers: int | None = None, scheduler: str | None = None, client=None, pp0=None,
+               progress=None, on_submitted=None) -> list:
     """Every draw of the study, sorted by index. ``workers`` 0: in this process (no dask);
     else a LocalCluster of that many workers (default: the cores this process may use);
-    ``scheduler`` / ``client``: an existing cluster. ``on_submitted(client, futures)``: called
-    once the chunks are queued."""
-    parts = chunks(n_draws, chunk_draws)
+    ``scheduler`` / ``client``: an existing cluster. ``chunk_draws``: draws per chunk (default
+    :func:`auto_chunk_draws`); the results do not depend on it. ``on_submitted(client,
+    futures)``: called once the chunks are queued."""
+    in_process = client is None and scheduler is None and workers == 0
+    if in_process:
+        parts = chunks(n_draws, chunk_draws or CHUNK_DRAWS_MAX)
     got = {}
 
     def keep(rows):
@@ -88,7 +99,7 @@ def run_chunks(spec, seed: int, n_draws: int, *, chunk_draws: int = 1, workers: 
         if progress:
             progress.update(len(rows))
 
-    if client is None and scheduler is None and workers == 0:
+    if in_process:
         for p in parts:
             keep(run_chunk(spec, seed, p, pp0))
     else:
@@ -101,6 +112,8 @@ def run_chunks(spec, seed: int, n_draws: int, *, chunk_draws: int = 1, workers: 
                 client, own = local_cluster(workers or len(os.sched_getaffinity(0)))
         futures = []
         try:
+            parts = chunks(n_draws, chunk_draws or auto_chunk_draws(
+                n_draws, sum(client.nthreads().values())))
             run = uuid.uuid4().hex[:8]        # two studies on one scheduler never share a key
             futures = [client.submit(run_chunk, spec, seed, p, pp0, pure=False,
                                      key=f'mr_arm-study-{run}-draws-{p[0]}-{p[-1]}')

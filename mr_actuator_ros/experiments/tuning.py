@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..control import PidGains
+from ..model import load_plant_params
 from .offline import run_closed_loop
 from ..scenarios import Scenario, get_scenario
 
@@ -43,11 +44,13 @@ class TuneResult:
 def _score(sc, kp, ki, kd, seed, duration_s, delays=None, **run):
     """Load-cell RMSE of each gain set; with ``delays``, the worst over those actuation delays
     (a deployment whose delay varies needs gains that hold for all of them). ``run``: further
-    run_closed_loop arguments (plant_params, calibration)."""
+    run_closed_loop arguments (plant_params, calibration; lane groups: n sets per group)."""
     out = None
+    groups = run.get('plant_params')
+    n = kp.size // len(groups) if isinstance(groups, list) else kp.size
     for d in (delays or (sc.delay_samples,)):
         scd = dataclasses.replace(sc, delay_samples=int(d))
-        r = run_closed_loop(scd, 'pid', n=kp.size, seed=seed, duration_s=duration_s,
+        r = run_closed_loop(scd, 'pid', n=n, seed=seed, duration_s=duration_s,
                             pid_gains=PidGains(kp, ki, kd), record_params=False, **run)
         s = r.rmse_nm()
         s = np.where(np.isfinite(s), s, np.inf)
@@ -63,40 +66,75 @@ def tune_pid(scenario: Scenario | str, *, batch: int = 48, rounds: int = 3, seed
     ``plant_params`` / ``calibration``: the plant tuned on and the controllers' calibration
     (default: the shipped plant, uncalibrated); ``start``: gains tried first and kept unless a
     set beats them (e.g. the shipped ones, when re-tuning on another plant)."""
+    return tune_pid_many(scenario, [plant_params], [calibration], seeds=[seed],
+                         sim_seeds=[sim_seed], batch=batch, rounds=rounds,
+                         duration_s=duration_s, box=box, delays=delays, log=log,
+                         start=start)[0]
+
+
+def tune_pid_many(scenario: Scenario | str, plant_params: list, calibrations: list, *,
+                  seeds, sim_seeds, batch: int = 48, rounds: int = 3,
+                  duration_s: float | None = None, box: dict | None = None, delays=None,
+                  log=print, start: PidGains | None = None) -> list:
+    """:func:`tune_pid` on G plants at once (``plant_params[g]`` with ``calibrations[g]``, its
+    search seeded by ``seeds[g]``, its plant by ``sim_seeds[g]``): each round scores every
+    plant's batch in one closed loop of G lane groups. One TuneResult per plant, each what
+    :func:`tune_pid` gives it alone."""
     sc = get_scenario(scenario) if isinstance(scenario, str) else scenario
     if batch < 4 or rounds < 1:
         raise ValueError('tune_pid: batch must be >= 4 and rounds >= 1')
+    G = len(plant_params)
+    if not (G and len(calibrations) == G and len(seeds) == G and len(sim_seeds) == G):
+        raise ValueError('tune_pid_many: one calibration, seed and sim_seed per plant')
     bx = dict(box or DEFAULT_BOX[sc.plant])
-    lo = np.array([bx['kp'][0], bx['ki'][0], bx['kd'][0]], float)
-    hi = np.array([bx['kp'][1], bx['ki'][1], bx['kd'][1]], float)
-    rng = np.random.default_rng(seed)
+    lo0 = np.array([bx['kp'][0], bx['ki'][0], bx['kd'][0]], float)
+    hi0 = np.array([bx['kp'][1], bx['ki'][1], bx['kd'][1]], float)
+    lo, hi = [lo0.copy() for _ in range(G)], [hi0.copy() for _ in range(G)]
+    rngs = [np.random.default_rng(s) for s in seeds]
     t0 = time.perf_counter()
-    history = []
-    best_x, best_s = None, np.inf
+    history = [[] for _ in range(G)]
+    best_x, best_s = [None] * G, [np.inf] * G
+    if any(c is None for c in calibrations) and not all(c is None for c in calibrations):
+        raise ValueError('tune_pid_many: calibrate every plant or none')
+    cal = None if calibrations[0] is None else list(calibrations)
+    pps = [pp or load_plant_params() for pp in plant_params]
+    run = ({'plant_params': pps[0], 'calibration': None if cal is None else cal[0]} if G == 1
+           else {'plant_params': pps, 'calibration': cal})
+    sim = sim_seeds[0] if G == 1 else list(sim_seeds)
     for rnd in range(rounds + 1):
-        u = rng.random((batch, 3))
-        x = lo + u * (hi - lo)
-        if best_x is not None:
-            x[0] = best_x                 # keep the incumbent (scores are deterministic)
-        elif start is not None:
-            x[0] = np.log10([float(np.ravel(g)[0]) for g in (
-                start.kp_a_per_nm, start.ki_a_per_nm_s, start.kd_a_s_per_nm)])
-        g = 10.0 ** x
-        s = _score(sc, g[:, 0].copy(), g[:, 1].copy(), g[:, 2].copy(), sim_seed, duration_s,
-                   delays, plant_params=plant_params, calibration=calibration)
-        for row, v in zip(g, s):
-            history.append((float(row[0]), float(row[1]), float(row[2]), float(v)))
-        k = int(np.argmin(s))
-        if s[k] < best_s:
-            best_s, best_x = float(s[k]), x[k].copy()
-        log(f'  round {rnd}: {batch} sets, best so far kp={10 ** best_x[0]:.4g} '
-            f'ki={10 ** best_x[1]:.4g} kd={10 ** best_x[2]:.4g}  rmse={best_s:.4f} N*m')
-        # shrink the box around the incumbent (half its width per round; it may leave the
-        # original box: nothing is clipped)
-        half = (hi - lo) / 4.0
-        lo, hi = best_x - half, best_x + half
-    best = PidGains(float(10 ** best_x[0]), float(10 ** best_x[1]), float(10 ** best_x[2]))
-    return TuneResult(sc.name, best, best_s, len(history), history, time.perf_counter() - t0)
+        xs = []
+        for g in range(G):
+            u = rngs[g].random((batch, 3))
+            x = lo[g] + u * (hi[g] - lo[g])
+            if best_x[g] is not None:
+                x[0] = best_x[g]          # keep the incumbent (scores are deterministic)
+            elif start is not None:
+                x[0] = np.log10([float(np.ravel(v)[0]) for v in (
+                    start.kp_a_per_nm, start.ki_a_per_nm_s, start.kd_a_s_per_nm)])
+            xs.append(x)
+        gains = 10.0 ** np.concatenate(xs)
+        s_all = _score(sc, gains[:, 0].copy(), gains[:, 1].copy(), gains[:, 2].copy(), sim,
+                       duration_s, delays, **run)
+        for g in range(G):
+            x, s = xs[g], s_all[g * batch:(g + 1) * batch]
+            for row, v in zip(10.0 ** x, s):
+                history[g].append((float(row[0]), float(row[1]), float(row[2]), float(v)))
+            k = int(np.argmin(s))
+            if s[k] < best_s[g]:
+                best_s[g], best_x[g] = float(s[k]), x[k].copy()
+            # shrink the box around the incumbent (half its width per round; it may leave the
+            # original box: nothing is clipped)
+            half = (hi[g] - lo[g]) / 4.0
+            lo[g], hi[g] = best_x[g] - half, best_x[g] + half
+        if G == 1:
+            bx0 = best_x[0]
+            log(f'  round {rnd}: {batch} sets, best so far kp={10 ** bx0[0]:.4g} '
+                f'ki={10 ** bx0[1]:.4g} kd={10 ** bx0[2]:.4g}  rmse={best_s[0]:.4f} N*m')
+        else:
+            log(f'  round {rnd}: {G} plants x {batch} sets')
+    wall = time.perf_counter() - t0
+    return [TuneResult(sc.name, PidGains(*(float(10 ** v) for v in best_x[g])), best_s[g],
+                       len(history[g]), history[g], wall) for g in range(G)]
 
 
 def write_pid_gains(path, results: dict, command: str, existing: dict | None = None):

@@ -29,17 +29,22 @@ class ArmPlant(PlantBase):
     """The simulated 2-DOF arm, n independent copies stepped together.
 
     ``ArmPlant(params.arm, n=1, seed=0, mode='blocked'|'free')``; ``step(current_cmd_a (n,3))``
-    advances ``dt_s``; ``measure()``, ``truth()``; ``t`` in s.
+    advances ``dt_s``; ``measure()``, ``truth()``; ``t`` in s. Lane groups (PlantBase):
+    ``ArmPlant([arm_a, arm_b], n=24, seed=[sa, sb])`` is 48 arms, lanes 0-23 ``arm_a``'s with
+    the seed ``sa``; the groups share the geometry, spring, start angles and sample rate.
     """
 
     def __init__(self, params, n: int = 1, seed=0, mode: str = 'blocked'):
-        self.params = params
-        if len(params.clutches) != len(CLUTCHES):
-            raise ValueError(f'ArmParams must have {len(CLUTCHES)} clutches')
-        self._setup(params.clutches, params.hall, params.load_cell, CLUTCH_JOINT, CLUTCH_DIR,
-                    [0.0, params.spring_torque_nm], params.initial_joint_pos_rad,
-                    pack_mech(params), n, seed, mode, params.dt_s, params.substeps,
-                    params.motor_speed_rad_s, self._held, params.blocked_damping_ratio)
+        groups = self._groups(params, n, seed)
+        self.params = groups[0][0]
+        for p, _, _ in groups:
+            if len(p.clutches) != len(CLUTCHES):
+                raise ValueError(f'ArmParams must have {len(CLUTCHES)} clutches')
+        mech = self._shared(groups, 'the arm geometry', pack_mech)
+        spring = self._shared(groups, 'spring_torque_nm', lambda p: p.spring_torque_nm)
+        q0 = self._shared(groups, 'initial_joint_pos_rad', lambda p: p.initial_joint_pos_rad)
+        self._setup(groups, lambda p: p.clutches, CLUTCH_JOINT, CLUTCH_DIR, [0.0, spring], q0,
+                    mech, mode, self._held)
 
     def _held(self, q):
         return arm_held_inertia(self._mech, q[1])

@@ -9,14 +9,14 @@ from .plant import PlantBase
 
 
 class BenchPlant(PlantBase):
-    """``BenchPlant(params.bench, n=1, seed=0)``; ``step(current_cmd_a (n,1))``."""
+    """``BenchPlant(params.bench, n=1, seed=0)``; ``step(current_cmd_a (n,1))``; lane groups
+    as ArmPlant's (``params`` and ``seed`` sequences), sharing the output inertia."""
 
     _modes = ('blocked',)
 
     def __init__(self, params, n: int = 1, seed=0, mode: str = 'blocked'):
-        self.params = params
-        self._setup([params.clutch], params.hall, params.load_cell, [0], [1.0], [0.0], [0.0],
-                    np.zeros(18), n, seed, mode, params.dt_s, params.substeps,
-                    params.motor_speed_rad_s,
-                    lambda q: np.array([[params.output_inertia_kg_m2]]),
-                    params.blocked_damping_ratio)
+        groups = self._groups(params, n, seed)
+        self.params = groups[0][0]
+        inertia = self._shared(groups, 'output_inertia_kg_m2', lambda p: p.output_inertia_kg_m2)
+        self._setup(groups, lambda p: [p.clutch], [0], [1.0], [0.0], [0.0], np.zeros(18), mode,
+                    lambda q: np.array([[inertia]]))

@@ -1,12 +1,16 @@
 """The plant's numba kernel: one sample period of a batch of n arms (or benches).
 
-One code path for n = 1 and batches. Per internal substep (dt / nsub) and per clutch:
-amplifier (first-order current loop, clipped command), eq. 1-2 + Jiles-Atherton
-(model/hysteresis.py), eq. 5 torque (model/clutch.py); in free mode the planar two-link
-arm dynamics (model/arm.py) under the joint torques. In blocked mode the joint outputs sit on
-their load cells (model/mount.py): per substep the clutch torques (slip = motor speed minus the
-deflection rate) drive the deflections d through the exact discretisation x+ = Ad x + Bd tau of
-M d'' + C d' + K d = tau; the joint encoders then read q_held + d, d', the load cells K d.
+One code path for n = 1 and batches. A lane reads its clutches' parameters and fluid tables
+through its own row indices (``crow``), its motor speed and load-cell stiffness from per-lane
+arrays: lanes of one plant may be different plants (model/plant.py's lane groups).
+
+Per internal substep (dt / nsub) and per clutch: amplifier (first-order current loop, clipped
+command), eq. 1-2 + Jiles-Atherton (model/hysteresis.py), eq. 5 torque (model/clutch.py); in
+free mode the planar two-link arm dynamics (model/arm.py) under the joint torques. In blocked
+mode the joint outputs sit on their load cells (model/mount.py): per substep the clutch torques
+(slip = motor speed minus the deflection rate) drive the deflections d through the exact
+discretisation x+ = Ad x + Bd tau of M d'' + C d' + K d = tau; the joint encoders then read
+q_held + d, d', the load cells K d.
 """
 from __future__ import annotations
 
@@ -46,18 +50,21 @@ class PlantState(NamedTuple):
 
 
 class PlantTables(NamedTuple):
-    """What the kernel reads: fixed per plant, except the mount that set_mode rewrites in place.
+    """What the kernel reads: fixed per plant, except the mount that set_mode rewrites in place
+    and the motor speed.
 
-    cpar (nc,12) clutch parameters (clutch.pack_clutch); tau_tab, dtau_tab (nc,G) true fluid
-    tables on b_grid (G,); cjoint (nc,) int joint of each clutch; cdir (nc,) +-1; spring (nj,)
-    N*m constant opposing torques; mech: arm parameters (free mode, nj = 2, arm.pack_mech);
-    qhold (n,nj) held angles rad; ad (n,2nj,2nj), bd (n,2nj,nj) the mount's exact
-    discretisation for the substep; kt (nj,) load-cell torsional stiffness N*m/rad.
+    cpar (R,12) clutch parameter rows (clutch.pack_clutch); tau_tab, dtau_tab (R,G) true fluid
+    tables on b_grid (G,); crow (n,nc) int row of lane p's clutch c in cpar and the tables;
+    cjoint (nc,) int joint of each clutch; cdir (nc,) +-1; spring (nj,) N*m constant opposing
+    torques; mech: arm parameters (free mode, nj = 2, arm.pack_mech); qhold (n,nj) held angles
+    rad; ad (n,2nj,2nj), bd (n,2nj,nj) the mount's exact discretisation for the substep; kt
+    (n,nj) load-cell torsional stiffness N*m/rad; wm (n,) motor speed rad/s.
     """
     cpar: np.ndarray
     b_grid: np.ndarray
     tau_tab: np.ndarray
     dtau_tab: np.ndarray
+    crow: np.ndarray
     cjoint: np.ndarray
     cdir: np.ndarray
     spring: np.ndarray
@@ -66,50 +73,55 @@ class PlantTables(NamedTuple):
     ad: np.ndarray
     bd: np.ndarray
     kt: np.ndarray
+    wm: np.ndarray
 
 
 @njit(cache=True, fastmath=True)
-def plant_step(icmd, state, tables, motor_speed, dt, nsub, free):
+def plant_step(icmd, state, tables, dt, nsub, free):
     """Advance all n plants by ``dt`` s with ``nsub`` substeps under the (n,nc) coil current
     commands ``icmd`` (A); ``state`` (a tuple in PlantState's order) is updated in place,
-    ``tables`` (a tuple in PlantTables' order) is read. ``motor_speed`` rad/s; ``free``: the
-    arm moves, otherwise it sits on its load cells. ``dt = 0`` evaluates the outputs of the
-    current state without moving anything.
+    ``tables`` (a tuple in PlantTables' order) is read. ``free``: the arm moves, otherwise it
+    sits on its load cells. ``dt = 0`` evaluates the outputs of the current state without
+    moving anything.
     """
     cur, hx, he, mirr, bfield, torque, q, qd, mpos, tauj, dq, dqd, lct = state
-    cpar, b_grid, tau_tab, dtau_tab, cjoint, cdir, spring, mech, qhold, ad, bd, kt = tables
+    cpar, b_grid, tau_tab, dtau_tab, crow, cjoint, cdir, spring, mech, qhold, ad, bd, kt, wm = \
+        tables
     n, nc = icmd.shape
     nj = q.shape[1]
+    nrow = cpar.shape[0]
     dts = dt / nsub
     tb = np.empty(nj)
     xs = np.empty(2 * nj)
-    amp_decay = np.empty(nc)
-    amp_mean = np.empty(nc)
-    for c in range(nc):
-        x = 2.0 * math.pi * cpar[c, 2] * dts
-        amp_decay[c] = math.exp(-x)
+    amp_decay = np.empty(nrow)
+    amp_mean = np.empty(nrow)
+    for r in range(nrow):
+        x = 2.0 * math.pi * cpar[r, 2] * dts
+        amp_decay[r] = math.exp(-x)
         # the mean of i over the substep is i_old + amp_mean*(i_new - i_old) (exact exponential)
-        amp_mean[c] = (1.0 / (1.0 - amp_decay[c]) - 1.0 / x) if x > 1e-6 else 0.5
+        amp_mean[r] = (1.0 / (1.0 - amp_decay[r]) - 1.0 / x) if x > 1e-6 else 0.5
     b0 = b_grid[0]
     inv_step = 1.0 / (b_grid[1] - b_grid[0])
     for p in range(n):
+        motor_speed = wm[p]
         for _s in range(nsub):
             for c in range(nc):
+                r = crow[p, c]
                 # amplifier: first-order current loop, exact for the held (ZOH) command
                 ic = icmd[p, c]
-                lim = cpar[c, 1]
+                lim = cpar[r, 1]
                 if ic > lim:
                     ic = lim
                 elif ic < -lim:
                     ic = -lim
                 i_old = cur[p, c]
-                i_new = ic + (i_old - ic) * amp_decay[c]
+                i_new = ic + (i_old - ic) * amp_decay[r]
                 cur[p, c] = i_new
                 # eq. 1: applied field, at the substep's mean current (second order in dts)
-                h_app = cpar[c, 0] * (i_old + amp_mean[c] * (i_new - i_old))
+                h_app = cpar[r, 0] * (i_old + amp_mean[r] * (i_new - i_old))
                 hx[p, c], he[p, c], mirr[p, c], bfield[p, c] = magnetic_substep(
-                    h_app, hx[p, c], he[p, c], mirr[p, c], cpar[c, 3], cpar[c, 4], cpar[c, 5],
-                    cpar[c, 6], cpar[c, 7], cpar[c, 8], dts)
+                    h_app, hx[p, c], he[p, c], mirr[p, c], cpar[r, 3], cpar[r, 4], cpar[r, 5],
+                    cpar[r, 6], cpar[r, 7], cpar[r, 8], dts)
             if free:
                 t0 = -spring[0]
                 t1 = -spring[1]
@@ -120,10 +132,11 @@ def plant_step(icmd, state, tables, motor_speed, dt, nsub, free):
                 for c in range(nc):
                     j = cjoint[c]
                     w = motor_speed - cdir[c] * (qd0 if j == 0 else qd1)
-                    ty = fluid_tau_row(bfield[p, c], b0, inv_step, tau_tab, c)
-                    t = cdir[c] * clutch_torque(ty, w, cpar[c, 9], cpar[c, 10], cpar[c, 11])
+                    r = crow[p, c]
+                    ty = fluid_tau_row(bfield[p, c], b0, inv_step, tau_tab, r)
+                    t = cdir[c] * clutch_torque(ty, w, cpar[r, 9], cpar[r, 10], cpar[r, 11])
                     # d(joint torque)/d(joint velocity) = -dT/dw (for both directions)
-                    dd = clutch_dtorque_dslip(ty, w, cpar[c, 9], cpar[c, 10], cpar[c, 11])
+                    dd = clutch_dtorque_dslip(ty, w, cpar[r, 9], cpar[r, 10], cpar[r, 11])
                     if j == 0:
                         t0 += t
                         d0 += dd
@@ -148,18 +161,19 @@ def plant_step(icmd, state, tables, motor_speed, dt, nsub, free):
                 for c in range(nc):
                     j = cjoint[c]
                     w = motor_speed - cdir[c] * xs[nj + j]
-                    ty = fluid_tau_row(bfield[p, c], b0, inv_step, tau_tab, c)
-                    tb[j] += cdir[c] * clutch_torque(ty, w, cpar[c, 9], cpar[c, 10], cpar[c, 11])
-                for r in range(2 * nj):
+                    r = crow[p, c]
+                    ty = fluid_tau_row(bfield[p, c], b0, inv_step, tau_tab, r)
+                    tb[j] += cdir[c] * clutch_torque(ty, w, cpar[r, 9], cpar[r, 10], cpar[r, 11])
+                for i in range(2 * nj):
                     acc = 0.0
                     for cc in range(2 * nj):
-                        acc += ad[p, r, cc] * xs[cc]
+                        acc += ad[p, i, cc] * xs[cc]
                     for j in range(nj):
-                        acc += bd[p, r, j] * tb[j]
-                    if r < nj:
-                        dq[p, r] = acc
+                        acc += bd[p, i, j] * tb[j]
+                    if i < nj:
+                        dq[p, i] = acc
                     else:
-                        dqd[p, r - nj] = acc
+                        dqd[p, i - nj] = acc
         mpos[p] += motor_speed * dt
         if not free:
             for j in range(nj):
@@ -171,9 +185,10 @@ def plant_step(icmd, state, tables, motor_speed, dt, nsub, free):
         for c in range(nc):
             j = cjoint[c]
             w = motor_speed - cdir[c] * qd[p, j]
-            ty = fluid_tau_row(bfield[p, c], b0, inv_step, tau_tab, c)
-            t = clutch_torque(ty, w, cpar[c, 9], cpar[c, 10], cpar[c, 11])
+            r = crow[p, c]
+            ty = fluid_tau_row(bfield[p, c], b0, inv_step, tau_tab, r)
+            t = clutch_torque(ty, w, cpar[r, 9], cpar[r, 10], cpar[r, 11])
             torque[p, c] = t
             tauj[p, j] += cdir[c] * t
         for j in range(nj):
-            lct[p, j] = tauj[p, j] if free else kt[j] * dq[p, j]
+            lct[p, j] = tauj[p, j] if free else kt[p, j] * dq[p, j]

@@ -36,37 +36,88 @@ class Truth:
 
 
 class PlantBase:
-    """Shared state handling of ArmPlant and BenchPlant (one numba kernel, model/kernel.py)."""
+    """Shared state handling of ArmPlant and BenchPlant (one numba kernel, model/kernel.py).
+
+    Lane groups: the lanes may be several plants, each group of lanes with its own clutches
+    (fluid, amplifier, Hall offset), Hall and load-cell noise, load-cell stiffness, held-mode
+    damping, motor speed and noise generator, so that one kernel call steps different plants
+    (e.g. a Monte Carlo study's draws). A group's lanes read the numbers a plant of that group
+    alone would: the same kernel arithmetic, and its own generator drawn in the same order.
+    """
 
     _modes = ('blocked', 'free')
 
-    def _setup(self, clutches, hall, load_cell, cjoint, cdir, spring, q0, mech, n, seed, mode,
-               dt_s, substeps, motor_speed, held_inertia, zeta):
-        self._kernel = plant_step
-        self._held_inertia = held_inertia     # q (nj,) -> (nj,nj) inertia of the held outputs
-        self._zeta = float(zeta)
-        self._k_t = float(load_cell.stiffness_nm_rad)
+    @staticmethod
+    def _groups(params, n, seed) -> list:
+        """[(params, lanes, seed)] from one params (n lanes, one seed) or a sequence of them (n
+        lanes each, one seed each)."""
         if not isinstance(n, (int, np.integer)) or n < 1:
             raise ValueError(f'n must be an integer >= 1, got {n!r}')
-        self.n = int(n)
-        self.nc = len(clutches)
+        if not isinstance(params, (list, tuple)):
+            return [(params, int(n), seed)]
+        if not params:
+            raise ValueError('params: an empty sequence of lane groups')
+        seeds = list(seed) if isinstance(seed, (list, tuple)) else None
+        if seeds is None or len(seeds) != len(params):
+            raise ValueError(f'seed: one per lane group ({len(params)}), got {seed!r}')
+        return [(p, int(n), s) for p, s in zip(params, seeds)]
+
+    @staticmethod
+    def _shared(groups, what: str, get):
+        """The value ``get(params)`` that every lane group must share (ValueError if not)."""
+        v0 = get(groups[0][0])
+        for k, (p, _, _) in enumerate(groups[1:], 1):
+            if not np.array_equal(np.asarray(get(p)), np.asarray(v0)):
+                raise ValueError(f'lane group {k}: {what} differs from group 0 (the lane '
+                                 f'groups of one plant share it)')
+        return v0
+
+    def _setup(self, groups, clutches_of, cjoint, cdir, spring, q0, mech, mode, held_inertia):
+        """``groups`` [(params, lanes, seed)]; ``clutches_of(params)`` its clutches; the rest
+        shared by every group (ArmPlant / BenchPlant)."""
+        self._kernel = plant_step
+        self._held_inertia = held_inertia     # q (nj,) -> (nj,nj) inertia of the held outputs
+        sizes = [g[1] for g in groups]
+        self.n = int(sum(sizes))
+        edges = np.cumsum([0, *sizes])
+        self.lane_groups = [slice(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:])]
+        self.group_params = [g[0] for g in groups]
+        clutch_sets = [list(clutches_of(g[0])) for g in groups]
+        self.nc = len(clutch_sets[0])
         self.nj = len(q0)
-        self.dt_s = float(dt_s)
-        self.substeps = int(substeps)
-        self.motor_speed_rad_s = float(motor_speed)
-        self._cpar = np.ascontiguousarray(np.stack([pack_clutch(c) for c in clutches]))
-        tabs = [c.fluid_true.table() for c in clutches]
+        self.dt_s = float(self._shared(groups, 'dt_s', lambda p: p.dt_s))
+        self.substeps = int(self._shared(groups, 'substeps', lambda p: p.substeps))
+        hq = self._shared(groups, 'hall.quantum_t', lambda p: p.hall.quantum_t)
+        lq = self._shared(groups, 'load_cell.quantum_nm', lambda p: p.load_cell.quantum_nm)
+        # one parameter row per (group, clutch); lane p's clutch c reads row crow[p, c]
+        self._cpar = np.ascontiguousarray(np.stack([pack_clutch(c) for cs in clutch_sets
+                                                    for c in cs]))
+        tabs = [c.fluid_true.table() for cs in clutch_sets for c in cs]
         self._b_grid = np.ascontiguousarray(tabs[0][0])
+        for t in tabs[1:]:
+            if not np.array_equal(t[0], self._b_grid):
+                raise ValueError('lane groups: the true fluids are tabulated on different grids')
         self._tau_tab = np.ascontiguousarray(np.stack([t[1] for t in tabs]))
         self._dtau_tab = np.ascontiguousarray(np.stack([t[2] for t in tabs]))
+        self._crow = np.concatenate([np.tile(np.arange(self.nc, dtype=np.int64) + g * self.nc,
+                                             (size, 1)) for g, size in enumerate(sizes)])
         self._cjoint = np.ascontiguousarray(cjoint, dtype=np.int64)
         self._cdir = np.ascontiguousarray(cdir, dtype=np.float64)
         self._spring = np.ascontiguousarray(spring, dtype=np.float64)
         self._mech = mech
         self._q0 = np.asarray(q0, dtype=float)
-        self.rng = np.random.default_rng(seed)
-        self.hall = HallSensors(hall, [c.hall_offset_t for c in clutches])
-        self.load_cells = LoadCells(load_cell)
+
+        def lanes(values):                  # a value per group -> (n, ...) per lane
+            return np.concatenate([np.tile(np.asarray(v, float), (size, 1))
+                                   for v, size in zip(values, sizes)])
+        self._rngs = [np.random.default_rng(g[2]) for g in groups]
+        self.rng = self._rngs[0]
+        self.hall = HallSensors(lanes([[g[0].hall.noise_std_t] for g in groups]), hq,
+                                lanes([[c.hall_offset_t for c in cs] for cs in clutch_sets]))
+        self.load_cells = LoadCells(lanes([[g[0].load_cell.noise_std_nm] for g in groups]), lq)
+        self._k_t = np.array([float(g[0].load_cell.stiffness_nm_rad) for g in groups])
+        self._zeta = np.array([float(g[0].blocked_damping_ratio) for g in groups])
+        self._group_of = np.repeat(np.arange(len(groups)), sizes)
         shp = (self.n, self.nc)
         self._cur = np.zeros(shp)
         self._hx = np.zeros(shp)
@@ -82,20 +133,25 @@ class PlantBase:
         self._dq = np.zeros((self.n, self.nj))
         self._dqd = np.zeros((self.n, self.nj))
         self._qhold = self._q.copy()
-        self._kt = np.full(self.nj, self._k_t)
+        self._kt = np.ascontiguousarray(np.repeat(self._k_t, sizes)[:, None]
+                                        * np.ones((1, self.nj)))
+        self._wm = np.ascontiguousarray(np.repeat(
+            [float(g[0].motor_speed_rad_s) for g in groups], sizes))
         self._ad = np.zeros((self.n, 2 * self.nj, 2 * self.nj))
         self._bd = np.zeros((self.n, 2 * self.nj, self.nj))
         self.mounts = [None] * self.n
         self._cmd = np.zeros(shp)
+        self._zh = np.empty(shp)
+        self._zl = np.empty((self.n, self.nj))
         # the kernel's two argument groups hold the arrays above (same objects, never rebound),
         # as plain tuples: numba types those in C, a NamedTuple in Python (~2 us more per call)
         self._state = tuple(PlantState(
             self._cur, self._hx, self._he, self._mirr, self._b, self._torque, self._q, self._qd,
             self._mpos, self._tauj, self._dq, self._dqd, self._lct))
         self._tables = tuple(PlantTables(
-            self._cpar, self._b_grid, self._tau_tab, self._dtau_tab, self._cjoint, self._cdir,
-            self._spring, np.ascontiguousarray(mech, dtype=np.float64), self._qhold, self._ad,
-            self._bd, self._kt))
+            self._cpar, self._b_grid, self._tau_tab, self._dtau_tab, self._crow, self._cjoint,
+            self._cdir, self._spring, np.ascontiguousarray(mech, dtype=np.float64),
+            self._qhold, self._ad, self._bd, self._kt, self._wm))
         self.t = 0.0
         self.steps = 0
         self.mode = None
@@ -104,17 +160,21 @@ class PlantBase:
         self.set_mode(mode)
         self._sample()
 
+    @property
+    def motor_speed_rad_s(self) -> float:
+        """The clutches' input (motor) speed, rad/s (lane 0's: lane groups may differ)."""
+        return float(self._wm[0])
+
     def _evaluate(self):
         """Outputs (torques, load cells) of the current state, nothing moves (dt = 0)."""
-        self._kernel(self._cmd, self._state, self._tables, self.motor_speed_rad_s, 0.0, 1,
-                     self.mode == 'free')
+        self._kernel(self._cmd, self._state, self._tables, 0.0, 1, self.mode == 'free')
 
     def set_motor_speed(self, rad_s: float) -> None:
-        """The clutches' input (motor) speed from the next step on, rad/s (velocity control:
-        the motor follows at once)."""
+        """The clutches' input (motor) speed of every lane from the next step on, rad/s
+        (velocity control: the motor follows at once)."""
         if not np.isfinite(rad_s):
             raise ValueError(f'motor speed: must be finite, got {rad_s}')
-        self.motor_speed_rad_s = float(rad_s)
+        self._wm[:] = float(rad_s)
 
     def set_mode(self, mode: str):
         """'blocked': hold the joints where they are, on their load cells (model/mount.py), at
@@ -129,17 +189,18 @@ class PlantBase:
             h = self.dt_s / self.substeps
             cache = {}
             for p in range(self.n):
-                key = tuple(np.round(self._qhold[p], 12))
+                g = int(self._group_of[p])
+                key = (g, *np.round(self._qhold[p], 12))
                 if key not in cache:
-                    cache[key] = BlockedMount(self._held_inertia(self._qhold[p]), self._k_t,
-                                              self._zeta, h)
+                    cache[key] = BlockedMount(self._held_inertia(self._qhold[p]), self._k_t[g],
+                                              self._zeta[g], h)
                 mnt = cache[key]
                 self.mounts[p] = mnt
                 self._ad[p] = mnt.ad
                 self._bd[p] = mnt.bd
             self.mode = mode
             self._evaluate()
-            self._dq[:] = self._tauj / self._k_t
+            self._dq[:] = self._tauj / self._kt
         self.mode = mode
         self._evaluate()
 
@@ -158,15 +219,24 @@ class PlantBase:
     def step(self, current_cmd_a):
         """Advance one sample period dt_s with the coil current commands (A), held (ZOH)."""
         cmd = self._commands(current_cmd_a)
-        self._kernel(cmd, self._state, self._tables, self.motor_speed_rad_s, self.dt_s,
-                     self.substeps, self.mode == 'free')
+        self._kernel(cmd, self._state, self._tables, self.dt_s, self.substeps,
+                     self.mode == 'free')
         self.steps += 1
         self.t = self.steps * self.dt_s
         self._sample()
 
     def _sample(self):
-        self._hall_reading = self.hall.read(self._b, self.rng)
-        self._lc_reading = self.load_cells.read(self._lct, self.rng)
+        # per lane group, from its own generator: the Hall deviates, then the load cells'
+        if len(self._rngs) == 1:
+            zh = self.rng.standard_normal(self._zh.shape)
+            zl = self.rng.standard_normal(self._zl.shape)
+        else:
+            zh, zl = self._zh, self._zl
+            for sl, rng in zip(self.lane_groups, self._rngs):
+                zh[sl] = rng.standard_normal((sl.stop - sl.start, self.nc))
+                zl[sl] = rng.standard_normal((sl.stop - sl.start, self.nj))
+        self._hall_reading = self.hall.read(self._b, zh)
+        self._lc_reading = self.load_cells.read(self._lct, zl)
 
     def measure(self) -> Measurement:
         """Sensor readings of the current sample (noise drawn once per step)."""
@@ -174,7 +244,7 @@ class PlantBase:
                            load_cell_nm=self._lc_reading.copy(),
                            joint_pos_rad=self._q.copy(), joint_vel_rad_s=self._qd.copy(),
                            motor_pos_rad=self._mpos.copy(),
-                           motor_vel_rad_s=np.full(self.n, self.motor_speed_rad_s))
+                           motor_vel_rad_s=self._wm.copy())
 
     def truth(self) -> Truth:
         return Truth(field_t=self._b.copy(), coil_current_a=self._cur.copy(),
@@ -187,9 +257,11 @@ class PlantBase:
             raise ValueError('mode_frequencies_hz: only in blocked mode')
         return self.mounts[lane].frequencies_hz
 
-    def hall_noise_std_t(self) -> np.ndarray:
-        """(nc,) std of each Hall reading (noise + quantisation), T: MagneticField covariance."""
-        return self.hall.noise_std()
+    def hall_noise_std_t(self, lane: int = 0) -> np.ndarray:
+        """(nc,) std of each Hall reading of ``lane`` (noise + quantisation), T: MagneticField
+        covariance."""
+        return self.hall.noise_std(lane)
 
-    def load_cell_noise_std_nm(self) -> float:
-        return self.load_cells.noise_std()
+    def load_cell_noise_std_nm(self, lane: int = 0) -> float:
+        """Std of ``lane``'s load-cell readings (noise + quantisation), N*m."""
+        return self.load_cells.noise_std(lane)

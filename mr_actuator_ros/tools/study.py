@@ -1,10 +1,11 @@
 """``mr_arm study``: the ranking as a probability over the unvalidated plant values.
 
     mr_arm study [--draws 200] [--seed 0] [--config config/study.yaml] [--out out/study]
-                 [--workers N | --scheduler tcp://HOST:8786] [--chunk-draws 1]
+                 [--workers N | --scheduler tcp://HOST:8786] [--chunk-draws N]
 
 Each draw is calibrated, its PID tuned on it, and both controllers run on every scenario of the
-config (experiments/study.py). ``--workers 0`` runs in this process; the default is a dask
+config (experiments/study.py); a chunk of draws runs as one batch, each draw a lane group of
+the batched plant. ``--workers 0`` runs in this process; the default is a dask
 LocalCluster of this machine's cores; ``--scheduler`` uses an existing dask cluster (its workers
 need this package installed). Writes study.json (every draw, the summary, the cost) and
 study.png; draw i's result does not depend on the workers or the chunking.
@@ -29,7 +30,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help='local dask workers (default: the cores; 0: in this process)')
     where.add_argument('--scheduler', default=None,
                        help='address of an existing dask scheduler, e.g. tcp://10.0.0.5:8786')
-    p.add_argument('--chunk-draws', type=int, default=1, help='draws per dask task')
+    p.add_argument('--chunk-draws', type=int, default=None,
+                   help='draws per task, run as one batch (default: up to 8, so that every '
+                        'worker has a task)')
     return p
 
 
@@ -39,7 +42,7 @@ def main(argv=None) -> int:
     from ..experiments.study import load_study_spec, spec_json, study_figure, summarize
     from ..experiments.study_runner import Progress, SchedulerUnreachable, run_chunks
     from ..model import load_plant_params
-    if (args.draws < 1 or args.chunk_draws < 1 or args.seed < 0
+    if (args.draws < 1 or (args.chunk_draws is not None and args.chunk_draws < 1) or args.seed < 0
             or (args.workers is not None and args.workers < 0)):
         print('mr_arm study: --draws and --chunk-draws must be >= 1, --seed and --workers >= 0',
               file=sys.stderr)
