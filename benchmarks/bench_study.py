@@ -56,6 +56,8 @@ def main(argv=None) -> int:
     ap.add_argument('--chunk-draws', type=int, default=CHUNK_DRAWS_MAX)
     ap.add_argument('--config', default=None, help='study YAML (default: config/study.yaml)')
     args = ap.parse_args(argv)
+    if min(args.draws, args.floor_draws, args.chunk_draws) < 1:
+        ap.error('--draws, --floor-draws and --chunk-draws must be >= 1')
     spec = load_study_spec(args.config)
     pp0 = load_plant_params()
     print(f'study benchmark {datetime.date.today()}: {os.cpu_count()} cores, '
@@ -101,7 +103,7 @@ def main(argv=None) -> int:
     per_draw_s = w1 / args.draws
     print(f'  one draw: {arm_s:.0f} arm-s (2-DOF arm and 1-DOF bench seconds, lanes x '
           f'duration), {per_draw_s:.1f} s on one core in a chunk, '
-          f'{args.floor_draws and sum(d["wall_s"] for d in floor) / len(floor):.1f} s alone')
+          f'{sum(d["wall_s"] for d in floor) / len(floor):.1f} s alone')
     eff = speedup / 2
     print(f'  1,000 draws: {1000 * per_draw_s / 3600:.1f} h in one process, '
           f'{1000 * w2 / args.draws / 3600:.1f} h on 2 local workers; on N workers of this '

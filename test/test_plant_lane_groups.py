@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from mr_actuator_ros.analysis.metrics import rmse
+from mr_actuator_ros.control import PidGains
 from mr_actuator_ros.experiments.calibrate import calibrate, calibrate_many
 from mr_actuator_ros.experiments.offline import run_closed_loop
 from mr_actuator_ros.experiments.tuning import tune_pid, tune_pid_many
@@ -74,16 +75,42 @@ def test_each_lane_of_a_grouped_arm_reads_what_its_plant_alone_reads(variants, m
             assert np.array_equal(grouped.hall_noise_std_t(lane=2 * g), p.hall_noise_std_t())
 
 
-def test_each_lane_of_a_grouped_bench_reads_what_its_bench_alone_reads(variants):
-    grouped = BenchPlant([p.bench for p in variants], n=1, seed=[1, 2, 3])
-    alone = [BenchPlant(p.bench, n=1, seed=s) for p, s in zip(variants, (1, 2, 3))]
-    for k in range(400):
-        cmd = np.full((3, 1), 2.0 + np.sin(k / 40.0))
+def test_a_grouped_arm_swung_free_then_held_holds_each_lane_as_its_arm_alone(variants):
+    """set_mode('blocked') after a free swing: each lane's mount from its own angles, with its
+    group's load-cell stiffness and damping, at rest in equilibrium with its torques."""
+    grouped = ArmPlant([p.arm for p in variants], n=2, seed=[1, 2, 3], mode='free')
+    alone = [ArmPlant(p.arm, n=2, seed=s, mode='free') for p, s in zip(variants, (1, 2, 3))]
+    rng = np.random.default_rng(4)
+    cmds = [rng.uniform(0.0, 2.5, (6, 3)) for _ in range(300)]
+    for k, cmd in enumerate(cmds):
+        if k == 150:
+            grouped.set_mode('blocked')
+            for p in alone:
+                p.set_mode('blocked')
         grouped.step(cmd)
         for g, p in enumerate(alone):
-            p.step(cmd[g:g + 1])
-            assert np.array_equal(grouped.measure().load_cell_nm[g], p.measure().load_cell_nm[0])
-            assert np.array_equal(grouped.measure().field_t[g], p.measure().field_t[0])
+            p.step(cmd[2 * g:2 * g + 2])
+    for g, p in enumerate(alone):
+        for f in FIELDS:
+            assert np.array_equal(getattr(grouped.measure(), f)[2 * g:2 * g + 2],
+                                  getattr(p.measure(), f)), (g, f)
+        for lane in (0, 1):
+            assert np.array_equal(grouped.mode_frequencies_hz(lane=2 * g + lane),
+                                  p.mode_frequencies_hz(lane=lane))
+
+
+def test_a_grouped_bench_reads_what_each_bench_alone_reads(variants):
+    grouped = BenchPlant([p.bench for p in variants], n=2, seed=[1, 2, 3])
+    alone = [BenchPlant(p.bench, n=2, seed=s) for p, s in zip(variants, (1, 2, 3))]
+    for k in range(400):
+        cmd = np.full((6, 1), 2.0 + np.sin(k / 40.0))
+        cmd[1::2] *= 0.5
+        grouped.step(cmd)
+        for g, p in enumerate(alone):
+            p.step(cmd[2 * g:2 * g + 2])
+            for f in ('load_cell_nm', 'field_t', 'motor_vel_rad_s'):
+                assert np.array_equal(getattr(grouped.measure(), f)[2 * g:2 * g + 2],
+                                      getattr(p.measure(), f)), (g, f)
 
 
 def test_groups_that_do_not_share_a_plants_common_values_are_refused(variants):
@@ -97,13 +124,31 @@ def test_groups_that_do_not_share_a_plants_common_values_are_refused(variants):
         ArmPlant([pp.arm, heavy], n=1, seed=[0, 1])
     with pytest.raises(ValueError, match='empty sequence'):
         BenchPlant([], n=1, seed=[])
+    with pytest.raises(ValueError, match='one plant takes one seed'):
+        BenchPlant(pp.bench, n=2, seed=[1, 2])
+    grouped = ArmPlant([p.arm for p in variants], n=1, seed=[0, 1, 2])
+    with pytest.raises(ValueError, match='different speeds'):
+        grouped.motor_speed_rad_s
+    with pytest.raises(ValueError, match="each group's own speed"):
+        grouped.set_motor_speed(10.0)
+    with pytest.raises(ValueError, match='2 seeds for 3 plants'):
+        calibrate_many('bench', seeds=[0, 1], plant_params=variants)
+    # the controller is one for every lane: what it knows of the plant must be shared
     other_lim = dataclasses.replace(pp, bench=dataclasses.replace(
         pp.bench, clutch=dataclasses.replace(pp.bench.clutch, current_limit_a=1.0)))
-    with pytest.raises(ValueError, match='current limits differ'):
-        calibrate_many('bench', seeds=[0, 1], plant_params=[pp, other_lim])
     with pytest.raises(ValueError, match=r'plant_params\[1\]'):
         run_closed_loop('1dof_multisine_250hz', 'adaptive', plant_params=[pp, other_lim],
                         seed=[0, 1], duration_s=5.0)
+    cal = calibrate('bench', seed=0, plant_params=pp)
+    with pytest.raises(ValueError, match='a list is for lane groups'):
+        run_closed_loop('1dof_multisine_250hz', 'adaptive', plant_params=pp, seed=0,
+                        calibration=[cal], duration_s=5.0)
+    with pytest.raises(ValueError, match='one per lane group'):
+        run_closed_loop('1dof_multisine_250hz', 'adaptive', plant_params=variants,
+                        seed=[0, 1, 2], calibration=[cal], duration_s=5.0)
+    with pytest.raises(ValueError, match='1 calibrations'):
+        tune_pid_many('1dof_multisine_250hz', variants, [cal], seeds=[0, 1, 2],
+                      sim_seeds=[0, 1, 2], batch=4, rounds=1, duration_s=5.0)
 
 
 def test_calibrations_tuning_and_runs_over_lane_groups_are_each_plants_own(variants):
@@ -122,12 +167,24 @@ def test_calibrations_tuning_and_runs_over_lane_groups_are_each_plants_own(varia
                                                        alone.history)
     grouped = run_closed_loop(sc, 'adaptive', plant_params=variants, seed=seeds,
                               calibration=cals, duration_s=5.0, record_params=False)
-    for g, (p, c, s) in enumerate(zip(variants, cals, seeds)):
+    gains = PidGains(*(np.array([getattr(t.best, k) for t in tuned])
+                       for k in ('kp_a_per_nm', 'ki_a_per_nm_s', 'kd_a_s_per_nm')))
+    pid = run_closed_loop(sc, 'pid', plant_params=variants, seed=seeds, calibration=cals,
+                          pid_gains=gains, duration_s=5.0, record_params=False)
+    assert grouped.calibration == cals and grouped.info['lane_groups'] == 3
+    for g, (p, c, s, t) in enumerate(zip(variants, cals, seeds, tuned)):
         alone = run_closed_loop(sc, 'adaptive', plant_params=p, seed=s, calibration=c,
                                 duration_s=5.0, record_params=False)
         assert np.array_equal(grouped.measured_nm[g], alone.measured_nm[0])
         assert grouped.rmse_nm()[g] == alone.rmse_nm()[0]
-        assert grouped.summary(lane=g)['run_ok'] == alone.summary()['run_ok']
+        mine, own = grouped.summary(lane=g), alone.summary()
+        for k in ('rmse_nm', 'bias_nm', 'run_ok', 'flags', 'seed', 'max_abs_current_a'):
+            assert mine[k] == own[k], k
+        pid_alone = run_closed_loop(sc, 'pid', plant_params=p, seed=s, calibration=c,
+                                    pid_gains=t.best, duration_s=5.0, record_params=False)
+        assert pid.summary(lane=g)['rmse_nm'] == pid_alone.summary()['rmse_nm']
+        assert pid.summary(lane=g)['pid_gains'] == pid_alone.summary()['pid_gains'] == \
+            dataclasses.asdict(t.best)
 
 
 def _numbers(cal):

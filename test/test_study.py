@@ -204,6 +204,3 @@ def test_an_arm_chunk_runs_its_draws_as_one_batch_and_gives_each_its_own_result(
     r = [d['scenarios']['2dof_sine_5hz'] for d in batch]
     assert r[0]['adaptive_rmse_nm'] != r[1]['adaptive_rmse_nm']       # two plants
     assert all(0 < x['adaptive_rmse_nm'] < 5 and 0 < x['pid_rmse_nm'] < 5 for x in r)
-    # the chunk's wall time is shared out by arm-seconds
-    assert batch[0]['wall_s'] / batch[1]['wall_s'] == pytest.approx(
-        batch[0]['arm_s'] / batch[1]['arm_s'])

@@ -50,22 +50,22 @@ def calibrate(plant: str = 'arm', *, seed: int = 0, plant_params=None,
 def calibrate_many(plant: str, *, seeds, plant_params, op_torque_nm: float | None = None,
                    **settings) -> list:
     """:func:`calibrate` on several plants at once (``plant_params[g]`` with ``seeds[g]``), one
-    lane each of one batched plant: each procedure commands the same open-loop schedule (the
-    clutches' current limits, which the plants share) and fits its own lane's samples. Returns
-    one Calibration per plant, each what :func:`calibrate` gives it alone."""
+    lane each of one batched plant: each procedure commands its own lane and fits that lane's
+    samples, and all take the same number of steps (their settings'). Returns one Calibration
+    per plant, each what :func:`calibrate` gives it alone."""
     check_settings(settings)
     seeds, pps = list(seeds), list(plant_params)
-    if len(seeds) != len(pps) or not pps:
-        raise ValueError(f'calibrate_many: one seed per plant, got {len(seeds)} for {len(pps)}')
+    if not pps:
+        raise ValueError('calibrate_many: no plant given')
+    if len(seeds) != len(pps):
+        raise ValueError(f'calibrate_many: one seed per plant, got {len(seeds)} seeds for '
+                         f'{len(pps)} plants')
     p, clutches, cjoint, cdir = _plant(plant, pps if len(pps) > 1 else pps[0],
                                        seeds if len(pps) > 1 else seeds[0])
     op = OP_TORQUE_NM[plant] if op_torque_nm is None else op_torque_nm
-    limits = [c.current_limit_a for c in clutches]
     procs = []
     for pp in pps:
         own = list(pp.arm.clutches) if plant == 'arm' else [pp.bench.clutch]
-        if [c.current_limit_a for c in own] != limits:
-            raise ValueError('calibrate_many: the plants\' current limits differ (the schedule)')
         procs.append(CalibrationProcedure(own, cjoint, cdir, p.dt_s, plant, op_torque_nm=op,
                                           **settings))
     steps = 0

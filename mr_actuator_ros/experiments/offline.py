@@ -118,7 +118,11 @@ class RunResult:
         out.update({k: v for k, v in self.info.items()
                     if k not in ('max_abs_current_a_all', 'saturated_fraction_all', 'duration_s',
                                  'supervisor_tripped_all', 'current_limits_a',
-                                 'clutch_names')})
+                                 'clutch_names', 'pid_gains_all')})
+        if 'pid_gains_all' in self.info:
+            out['pid_gains'] = {k: v[lane] for k, v in self.info['pid_gains_all'].items()}
+        if 'lane_groups' in self.info:       # this lane's group's seed
+            out['seed'] = self.info['seed'][lane // self.info['lanes_per_group']]
         return out
 
 
@@ -298,7 +302,10 @@ def _plant_and_clutches(sc, pp, n, seed, calibration, calibrate_first):
         plant = ArmPlant(arms if groups else arms[0], n=n, seed=seed, mode=sc.plant_mode)
         clutches = pps[0].arm.clutches
         if calibrate_first is not None:
-            if n != 1 or calibration is not None or groups:
+            if groups:
+                raise ValueError('calibrate_first: one arm, not lane groups (calibrate them '
+                                 'with experiments.calibrate.calibrate_many)')
+            if n != 1 or calibration is not None:
                 raise ValueError('calibrate_first: one arm (n = 1), and no calibration given')
             if sc.plant_mode != 'blocked':
                 raise ValueError(f'calibrate_first: the calibration needs the outputs blocked; '
@@ -346,10 +353,11 @@ def _run_info(sc, controller, cp, clutches, lanes, log, pid_gains, n, seed, step
         info['supervisor_tripped_all'] = lanes.loop.supervisor.tripped.tolist()
     info['max_abs_current_a_all'] = np.max(np.abs(log.cur), axis=(1, 2)).tolist()
     info['saturated_fraction_all'] = np.mean(log.sat, axis=(1, 2)).tolist()
-    if controller == 'pid' and n == 1:
-        info['pid_gains'] = {'kp_a_per_nm': float(np.ravel(pid_gains.kp_a_per_nm)[0]),
-                             'ki_a_per_nm_s': float(np.ravel(pid_gains.ki_a_per_nm_s)[0]),
-                             'kd_a_s_per_nm': float(np.ravel(pid_gains.kd_a_s_per_nm)[0])}
+    if controller == 'pid':
+        # each lane's gains (summary(lane) keeps its own)
+        info['pid_gains_all'] = {k: np.broadcast_to(np.asarray(getattr(pid_gains, k), float),
+                                                    (n,)).tolist()
+                                 for k in ('kp_a_per_nm', 'ki_a_per_nm_s', 'kd_a_s_per_nm')}
     info['calibrated'] = calibration is not None
     if controller == 'adaptive' and n == 1:
         a = cp.adaptive
@@ -380,19 +388,23 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
                                                      section=sc.controller_section or None)
     plant, clutches, calibration = _plant_and_clutches(sc, pp, n, seed, calibration,
                                                        calibrate_first)
+    per_group = n
     if groups:
         if calibration is not None:
             if not isinstance(calibration, (list, tuple)) or len(calibration) != len(pp):
-                raise ValueError(f'calibration: one per lane group ({len(pp)})')
+                raise ValueError(f'calibration: one per lane group ({len(pp)}), got '
+                                 f'{type(calibration).__name__}')
             calibration = [c for c in calibration for _ in range(n)]
         pp, n = pp[0], plant.n          # the controllers: one per lane, as the plant's
+    elif isinstance(calibration, (list, tuple)):
+        raise ValueError('calibration: a list is for lane groups (plant_params a list)')
     dt = plant.dt_s
     dur = sc.duration_s if duration_s is None else float(duration_s)
     if not dur > sc.settle_s:
         raise ValueError(f'duration_s: must exceed the settle window {sc.settle_s:g} s, '
                          f'got {dur:g}')
     steps = int(round(dur / dt))
-    for cal in (calibration if isinstance(calibration, list) else [calibration]):
+    for cal in (calibration if isinstance(calibration, (list, tuple)) else [calibration]):
         if cal is not None and cal.plant != sc.plant:
             raise ValueError(f'calibration: of the {cal.plant} plant, scenario '
                              f'{sc.name} runs on the {sc.plant}')
@@ -417,6 +429,9 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
     wall = time.perf_counter() - t0
     info = _run_info(sc, controller, cp, clutches, lanes, log, pid_gains, n, seed, steps, dt,
                      calibration, calibrate_first)
+    if groups:
+        info['lane_groups'] = len(plant.lane_groups)
+        info['lanes_per_group'] = per_group
     t_params = t[::param_decimation] if rec_p else None
     e = sc.log_every
     log.every(e)
@@ -426,7 +441,8 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
         t, ref1 = t[::e], ref1[..., ::e]
     res = RunResult(sc, controller, t, ref1, log.des_f, log.meas, log.true, log.cur, log.sat,
                     log.cdes, log.ctrue, log.est, log.vh, log.al, t_params, wall, info)
-    res.calibration = calibration           # the one made here with calibrate_first
+    # the one made here with calibrate_first (lane groups: the list given, one per group)
+    res.calibration = calibration[::per_group] if groups and calibration else calibration
     res.joint_position_rad = log.pos
     return res
 

@@ -79,13 +79,19 @@ def tune_pid_many(scenario: Scenario | str, plant_params: list, calibrations: li
     """:func:`tune_pid` on G plants at once (``plant_params[g]`` with ``calibrations[g]``, its
     search seeded by ``seeds[g]``, its plant by ``sim_seeds[g]``): each round scores every
     plant's batch in one closed loop of G lane groups. One TuneResult per plant, each what
-    :func:`tune_pid` gives it alone."""
+    :func:`tune_pid` gives it alone (its ``wall_s``: the batch's over G)."""
     sc = get_scenario(scenario) if isinstance(scenario, str) else scenario
     if batch < 4 or rounds < 1:
         raise ValueError('tune_pid: batch must be >= 4 and rounds >= 1')
     G = len(plant_params)
-    if not (G and len(calibrations) == G and len(seeds) == G and len(sim_seeds) == G):
-        raise ValueError('tune_pid_many: one calibration, seed and sim_seed per plant')
+    if not G:
+        raise ValueError('tune_pid_many: no plant given')
+    counts = {'calibrations': len(calibrations), 'seeds': len(seeds),
+              'sim_seeds': len(sim_seeds)}
+    wrong = {k: v for k, v in counts.items() if v != G}
+    if wrong:
+        raise ValueError(f'tune_pid_many: one of each per plant ({G}), got '
+                         + ', '.join(f'{v} {k}' for k, v in wrong.items()))
     bx = dict(box or DEFAULT_BOX[sc.plant])
     lo0 = np.array([bx['kp'][0], bx['ki'][0], bx['kd'][0]], float)
     hi0 = np.array([bx['kp'][1], bx['ki'][1], bx['kd'][1]], float)
@@ -132,7 +138,7 @@ def tune_pid_many(scenario: Scenario | str, plant_params: list, calibrations: li
                 f'ki={10 ** bx0[1]:.4g} kd={10 ** bx0[2]:.4g}  rmse={best_s[0]:.4f} N*m')
         else:
             log(f'  round {rnd}: {G} plants x {batch} sets')
-    wall = time.perf_counter() - t0
+    wall = (time.perf_counter() - t0) / G      # the batch's wall time, shared out
     return [TuneResult(sc.name, PidGains(*(float(10 ** v) for v in best_x[g])), best_s[g],
                        len(history[g]), history[g], wall) for g in range(G)]
 

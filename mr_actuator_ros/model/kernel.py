@@ -58,7 +58,8 @@ class PlantTables(NamedTuple):
     cjoint (nc,) int joint of each clutch; cdir (nc,) +-1; spring (nj,) N*m constant opposing
     torques; mech: arm parameters (free mode, nj = 2, arm.pack_mech); qhold (n,nj) held angles
     rad; ad (n,2nj,2nj), bd (n,2nj,nj) the mount's exact discretisation for the substep; kt
-    (n,nj) load-cell torsional stiffness N*m/rad; wm (n,) motor speed rad/s.
+    (n,nj) load-cell torsional stiffness N*m/rad; wm (n,) motor speed rad/s; amp_decay,
+    amp_mean (R,) each row's amplifier over the plant's substep (amplifier_substep).
     """
     cpar: np.ndarray
     b_grid: np.ndarray
@@ -74,6 +75,22 @@ class PlantTables(NamedTuple):
     bd: np.ndarray
     kt: np.ndarray
     wm: np.ndarray
+    amp_decay: np.ndarray
+    amp_mean: np.ndarray
+
+
+def amplifier_substep(bandwidth_hz: np.ndarray, substep_s: float):
+    """(decay, mean) per clutch row of the first-order current loop over a substep: the
+    current goes i_new = i_cmd + (i_old - i_cmd) * decay, and its mean over the substep is
+    i_old + mean * (i_new - i_old) (exact for the exponential). Made once per plant, one row at
+    a time, so that a row's values do not depend on the rows around it."""
+    decay = np.empty(len(bandwidth_hz))
+    mean = np.empty(len(bandwidth_hz))
+    for r, bw in enumerate(bandwidth_hz):
+        x = 2.0 * math.pi * float(bw) * substep_s
+        decay[r] = math.exp(-x)
+        mean[r] = (1.0 / (1.0 - decay[r]) - 1.0 / x) if x > 1e-6 else 0.5
+    return decay, mean
 
 
 @njit(cache=True, fastmath=True)
@@ -81,25 +98,26 @@ def plant_step(icmd, state, tables, dt, nsub, free):
     """Advance all n plants by ``dt`` s with ``nsub`` substeps under the (n,nc) coil current
     commands ``icmd`` (A); ``state`` (a tuple in PlantState's order) is updated in place,
     ``tables`` (a tuple in PlantTables' order) is read. ``free``: the arm moves, otherwise it
-    sits on its load cells. ``dt = 0`` evaluates the outputs of the current state without
-    moving anything.
+    sits on its load cells. ``dt``: the plant's sample period (the amplifier rows are for its
+    substep dt / nsub), or 0 to evaluate the outputs of the current state without moving
+    anything.
     """
     cur, hx, he, mirr, bfield, torque, q, qd, mpos, tauj, dq, dqd, lct = state
-    cpar, b_grid, tau_tab, dtau_tab, crow, cjoint, cdir, spring, mech, qhold, ad, bd, kt, wm = \
-        tables
+    (cpar, b_grid, tau_tab, dtau_tab, crow, cjoint, cdir, spring, mech, qhold, ad, bd, kt, wm,
+     amp_decay_step, amp_mean_step) = tables
     n, nc = icmd.shape
     nj = q.shape[1]
-    nrow = cpar.shape[0]
     dts = dt / nsub
     tb = np.empty(nj)
     xs = np.empty(2 * nj)
-    amp_decay = np.empty(nrow)
-    amp_mean = np.empty(nrow)
-    for r in range(nrow):
-        x = 2.0 * math.pi * cpar[r, 2] * dts
-        amp_decay[r] = math.exp(-x)
-        # the mean of i over the substep is i_old + amp_mean*(i_new - i_old) (exact exponential)
-        amp_mean[r] = (1.0 / (1.0 - amp_decay[r]) - 1.0 / x) if x > 1e-6 else 0.5
+    # the amplifiers over a substep (amplifier_substep: the step's, made once per plant); dt = 0
+    # moves nothing (decay 1)
+    if dt > 0.0:
+        amp_decay = amp_decay_step
+        amp_mean = amp_mean_step
+    else:
+        amp_decay = np.ones(cpar.shape[0])
+        amp_mean = np.full(cpar.shape[0], 0.5)
     b0 = b_grid[0]
     inv_step = 1.0 / (b_grid[1] - b_grid[0])
     for p in range(n):

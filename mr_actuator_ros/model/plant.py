@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .clutch import pack_clutch
-from .kernel import PlantState, PlantTables, plant_step
+from .clutch import P_AMP_BW, pack_clutch
+from .kernel import PlantState, PlantTables, amplifier_substep, plant_step
 from .mount import BlockedMount
 from .sensors import HallSensors, LoadCells
 
@@ -53,11 +53,15 @@ class PlantBase:
         lanes each, one seed each)."""
         if not isinstance(n, (int, np.integer)) or n < 1:
             raise ValueError(f'n must be an integer >= 1, got {n!r}')
+        many_seeds = isinstance(seed, (list, tuple, np.ndarray))
         if not isinstance(params, (list, tuple)):
+            if many_seeds:
+                raise ValueError(f'seed: one plant takes one seed, got {seed!r} (lane groups: '
+                                 'a sequence of params, one seed each)')
             return [(params, int(n), seed)]
         if not params:
             raise ValueError('params: an empty sequence of lane groups')
-        seeds = list(seed) if isinstance(seed, (list, tuple)) else None
+        seeds = [int(s) for s in seed] if many_seeds else None
         if seeds is None or len(seeds) != len(params):
             raise ValueError(f'seed: one per lane group ({len(params)}), got {seed!r}')
         return [(p, int(n), s) for p, s in zip(params, seeds)]
@@ -151,7 +155,8 @@ class PlantBase:
         self._tables = tuple(PlantTables(
             self._cpar, self._b_grid, self._tau_tab, self._dtau_tab, self._crow, self._cjoint,
             self._cdir, self._spring, np.ascontiguousarray(mech, dtype=np.float64),
-            self._qhold, self._ad, self._bd, self._kt, self._wm))
+            self._qhold, self._ad, self._bd, self._kt, self._wm,
+            *amplifier_substep(self._cpar[:, P_AMP_BW], self.dt_s / self.substeps)))
         self.t = 0.0
         self.steps = 0
         self.mode = None
@@ -162,7 +167,11 @@ class PlantBase:
 
     @property
     def motor_speed_rad_s(self) -> float:
-        """The clutches' input (motor) speed, rad/s (lane 0's: lane groups may differ)."""
+        """The clutches' input (motor) speed, rad/s; ValueError if the lane groups' differ
+        (``measure().motor_vel_rad_s`` has each lane's)."""
+        if np.any(self._wm != self._wm[0]):
+            raise ValueError('motor_speed_rad_s: the lane groups turn at different speeds; '
+                             'measure().motor_vel_rad_s has each lane\'s')
         return float(self._wm[0])
 
     def _evaluate(self):
@@ -170,10 +179,14 @@ class PlantBase:
         self._kernel(self._cmd, self._state, self._tables, 0.0, 1, self.mode == 'free')
 
     def set_motor_speed(self, rad_s: float) -> None:
-        """The clutches' input (motor) speed of every lane from the next step on, rad/s
-        (velocity control: the motor follows at once)."""
+        """The clutches' input (motor) speed from the next step on, rad/s (velocity control:
+        the motor follows at once); ValueError on a plant of several lane groups, whose
+        speeds are theirs."""
         if not np.isfinite(rad_s):
             raise ValueError(f'motor speed: must be finite, got {rad_s}')
+        if len(self.lane_groups) > 1:
+            raise ValueError('set_motor_speed: a plant of lane groups keeps each group\'s '
+                             'own speed')
         self._wm[:] = float(rad_s)
 
     def set_mode(self, mode: str):
