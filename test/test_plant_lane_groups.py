@@ -128,7 +128,7 @@ def test_groups_that_do_not_share_a_plants_common_values_are_refused(variants):
         BenchPlant(pp.bench, n=2, seed=[1, 2])
     grouped = ArmPlant([p.arm for p in variants], n=1, seed=[0, 1, 2])
     with pytest.raises(ValueError, match='different speeds'):
-        grouped.motor_speed_rad_s
+        _ = grouped.motor_speed_rad_s
     with pytest.raises(ValueError, match="each group's own speed"):
         grouped.set_motor_speed(10.0)
     with pytest.raises(ValueError, match='2 seeds for 3 plants'):

@@ -12,7 +12,7 @@ import uuid
 from .study import chunks, run_chunk
 
 CONNECT_TIMEOUT_S = 5.0
-CHUNK_DRAWS_MAX = 8       # draws per task by default (docs/measurements.md: the rate per chunk size)
+CHUNK_DRAWS_MAX = 8       # draws per task by default (docs/measurements.md: rate by chunk size)
 WORKERS_TIMEOUT_S = 60.0
 
 
@@ -84,9 +84,9 @@ def run_chunks(spec, seed: int, n_draws: int, *, chunk_draws: int | None = None,
     """Every draw of the study, sorted by index. ``workers`` 0: in this process (no dask);
     else a LocalCluster of that many workers (default: the cores this process may use);
     ``scheduler`` / ``client``: an existing cluster. ``chunk_draws``: draws per chunk (default
-    :func:`auto_chunk_draws` over the worker threads present when the chunks are queued; on
-    a cluster whose workers join later, give it); the results do not depend on it. ``on_submitted(client,
-    futures)``: called once the chunks are queued."""
+    :func:`auto_chunk_draws` over the worker threads present when the chunks are queued; on a
+    cluster whose workers join later, give it); the results do not depend on it.
+    ``on_submitted(client, futures)``: called once the chunks are queued."""
     if chunk_draws is not None and chunk_draws < 1:
         raise ValueError(f'chunk_draws: must be >= 1, got {chunk_draws}')
     in_process = client is None and scheduler is None and workers == 0
