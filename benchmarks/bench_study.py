@@ -9,12 +9,14 @@ seconds), the 2-worker speed-up over one process (target >= 1.7x), and the proje
 of a 1,000-draw study here and on N workers.
 
     python benchmarks/bench_study.py [--draws 16] [--floor-draws 3] [--chunk-draws 8]
+    python benchmarks/bench_study.py --sizes 1,2,4,8,16     # the rate by chunk size
 """
 from __future__ import annotations
 
 import argparse
 import datetime
 import os
+import resource
 import sys
 import time
 
@@ -43,6 +45,10 @@ def batch_plant_rate(n=1024, steps=400) -> float:
     return n * steps * pp.arm.dt_s / (time.perf_counter() - t0)
 
 
+def peak_rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
 def _strip(draws):
     return [{k: v for k, v in d.items() if k != 'wall_s'} for d in draws]
 
@@ -55,6 +61,8 @@ def main(argv=None) -> int:
                     help='draws of the floor: one at a time, as before lane groups')
     ap.add_argument('--chunk-draws', type=int, default=CHUNK_DRAWS_MAX)
     ap.add_argument('--config', default=None, help='study YAML (default: config/study.yaml)')
+    ap.add_argument('--sizes', default=None,
+                    help='only the rate of one chunk of each size, e.g. 1,2,4,8,16')
     args = ap.parse_args(argv)
     if min(args.draws, args.floor_draws, args.chunk_draws) < 1:
         ap.error('--draws, --floor-draws and --chunk-draws must be >= 1')
@@ -74,6 +82,14 @@ def main(argv=None) -> int:
               f'{wall / len(draws):.1f} s per draw', flush=True)
         return a / wall
 
+    if args.sizes:
+        for g in (int(x) for x in args.sizes.split(',')):
+            t0 = time.perf_counter()
+            rate(f'one chunk of {g:2d} draws', run_chunk(spec, 0, list(range(g)), pp0),
+                 time.perf_counter() - t0)
+        print(f'  peak resident memory: {peak_rss_mb():.0f} MB')
+        return 0
+
     t0 = time.perf_counter()
     floor = run_chunks(spec, 0, args.floor_draws, chunk_draws=1, workers=0, pp0=pp0)
     r0 = rate('floor, one process, one draw at a time', floor, time.perf_counter() - t0)
@@ -81,6 +97,7 @@ def main(argv=None) -> int:
     one = run_chunks(spec, 0, args.draws, chunk_draws=args.chunk_draws, workers=0, pp0=pp0)
     w1 = time.perf_counter() - t0
     r1 = rate(f'one process, chunks of {args.chunk_draws} draws', one, w1)
+    print(f'    peak resident memory of this process so far: {peak_rss_mb():.0f} MB')
     print(f'    {r1 / r0:.2f}x the floor; the floor\'s draws the same numbers: '
           f'{_strip(floor) == _strip(one[:args.floor_draws])}')
 
