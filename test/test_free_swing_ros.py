@@ -4,7 +4,9 @@ setpoint, in lockstep. The bag's summary equals the offline run, and the recorde
 show the arm swinging. Equal to the last digit in most runs here; in 2 of about 10 (both just
 after a fresh build) arm_sim's first free step came out one ulp apart from the offline plant's
 with the same commands, and the free arm under an outer law carries that to ~1e-5 N*m of RMSE
-over 4 s (docs/measurements.md, open): hence the bounds, 10x what was seen. The bag is the
+over 4 s: a process that compiles the free-arm kernel afresh rounds differently from one that
+loads it from numba's cache (docs/measurements.md, lane groups): hence the bounds, 10x what
+was seen. The bag is the
 layouts' demo bag: every topic, field and index the Foxglove and PlotJuggler layouts (layouts/)
 name is in it, and the URDF the Foxglove 3D panel animates is recorded with it."""
 import glob
