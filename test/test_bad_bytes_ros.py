@@ -135,7 +135,9 @@ def test_bad_bytes_are_refused_and_counted_and_the_loop_runs_on(ros, tmp_path, t
     probe.spin_for(2.5)
     for name in ('arm_sim', 'torque_controller', 'torque_reference', 'bag_recorder'):
         assert procs.alive(name), (name, (procs.log_dir / f'{name}.log').read_text()[-3000:])
-    assert steps() > s0 + 500 and samples() > c0 + 500, 'the loop steps on'
+    # lockstep steps as fast as the loaded host answers: the loop runs on, at whatever rate
+    assert probe.spin_until(lambda: steps() > s0 + 500 and samples() > c0 + 500, 60.0), \
+        ('the loop steps on', s0, steps(), c0, samples())
     ctl = _refused(diags, 'torque_controller: loop joint1_pos')
     sim = _refused(diags, 'arm_sim: plant')
     # every topic refused some of what was sent, and never more than was sent

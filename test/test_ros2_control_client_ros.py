@@ -90,20 +90,27 @@ def test_a_topic_based_ros2_control_client_drives_the_free_arm(ros, timing):
     bad = [JointState(name=['joint3'], effort=[1.0]),                  # unknown name
            JointState(name=['joint1', 'joint2'], effort=[1.0]),        # lengths differ
            JointState(name=['joint1'], effort=[math.nan])]             # not a number
-    for _ in range(3):                      # best effort: a loaded host may drop one
-        for msg in bad:
-            raw.publish(serialize_message(msg))
-            probe.spin_for(0.1)
-        raw.publish(b'\x00\x01\x00\x00\xff\xff')                       # not a JointState
-        probe.spin_for(0.1)
+    log_path = procs.log_dir / 'torque_controller.log'
 
     def counted():
         messages, setpoints = _refused(diags)
         return messages >= 3 and setpoints >= 1
-    assert probe.spin_until(counted, 10.0), _refused(diags)
+
+    def logged():
+        log = log_path.read_text()
+        return "names ['joint3']" in log and 'refused non-finite joint command' in log
+    # the controller reads commands best effort, and the client's depth-1 writer may replace a
+    # bad one with its next: rounds repeat, each begun past the refusals' 1 s log throttle
+    for _ in range(10):
+        for msg in bad:
+            raw.publish(serialize_message(msg))
+            probe.spin_for(0.1)
+        raw.publish(b'\x00\x01\x00\x00\xff\xff')                       # not a JointState
+        if probe.spin_until(lambda: counted() and logged(), 1.2):
+            break
+    assert counted(), _refused(diags)
+    assert logged(), log_path.read_text()[-2000:]
     after = np.array(client.states[n:])
     for j in range(2):
         assert len(after) > 10 and np.abs(after[:, 1 + j] - TARGET_RAD[j]).max() < 0.05, j
-    log = (procs.log_dir / 'torque_controller.log').read_text()
-    assert "names ['joint3']" in log and 'refused non-finite joint command' in log, log[-2000:]
     assert procs.alive('torque_controller') and procs.alive('arm_sim')
