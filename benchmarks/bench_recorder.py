@@ -43,9 +43,10 @@ def ctrl_topics() -> list[tuple[str, str]]:
             + [(f'/mr_arm/clutch/{c}/controller_state', 'JointState') for c in CLUTCHES])
 
 
-def publish(role: str, ticks: int, rate_hz: float, wait_subs_s: float, depth: int) -> dict:
+def publish(role: str, ticks: int, rate_hz: float, wait_subs_s: float, depth: int,
+            settle_s: float = 0.5) -> dict:
     """Publish ``ticks`` ticks of the role's topics at rate_hz once every topic has a
-    subscriber; returns {topic: published count}."""
+    subscriber, and ``settle_s`` later; returns {topic: published count}."""
     import rclpy
     from rclpy.experimental.events_executor import EventsExecutor
     from sensor_msgs.msg import JointState, MagneticField
@@ -65,7 +66,7 @@ def publish(role: str, ticks: int, rate_hz: float, wait_subs_s: float, depth: in
     # Matching is not symmetric in time: this writer may see the reader before the reader has
     # matched this writer, and a reliable reader drops samples of a writer it does not know
     # yet (seen: the first ~30 of 3000 lost on one topic). Give the other side time to match.
-    t_settle = time.monotonic() + 0.5
+    t_settle = time.monotonic() + settle_s
     while time.monotonic() < t_settle:
         ex.spin_once(timeout_sec=0.05)
     counts = {name: 0 for name, _, _ in pubs}
@@ -246,6 +247,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--depth', type=int, default=1000,
                     help='publisher KEEP_LAST depth (1000 = 1 s, as the package\'s nodes)')
     ap.add_argument('--wait-subs', type=float, default=20.0, help='s')
+    ap.add_argument('--settle', type=float, default=0.5,
+                    help='s after the subscribers are seen, for them to match this publisher')
     ap.add_argument('--duration', type=float, default=10.0, help='s of publishing')
     ap.add_argument('--executor', default='poll', choices=('poll', 'single', 'events'))
     ap.add_argument('--compression', default='none', choices=('none', 'zstd'))
@@ -256,7 +259,8 @@ def main(argv: list[str] | None = None) -> int:
                     help='extra bag_recorder parameter NAME:=VALUE (repeatable)')
     a = ap.parse_args(argv)
     if a.publish:
-        print(json.dumps(publish(a.publish, a.ticks, a.rate, a.wait_subs, a.depth)), flush=True)
+        counts = publish(a.publish, a.ticks, a.rate, a.wait_subs, a.depth, a.settle)
+        print(json.dumps(counts), flush=True)
         return 0
     floor = None
     if a.floor:

@@ -64,6 +64,12 @@ def start(procs, bag: Path, env: dict, ticks: int, compression: str = 'none'):
     return rec, pub
 
 
+def _live_end_ns(bag: Path) -> int:
+    """The last log time, ns, of the live metadata.yaml (rewritten at each chunk's close)."""
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    return info['starting_time']['nanoseconds_since_epoch'] + info['duration']['nanoseconds']
+
+
 def tick_index(topic: str, msg) -> int:
     if topic.endswith('/current_command'):
         return round((msg.data - 0.5) * 1000)
@@ -79,19 +85,25 @@ def test_sigkill_repair_keeps_everything_to_the_lost_chunk(tmp_path, procs, caps
     bag = tmp_path / 'killed'
     rec, pub = start(procs, bag, env, ticks=20000, compression='zstd')
     time.sleep(2.3)
+    # killed once its closed chunks reach to within a chunk of now (a loaded host's writer
+    # backlog is the host's, not the recorder's loss)
+    t_end = time.monotonic() + 30.0
+    while time.monotonic() < t_end and _live_end_ns(bag) < time.time_ns() - (CHUNK_S + 0.1) * 1e9:
+        time.sleep(0.02)
     kill_ns = time.time_ns()
     os.kill(rec.pid, signal.SIGKILL)
     rec.wait(10)
+    assert bag_tool.main(['repair', str(bag)]) == 1       # just written: still recording?
+    assert 'still being recorded' in capsys.readouterr().err
     pub.kill()
     pub.wait(10)
     mcap = bag / 'killed_0.mcap'
     assert not is_complete_mcap(mcap)
     live = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    live_end_ns = _live_end_ns(bag)
 
     assert bag_tool.main(['info', str(bag)]) == 0
     assert 'CUT FILES' in capsys.readouterr().out
-    assert bag_tool.main(['repair', str(bag)]) == 1       # just written: still recording?
-    assert 'still being recorded' in capsys.readouterr().err
     assert bag_tool.main(['repair', '--force', str(bag)]) == 0
     assert 'repaired' in capsys.readouterr().out
     assert is_complete_mcap(mcap)
@@ -116,6 +128,7 @@ def test_sigkill_repair_keeps_everything_to_the_lost_chunk(tmp_path, procs, caps
     assert len(ticks) == 7
     for topic, ks in ticks.items():                 # gap-free up to the cut, per topic
         assert ks == list(range(ks[0], ks[0] + len(ks))), topic
+    assert last_log >= live_end_ns                  # every closed chunk kept
     assert kill_ns - last_log < (CHUNK_S + 0.4) * 1e9   # at most ~one chunk lost
 
 

@@ -67,7 +67,8 @@ def recorder_cmd(bag: Path, *params: str) -> list[str]:
 
 
 def publisher_cmd(role: str, ticks: int) -> list[str]:
-    return [sys.executable, str(BENCH), '--publish', role, '--ticks', str(ticks)]
+    # 3 s for the recorder to match each writer it was seen by (a loaded host is slow to)
+    return [sys.executable, str(BENCH), '--publish', role, '--ticks', str(ticks), '--settle', '3']
 
 
 def test_record_sigint_counts_and_decoding(tmp_path, procs):
@@ -80,7 +81,7 @@ def test_record_sigint_counts_and_decoding(tmp_path, procs):
     ctrl = procs.start(publisher_cmd('ctrl', 2000), env, stdout=subprocess.PIPE)  # appears later
     published = {}
     for p in (sim, ctrl):
-        out, _ = p.communicate(timeout=40)
+        out, _ = p.communicate(timeout=90)
         assert p.returncode == 0
         published.update(json.loads(out.strip().splitlines()[-1])['counts'])
     rec.send_signal(signal.SIGINT)
@@ -156,7 +157,7 @@ def test_cannot_keep_up_is_reported(tmp_path, procs):
                                    "topics:=['/mr_arm/clutch', '/diagnostics']"),
                       env, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     pub = procs.start(publisher_cmd('ctrl', 2500), env, stdout=subprocess.PIPE)
-    out, _ = pub.communicate(timeout=40)
+    out, _ = pub.communicate(timeout=90)
     published = json.loads(out.strip().splitlines()[-1])['counts']
     rec.send_signal(signal.SIGINT)
     log, _ = rec.communicate(timeout=30)

@@ -65,13 +65,13 @@ def _refused(probe, client, **goal) -> str:
 
 def _start_when_arm_sim_seen(probe, client, feedback=None, **goal):
     """Send the goal until the controller has seen arm_sim's mode (its /diagnostics, 1 Hz),
-    every 0.5 s for up to 180 s of wall time (a loaded host starts arm_sim slowly)."""
+    every 0.5-5 s for up to 180 s of wall time (a loaded host starts arm_sim slowly)."""
     deadline = time.monotonic() + 180.0
     while time.monotonic() < deadline:
         if feedback is not None:
             feedback.clear()
         handle, result = _send(probe, client, feedback, **goal)
-        probe.spin_until(result.done, 0.5)
+        probe.spin_until(result.done, 5.0)     # a refusal is quick, on a loaded host too
         if not (result.done() and 'no mode from arm_sim' in result.result().result.message):
             return handle, result
         probe.spin_for(0.5)

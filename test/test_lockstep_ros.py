@@ -25,7 +25,7 @@ pytestmark = needs_install
 SCENARIO = '2dof_sine_5hz'
 DURATION_S = 5.0          # the scenario's 4 s settle window + 1 s (5 periods) measured
 EXACT_NM = 1e-6           # issue 8: the bag's RMSE equals the offline runner's within 1e-6 N*m
-BURN_S = 120.0            # the CPU burners end by themselves after this long at the latest
+BURN_S = 900.0            # the CPU burners end by themselves after this long at the latest
 
 
 def _burners():
@@ -105,8 +105,8 @@ def test_lockstep_killed_controller_leaves_the_arm_passive_and_the_bag_whole(ros
     # the recorder matches the controller's publishers in its own time (seconds on a loaded
     # machine): the commands are in the bag before the kill
     assert probe.spin_until(recording_commands, 30.0), 'the recorder records the commands'
+    killed = time.monotonic()             # before the kill: a lower bound on its time
     procs.stop('torque_controller', sig=signal.SIGKILL)
-    killed = time.monotonic()
 
     def faulted():
         s = latest_status(diags[-1:], 'arm_sim: plant')

@@ -2,6 +2,7 @@
 truth at 1 kHz, /joint_states every joint_states_divider steps), refuses non-finite commands,
 clips out-of-range ones, and drops a coil to 0 A on command timeout."""
 import math
+import time
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
@@ -64,13 +65,23 @@ def test_arm_sim_topics_commands_and_timeout(ros):
     procs, probe = ros
     # raw (CDR bytes, parsed here): a Python probe deserializing three 1 kHz streams falls
     # behind on a busy 2-core machine, and what it then loses is not the simulator's fault
-    sn_raw = probe.collect(JointState, '/mr_arm/sensors', 1000, raw=True)
+    # (depth 10000: a probe seconds behind still holds the window it judges)
+    sn_raw = probe.collect(JointState, '/mr_arm/sensors', 10000, raw=True)
     js_raw = probe.collect(JointState, '/joint_states', 1000, raw=True)
-    truth_raw = probe.collect(JointState, '/mr_arm/ground_truth/effort', 1000, raw=True)
+    truth_raw = probe.collect(JointState, '/mr_arm/ground_truth/effort', 10000, raw=True)
     sensors = _Last(sn_raw, JointState)
     js = _Last(js_raw, JointState)
     truth = _Last(truth_raw, JointState)
     diags = probe.collect(DiagnosticArray, '/diagnostics')
+
+    def caught_up():
+        """Spin until the probe holds the truth and samples the plant stamped after now
+        (realtime stamps are the system clock): ``[-1]`` is then the plant's state at this
+        moment, not a loaded host's backlog from before it."""
+        now = time.time()
+        assert probe.spin_until(lambda: cdr.joint_state(truth_raw[-1])[0] > now
+                                and cdr.joint_state(sn_raw[-1])[0] > now
+                                and cdr.joint_state(js_raw[-1])[0] > now - 0.05, 60.0), 'behind'
     cmd = probe.publisher(Float64, '/mr_arm/clutch/joint1_pos/current_command')
     # the antagonist of joint 1: without its commands, the joint-level fail-safe holds both at 0 A
     neg = probe.publisher(Float64, '/mr_arm/clutch/joint1_neg/current_command')
@@ -83,6 +94,7 @@ def test_arm_sim_topics_commands_and_timeout(ros):
     probe.spin_for(0.5)
     t_a = cdr.joint_state(sn_raw[-1])[0]
     probe.spin_for(1.5)
+    assert probe.spin_until(lambda: cdr.joint_state(sn_raw[-1])[0] > t_a + 1.0, 60.0)
     stamps = np.array([cdr.joint_state(raw)[0] for raw in sn_raw])
     window = stamps[(stamps > t_a) & (stamps <= t_a + 1.0)]
     # a loaded host makes late callbacks give steps up: every period is a sample or counted as
@@ -118,23 +130,28 @@ def test_arm_sim_topics_commands_and_timeout(ros):
         cmd.publish(Float64(data=1.5))
         neg.publish(Float64(data=0.0))
         probe.spin_for(0.002)
+    caught_up()
     engaged = truth[-1].effort[2]
     assert engaged > base_torque + 1.0, (base_torque, engaged)
     assert js[-1].effort[0] > 1.0, 'load cell sees the positive joint torque'
     assert dict(zip(sensors[-1].name, sensors[-1].position))['joint1_load_cell'] > 1.0
 
-    # Non-finite commands are refused (counted) and do not change the coil current.
-    for _ in range(20):
+    # Non-finite commands are refused (counted) and do not change the coil current; sent until
+    # 20 are counted (a reader stalled on a loaded host drops the oldest of its depth 10)
+    def refused():
+        return int(_diag_value(diags, 'arm_sim: clutch joint1_pos', 'refused_non_finite'))
+    nan_sent = 0
+    while nan_sent < 2000 and not (nan_sent >= 20 and refused() >= 20):
         cmd.publish(Float64(data=math.nan))
         cmd.publish(Float64(data=1.5))
         neg.publish(Float64(data=0.0))
-        probe.spin_for(0.002)
+        nan_sent += 1
+        probe.spin_for(0.01)
+    assert 20 <= refused() <= nan_sent, (refused(), nan_sent)
     # Out of range: clipped and counted.
     cmd.publish(Float64(data=1e6))
-    probe.spin_until(lambda: _diag_value(diags, 'arm_sim: clutch joint1_pos', 'clipped') not in
-                     (None, '0'), 3.0)
-    assert int(_diag_value(diags, 'arm_sim: clutch joint1_pos', 'refused_non_finite')) >= 20
-    assert int(_diag_value(diags, 'arm_sim: clutch joint1_pos', 'clipped')) >= 1
+    assert probe.spin_until(lambda: _diag_value(diags, 'arm_sim: clutch joint1_pos', 'clipped')
+                            not in (None, '0'), 30.0), 'clipped and counted'
 
     # Joint-level fail-safe: joint1_neg falls silent while joint1_pos is still commanded 1.5 A
     # -> after its command timeout both clutches of joint 1 go to 0 A.
@@ -145,6 +162,7 @@ def test_arm_sim_topics_commands_and_timeout(ros):
     for _ in range(600):
         cmd.publish(Float64(data=1.5))
         probe.spin_for(0.002)
+    caught_up()
     held = truth[-1].effort[2]
     assert held < base_torque + 0.25 * (engaged - base_torque), (base_torque, engaged, held)
     assert int(_diag_value(diags, 'arm_sim: clutch joint1_neg', 'timeouts')) >= 1
@@ -155,6 +173,7 @@ def test_arm_sim_topics_commands_and_timeout(ros):
         neg.publish(Float64(data=0.0))
         probe.spin_for(0.002)
     probe.spin_for(1.5)
+    caught_up()
     released = truth[-1].effort[2]
     assert released < base_torque + 0.25 * (engaged - base_torque), (base_torque, engaged,
                                                                       released)

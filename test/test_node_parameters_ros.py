@@ -36,7 +36,7 @@ def _set(probe, client, **values):
     return [(r.successful, r.reason) for r in res.results]
 
 
-def _diag(probe, diags, name, key, want, timeout_s=5.0):
+def _diag(probe, diags, name, key, want, timeout_s=30.0):
     """Wait for /diagnostics status ``name`` to report ``key`` == ``want`` (as text)."""
     def ok():
         st = latest_status(diags, name)

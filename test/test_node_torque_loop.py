@@ -115,19 +115,26 @@ def test_a_sinusoid_setpoint_swings_the_joint(ros):
     assert procs.stop('setpoint_streamer') == 0
 
 
+def _report_stamp_s(diags, name) -> float:
+    """The header stamp, s, of the newest DiagnosticArray holding status ``name``."""
+    arr = next(a for a in reversed(diags) if any(st.name == name for st in a.status))
+    return arr.header.stamp.sec + 1e-9 * arr.header.stamp.nanosec
+
+
 def test_diagnostics_report_each_loop_and_account_for_every_sample(ros):
     procs, probe = ros
     _, diags, _ = _start(procs, probe)
     _stream(procs, probe)
     probe.spin_for(1.5)
     at_start = {c: _values(latest_status(diags, f'torque_controller: loop {c}')) for c in CLUTCHES}
-    t_start = time.monotonic()
+    stamp_start = {c: _report_stamp_s(diags, f'torque_controller: loop {c}') for c in CLUTCHES}
     probe.spin_for(MEASURE_S)
     assert procs.stop('setpoint_streamer') == 0
     probe.spin_for(1.2)
-    elapsed = time.monotonic() - t_start
     for c in CLUTCHES:
         st = latest_status(diags, f'torque_controller: loop {c}')
+        # the window the two reports span, by their own stamps (realtime: the system clock)
+        span_s = _report_stamp_s(diags, f'torque_controller: loop {c}') - stamp_start[c]
         # OK, or WARN for saturation: a starved host (gaps in the realtime loop) can saturate
         # the coils, which the diagnostics then report (host-dependent: printed, not judged)
         assert st is not None and (st.level == DiagnosticStatus.OK or (
@@ -146,11 +153,11 @@ def test_diagnostics_report_each_loop_and_account_for_every_sample(ros):
         # every period of the window is a control sample, taken or (max_catch_up_steps 1, the
         # default: a late callback gives up what it missed) given up and counted. The host
         # decides the split (in CI, two cores saturated, 60 % given up), so it is reported, not
-        # judged. Reports are 1 s apart: the window they span is elapsed +- 1 s.
+        # judged.
         v0 = at_start[c]
         periods = values['control_samples'] - v0['control_samples']
         given_up = values['dropped_samples'] - v0['dropped_samples']
-        assert 0.99 * 1000 * MEASURE_S < periods < 1.01 * 1000 * (elapsed + 1.0), (values, v0)
+        assert 0.99 * 1000 * MEASURE_S < periods < 1.01 * 1000 * span_s + 5, (values, v0, span_s)
         # the loop runs (some periods taken); none taken late at max_catch_up_steps 1
         assert 0 <= given_up < periods, (values, v0)
         assert values['caught_up_samples'] == 0, values

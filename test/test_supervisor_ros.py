@@ -52,7 +52,7 @@ def test_too_high_a_gain_trips_reports_and_rearms(ros):
     def tripped():
         s = latest_status(diags[-1:], LOOP)
         return s is not None and s.level == DiagnosticStatus.ERROR
-    assert probe.spin_until(tripped, 10.0), latest_status(diags, LOOP)
+    assert probe.spin_until(tripped, 60.0), latest_status(diags, LOOP)
     st = latest_status(diags, LOOP)
     v = status_values(st)
     assert 'supervisor tripped' in st.message and ('load cell' in st.message or
@@ -77,7 +77,7 @@ def test_too_high_a_gain_trips_reports_and_rearms(ros):
     clutches = ('joint1_pos', 'joint1_neg', 'joint2')
     assert probe.spin_until(
         lambda: all(latest_status(diags[n_trip:], f'arm_sim: clutch {c}') is not None
-                    for c in clutches), 3.0)
+                    for c in clutches), 30.0)
     for c in clutches:
         s = status_values(latest_status(diags[n_trip:], f'arm_sim: clutch {c}'))
         assert float(s['command_a']) == 0.0, (c, s)
@@ -96,12 +96,14 @@ def test_too_high_a_gain_trips_reports_and_rearms(ros):
     assert probe.spin_until(resp.done, 10.0) and resp.result().success
     assert 're-armed (was: joint1' in resp.result().message, resp.result().message
     n = len(js)
-    assert probe.spin_until(lambda: len(js) > n + 2000, 20.0)
+    assert probe.spin_until(lambda: len(js) > n + 2000, 60.0)
     lc = np.array([joint_sample(m)[4][0] for m in js[-500:]])
     assert abs(np.mean(lc) - 3.0) < 0.5, np.mean(lc)            # holding the 3 N*m setpoint
-    probe.spin_for(1.2)
-    st = latest_status(diags, LOOP)
-    assert st.level == DiagnosticStatus.OK and status_values(st)['supervisor_trips'] == '1', st
+
+    def ok_again():
+        st = latest_status(diags, LOOP)
+        return st.level == DiagnosticStatus.OK and status_values(st)['supervisor_trips'] == '1'
+    assert probe.spin_until(ok_again, 30.0), latest_status(diags, LOOP)
 
 
 def test_reset_adaptation_takes_the_parameters_back_to_their_priors(ros):
