@@ -74,18 +74,24 @@ def test_arm_sim_topics_commands_and_timeout(ros):
     truth = _Last(truth_raw, JointState)
     diags = probe.collect(DiagnosticArray, '/diagnostics')
 
-    def caught_up():
-        """Spin until the probe holds the truth and samples the plant stamped after now
-        (realtime stamps are the system clock): ``[-1]`` is then the plant's state at this
-        moment, not a loaded host's backlog from before it."""
+    def caught_up() -> float:
+        """Now, s, once the probe holds the truth, samples and joint states the plant stamped
+        after it (realtime stamps are the system clock): a loaded host's probe lags seconds."""
         now = time.time()
-        assert probe.spin_until(lambda: cdr.joint_state(truth_raw[-1])[0] > now
-                                and cdr.joint_state(sn_raw[-1])[0] > now
-                                and cdr.joint_state(js_raw[-1])[0] > now - 0.05, 60.0), 'behind'
+        assert probe.spin_until(lambda: all(cdr.joint_state(raw[-1])[0] > now for raw in
+                                            (truth_raw, sn_raw, js_raw)), 60.0), 'behind'
+        return now
+
+    def at(raw: list, t_s: float):
+        """The newest message of a raw collection stamped at or before t_s, deserialized."""
+        return deserialize_message(next(m for m in reversed(raw)
+                                        if cdr.joint_state(m)[0] <= t_s), JointState)
+
     cmd = probe.publisher(Float64, '/mr_arm/clutch/joint1_pos/current_command')
     # the antagonist of joint 1: without its commands, the joint-level fail-safe holds both at 0 A
     neg = probe.publisher(Float64, '/mr_arm/clutch/joint1_neg/current_command')
-    procs.start('arm_sim', params={'command_timeout_s': 0.1, 'seed': 3})
+    # 0.5 s: a probe sending every 2 ms that a loaded host stalls for 0.1 s must not look silent
+    procs.start('arm_sim', params={'command_timeout_s': 0.5, 'seed': 3})
     assert probe.spin_until(lambda: len(sensors) > 50 and len(js) > 5, 20.0), 'no sensor data'
 
     # Rate: the sensor samples of one second of the simulator's own time (header stamps), taken
@@ -130,11 +136,12 @@ def test_arm_sim_topics_commands_and_timeout(ros):
         cmd.publish(Float64(data=1.5))
         neg.publish(Float64(data=0.0))
         probe.spin_for(0.002)
-    caught_up()
-    engaged = truth[-1].effort[2]
+    t_s = caught_up()                 # the plant's state as the commands end, by its stamps
+    engaged = at(truth_raw, t_s).effort[2]
     assert engaged > base_torque + 1.0, (base_torque, engaged)
-    assert js[-1].effort[0] > 1.0, 'load cell sees the positive joint torque'
-    assert dict(zip(sensors[-1].name, sensors[-1].position))['joint1_load_cell'] > 1.0
+    assert at(js_raw, t_s).effort[0] > 1.0, 'load cell sees the positive joint torque'
+    sn = at(sn_raw, t_s)
+    assert dict(zip(sn.name, sn.position))['joint1_load_cell'] > 1.0
 
     # Non-finite commands are refused (counted) and do not change the coil current; sent until
     # 20 are counted (a reader stalled on a loaded host drops the oldest of its depth 10)
@@ -159,25 +166,25 @@ def test_arm_sim_topics_commands_and_timeout(ros):
         cmd.publish(Float64(data=1.5))
         neg.publish(Float64(data=0.0))
         probe.spin_for(0.002)
-    for _ in range(600):
+    for _ in range(800):
         cmd.publish(Float64(data=1.5))
         probe.spin_for(0.002)
-    caught_up()
-    held = truth[-1].effort[2]
+    held = at(truth_raw, caught_up()).effort[2]
     assert held < base_torque + 0.25 * (engaged - base_torque), (base_torque, engaged, held)
-    assert int(_diag_value(diags, 'arm_sim: clutch joint1_neg', 'timeouts')) >= 1
+    assert probe.spin_until(lambda: int(_diag_value(diags, 'arm_sim: clutch joint1_neg',
+                                                    'timeouts')) >= 1, 30.0)
 
-    # Timeout: no command for > 0.1 s -> coil to 0 A, torque decays toward the idle value.
+    # Timeout: no command for > 0.5 s -> coil to 0 A, torque decays toward the idle value.
     for _ in range(200):
         cmd.publish(Float64(data=1.5))
         neg.publish(Float64(data=0.0))
         probe.spin_for(0.002)
-    probe.spin_for(1.5)
-    caught_up()
-    released = truth[-1].effort[2]
+    probe.spin_for(2.0)
+    released = at(truth_raw, caught_up()).effort[2]
     assert released < base_torque + 0.25 * (engaged - base_torque), (base_torque, engaged,
                                                                       released)
-    assert int(_diag_value(diags, 'arm_sim: clutch joint1_pos', 'timeouts')) >= 1
+    assert probe.spin_until(lambda: int(_diag_value(diags, 'arm_sim: clutch joint1_pos',
+                                                    'timeouts')) >= 1, 30.0)
     assert procs.stop('arm_sim') == 0, 'clean exit on SIGINT'
 
 
