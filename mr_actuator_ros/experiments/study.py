@@ -212,7 +212,6 @@ def run_chunk(spec: StudySpec, seed: int, draws, pp0=None) -> list:
         cal[plant] = calibrate_many(plant, seeds=seeds, plant_params=pps)
         arm_s += [c.procedure['duration_s'] for c in cal[plant]]
     rows = [{} for _ in range(G)]
-    one = G == 1
     for name in spec.scenarios:
         sc = get_scenario(name)
         dur = spec.duration_s or sc.duration_s
@@ -221,14 +220,12 @@ def run_chunk(spec: StudySpec, seed: int, draws, pp0=None) -> list:
         tuned = tune_pid_many(sc, pps, cal[sc.plant], seeds=seeds, sim_seeds=seeds,
                               batch=spec.tuning_batch, rounds=spec.tuning_rounds,
                               duration_s=dur, log=lambda *_: None, start=load_pid_gains(name))
-        run = {'seed': seeds[0] if one else seeds, 'plant_params': pps[0] if one else pps,
-               'duration_s': dur, 'calibration': cal[sc.plant][0] if one else cal[sc.plant],
-               'record_params': False}
+        run = {'seed': seeds, 'plant_params': pps, 'duration_s': dur,     # lane groups
+               'calibration': cal[sc.plant], 'record_params': False}
         ra = run_closed_loop(sc, 'adaptive', **run)
         best = [t.best for t in tuned]
-        gains = best[0] if one else PidGains(
-            *(np.array([getattr(b, k) for b in best]) for k in
-              ('kp_a_per_nm', 'ki_a_per_nm_s', 'kd_a_s_per_nm')))
+        gains = PidGains(*(np.array([getattr(b, k) for b in best]) for k in
+                           ('kp_a_per_nm', 'ki_a_per_nm_s', 'kd_a_s_per_nm')))
         rp = run_closed_loop(sc, 'pid', pid_gains=gains, **run)
         for g in range(G):
             sa, sp = ra.summary(lane=g), rp.summary(lane=g)

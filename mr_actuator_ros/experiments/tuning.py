@@ -104,9 +104,8 @@ def tune_pid_many(scenario: Scenario | str, plant_params: list, calibrations: li
         raise ValueError('tune_pid_many: calibrate every plant or none')
     cal = None if calibrations[0] is None else list(calibrations)
     pps = [pp or load_plant_params() for pp in plant_params]
-    run = ({'plant_params': pps[0], 'calibration': None if cal is None else cal[0]} if G == 1
-           else {'plant_params': pps, 'calibration': cal})
-    sim = sim_seeds[0] if G == 1 else list(sim_seeds)
+    run = {'plant_params': pps, 'calibration': cal}      # lane groups, one per plant
+    sim = list(sim_seeds)
     for rnd in range(rounds + 1):
         xs = []
         for g in range(G):
