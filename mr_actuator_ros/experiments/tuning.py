@@ -44,10 +44,10 @@ class TuneResult:
 def _score(sc, kp, ki, kd, seed, duration_s, delays=None, **run):
     """Load-cell RMSE of each gain set; with ``delays``, the worst over those actuation delays
     (a deployment whose delay varies needs gains that hold for all of them). ``run``: further
-    run_closed_loop arguments (plant_params, calibration; lane groups: n sets per group)."""
+    run_closed_loop arguments: plant_params and calibration, lists of one per lane group, the
+    gain sets split evenly among them."""
     out = None
-    groups = run.get('plant_params')
-    n = kp.size // len(groups) if isinstance(groups, list) else kp.size
+    n = kp.size // len(run['plant_params'])
     for d in (delays or (sc.delay_samples,)):
         scd = dataclasses.replace(sc, delay_samples=int(d))
         r = run_closed_loop(scd, 'pid', n=n, seed=seed, duration_s=duration_s,
