@@ -20,7 +20,7 @@ from std_msgs.msg import Float64
 
 from mr_actuator_ros import interface
 
-pytestmark = needs_install
+pytestmark = [pytest.mark.ros, needs_install]
 
 
 def _be_float64(v: float) -> bytes:

@@ -30,6 +30,7 @@ CHUNK_S = 0.5
 
 
 ros_env = isolated_env
+pytestmark = pytest.mark.ros
 
 
 @pytest.fixture

@@ -31,6 +31,7 @@ BENCH = ROOT / 'benchmarks' / 'bench_recorder.py'
 
 
 ros_env = isolated_env
+pytestmark = pytest.mark.ros
 
 
 class Procs:

@@ -23,7 +23,7 @@ from mr_actuator_ros.experiments.calibrate import calibrate
 from mr_actuator_ros.model import CLUTCHES
 from mr_actuator_ros.tools.ros_experiment import await_action_replies
 
-pytestmark = needs_install
+pytestmark = [pytest.mark.ros, needs_install]
 Calibrate = pytest.importorskip('mr_actuator_interfaces.action').Calibrate
 SHORT = {'ramp_s': 2.0, 'demag_s': 0.5, 'zero_s': 0.1}     # 3 x 2.6 s of control samples
 ACTION = '/torque_controller/calibrate'

@@ -24,7 +24,7 @@ from mr_actuator_ros.model import CLUTCHES
 from mr_actuator_ros.experiments.offline import run_deployed
 from mr_actuator_ros.tools.ros_experiment import run_over_ros
 
-pytestmark = needs_install
+pytestmark = [pytest.mark.ros, needs_install]
 ROOT = Path(__file__).resolve().parents[1]
 CONTRACT_TOPICS = {
     '/mr_arm/sensors': 'sensor_msgs/msg/JointState',

@@ -8,6 +8,7 @@ system clock), not on when the test's probe received them: a probe behind a load
 up first."""
 import re
 import time
+import pytest
 
 import numpy as np
 from rclpy.parameter import Parameter
@@ -20,7 +21,7 @@ from mr_actuator_ros import cdr
 from mr_actuator_ros.experiments.characterize import characterize
 from mr_actuator_ros.model import load_plant_params
 
-pytestmark = needs_install
+pytestmark = [pytest.mark.ros, needs_install]
 FAILED_S = 1.0
 CATCH_UP_S = 60.0     # a probe starved on a loaded host falls seconds behind the plant
 LAG_MARGIN_S = 0.3     # how late the controller may see a sample on a loaded host

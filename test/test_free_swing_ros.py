@@ -26,7 +26,7 @@ from mr_actuator_ros.experiments.offline import run_deployed
 from mr_actuator_ros.tools import layouts
 from mr_actuator_ros.tools.ros_experiment import run_over_ros
 
-pytestmark = needs_install
+pytestmark = [pytest.mark.ros, needs_install]
 DURATION_S = 4.0
 
 

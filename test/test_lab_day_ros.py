@@ -6,6 +6,7 @@ it there), and the recorded bag analyses, from the reference's start, to the RMS
 twin that calibrates the same plant first (run_closed_loop calibrate_first) to the last digit.
 The calibration file is that twin's, bit for bit."""
 import xml.etree.ElementTree as ET
+import pytest
 
 import numpy as np
 from rosgraph_msgs.msg import Clock
@@ -18,7 +19,7 @@ from mr_actuator_ros.experiments.offline import run_deployed
 from mr_actuator_ros.runtime.calibration import startup_calibration_samples
 from mr_actuator_ros.scenarios import get_scenario
 
-pytestmark = needs_install
+pytestmark = [pytest.mark.ros, needs_install]
 SCENARIO, DURATION_S = '2dof_sine_1hz', 6.5
 
 

@@ -124,6 +124,7 @@ def test_readme_argument_table_is_the_launch_files():
     assert len(printed) == len(list(root.iter('arg')))
 
 
+@pytest.mark.ros
 @needs_install
 def test_installed_where_ros2_tools_look():
     """launch/, config/, layouts/ and urdf/ in share/ (`make test` only: the oldest environment

@@ -20,7 +20,7 @@ from mr_actuator_ros.model import CLUTCHES
 from mr_actuator_ros.experiments.offline import run_deployed
 from mr_actuator_ros.tools.ros_experiment import run_over_ros
 
-pytestmark = needs_install
+pytestmark = [pytest.mark.ros, needs_install]
 
 SCENARIO = '2dof_sine_5hz'
 DURATION_S = 5.0          # the scenario's 4 s settle window + 1 s (5 periods) measured

@@ -2,6 +2,7 @@
 does), both closed-loop in lockstep with their /clock remapped into their namespace: each tracks
 its own reference, and no topic of one arm reaches the other or the root namespace. A
 bag_recorder in /arm1 with its default topics records /arm1's arm and nothing else."""
+import pytest
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +12,7 @@ from sensor_msgs.msg import JointState
 
 from mr_actuator_ros.analysis.bag_loading import load_bag
 
-pytestmark = needs_install
+pytestmark = [pytest.mark.ros, needs_install]
 ARMS = {'/arm1': (2.0, 1.0), '/arm2': (5.0, 2.0)}     # amplitude N*m, frequency Hz
 
 

@@ -3,6 +3,7 @@ truth at 1 kHz, /joint_states every joint_states_divider steps), refuses non-fin
 clips out-of-range ones, and drops a coil to 0 A on command timeout."""
 import math
 import time
+import pytest
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
@@ -16,7 +17,7 @@ from mr_actuator_ros import cdr, interface
 from mr_actuator_ros.model import CLUTCHES, ArmPlant, load_plant_params
 from mr_actuator_ros.model.urdf import arm_urdf
 
-pytestmark = needs_install
+pytestmark = [pytest.mark.ros, needs_install]
 
 
 def _diag_value(arrays, name, key):

@@ -2,6 +2,7 @@
 at start with an error naming the file and the problem; a good one is reported on /diagnostics;
 at run time (rclpy's parameter client, what `ros2 param set` uses) a file that does not load is
 refused with the reason and the curve in use stays, a good one is applied and reported."""
+import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
@@ -10,7 +11,7 @@ from rosutil import latest_status, needs_install, status_values
 from mr_actuator_ros.control.calibration import file_sha256
 from mr_actuator_ros.experiments.calibrate import calibrate
 
-pytestmark = needs_install
+pytestmark = [pytest.mark.ros, needs_install]
 
 
 def test_malformed_calibration_file_stops_the_controller(ros, tmp_path):

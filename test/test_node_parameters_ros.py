@@ -21,7 +21,7 @@ from mr_actuator_ros import cdr
 from mr_actuator_ros.experiments.processes import log_until
 from mr_actuator_ros.parameters import declarations
 
-pytestmark = needs_install
+pytestmark = [pytest.mark.ros, needs_install]
 NODES = ('arm_sim', 'torque_controller', 'torque_reference')
 LOOP = 'torque_controller: loop joint1_pos'
 

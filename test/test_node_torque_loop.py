@@ -7,6 +7,7 @@ accuracy is judged in lockstep (test_lockstep_ros.py)."""
 import math
 import signal
 import time
+import pytest
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -18,7 +19,7 @@ from std_msgs.msg import Float64
 from mr_actuator_ros.analysis.metrics import TRACKING_BAND_HZ, band_rms
 from mr_actuator_ros.model import CLUTCHES
 
-pytestmark = needs_install
+pytestmark = [pytest.mark.ros, needs_install]
 
 AMPLITUDE_NM = 6.0          # as scenario 2dof_sine_1hz
 FREQ_HZ = 1.0

@@ -18,7 +18,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosutil import latest_status, needs_install, status_values
 from sensor_msgs.msg import JointState
 
-pytestmark = needs_install
+pytestmark = [pytest.mark.ros, needs_install]
 STATE_TOPIC = '/mr_arm/robot_joint_states'
 TARGET_RAD = (0.5, 0.8)                     # from the start pose (0, 0.5) rad
 # (N*m/rad, N*m*s/rad, N*m/(rad*s)) per joint, chosen here: slow enough (crossovers of a few

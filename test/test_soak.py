@@ -5,6 +5,7 @@ import gc
 import json
 
 import numpy as np
+import pytest
 import yaml
 from _control_helpers import control_sample
 from rosutil import needs_install
@@ -16,6 +17,7 @@ from mr_actuator_ros.scenarios import get_scenario
 from mr_actuator_ros.model import ArmPlant, CLUTCHES, load_plant_params
 from mr_actuator_ros.tools.ros_experiment import rss_mb, run_over_ros
 
+pytestmark = pytest.mark.long     # ten simulated minutes offline, 30 s over ROS
 MEMORY_MB = 5.0
 
 
@@ -60,6 +62,7 @@ def test_ten_simulated_minutes_of_the_offline_core():
     assert rss[-1] - rss[1] < MEMORY_MB, rss                   # from minute 1 to minute 10
 
 
+@pytest.mark.ros
 @needs_install
 def test_thirty_seconds_over_ros_with_all_four_nodes(tmp_path):
     s = run_over_ros('2dof_sine_5hz', 'adaptive', 30.0, tmp_path, timing='lockstep')

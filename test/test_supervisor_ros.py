@@ -4,6 +4,7 @@ controller trips, reports ERROR with the reason on /diagnostics, holds every clu
 the load cell is back under the capacity, and resumes on ~/rearm. ~/reset_adaptation takes the
 adapted parameters back to their priors."""
 import numpy as np
+import pytest
 from rclpy.serialization import deserialize_message
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.parameter import Parameter
@@ -14,7 +15,7 @@ from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 
-pytestmark = needs_install
+pytestmark = [pytest.mark.ros, needs_install]
 LOOP = 'torque_controller: loop joint1_pos'
 
 
