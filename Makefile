@@ -13,7 +13,7 @@ OUT ?= out/demo
 # the installed executable, where `ros2 run mr_actuator_ros mr_arm` finds it
 MR_ARM := install/mr_actuator_ros/lib/mr_actuator_ros/mr_arm
 
-.PHONY: all venv build test test-parallel test-oldest demo bench lint clean
+.PHONY: all venv build test test-long test-oldest demo bench lint clean
 
 all: build
 
@@ -36,26 +36,25 @@ $(BUILD_STAMP): $(VENV_STAMP) $(SOURCES)
 
 build: $(BUILD_STAMP)
 
+# the fast suite (-m 'not long'), on two pytest-xdist workers, each on its own ROS domains
+# (test/conftest.py); `make test-long`: what does not fit its budget (soaks, full-length runs)
 test: $(BUILD_STAMP)
 	source $(VENV)/bin/activate && source install/local_setup.bash && \
-	    python -m pytest -q --durations=15 test
+	    python -m pytest -q -n 2 --dist loadfile -m 'not long' --durations=15 test
 
-# the same suite on two pytest-xdist workers (each on its own ROS domains): 1.5x faster here,
-# but the second worker's load fails host-timing checks still in the suite (docs/measurements.md)
-test-parallel: $(BUILD_STAMP)
+test-long: $(BUILD_STAMP)
 	source $(VENV)/bin/activate && source install/local_setup.bash && \
-	    python -m pytest -q -n 2 --dist loadfile --durations=15 test
+	    python -m pytest -q -m long --durations=15 test
 
 demo: $(BUILD_STAMP)
 	source $(VENV)/bin/activate && source install/local_setup.bash && \
 	    $(MR_ARM) demo --out $(OUT)
 
 # The lower-bound environment (requirements-oldest.txt: Ubuntu 24.04's numpy 1.26, numba 0.58, ...)
-# and the core tests in it: plant, controllers, offline experiments, bags and analysis. The source
-# tree is imported directly (no colcon build); numba caches apart from .venv's.
+# and the core tests in it: every test not marked ros (they need the colcon build) or long. The
+# source tree is imported directly (no colcon build); numba caches apart from .venv's.
 VENV_OLD := .venv-oldest
 OLD_STAMP := $(VENV_OLD)/.requirements-installed
-CORE_TESTS := $(filter-out %_ros.py test/test_realtime.py test/test_node_% test/test_launch_files.py test/test_lint.py,$(wildcard test/test_*.py))
 
 $(OLD_STAMP): requirements-oldest.txt
 	@test -x $(VENV_OLD)/bin/python || $(PYTHON) -m venv $(VENV_OLD)
@@ -65,7 +64,7 @@ $(OLD_STAMP): requirements-oldest.txt
 
 test-oldest: $(OLD_STAMP)
 	PYTHONPATH=$(CURDIR) NUMBA_CACHE_DIR=$(CURDIR)/$(VENV_OLD)/numba-cache \
-	    $(VENV_OLD)/bin/python -m pytest -q -p no:cacheprovider -k 'not over_ros' $(CORE_TESTS)
+	    $(VENV_OLD)/bin/python -m pytest -q -p no:cacheprovider -m 'not ros and not long' test
 
 # ruff over the whole tree (ruff.toml); test/test_lint.py runs the same in `make test`
 lint: $(VENV_STAMP)

@@ -163,6 +163,17 @@ def clutch_states(raw: bytes):
     return stamp, out
 
 
+def recorder_received(diags, topic: str) -> int:
+    """How many messages of ``topic`` bag_recorder has received, by its newest /diagnostics
+    (published on the wall clock, so also after a lockstep run's end); -1 before any."""
+    for arr in reversed(diags):
+        for st in arr.status:
+            if st.name.startswith('bag_recorder'):
+                v = status_values(st).get(topic)
+                return int(v.split()[0].split('=')[1]) if v else 0
+    return -1
+
+
 def aggregator_groups(status_name: str, analyzers: dict) -> list:
     """The analyzers of a diagnostic_aggregator params file (``analyzers.ros__parameters``)
     whose GenericAnalyzer rules match ``status_name``: its name among ``expected`` or ``name``,

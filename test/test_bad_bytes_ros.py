@@ -119,7 +119,6 @@ def test_bad_bytes_are_refused_and_counted_and_the_loop_runs_on(ros, tmp_path, t
         assert probe.spin_until(reference_reads_clock, 30.0), 'torque_reference: no /clock reader'
         clocks = {'/clock': _topics(random.Random(2), True)['/clock']}
         clock_sent = _sent(probe, clocks)['/clock']
-        probe.spin_for(0.5)
     procs.start('arm_sim', params=sim_params)
 
     def steps():
@@ -132,7 +131,17 @@ def test_bad_bytes_are_refused_and_counted_and_the_loop_runs_on(ros, tmp_path, t
     assert probe.spin_until(lambda: steps() > 500 and samples() > 500, 60.0), 'did not start'
     sent = _sent(probe, _topics(random.Random(1), lockstep))
     s0, c0 = steps(), samples()
-    probe.spin_for(2.5)
+    ctl_topics = ('/mr_arm/sensors', '/mr_arm/torque_setpoint', '/mr_arm/joint2/torque_setpoint',
+                  '/mr_arm/joint_command')
+    sim_topics = ('/mr_arm/current_command', '/mr_arm/clutch/joint2/current_command')
+
+    def all_counted():
+        ctl = _refused(diags, 'torque_controller: loop joint1_pos')
+        sim = _refused(diags, 'arm_sim: plant')
+        return (all(ctl.get(t, 0) > 0 for t in ctl_topics)
+                and all(sim.get(t, 0) > 0 for t in sim_topics))
+    # the nodes report what they refused; one that died on a payload never would
+    counted = probe.spin_until(all_counted, 60.0)
     for name in ('arm_sim', 'torque_controller', 'torque_reference', 'bag_recorder'):
         assert procs.alive(name), (name, (procs.log_dir / f'{name}.log').read_text()[-3000:])
     # lockstep steps as fast as the loaded host answers: the loop runs on, at whatever rate
@@ -140,11 +149,11 @@ def test_bad_bytes_are_refused_and_counted_and_the_loop_runs_on(ros, tmp_path, t
         ('the loop steps on', s0, steps(), c0, samples())
     ctl = _refused(diags, 'torque_controller: loop joint1_pos')
     sim = _refused(diags, 'arm_sim: plant')
+    assert counted, (ctl, sim)
     # every topic refused some of what was sent, and never more than was sent
-    for topic in ('/mr_arm/sensors', '/mr_arm/torque_setpoint', '/mr_arm/joint2/torque_setpoint',
-                  '/mr_arm/joint_command'):
+    for topic in ctl_topics:
         assert 0 < ctl.get(topic, 0) <= sent[topic], (topic, ctl)
-    for topic in ('/mr_arm/current_command', '/mr_arm/clutch/joint2/current_command'):
+    for topic in sim_topics:
         assert 0 < sim.get(topic, 0) <= sent[topic], (topic, sim)
     if lockstep:
         sent['/clock'] += clock_sent

@@ -3,6 +3,7 @@ run that stays bounded, the --offline guard, and a tiny `mr_arm tune-pid`."""
 import json
 
 import numpy as np
+import pytest
 import yaml
 
 from mr_actuator_ros.control import load_controller_params
@@ -36,6 +37,7 @@ def test_without_offline_refuses_clearly(capsys):
     assert 'unknown scenario' in capsys.readouterr().err
 
 
+@pytest.mark.long          # 600 simulated seconds: the drift it looks for takes minutes
 def test_ten_minutes_under_sensor_noise_stay_bounded():
     r = run_closed_loop('1dof_multisine', 'adaptive', duration_s=600.0, seed=7,
                         param_decimation=1000)

@@ -9,8 +9,9 @@ import xml.etree.ElementTree as ET
 import pytest
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
 from rosgraph_msgs.msg import Clock
-from rosutil import ROOT, needs_install
+from rosutil import ROOT, needs_install, recorder_received
 
 from mr_actuator_ros import cdr
 from mr_actuator_ros.analysis.bag_analysis import analyze_bag
@@ -45,12 +46,15 @@ def test_the_launch_file_wires_auto_calibration_so():
     assert defaults['calibration'] == 'auto'
 
 
+@pytest.mark.long          # the default calibration's 73.5 s, then the run: ~60 s wall
+@pytest.mark.timeout(1200)
 def test_calibrate_then_compare_in_one_run_equals_the_offline_twin(ros, tmp_path):
     procs, probe = ros
     sc = get_scenario(SCENARIO)
     start_k = startup_calibration_samples(sc.dt_s)
     end_s = (start_k + round(DURATION_S / sc.dt_s)) * sc.dt_s
     clock = probe.collect(Clock, '/clock', 10, raw=True, lossy=True)
+    diags = probe.collect(DiagnosticArray, '/diagnostics', 100)
     cal_file, bag = tmp_path / 'calibration.yaml', tmp_path / 'bag'
     sim = {'use_sim_time': True}
     # as arm.launch.xml at calibration:=auto, scenario 2dof_sine_1hz, record:=true
@@ -68,7 +72,9 @@ def test_calibrate_then_compare_in_one_run_equals_the_offline_twin(ros, tmp_path
     end_ns = round((end_s - sc.dt_s) * 1e9)
     assert probe.spin_until(lambda: clock and cdr.stamp_ns(clock[-1]) >= end_ns, 900.0), \
         (procs.log_dir / 'arm_sim.log').read_text()[-2000:]
-    probe.spin_for(1.5)                       # the recorder takes the last steps
+    # the recorder has taken every step's sample (its wall-clock /diagnostics say so)
+    assert probe.spin_until(lambda: recorder_received(diags, '/mr_arm/sensors')
+                            >= round(end_s / sc.dt_s), 60.0), diags[-1:]
     for name in ('torque_reference', 'bag_recorder', 'torque_controller', 'arm_sim'):
         assert procs.stop(name, timeout_s=20.0) == 0, name
     log = (procs.log_dir / 'torque_controller.log').read_text()

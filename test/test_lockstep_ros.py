@@ -11,7 +11,8 @@ import time
 import pytest
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rosutil import clutch_currents, latest_status, needs_install, status_values
+from rosutil import (clutch_currents, latest_status, needs_install, recorder_received,
+                     status_values)
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
@@ -42,8 +43,40 @@ def _end(procs):
         p.wait()
 
 
+def _check_run(run, offline, bag_dir, name):
+    """A lockstep run over ROS: every step taken and recorded, nothing dropped or faulted, and
+    the offline runner's RMSE (measured and true) within EXACT_NM."""
+    meta = yaml.safe_load((bag_dir / 'metadata.yaml').read_text())
+    custom = meta['rosbag2_bagfile_information']['custom_data']
+    for key in ('recorder_dropped', 'recorder_lost_upstream'):
+        assert sum(json.loads(custom[key]).values()) == 0, (name, key, custom[key])
+    assert run['lockstep']['lockstep_faults'] == 0, run['lockstep']
+    assert run['lockstep']['extra_commands'] == 0, run['lockstep']
+    assert run['lockstep']['steps'] == round(DURATION_S * 1000), run['lockstep']
+    assert run['lockstep']['recorded_steps'] >= run['lockstep']['steps'], run['lockstep']
+    assert abs(run['rmse_nm'] - offline['rmse_nm']) < EXACT_NM, (run['rmse_nm'], offline)
+    assert abs(run['rmse_true_nm'] - offline['rmse_true_nm']) < EXACT_NM
+
+
+@pytest.mark.parametrize('controller', ['adaptive', 'pid'])
+def test_lockstep_equals_offline(tmp_path, controller):
+    """The fast suite's check of issue 8's property, on a quiet or busy host alike: the
+    installed nodes in lockstep give the offline runner's result. The run is the scenario's
+    settle window (4 s) plus 1 s measured, the shortest that the RMSE is defined on."""
+    offline = run_deployed(SCENARIO, controller, 'paper', seed=0, duration_s=DURATION_S).summary()
+    run = run_over_ros(SCENARIO, controller, DURATION_S, tmp_path, timing='lockstep')
+    print(f"{controller}: offline {offline['rmse_nm']!r}, lockstep {run['rmse_nm']!r}; "
+          f"{run['lockstep']['real_time_factor']} x real time")
+    _check_run(run, offline, tmp_path / 'bag', 'lockstep')
+    # a real result, not a trivial one: the loop tracks the 6 N*m sine
+    assert 0.01 < run['rmse_nm'] < 0.5
+
+
+@pytest.mark.long
 @pytest.mark.parametrize('controller', ['adaptive', 'pid'])
 def test_lockstep_equals_offline_quiet_and_under_load(tmp_path, controller):
+    """The same twice, once beside one busy loop per core: the two runs give the same RMSE
+    to the bit (the host's load changes nothing in lockstep)."""
     offline = run_deployed(SCENARIO, controller, 'paper', seed=0, duration_s=DURATION_S).summary()
     quiet = run_over_ros(SCENARIO, controller, DURATION_S, tmp_path / 'quiet', timing='lockstep')
     burners = _burners()
@@ -58,18 +91,8 @@ def test_lockstep_equals_offline_quiet_and_under_load(tmp_path, controller):
           f"{quiet['lockstep']['real_time_factor']} / "
           f"{loaded['lockstep']['real_time_factor']} x real time")
     for run, name in ((quiet, 'quiet'), (loaded, 'loaded')):
-        meta = yaml.safe_load((tmp_path / name / 'bag' / 'metadata.yaml').read_text())
-        custom = meta['rosbag2_bagfile_information']['custom_data']
-        for key in ('recorder_dropped', 'recorder_lost_upstream'):
-            assert sum(json.loads(custom[key]).values()) == 0, (name, key, custom[key])
-        assert run['lockstep']['lockstep_faults'] == 0, run['lockstep']
-        assert run['lockstep']['extra_commands'] == 0, run['lockstep']
-        assert run['lockstep']['steps'] == round(DURATION_S * 1000), run['lockstep']
-        assert run['lockstep']['recorded_steps'] >= run['lockstep']['steps'], run['lockstep']
-        assert abs(run['rmse_nm'] - offline['rmse_nm']) < EXACT_NM, (run['rmse_nm'], offline)
-        assert abs(run['rmse_true_nm'] - offline['rmse_true_nm']) < EXACT_NM
+        _check_run(run, offline, tmp_path / name / 'bag', name)
     assert quiet['rmse_nm'] == loaded['rmse_nm'], 'two lockstep runs give the same RMSE'
-    # a real result, not a trivial one: the loop tracks the 6 N*m sine
     assert 0.01 < quiet['rmse_nm'] < 0.5
 
 
@@ -111,10 +134,16 @@ def test_lockstep_killed_controller_leaves_the_arm_passive_and_the_bag_whole(ros
     def faulted():
         s = latest_status(diags[-1:], 'arm_sim: plant')
         return s is not None and s.level == DiagnosticStatus.ERROR
-    assert probe.spin_until(faulted, 10.0), 'arm_sim reports the lockstep fault'
+    assert probe.spin_until(faulted, 30.0), 'arm_sim reports the lockstep fault'
     assert time.monotonic() - killed > 1.0 - 0.05, 'not before lockstep_timeout_s'
     n0 = _sim_steps(diags)
-    probe.spin_for(2.2)
+
+    def both_joints_faulted_and_stepping():
+        v = status_values(latest_status(diags, 'arm_sim: plant'))
+        return int(v['lockstep_faults']) == 2 and int(v['steps']) > n0
+    # both joints' streams time out (each after lockstep_timeout_s), and the plant steps on
+    assert probe.spin_until(both_joints_faulted_and_stepping, 30.0), \
+        status_values(latest_status(diags, 'arm_sim: plant'))
     st = latest_status(diags, 'arm_sim: plant')
     v = status_values(st)
     assert st.level == DiagnosticStatus.ERROR and int(v['lockstep_faults']) == 2, v  # both joints
@@ -141,14 +170,13 @@ def test_lockstep_killed_simulator_trips_the_controller_watchdog(ros, tmp_path):
     _start_lockstep(procs, probe, tmp_path, timeout_s=1.0)
     assert probe.spin_until(lambda: _sim_steps(diags) > 500, 60.0), 'lockstep did not start'
     cmds = probe.collect(JointState, '/mr_arm/current_command', 1000, raw=True)
-    procs.stop('arm_sim', sig=signal.SIGKILL)
-    probe.spin_for(0.5)
     n = len(cmds)
+    procs.stop('arm_sim', sig=signal.SIGKILL)
 
     def error():
         st = [latest_status(diags[-1:], f'torque_controller: loop {c}') for c in CLUTCHES]
         return all(s is not None and s.level == DiagnosticStatus.ERROR for s in st)
-    assert probe.spin_until(error, 10.0), 'the controller reports the dead simulation'
+    assert probe.spin_until(error, 30.0), 'the controller reports the dead simulation'
     # the watchdog commands 0 A every 0.1 s: the streams end in zeros (a probe slowed by the
     # host may still be taking the last real commands first)
     def zeros_last():
@@ -174,6 +202,7 @@ def test_a_reference_that_begins_late_holds_step_0(ros, tmp_path):
     from mr_actuator_ros.analysis.bag_analysis import analyze_bag
     procs, probe = ros
     offline = run_deployed(SCENARIO, 'adaptive', 'paper', seed=0, duration_s=DURATION_S).summary()
+    diags = probe.collect(DiagnosticArray, '/diagnostics', 100)
     sim = {'use_sim_time': True}
     procs.start('torque_controller', params={**sim, 'mode': 'adaptive', 'pid_scenario': SCENARIO})
     procs.start('bag_recorder', params={**sim, 'output': str(tmp_path / 'bag'),
@@ -191,7 +220,7 @@ def test_a_reference_that_begins_late_holds_step_0(ros, tmp_path):
                             and node.count_subscribers('/clock') >= 3
                             and node.count_publishers('/mr_arm/current_command') >= 1
                             and node.count_subscribers('/mr_arm/torque_setpoint') >= 3, 60.0)
-    probe.spin_for(2.0)
+    probe.spin_for(2.0)        # on purpose: the test's subscriber comes 2 s after the rest
     assert 'lockstep started' not in (logs / 'arm_sim.log').read_text(), 'step 0 held'
     assert 'stamped stream started' not in (logs / 'torque_reference.log').read_text()
     probe.collect(JointState, '/mr_arm/torque_setpoint', 100, raw=True, lossy=True)
@@ -199,7 +228,9 @@ def test_a_reference_that_begins_late_holds_step_0(ros, tmp_path):
                             120.0), 'the lockstep ran to its end'
     began = _log_time(logs / 'torque_reference.log', 'stamped stream started')
     assert _log_time(logs / 'arm_sim.log', 'lockstep started') > began
-    probe.spin_for(1.5)                   # the recorder takes the last steps
+    # the recorder has taken every step's sample (its wall-clock /diagnostics say so)
+    assert probe.spin_until(lambda: recorder_received(diags, '/mr_arm/sensors')
+                            >= round(DURATION_S * 1000), 60.0), diags[-1:]
     for key in ('torque_reference', 'bag_recorder', 'torque_controller', 'arm_sim'):
         assert procs.stop(key, timeout_s=20.0) == 0, key
     meta = yaml.safe_load((tmp_path / 'bag' / 'metadata.yaml').read_text())

@@ -44,6 +44,7 @@ def paper_rows(path: Path) -> dict:
     return rows
 
 
+@pytest.mark.long          # the whole paper table with its calibrations: 34-57 s
 def test_the_ranking_holds_after_calibration(table):
     r = table['ratio_adaptive_over_pid_calibrated']
     assert r['2dof_sine_1hz'] <= 0.85 and r['2dof_sine_5hz'] <= 0.85, r
@@ -52,6 +53,7 @@ def test_the_ranking_holds_after_calibration(table):
         assert s['adaptive_calibrated']['rmse_nm'] < 0.5 * s['adaptive']['rmse_nm'], name
 
 
+@pytest.mark.long          # the whole paper table with its calibrations: 34-57 s
 def test_printed_paper_table_matches_to_its_digits(table):
     rows = paper_rows(RESULTS)
     assert len(rows) == 2 * len(table['scenarios']), sorted(rows)
@@ -73,6 +75,7 @@ def test_readme_table_is_the_calibrated_rows_of_the_results():
     assert short == {k: v for k, v in full.items() if k[1]}
 
 
+@pytest.mark.long          # the default calibrations of both plants: 10-18 s
 def test_printed_calibration_residuals_match():
     pp = load_plant_params()
     rows = {}

@@ -191,6 +191,8 @@ def test_a_small_study_in_process_does_not_depend_on_its_chunking(spec):
         not d['scenarios']['1dof_multisine_250hz']['adaptive_run_ok'] for d in one)
 
 
+# four arm draws, 32-46 s: long (the bench chunk's test and test_plant_lane_groups stay fast)
+@pytest.mark.long
 def test_an_arm_chunk_runs_its_draws_as_one_batch_and_gives_each_its_own_result(spec):
     """The arm's stages (three clutches, per-arm calibrations, the supervisor) over a chunk of
     two draws as lane groups: each draw's numbers are the ones it gives alone, to the bit."""

@@ -49,6 +49,8 @@ def test_two_local_workers_give_the_in_process_results_to_the_bit(spec, in_proce
     assert _strip(got) == _strip(in_process)
 
 
+# a cluster and a study of its own, 15-30 s: long (the two local workers' test stays fast)
+@pytest.mark.long
 def test_a_worker_killed_mid_study_has_its_chunk_redone(spec, in_process, cluster):
     """SIGKILL the process of a worker running a chunk: the scheduler marks the chunk
     suspicious and runs it again elsewhere; every draw comes back once, as in process."""
@@ -97,6 +99,8 @@ def test_an_unreachable_scheduler_is_one_line_within_10_s(capsys):
         connect('scheduler-host-without-port')
 
 
+# a cluster and a study of its own, 15-30 s: long (the two local workers' test stays fast)
+@pytest.mark.long
 def test_a_study_on_a_scheduler_and_worker_started_by_their_commands(spec, in_process, tmp_path):
     """`dask scheduler` and `dask worker` as separate processes (docs/usage.md), then
     `mr_arm study --scheduler`: the in-process numbers to the bit."""
