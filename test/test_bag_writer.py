@@ -263,11 +263,11 @@ CRASH_WRITER = textwrap.dedent('''
     w.add_topic('/x', 'std_msgs/msg/Float64')
     k = 0
     while True:
-        w.put('/x', time.time_ns(), time.time_ns(),
-              bytes(ts.serialize_cdr(F(data=float(k)), F.__msgtype__)), k + 1)
+        t = time.time_ns()
+        w.put('/x', t, t, bytes(ts.serialize_cdr(F(data=float(k)), F.__msgtype__)), k + 1)
         k += 1
         if k % 100 == 0:
-            print(k, time.time_ns(), flush=True)
+            print(k, t, flush=True)      # how many it has put, the last one's log time
             time.sleep(0.01)
 ''')
 
@@ -277,20 +277,34 @@ def test_sigkill_writer_then_repair(tmp_path, comp):
     bag = tmp_path / 'killed'
     p = subprocess.Popen([sys.executable, '-c', CRASH_WRITER.format(root=str(ROOT),
                           bag=str(bag), comp=comp)], stdout=subprocess.PIPE, text=True)
+
+    def closed_s() -> float:
+        """Log time (s) the closed chunks span, from the live metadata.yaml (rewritten,
+        atomically, at each chunk's close); -1 before the first."""
+        meta = bag / 'metadata.yaml'
+        if not meta.exists():
+            return -1.0
+        info = yaml.safe_load(meta.read_text())['rosbag2_bagfile_information']
+        return info['duration']['nanoseconds'] / 1e9 if info['message_count'] else -1.0
     try:
-        # 2 s of writing counted from its first message: a loaded host can take seconds to
-        # start the child, which must not be killed before its first chunks
-        last = p.stdout.readline().split()
-        t_end = time.monotonic() + 2.0
-        while time.monotonic() < t_end:
-            last = p.stdout.readline().split()
-        kill_ns = time.time_ns()
+        # killed once its closed chunks span 3 chunk durations (0.6 s): the repair must keep
+        # several whole chunks; counted on the bag, as a loaded host can take seconds to start
+        # the child. Reading its lines meanwhile keeps its pipe from filling
+        deadline = time.monotonic() + 120.0
+        lines = []
+        while closed_s() < 3 * 0.2 and time.monotonic() < deadline:
+            line = p.stdout.readline()
+            assert line, 'the writer child ended before it was killed'
+            lines.append(line)
         os.kill(p.pid, signal.SIGKILL)
         p.wait(10)
+        lines += p.stdout.read().splitlines()         # what it reported up to the kill
     finally:
         if p.poll() is None:
             p.kill()
             p.wait()
+    # the child's last report: how many messages it had put, the last one's log time
+    last = next(f for f in (ln.split() for ln in reversed(lines)) if len(f) == 2)
     assert not is_complete_mcap(bag / 'killed_0.mcap')
     live = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     with pytest.raises(RuntimeError, match="still being recorded"):
@@ -301,7 +315,9 @@ def test_sigkill_writer_then_repair(tmp_path, comp):
     assert ks == list(range(len(ks)))                 # everything up to the cut, in order
     assert len(ks) >= live['message_count'] > 0       # at least what metadata.yaml promised
     last_log = max(m.log_time_ns for m in r.messages())
-    assert kill_ns - last_log < 0.2e9 + 0.3e9         # lost at most one chunk (0.2 s) + slack
+    # lost at most one chunk (0.2 s) + slack of what the child had put by its last report:
+    # judged on the child's own stamps, not on when this process got to kill it
+    assert int(last[1]) - last_log < 0.2e9 + 0.3e9
     assert int(last[0]) - len(ks) < 100 * 30          # and not more than ~0.3 s of messages
     info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     assert info['message_count'] == len(ks) == rep.message_count

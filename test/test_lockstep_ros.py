@@ -58,11 +58,13 @@ def _check_run(run, offline, bag_dir, name):
     assert abs(run['rmse_true_nm'] - offline['rmse_true_nm']) < EXACT_NM
 
 
-@pytest.mark.parametrize('controller', ['adaptive', 'pid'])
+# the adaptive loop's lockstep = offline is in the fast suite twice already (test_experiment_ros,
+# calibrated, to the bit; test_a_reference_that_begins_late_holds_step_0 below, uncalibrated)
+@pytest.mark.parametrize('controller', [pytest.param('adaptive', marks=pytest.mark.long), 'pid'])
 def test_lockstep_equals_offline(tmp_path, controller):
-    """The fast suite's check of issue 8's property, on a quiet or busy host alike: the
-    installed nodes in lockstep give the offline runner's result. The run is the scenario's
-    settle window (4 s) plus 1 s measured, the shortest that the RMSE is defined on."""
+    """Issue 8's property, on a quiet or busy host alike: the installed nodes in lockstep give
+    the offline runner's result. The run is the scenario's settle window (4 s) plus 1 s
+    measured, the shortest that the RMSE is defined on."""
     offline = run_deployed(SCENARIO, controller, 'paper', seed=0, duration_s=DURATION_S).summary()
     run = run_over_ros(SCENARIO, controller, DURATION_S, tmp_path, timing='lockstep')
     print(f"{controller}: offline {offline['rmse_nm']!r}, lockstep {run['rmse_nm']!r}; "

@@ -18,7 +18,8 @@ from mr_actuator_ros.control import load_controller_params
 from mr_actuator_ros.control.arm_loop import ArmTorqueLoop
 from mr_actuator_ros.model import ArmPlant, clutch_slip, load_plant_params
 from mr_actuator_ros.scenarios import get_scenario
-pp, cp, sc = load_plant_params(), load_controller_params(plant='arm'), get_scenario('2dof_sine_5hz')
+pp, cp = load_plant_params(), load_controller_params(plant='arm')
+sc = get_scenario('2dof_sine_5hz')
 plant = ArmPlant(pp.arm, n=1, seed=0, mode='blocked')
 loop = ArmTorqueLoop('adaptive', pp.arm, cp, pp.arm.dt_s)
 sp, out = np.zeros((1, 2)), []
