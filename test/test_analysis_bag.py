@@ -3,8 +3,9 @@ our recorder), with known signals.
 
 Alignment rule (the one mr_actuator_ros.analysis.alignment documents), redone here by hand:
 all times are bag log times (ns); t0 = first torque-setpoint log time (either joint); desired at a
-/joint_states sample = the last setpoint with log time <= the sample's; window = samples with
-t0 + round(settle_s*1e9) <= t <= last setpoint log time of that joint; error = desired - load cell.
+/joint_states sample = the setpoints linearly interpolated at the sample's time; window = samples
+with t0 + round(settle_s*1e9) <= t <= last setpoint log time of that joint; error = desired - load
+cell.
 """
 from __future__ import annotations
 
