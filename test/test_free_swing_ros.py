@@ -4,11 +4,11 @@ setpoint, in lockstep. The bag's summary equals the offline run, and the recorde
 show the arm swinging. Equal to the last digit in most runs here; in 2 of about 10 (both just
 after a fresh build) arm_sim's first free step came out one ulp apart from the offline plant's
 with the same commands, and the free arm under an outer law carries that to ~1e-5 N*m of RMSE
-over 4 s: a process that compiles the free-arm kernel afresh rounds differently from one that
-loads it from numba's cache (docs/measurements.md, lane groups): hence the bounds, 10x what
-was seen. The bag is the
-layouts' demo bag: every topic, field and index the Foxglove and PlotJuggler layouts (layouts/)
-name is in it, and the URDF the Foxglove 3D panel animates is recorded with it."""
+over 4 s (the run is 2.5 s now): a process that compiles the free-arm kernel afresh rounds
+differently from one that loads it from numba's cache (docs/measurements.md, lane groups):
+hence the bounds, 10x what was seen. The bag is the layouts' demo bag: every topic, field and
+index the Foxglove and PlotJuggler layouts (layouts/) name is in it, and the URDF the Foxglove
+3D panel animates is recorded with it."""
 import glob
 import json
 import re
@@ -27,7 +27,10 @@ from mr_actuator_ros.tools import layouts
 from mr_actuator_ros.tools.ros_experiment import run_over_ros
 
 pytestmark = [pytest.mark.ros, needs_install]
-DURATION_S = 4.0
+# the scenario's settle window (2 s) and half a second after it, which the summary's RMSE is
+# taken over (500 samples); the arm's first swing spans 1.5 rad of joint 1 within it. Lockstep
+# at as fast as the loop goes: each simulated second costs 1 to 4 wall seconds here
+DURATION_S = 2.5
 
 
 @pytest.fixture(scope='module')

@@ -10,24 +10,35 @@ from mcap.reader import make_reader
 from rosutil import joint_sample, needs_install
 from sensor_msgs.msg import JointState
 
+from mr_actuator_ros import cdr
 from mr_actuator_ros.analysis.bag_loading import load_bag
 
 pytestmark = [pytest.mark.ros, needs_install]
 ARMS = {'/arm1': (2.0, 1.0), '/arm2': (5.0, 2.0)}     # amplitude N*m, frequency Hz
+# simulated time each arm runs, s: the sines are judged over its last second (a full period of
+# the slower one), after half a second of start (each tracks within 6 % of its amplitude from
+# the first period on here, against the 25 % the test allows); the recorder's bag then holds
+# 1500 steps, over the 1000 it must
+RUN_S = 1.5
 
 
-def _start_arm(procs, ns, amplitude, freq):
+def _start_arm(procs, ns, amplitude, freq, recorders: int = 0):
+    """One arm in ``ns``, as the launch file starts it (``recorders``: a bag_recorder in ``ns``
+    that step 0 waits for, started beside it)."""
     remap = ['--ros-args', '-r', f'__ns:={ns}', '-r', f'/clock:={ns}/clock']
     procs.start('torque_controller', *remap, key=f'controller{ns[1:]}',
                 params={'use_sim_time': True})
-    # as the launch file starts them: the reference begins once the controller and arm_sim
-    # subscribe, and arm_sim holds step 0 until it has (a stream begun late loses its start)
+    # as the launch file starts them: the reference begins once the controller, the recorder
+    # and arm_sim subscribe, and arm_sim holds step 0 until it has (a stream begun late loses
+    # its start) and the recorder takes every sample topic and /clock (it would miss the head)
     procs.start('torque_reference', *remap, key=f'reference{ns[1:]}',
                 params={'use_sim_time': True, 'amplitude_nm': amplitude, 'frequency_hz': freq,
-                        'wait_for_subscribers': 2})
+                        'wait_for_subscribers': 2 + recorders})
     procs.start('arm_sim', *remap, key=f'sim{ns[1:]}',
                 params={'timing': 'lockstep', 'real_time_factor': 1.0,
-                        'wait_for_clock_subscribers': 2, 'wait_for_setpoint_streams': 1})
+                        'wait_for_subscribers': 1 + recorders, 'wait_for_recorders': recorders,
+                        'wait_for_clock_subscribers': 2 + recorders,
+                        'wait_for_setpoint_streams': 1})
 
 
 def _bag_channels(bag: Path) -> set:
@@ -43,16 +54,16 @@ def test_two_namespaced_arms_without_crosstalk(ros, tmp_path):
     procs, probe = ros
     js = {ns: probe.collect(JointState, f'{ns}/mr_arm/sensors', 20000, raw=True) for ns in ARMS}
     bag = tmp_path / 'arm1_bag'
+    # every process at once (their start-up is the test's dearest part): /arm1's step 0 waits
+    # for the recorder
     procs.start('bag_recorder', '--ros-args', '-r', '__ns:=/arm1', '-r', '/clock:=/arm1/clock',
                 params={'output': str(bag), 'use_sim_time': True})
-    assert probe.spin_until(
-        lambda: probe.node.count_subscribers('/arm1/mr_arm/sensors') >= 2, 30.0), \
-        'the recorder in /arm1 subscribes to /arm1/mr_arm/sensors'
     for ns, (amp, f) in ARMS.items():
-        _start_arm(procs, ns, amp, f)
-    # 3 s of each arm's simulated time: a budget, not a rate (eight processes and a busy loop
-    # per core ran them at ~35 steps per wall second)
-    assert probe.spin_until(lambda: all(len(v) > 3000 for v in js.values()), 300.0), \
+        _start_arm(procs, ns, amp, f, recorders=int(ns == '/arm1'))
+    # RUN_S of each arm's simulated time, by the samples' stamps: a budget, not a rate (eight
+    # processes and a busy loop per core ran them at ~35 steps per wall second)
+    assert probe.spin_until(lambda: all(v and cdr.stamp_ns(v[-1]) >= RUN_S * 1e9
+                                        for v in js.values()), 300.0), \
         {ns: len(v) for ns, v in js.items()}
     node = probe.node
     for ns in ARMS:
@@ -68,10 +79,14 @@ def test_two_namespaced_arms_without_crosstalk(ros, tmp_path):
     for ns in ARMS:
         assert {('arm_sim', ns), ('torque_controller', ns), ('torque_reference', ns)} <= names
     for ns, (amp, f) in ARMS.items():
-        rows = [joint_sample(m) for m in js[ns][-2000:]]
+        rows = [joint_sample(m) for m in js[ns]]
         t = np.array([r[0] for r in rows])
         lc = np.array([r[4][0] for r in rows])
-        # each arm's joint 1 follows its own sine (load cell against amp*sin(2*pi*f*t), 2 s)
+        judged = (t > RUN_S - 1.0) & (t <= RUN_S)
+        assert judged.sum() > 900, (ns, judged.sum())
+        t, lc = t[judged], lc[judged]
+        # each arm's joint 1 follows its own sine (load cell against amp*sin(2*pi*f*t), the last
+        # second: a period of /arm1's, two of /arm2's)
         want = amp * np.sin(2 * np.pi * f * (t - 0.0))
         assert np.max(np.abs(lc)) > 0.8 * amp and np.max(np.abs(lc)) < 1.3 * amp, (ns, lc.max())
         assert np.sqrt(np.mean((lc - want) ** 2)) < 0.25 * amp, ns
