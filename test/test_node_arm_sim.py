@@ -65,22 +65,43 @@ def _values_of(st) -> dict:
 def test_arm_sim_topics_commands_and_timeout(ros):
     procs, probe = ros
     # raw (CDR bytes, parsed here): a Python probe deserializing three 1 kHz streams falls
-    # behind on a busy 2-core machine, and what it then loses is not the simulator's fault
-    # (depth 10000: a probe seconds behind still holds the window it judges)
+    # behind on a busy 2-core machine, and what it then loses is not the simulator's fault.
+    # First the samples and joint states in full (reliable; depth 10000: a probe seconds behind
+    # still holds the window it judges), for the rate window; then the samples and the truth
+    # best effort, the newest 200 (the states are judged by their stamps; a probe taking 1 kHz
+    # streams in full behind a loaded host never catches up, and every wait on them with it)
     sn_raw = probe.collect(JointState, '/mr_arm/sensors', 10000, raw=True)
     js_raw = probe.collect(JointState, '/joint_states', 1000, raw=True)
-    truth_raw = probe.collect(JointState, '/mr_arm/ground_truth/effort', 10000, raw=True)
+    diags = probe.collect(DiagnosticArray, '/diagnostics')
+    # 0.5 s: a probe sending every 2 ms that a loaded host stalls for 0.1 s must not look silent
+    procs.start('arm_sim', params={'command_timeout_s': 0.5, 'seed': 3})
+    assert probe.spin_until(lambda: len(sn_raw) > 50 and len(js_raw) > 5, 20.0), 'no sensor data'
+    # The rate window: the second of the simulator's own time (header stamps) from 0.5 s after
+    # the first sample the probe took (past the start), judged at the end
+    t_a = cdr.joint_state(sn_raw[0])[0] + 0.5
+    assert probe.spin_until(lambda: cdr.joint_state(sn_raw[-1])[0] > t_a + 1.0, 60.0)
+    probe.uncollect('/mr_arm/sensors')
+    stamps = np.array([cdr.joint_state(raw)[0] for raw in sn_raw])
     sensors = _Last(sn_raw, JointState)
     js = _Last(js_raw, JointState)
+    assert list(sensors[-1].name) == list(interface.SENSOR_NAMES)
+    assert js[-1].name == ['joint1', 'joint2', 'motor']
+    assert js[-1].velocity[2] > 1.0, 'motor turning'
+    s = dict(zip(sensors[-1].name, sensors[-1].position))
+    assert s['motor_velocity'] > 1.0 and abs(s['joint1_pos_field']) < 0.1
+
+    sn_live = probe.collect(JointState, '/mr_arm/sensors', 200, raw=True, lossy=True)
+    truth_raw = probe.collect(JointState, '/mr_arm/ground_truth/effort', 200, raw=True,
+                              lossy=True)
     truth = _Last(truth_raw, JointState)
-    diags = probe.collect(DiagnosticArray, '/diagnostics')
+    live = [truth_raw, sn_live, js_raw]          # the collections still taken
 
     def caught_up() -> float:
         """Now, s, once the probe holds the truth, samples and joint states the plant stamped
-        after it (realtime stamps are the system clock): a loaded host's probe lags seconds."""
+        after it (realtime stamps are the system clock): a loaded host's probe lags."""
         now = time.time()
-        assert probe.spin_until(lambda: all(cdr.joint_state(raw[-1])[0] > now for raw in
-                                            (truth_raw, sn_raw, js_raw)), 60.0), 'behind'
+        assert probe.spin_until(lambda: all(raw and cdr.joint_state(raw[-1])[0] > now
+                                            for raw in live), 60.0), 'behind'
         return now
 
     def at(raw: list, t_s: float):
@@ -91,18 +112,105 @@ def test_arm_sim_topics_commands_and_timeout(ros):
     cmd = probe.publisher(Float64, '/mr_arm/clutch/joint1_pos/current_command')
     # the antagonist of joint 1: without its commands, the joint-level fail-safe holds both at 0 A
     neg = probe.publisher(Float64, '/mr_arm/clutch/joint1_neg/current_command')
-    # 0.5 s: a probe sending every 2 ms that a loaded host stalls for 0.1 s must not look silent
-    procs.start('arm_sim', params={'command_timeout_s': 0.5, 'seed': 3})
-    assert probe.spin_until(lambda: len(sensors) > 50 and len(js) > 5, 20.0), 'no sensor data'
 
-    # Rate: the sensor samples of one second of the simulator's own time (header stamps), taken
-    # once the probe has caught up: 1 kHz, every step one sample (a late callback publishes the
-    # samples it owes as a burst; > max_catch_up_steps late, steps are dropped and counted).
-    probe.spin_for(0.5)
-    t_a = cdr.joint_state(sn_raw[-1])[0]
-    probe.spin_for(1.5)
-    assert probe.spin_until(lambda: cdr.joint_state(sn_raw[-1])[0] > t_a + 1.0, 60.0)
-    stamps = np.array([cdr.joint_state(raw)[0] for raw in sn_raw])
+    def command(until, both: bool = True, what: str = ''):
+        """1.5 A on joint1_pos (and 0 A on joint1_neg with ``both``) until ``until()`` holds
+        (60 s at most). The 2 ms between sends paces the commands on purpose: a stream of them,
+        as a controller's, at 500 Hz."""
+        end = time.monotonic() + 60.0
+        while not until():
+            assert time.monotonic() < end, f'{what}: not within 60 s'
+            cmd.publish(Float64(data=1.5))
+            if both:
+                neg.publish(Float64(data=0.0))
+            probe.spin_for(0.002)
+
+    def newest_after(t_s: float, none: float) -> float:
+        """The newest truth sample's joint1_pos torque, if the plant stamped it after t_s; else
+        ``none``."""
+        if not truth_raw:
+            return none
+        stamp, _, _, _, effort = cdr.joint_state(truth_raw[-1])
+        return effort[2] if stamp > t_s else none
+
+    def engaged_after(t_s: float) -> bool:
+        """The newest truth, joint state and sensor sample, each stamped after t_s, show joint
+        1 engaged as judged below (the clutch's torque, and the load cell in both streams)."""
+        if not sn_live or newest_after(t_s, 0.0) <= engaged_nm:
+            return False
+        t_js, _, _, _, lc = cdr.joint_state(js_raw[-1])
+        t_sn, names, pos, _, _ = cdr.joint_state(sn_live[-1])
+        return t_js > t_s and lc[0] > 1.0 and t_sn > t_s and \
+            dict(zip(names, pos))['joint1_load_cell'] > 1.0
+
+    caught_up()                                # the truth taken, past what was in flight
+    base_torque = truth[-1].effort[2]          # joint1_pos clutch, no current
+    engaged_nm = base_torque + 1.0             # engaged, as judged below
+
+    # 1.5 A on joint1_pos (0 A on joint1_neg): its true torque and the joint-1 load cell rise.
+    # Commanded until the probe sees it engaged, then judged by the plant's stamps at the moment
+    # the commands end.
+    t_on = time.time()
+    command(lambda: engaged_after(t_on), what='engaged')
+    t_s = caught_up()
+    engaged = at(truth_raw, t_s).effort[2]
+    assert engaged > base_torque + 1.0, (base_torque, engaged)
+    assert at(js_raw, t_s).effort[0] > 1.0, 'load cell sees the positive joint torque'
+    sn = at(sn_live, t_s)
+    assert dict(zip(sn.name, sn.position))['joint1_load_cell'] > 1.0
+    low_nm = base_torque + 0.25 * (engaged - base_torque)     # released, as judged below
+    probe.uncollect('/mr_arm/sensors')
+    live.remove(sn_live)
+
+    # Out of range: clipped and counted (sent before the non-finite ones: the reports that
+    # count those count it too).
+    cmd.publish(Float64(data=1e6))
+    # Non-finite commands are refused (counted) and do not change the coil current; sent until
+    # 20 are counted (a reader stalled on a loaded host drops the oldest of its depth 10); the
+    # 10 ms between rounds paces the sends
+    def refused():
+        value = _diag_value(diags, 'arm_sim: clutch joint1_pos', 'refused_non_finite')
+        return 0 if value is None else int(value)
+    nan_sent = 0
+    while nan_sent < 2000 and not (nan_sent >= 20 and refused() >= 20):
+        cmd.publish(Float64(data=math.nan))
+        cmd.publish(Float64(data=1.5))
+        neg.publish(Float64(data=0.0))
+        nan_sent += 1
+        probe.spin_for(0.01)
+    assert 20 <= refused() <= nan_sent, (refused(), nan_sent)
+    assert probe.spin_until(lambda: _diag_value(diags, 'arm_sim: clutch joint1_pos', 'clipped')
+                            not in (None, '0'), 30.0), 'clipped and counted'
+    assert float(_diag_value(diags, 'arm_sim: clutch joint1_pos', 'hall_noise_variance_t2')) > 0
+
+    # Joint-level fail-safe: joint1_neg falls silent while joint1_pos is still commanded 1.5 A
+    # -> after its command timeout both clutches of joint 1 go to 0 A. Both commanded until the
+    # plant's samples show joint 1 engaged again (its antagonist answering), then joint1_pos
+    # alone until the probe sees the torque fall; judged at the moment the commands end.
+    t_on = time.time()
+    command(lambda: newest_after(t_on, 0.0) > engaged_nm, what='engaged again')
+    t_off = time.time()
+    command(lambda: newest_after(t_off, math.inf) < low_nm, both=False,
+            what='joint 1 released by the fail-safe')
+    held = at(truth_raw, caught_up()).effort[2]
+    assert held < low_nm, (base_torque, engaged, held)
+    assert probe.spin_until(lambda: int(_diag_value(diags, 'arm_sim: clutch joint1_neg',
+                                                    'timeouts')) >= 1, 30.0)
+
+    # Timeout: no command for > 0.5 s -> coil to 0 A, torque decays toward the idle value.
+    t_on = time.time()
+    command(lambda: newest_after(t_on, 0.0) > engaged_nm, what='engaged again')
+    t_off = time.time()
+    assert probe.spin_until(lambda: newest_after(t_off + 0.5, math.inf) < low_nm,
+                            60.0), 'released after the command timeout'
+    released = at(truth_raw, caught_up()).effort[2]
+    assert released < low_nm, (base_torque, engaged, released)
+    assert probe.spin_until(lambda: int(_diag_value(diags, 'arm_sim: clutch joint1_pos',
+                                                    'timeouts')) >= 1, 30.0)
+
+    # Rate: the sensor samples of the window: 1 kHz, every step one sample (a late callback
+    # publishes the samples it owes as a burst; > max_catch_up_steps late, steps are dropped and
+    # counted). 1 s: the accounting's 5 % allowance is 50 steps of it.
     window = stamps[(stamps > t_a) & (stamps <= t_a + 1.0)]
     # a loaded host makes late callbacks give steps up: every period is a sample or counted as
     # given up (the reports bracketing the window count at least those inside it)
@@ -122,70 +230,6 @@ def test_arm_sim_topics_commands_and_timeout(ros):
     found = stamps[idx] == js_in                  # (a sample the probe missed is not judged)
     assert len(js_in) > 20 and found.mean() > 0.9, 'a /joint_states sample is a step'
     assert np.median(np.diff(idx[found])) == 10, '/joint_states every 10th step'
-    assert list(sensors[-1].name) == list(interface.SENSOR_NAMES)
-    assert js[-1].name == ['joint1', 'joint2', 'motor']
-    assert js[-1].velocity[2] > 1.0, 'motor turning'
-    s = dict(zip(sensors[-1].name, sensors[-1].position))
-    assert s['motor_velocity'] > 1.0 and abs(s['joint1_pos_field']) < 0.1
-    assert probe.spin_until(lambda: _diag_value(diags, 'arm_sim: clutch joint1_pos',
-                                                'hall_noise_variance_t2') is not None, 3.0)
-    assert float(_diag_value(diags, 'arm_sim: clutch joint1_pos', 'hall_noise_variance_t2')) > 0
-    base_torque = truth[-1].effort[2]          # joint1_pos clutch, no current
-
-    # 1.5 A on joint1_pos (0 A on joint1_neg): its true torque and the joint-1 load cell rise.
-    for _ in range(400):
-        cmd.publish(Float64(data=1.5))
-        neg.publish(Float64(data=0.0))
-        probe.spin_for(0.002)
-    t_s = caught_up()                 # the plant's state as the commands end, by its stamps
-    engaged = at(truth_raw, t_s).effort[2]
-    assert engaged > base_torque + 1.0, (base_torque, engaged)
-    assert at(js_raw, t_s).effort[0] > 1.0, 'load cell sees the positive joint torque'
-    sn = at(sn_raw, t_s)
-    assert dict(zip(sn.name, sn.position))['joint1_load_cell'] > 1.0
-
-    # Non-finite commands are refused (counted) and do not change the coil current; sent until
-    # 20 are counted (a reader stalled on a loaded host drops the oldest of its depth 10)
-    def refused():
-        return int(_diag_value(diags, 'arm_sim: clutch joint1_pos', 'refused_non_finite'))
-    nan_sent = 0
-    while nan_sent < 2000 and not (nan_sent >= 20 and refused() >= 20):
-        cmd.publish(Float64(data=math.nan))
-        cmd.publish(Float64(data=1.5))
-        neg.publish(Float64(data=0.0))
-        nan_sent += 1
-        probe.spin_for(0.01)
-    assert 20 <= refused() <= nan_sent, (refused(), nan_sent)
-    # Out of range: clipped and counted.
-    cmd.publish(Float64(data=1e6))
-    assert probe.spin_until(lambda: _diag_value(diags, 'arm_sim: clutch joint1_pos', 'clipped')
-                            not in (None, '0'), 30.0), 'clipped and counted'
-
-    # Joint-level fail-safe: joint1_neg falls silent while joint1_pos is still commanded 1.5 A
-    # -> after its command timeout both clutches of joint 1 go to 0 A.
-    for _ in range(200):
-        cmd.publish(Float64(data=1.5))
-        neg.publish(Float64(data=0.0))
-        probe.spin_for(0.002)
-    for _ in range(800):
-        cmd.publish(Float64(data=1.5))
-        probe.spin_for(0.002)
-    held = at(truth_raw, caught_up()).effort[2]
-    assert held < base_torque + 0.25 * (engaged - base_torque), (base_torque, engaged, held)
-    assert probe.spin_until(lambda: int(_diag_value(diags, 'arm_sim: clutch joint1_neg',
-                                                    'timeouts')) >= 1, 30.0)
-
-    # Timeout: no command for > 0.5 s -> coil to 0 A, torque decays toward the idle value.
-    for _ in range(200):
-        cmd.publish(Float64(data=1.5))
-        neg.publish(Float64(data=0.0))
-        probe.spin_for(0.002)
-    probe.spin_for(2.0)
-    released = at(truth_raw, caught_up()).effort[2]
-    assert released < base_torque + 0.25 * (engaged - base_torque), (base_torque, engaged,
-                                                                      released)
-    assert probe.spin_until(lambda: int(_diag_value(diags, 'arm_sim: clutch joint1_pos',
-                                                    'timeouts')) >= 1, 30.0)
     assert procs.stop('arm_sim') == 0, 'clean exit on SIGINT'
 
 
@@ -201,19 +245,27 @@ def test_free_mode_falls_as_the_offline_plant(ros):
     probe.publisher(Float64, '/mr_arm/clutch/joint1_pos/current_command')
     procs.start('arm_sim', params={'timing': 'lockstep', 'mode': 'free', 'seed': 3,
                                    'lockstep_timeout_s': 0.2})
-    assert probe.spin_until(lambda: sensors and joint_sample(sensors[-1])[0] >= 1.5, 60.0), \
-        'no 1.5 s of free-mode samples'
+    # the offline plant (the same seed, free) at 0 A, while arm_sim starts: position after k steps
+    arm = load_plant_params().arm
+    plant = ArmPlant(arm, n=1, seed=3, mode='free')
+    want = []
+
+    def offline(k: int):
+        while len(want) <= k:
+            want.append(plant.measure().joint_pos_rad[0].copy())
+            plant.step(np.zeros((1, len(CLUTCHES))))
+        return want[k]
+    offline(1000)
+    # 0.5 s: the offline plant swings joint 2 onto its stop within 0.18 s and joint 1 to 95 %
+    # of its travel within 0.1 s; the run covers the swing, the stop and the drag after it
+    assert probe.spin_until(lambda: sensors and joint_sample(sensors[-1])[0] >= 0.5, 60.0), \
+        'no 0.5 s of free-mode samples'
     rows = [joint_sample(raw) for raw in sensors]
     stamps_s = np.array([r[0] for r in rows])
     q = np.array([r[2][:2] for r in rows])
-    steps = np.round(stamps_s / load_plant_params().arm.dt_s).astype(int)
-    assert np.all(np.diff(steps) >= 1) and steps[-1] >= 1500, steps[-1]
-    plant = ArmPlant(load_plant_params().arm, n=1, seed=3, mode='free')
-    want = {}
-    for k in range(steps[-1] + 1):
-        want[k] = plant.measure().joint_pos_rad[0].copy()
-        plant.step(np.zeros((1, len(CLUTCHES))))
-    expected = np.array([want[k] for k in steps])
+    steps = np.round(stamps_s / arm.dt_s).astype(int)
+    assert np.all(np.diff(steps) >= 1) and steps[-1] >= 500, steps[-1]
+    expected = np.array([offline(k) for k in steps])
     assert np.max(np.abs(q - expected)) < 1e-9, np.max(np.abs(q - expected))
     assert np.ptp(q[:, 0]) > 0.05 or np.ptp(q[:, 1]) > 0.05, 'the arm moves'
     # a viewer that joins late (as RViz or Foxglove) still gets the arm's URDF
@@ -222,7 +274,7 @@ def test_free_mode_falls_as_the_offline_plant(ros):
         depth=1, reliability=ReliabilityPolicy.RELIABLE,
         durability=DurabilityPolicy.TRANSIENT_LOCAL))
     assert probe.spin_until(lambda: desc, 10.0), 'no robot_description for a late subscriber'
-    assert desc[0].data == arm_urdf(load_plant_params().arm)
+    assert desc[0].data == arm_urdf(arm)
     print(f'free mode: joint travel {np.ptp(q, axis=0)} rad over {steps[-1]} steps, '
           f'off the offline plant by {np.max(np.abs(q - expected)):.1e} rad')
     assert procs.stop('arm_sim') == 0
