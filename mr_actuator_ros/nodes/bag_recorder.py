@@ -315,7 +315,10 @@ class BagRecorder(Node):
     def _say(self, msg: str, error: bool = False) -> None:
         """Log; after SIGINT/SIGTERM shut the context down, print instead (no /rosout)."""
         if self.context.ok():
-            (self.get_logger().error if error else self.get_logger().info)(msg)
+            if error:       # one call site per severity: rclpy refuses a site whose changes
+                self.get_logger().error(msg)
+            else:
+                self.get_logger().info(msg)
         else:
             print(f'[{"ERROR" if error else "INFO"}] [{NODE_NAME}]: {msg}', file=sys.stderr,
                   flush=True)

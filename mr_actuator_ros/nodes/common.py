@@ -231,13 +231,19 @@ def _schedule(node) -> None:
     prio = node.get_parameter('thread_priority').value
     applied, node.scheduling = fifo_threads(prio)
     # a warning only when SCHED_FIFO was asked for and refused
-    (node.get_logger().info if applied or prio == 0 else node.get_logger().warning)(
-        f'scheduling: {node.scheduling}')
+    # one call site per severity: rclpy refuses a site whose severity changes between calls
+    if applied or prio == 0:
+        node.get_logger().info(f'scheduling: {node.scheduling}')
+    else:
+        node.get_logger().warning(f'scheduling: {node.scheduling}')
     if node.has_parameter('dds_thread_priority') and \
             node.get_parameter('dds_thread_priority').value > prio:
         applied, text = fifo_middleware_threads(node.get_parameter('dds_thread_priority').value)
         node.scheduling += '; ' + text
-        (node.get_logger().info if applied else node.get_logger().warning)(f'scheduling: {text}')
+        if applied:
+            node.get_logger().info(f'scheduling: {text}')
+        else:
+            node.get_logger().warning(f'scheduling: {text}')
 
 
 def status(name: str, hardware_id: str, level, message: str, values: dict) -> DiagnosticStatus:

@@ -224,8 +224,11 @@ class TorqueController(Node):
         self.cal_handle = self.cal_future = None
         getattr(handle, outcome)()                  # succeed, canceled or abort
         self.calibrate_state = f'idle (last: {outcome}: {result.message})'
-        (self.get_logger().info if outcome == 'succeed' else self.get_logger().warning)(
-            f'calibrate: {result.message}')
+        # one call site per severity: rclpy refuses a site whose severity changes between calls
+        if outcome == 'succeed':
+            self.get_logger().info(f'calibrate: {result.message}')
+        else:
+            self.get_logger().warning(f'calibrate: {result.message}')
         return result
 
     def _start_run(self, out: Path, await_streams: int = 0, **settings):
@@ -281,8 +284,10 @@ class TorqueController(Node):
             self.cal_future.set_result((outcome, result))
         else:                                   # calibrate_at_start: no goal to answer
             self.calibrate_state = f'idle (last: {outcome}: {result.message})'
-            (self.get_logger().info if outcome == 'succeed' else self.get_logger().error)(
-                f'calibrate_at_start: {result.message}')
+            if outcome == 'succeed':            # one call site per severity (as above)
+                self.get_logger().info(f'calibrate_at_start: {result.message}')
+            else:
+                self.get_logger().error(f'calibrate_at_start: {result.message}')
 
     def _calibration_outcome(self, run) -> tuple:
         R = self.Calibrate.Result if self.Calibrate is not None else _Result
