@@ -120,3 +120,19 @@ def test_the_checks_can_fail(tmp_path):
     inner, outer = _imports('mr_actuator_ros.x', probe,
                             {'mr_actuator_ros.x': None, 'mr_actuator_ros.y': None})
     assert 'rclpy' in outer and inner == {'mr_actuator_ros.y'}
+
+
+def test_each_logging_call_site_has_one_severity():
+    """rclpy refuses a logging call site whose severity changes between calls ("Logger severity
+    cannot be changed between calls"): ``(log.info if ok else log.warning)(msg)`` raises on its
+    first call of the other severity (a cancelled ~/calibrate after a successful one answered
+    with an empty message). No call in the package picks its logging method by a condition."""
+    found = []
+    for p in PKG.rglob('*.py'):
+        for node in ast.walk(ast.parse(p.read_text())):
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.IfExp) and any(
+                    isinstance(b, ast.Attribute) and isinstance(b.value, ast.Call)
+                    and getattr(b.value.func, 'attr', '') == 'get_logger'
+                    for b in (node.func.body, node.func.orelse)):
+                found.append(f'{p.relative_to(PKG.parent)}:{node.lineno}')
+    assert not found, found
