@@ -24,6 +24,9 @@ from rosutil import ros  # noqa: E402,F401  (fixture)
 # token outlived it: it is killed and the test fails. A module's token covers the processes its
 # module-scoped fixtures share between tests.
 TEST_TOKEN, MODULE_TOKEN = 'MR_ARM_TEST_TOKEN', 'MR_ARM_TEST_MODULE_TOKEN'
+# multiprocessing's resource tracker and fork server serve the test process itself for the rest
+# of the session (dask's LocalCluster starts them once): not a node or worker a test started
+SESSION_HELPERS = ('multiprocessing.resource_tracker', 'multiprocessing.forkserver')
 
 
 def _carriers(var: str, token: str) -> list[tuple[int, str]]:
@@ -36,7 +39,8 @@ def _carriers(var: str, token: str) -> list[tuple[int, str]]:
         try:
             if needle in (d / 'environ').read_bytes() + b'\0':
                 cmd = (d / 'cmdline').read_bytes().replace(b'\0', b' ').decode(errors='replace')
-                out.append((int(d.name), cmd.strip()))
+                if not any(h in cmd for h in SESSION_HELPERS):
+                    out.append((int(d.name), cmd.strip()))
         except OSError:                 # gone meanwhile, or not ours to read
             continue
     return out

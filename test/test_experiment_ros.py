@@ -37,10 +37,13 @@ CONTRACT_TOPICS = {
 }
 
 
-# Shorter than the default procedure (73.5 s simulated): 2 s ramps fit the curves as well here
-# (offline, the calibrated RMSE is 0.0335 N*m against 0.0328 with 6 s ramps), and the property
-# is that the action's file is `mr_arm calibrate`'s and the run on it the offline twin's
-CALIBRATION = {'ramp_s': 2.0, 'demag_s': 1.0, 'zero_s': 0.2}
+# Shorter than the default procedure (73.5 s simulated): 3 x 2.1 s, each phase long enough for
+# its figures (a 1.0 s ramp leaves a field bin empty). Offline, the calibrated RMSE is then
+# 0.0328 N*m (0.0339 with 2 s ramps, 1 s demagnetisation): the property is that the action's
+# file is `mr_arm calibrate`'s and the run on it the offline twin's, not the fit's quality.
+CALIBRATION = {'ramp_s': 1.5, 'demag_s': 0.5, 'zero_s': 0.1}
+# the scenario's 4 s settle window and 0.5 s measured (500 samples): the RMSE's shortest run
+DURATION_S = 4.5
 
 
 @pytest.fixture(scope='module')
@@ -48,7 +51,7 @@ def run(tmp_path_factory):
     """What a lab does: calibrate through the controller's ~/calibrate action, then run over
     ROS on that calibration (``calibration='auto'``). The file equals `mr_arm calibrate`'s."""
     out = tmp_path_factory.mktemp('ros_run')
-    summary = run_over_ros('2dof_sine_1hz', 'adaptive', 6.5, out, calibration='auto',
+    summary = run_over_ros('2dof_sine_1hz', 'adaptive', DURATION_S, out, calibration='auto',
                            calibration_settings=CALIBRATION)
     cal = calibrate('arm', **CALIBRATION)
     return out, summary, cal
@@ -75,13 +78,13 @@ def test_summary_keys_and_tracking(run):
     assert s['timing'] == 'lockstep' and s['lockstep']['ok'] is True, s['lockstep']
     assert s['calibration'] == str((out / 'calibration.yaml').resolve())
     # the bag reproduces the offline run on the paper's platform (same seed, gains, calibration)
-    twin = run_deployed('2dof_sine_1hz', 'adaptive', 'paper', duration_s=6.5,
+    twin = run_deployed('2dof_sine_1hz', 'adaptive', 'paper', duration_s=DURATION_S,
                         calibration=cal).summary()
     assert s['rmse_nm'] == twin['rmse_nm'], (s['rmse_nm'], twin['rmse_nm'])
     assert s['rmse_true_nm'] == twin['rmse_true_nm']
     assert 0 < s['max_abs_current_a'] <= 3.0
     assert 0 < s['rmse_nm'] < 0.3, s
-    uncal = run_deployed('2dof_sine_1hz', 'adaptive', 'paper', duration_s=6.5).summary()
+    uncal = run_deployed('2dof_sine_1hz', 'adaptive', 'paper', duration_s=DURATION_S).summary()
     assert s['rmse_nm'] < 0.5 * uncal['rmse_nm']          # the calibration is what lets it track
 
 
@@ -113,7 +116,8 @@ def test_bag_opens_in_independent_readers(run):
     sens, js = (np.sort(np.array(stamps[t], dtype=np.int64)) for t in stamps)
     assert sens[0] == 0 and js[0] == 0, ('the bag misses the head', sens[0], js[0])
     assert np.all(np.diff(sens) == 1_000_000), np.unique(np.diff(sens))
-    assert len(sens) == 6500 and np.all(np.diff(js) == 10_000_000), (len(sens), js[:3])
+    assert len(sens) == round(DURATION_S * 1000), len(sens)
+    assert np.all(np.diff(js) == 10_000_000), js[:3]
     n = 0
     for f in info['relative_file_paths']:
         with open(bag / f, 'rb') as fh:
