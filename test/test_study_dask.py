@@ -82,7 +82,7 @@ def test_a_worker_killed_mid_study_has_its_chunk_redone(spec, in_process, cluste
     assert _strip(got) == _strip(in_process)
 
 
-def test_an_unreachable_scheduler_is_one_line_within_10_s(capsys):
+def test_an_unreachable_scheduler_is_one_line_within_10_s(capsys, monkeypatch):
     with socket.socket() as s:                     # a port nobody listens on
         s.bind(('127.0.0.1', 0))
         port = s.getsockname()[1]
@@ -90,7 +90,10 @@ def test_an_unreachable_scheduler_is_one_line_within_10_s(capsys):
     with pytest.raises(SchedulerUnreachable, match=f'127.0.0.1:{port}'):
         connect(f'tcp://127.0.0.1:{port}')
     assert time.monotonic() - t0 < 10.0
+    from mr_actuator_ros.experiments import study_runner
     from mr_actuator_ros.tools import study as tool
+    # the command's one-line refusal; its timeout was judged just above, so a shorter one here
+    monkeypatch.setattr(study_runner, 'CONNECT_TIMEOUT_S', 1.0)
     assert tool.main(['--scheduler', f'tcp://127.0.0.1:{port}', '--draws', '1',
                       '--config', str(SMALL), '--out', '/nonexistent/unused']) == 1
     err = capsys.readouterr().err.strip()
