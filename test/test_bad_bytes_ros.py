@@ -62,7 +62,7 @@ def _sent(probe, topics: dict, rounds: int = 3):
                 except RCLError:
                     continue
                 sent[t] += 1
-                probe.spin_for(0.002)
+                probe.spin_for(0.002)    # paces the sends: 2 ms apart, the nodes keep taking them
     return sent
 
 
