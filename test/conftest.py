@@ -58,19 +58,21 @@ def _check_nothing_left(var: str, token: str, what: str):
                     + '; '.join(f'{pid} {cmd[:160]}' for pid, cmd in left), pytrace=False)
 
 
+def _tagged(var: str, what: str):
+    """Mark what starts meanwhile with a fresh token in ``var``; afterwards, fail if any of it
+    still runs."""
+    token = uuid.uuid4().hex
+    os.environ[var] = token
+    yield
+    os.environ.pop(var, None)
+    _check_nothing_left(var, token, what)
+
+
 @pytest.fixture(autouse=True, scope='module')
 def _nothing_outlives_the_module():
-    token = uuid.uuid4().hex
-    os.environ[MODULE_TOKEN] = token
-    yield
-    os.environ.pop(MODULE_TOKEN, None)
-    _check_nothing_left(MODULE_TOKEN, token, 'the module')
+    yield from _tagged(MODULE_TOKEN, 'the module')
 
 
 @pytest.fixture(autouse=True)
 def _nothing_outlives_the_test():
-    token = uuid.uuid4().hex
-    os.environ[TEST_TOKEN] = token
-    yield
-    os.environ.pop(TEST_TOKEN, None)
-    _check_nothing_left(TEST_TOKEN, token, 'the test')
+    yield from _tagged(TEST_TOKEN, 'the test')

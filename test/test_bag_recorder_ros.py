@@ -23,7 +23,7 @@ from rosbags.highlevel import AnyReader
 from mr_actuator_ros.bag.reader import BagReader
 from mr_actuator_ros.experiments.processes import wait_until
 from bagutil import TS
-from rosutil import latest_status, status_values
+from rosutil import latest_status, recorder_received
 from topic_publisher import is_warmup, read_counts
 
 pytestmark = pytest.mark.ros
@@ -87,11 +87,8 @@ def test_record_sigint_counts_and_decoding(tmp_path, ros):
     warmups = {n: c for p in pubs for n, c in p['warmups'].items()}
 
     # its own /diagnostics (1 Hz): the recorder has received two before it is stopped
-    def diagnostics_received() -> int:
-        st = recorder_status(probe, bag)
-        v = status_values(st).get('/diagnostics', '') if st is not None else ''
-        return int(v.split()[0].split('=')[1]) if v.startswith('received=') else 0
-    assert probe.spin_until(lambda: diagnostics_received() >= 2, RUN_S)
+    assert probe.spin_until(
+        lambda: recorder_received(probe.msgs['/diagnostics'], '/diagnostics') >= 2, RUN_S)
     rc = procs.stop('bag_recorder', signal.SIGINT, timeout_s=RUN_S)
     log = log_of(procs, 'bag_recorder')
     assert rc == 0, log

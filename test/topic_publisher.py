@@ -38,7 +38,8 @@ import threading
 import time
 from pathlib import Path
 
-CLUTCHES = ('joint1_pos', 'joint1_neg', 'joint2')
+from mr_actuator_ros.model import CLUTCHES
+
 WARMUP = 'warmup'
 DEPTH = 1000
 # every tick acknowledged within this (s) after the last, or "acked": false (the test says so)
