@@ -315,7 +315,7 @@ class BagRecorder(Node):
     def _say(self, msg: str, error: bool = False) -> None:
         """Log; after SIGINT/SIGTERM shut the context down, print instead (no /rosout)."""
         if self.context.ok():
-            if error:       # one call site per severity: rclpy refuses a site whose changes
+            if error:       # one call site per severity (rclpy refuses a site that changes it)
                 self.get_logger().error(msg)
             else:
                 self.get_logger().info(msg)
