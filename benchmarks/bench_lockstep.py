@@ -5,7 +5,13 @@ lockstep ping-pong of the same topics (benchmarks/lockstep_floor.py).
 
     python benchmarks/bench_lockstep.py [--duration 10] [--scenario 2dof_sine_5hz]
         [--controller adaptive|pid] [--json out.json] [--profile S] [--designs A,B,C,D]
-        [--floor-only]
+        [--compositions separate,composed] [--floor-options] [--floor-only]
+
+``--compositions separate,composed`` (issue 34): each composition's floor (``composed``: the sim
+and ctl roles as two nodes of one process) and its node set (``composed``: arm_composed in place
+of arm_sim and torque_controller), in one invocation; each node set as a ratio to its own floor,
+and composed against separate. ``--floor-options`` adds the floors of two further options:
+torque_reference in the composed process, and the controller called from the simulator's step.
 """
 from __future__ import annotations
 
@@ -24,20 +30,33 @@ from mr_actuator_ros.experiments.processes import ProcessSet  # noqa: E402
 from mr_actuator_ros.scenarios import get_scenario  # noqa: E402
 
 
+# the floor's processes per composition (process key -> lockstep_floor.py role); the process
+# holding the sim role comes last (it starts once the others listen)
 FLOOR_ROLES = {'torque_controller': 'ctl', 'torque_reference': 'ref', 'bag_recorder': 'rec',
                'arm_sim': 'sim'}
+COMPOSITION_FLOOR_ROLES = {
+    'separate': FLOOR_ROLES,
+    # arm_composed: the sim and ctl roles as two nodes of one process
+    'composed': {'torque_reference': 'ref', 'bag_recorder': 'rec', 'arm_composed': 'simctl'},
+    # the options of issue 34: torque_reference in the process too; or the controller called
+    # from the simulator's step
+    'composed_ref': {'bag_recorder': 'rec', 'arm_composed': 'simctlref'},
+    'direct': {'torque_reference': 'ref', 'bag_recorder': 'rec', 'arm_composed': 'direct'},
+}
 
 
-def floor(steps: int, design: str = 'A') -> dict:
-    """One design of benchmarks/lockstep_floor.py, its four roles as processes: simulated s per
-    wall s and each role's CPU us per step (between the sim's ``start`` and its end)."""
+def floor(steps: int, design: str = 'A', composition: str = 'separate') -> dict:
+    """One design of benchmarks/lockstep_floor.py, its roles as processes of ``composition``:
+    simulated s per wall s and each process's CPU us per step (between the sim's ``start`` and
+    its end)."""
     here = os.path.dirname(os.path.abspath(__file__))
+    roles = COMPOSITION_FLOOR_ROLES[composition]
     with ProcessSet(env={'PYTHONPATH': here + os.pathsep + os.environ.get('PYTHONPATH', '')},
                     log_dir=tempfile.mkdtemp(prefix='floor_')) as procs:
-        for name, role in FLOOR_ROLES.items():
+        for name, role in roles.items():
             procs.start(f'floor_{role}', '--role', role, '--design', design, '--steps', str(steps),
                         key=name, python_module='lockstep_floor')
-        log = procs.log_dir / 'arm_sim.log'
+        log = procs.log_dir / f'{list(roles)[-1]}.log'
         end = time.monotonic() + 90
         while time.monotonic() < end and 'start' not in log.read_text():
             time.sleep(0.01)
@@ -71,7 +90,8 @@ def profile_steps(procs, seconds: float) -> dict:
     return out
 
 
-def full(scenario_name: str, controller: str, duration: float, profile_s: float = 0.0) -> dict:
+def full(scenario_name: str, controller: str, duration: float, profile_s: float = 0.0,
+         composition: str = 'separate') -> dict:
     from mr_actuator_ros.tools.ros_experiment import _GraphProbe, _start_lockstep, _wait
     sc = get_scenario(scenario_name)
     out = Path(tempfile.mkdtemp(prefix='bench_lockstep_'))
@@ -79,7 +99,8 @@ def full(scenario_name: str, controller: str, duration: float, profile_s: float 
         probe = _GraphProbe(procs.domain_id, clock=True)
         try:
             _start_lockstep(procs, probe, sc, controller, duration, 0, 'none', None,
-                            [f'scenario={scenario_name}'], out / 'bag', False, 0.0)
+                            [f'scenario={scenario_name}'], out / 'bag', False, 0.0,
+                            composition=composition)
             _wait(lambda: probe.sim_time_ns() >= 0, 120, 'step 0', procs)
             cpu0 = {k: cpu_seconds(p.pid) for k, p in procs.procs.items()}
             t0, s0 = time.monotonic(), probe.sim_time_ns()
@@ -98,7 +119,8 @@ def full(scenario_name: str, controller: str, duration: float, profile_s: float 
         f['other_threads_us_per_step'] = f.pop('other_threads') * us
         f['callbacks_us_per_step'] = {k: v * us for k, v in f.pop('callbacks').items()}
         f['kinds_us_per_step'] = {k: v * us for k, v in f.pop('kinds').items()}
-    return {'sim_s_per_wall_s': steps * 1e-3 / wall, 'steps': steps, 'wall_s': wall,
+    return {'composition': composition, 'sim_s_per_wall_s': steps * 1e-3 / wall, 'steps': steps,
+            'wall_s': wall,
             'profile': prof,
             'cpu_us_per_step': {k: 1e6 * v / steps for k, v in cpu.items()},
             'cpu_percent_of_core': {k: 100 * v / wall for k, v in cpu.items()}}
@@ -112,39 +134,54 @@ def main(argv=None) -> int:
     ap.add_argument('--json', help='write the figures to this file')
     ap.add_argument('--profile', type=float, default=0.0, metavar='S',
                     help='also py-spy arm_sim and torque_controller for S s each '
-                         '(skews the speed)')
+                         '(skews the speed; separate composition only)')
     ap.add_argument('--designs', default='A',
                     help='floor designs of lockstep_floor.py to run first, comma-separated '
                          '(A,B,C,D,BD,CD); the first one is the ratio\'s floor')
+    ap.add_argument('--compositions', default='separate',
+                    help='separate,composed: each composition\'s floors, then its node set')
+    ap.add_argument('--floor-options', action='store_true',
+                    help='also the floors of the options: torque_reference in the composed '
+                         'process (composed_ref), the controller called from the step (direct)')
     ap.add_argument('--floor-steps', type=int, default=20000)
     ap.add_argument('--floor-only', action='store_true', help='the floors only, not the nodes')
     a = ap.parse_args(argv)
-    r = {'date': time.strftime('%Y-%m-%d %H:%M'), 'floors': {}}
-    for d in a.designs.split(','):
-        f = r['floors'][d] = floor(a.floor_steps, d)
-        print(f"floor {d:<3} {f['sim_s_per_wall_s']:6.3f} x real time ({f.get('resends', 0)} "
-              "resends); CPU us per step: " +
-              ', '.join(f'{k} {v:.0f}' for k, v in f['cpu_us_per_step'].items()), flush=True)
-    if a.floor_only:
-        if a.json:
-            Path(a.json).write_text(json.dumps(r, indent=2) + '\n')
-        return 0
-    fl = r['floors'][a.designs.split(',')[0]]['sim_s_per_wall_s']
-    r.update(full(a.scenario, a.controller, a.duration, a.profile))
-    r['floor_sim_s_per_wall_s'] = fl
-    r['ratio_to_floor'] = r['sim_s_per_wall_s'] / fl
-    print(f"lockstep, 4 nodes ({a.scenario}, {a.controller}): {r['sim_s_per_wall_s']:.3f} x real "
-          f"time; floor {a.designs.split(',')[0]} (same run) {fl:.3f} x; "
-          f"ratio {r['ratio_to_floor']:.2f}")
-    for k in r['cpu_us_per_step']:
-        print(f"  {k:<20} {r['cpu_us_per_step'][k]:7.0f} us CPU per step "
-              f"({r['cpu_percent_of_core'][k]:5.1f} % of a core)")
-    for k, f in (r['profile'] or {}).items():
-        print(f"  profile {k}: {f['cpu_us_per_step']:.0f} us per step (DDS threads "
-              f"{f['other_threads_us_per_step']:.0f}); by kind: " + ', '.join(
-                  f'{n} {v:.0f}' for n, v in f['kinds_us_per_step'].items()))
-        for cb, v in f['callbacks_us_per_step'].items():
-            print(f'    {v:6.0f} us  {cb}')
+    compositions = a.compositions.split(',')
+    for c in compositions:
+        if c not in ('separate', 'composed'):
+            ap.error(f'--compositions: {c!r} is not separate or composed')
+    designs = a.designs.split(',')
+    r = {'date': time.strftime('%Y-%m-%d %H:%M'), 'floors': {}, 'nodes': {}}
+    for c in compositions + (['composed_ref', 'direct'] if a.floor_options else []):
+        for d in designs:
+            f = r['floors'][f'{c}:{d}'] = floor(a.floor_steps, d, c)
+            print(f"floor {c} {d:<3} {f['sim_s_per_wall_s']:6.3f} x real time "
+                  f"({f.get('resends', 0)} resends); CPU us per step: " +
+                  ', '.join(f'{k} {v:.0f}' for k, v in f['cpu_us_per_step'].items()), flush=True)
+    if not a.floor_only:
+        for c in compositions:
+            n = r['nodes'][c] = full(a.scenario, a.controller, a.duration,
+                                     a.profile if c == 'separate' else 0.0, c)
+            fl = r['floors'][f'{c}:{designs[0]}']['sim_s_per_wall_s']
+            n['floor_sim_s_per_wall_s'] = fl
+            n['ratio_to_floor'] = n['sim_s_per_wall_s'] / fl
+            print(f"lockstep, {c} ({a.scenario}, {a.controller}): {n['sim_s_per_wall_s']:.3f} x "
+                  f"real time; its floor {designs[0]} (same run) {fl:.3f} x; ratio "
+                  f"{n['ratio_to_floor']:.2f}", flush=True)
+            for k in n['cpu_us_per_step']:
+                print(f"  {k:<20} {n['cpu_us_per_step'][k]:7.0f} us CPU per step "
+                      f"({n['cpu_percent_of_core'][k]:5.1f} % of a core)")
+            for k, f in (n['profile'] or {}).items():
+                print(f"  profile {k}: {f['cpu_us_per_step']:.0f} us per step (DDS threads "
+                      f"{f['other_threads_us_per_step']:.0f}); by kind: " + ', '.join(
+                          f'{m} {v:.0f}' for m, v in f['kinds_us_per_step'].items()))
+                for cb, v in f['callbacks_us_per_step'].items():
+                    print(f'    {v:6.0f} us  {cb}')
+        if {'separate', 'composed'} <= set(r['nodes']):
+            ratio = (r['nodes']['composed']['sim_s_per_wall_s']
+                     / r['nodes']['separate']['sim_s_per_wall_s'])
+            r['composed_vs_separate'] = ratio
+            print(f'composed against separate (same run): {ratio:.2f}x (gate >= 1.8x)')
     if a.json:
         Path(a.json).write_text(json.dumps(r, indent=2) + '\n')
     return 0

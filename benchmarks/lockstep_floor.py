@@ -21,6 +21,12 @@ Designs (issue 20):
   D  B with /clock every 10th step only
   BD, CD  the combinations
 
+Compositions (issue 34): ``--role simctl`` runs the sim and ctl roles as two nodes of one process
+on one executor (arm_composed); ``simctlref`` adds the ref role to that process; ``direct`` is one
+node that, as a controller called from the simulator's step (the gz_ros2_control pattern),
+publishes the step's command and state right after its samples, with no subscription between
+the two (the samples, commands and states still go out for the recorder).
+
 Messages are serialized once and published as bytes. The sim prints ``start`` when step 0 goes
 out and ``steps_per_s <x>`` at the end; benchmarks/bench_lockstep.py runs every role and reads
 their CPU time between the two.
@@ -243,19 +249,92 @@ def rec(node, design: str, ex):
     node.create_subscription(Clock, '/clock', lambda _raw: None, CLOCK_QOS, raw=True)
 
 
+def direct(node, design: str, steps: int, ex):
+    """sim with the controller called in its step: the step's command and (every 10th) state are
+    published right after its samples, once the step's setpoint is in; no command subscription."""
+    t = layout(design)
+    ins = [_pub(node, t, n) for n in inputs(design)]
+    js = _pub(node, t, '/joint_states')
+    truth = _pub(node, t, '/mr_arm/ground_truth/effort')
+    cmd = [_pub(node, t, n) for n in commands(design)]
+    state_pubs = [_pub(node, t, n) for n in states(design)]
+    clock = node.create_publisher(Clock, '/clock', CLOCK_QOS)
+    clock_every = 10 if 'D' in design else 1
+    in_bytes = [t[n][1] for n in inputs(design)]
+    cmd_bytes = [t[n][1] for n in commands(design)]
+    state_bytes = [t[n][1] for n in states(design)]
+    js_bytes, truth_bytes = t['/joint_states'][1], t['/mr_arm/ground_truth/effort'][1]
+    clock_bytes = serialize_message(Clock())
+    st = {'k': 0, 'setpoints': 0}
+
+    def step():
+        while st['k'] < steps and st['setpoints'] > 0:
+            st['setpoints'] -= 1
+            k = st['k']
+            stamp = struct.pack('<iI', *divmod(k * 1_000_000, 10 ** 9))
+            for p, b in zip(ins, in_bytes):
+                p.publish(b[:4] + stamp + b[12:])
+            if k % 10 == 0:
+                js.publish(js_bytes)
+            truth.publish(truth_bytes)
+            if k % clock_every == 0:
+                clock.publish(clock_bytes[:4] + stamp)
+            for p, b in zip(cmd, cmd_bytes):
+                p.publish(b[:4] + stamp + b[12:])
+            if k % 10 == 0:
+                for p, b in zip(state_pubs, state_bytes):
+                    p.publish(b)
+            st['k'] += 1
+
+    def setpoint(_raw):
+        st['setpoints'] += 1
+        if started[0]:
+            step()
+    started = [False]
+    _sub(node, t, setpoint_topic(design), setpoint)
+    while not (all(p.get_subscription_count() >= 1 for p in ins) and
+               clock.get_subscription_count() >= 2):
+        ex.spin_once(timeout_sec=0.05)
+    time.sleep(1.0)
+    print('start', flush=True)
+    t0 = time.perf_counter()
+    started[0] = True
+    step()
+    while st['k'] < steps:
+        ex.spin_once(timeout_sec=0.01)
+    print(f"steps_per_s {steps / (time.perf_counter() - t0):.1f} resends 0", flush=True)
+
+
+ROLES = ('sim', 'ctl', 'ref', 'rec', 'simctl', 'simctlref', 'direct')
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument('--role', choices=('sim', 'ctl', 'ref', 'rec'), required=True)
+    ap.add_argument('--role', choices=ROLES, required=True)
     ap.add_argument('--design', choices=DESIGNS, default='A')
     ap.add_argument('--steps', type=int, default=20000)
     a, _ = ap.parse_known_args()
     rclpy.init()
     try:
-        node = Node(f'floor_{a.role}')
         ex = EventsExecutor()
+        if a.role in ('simctl', 'simctlref'):
+            # the composed roles: one node each, one process, one executor; the sim last, as it
+            # spins the executor until its last step
+            nodes = {r: Node(f'floor_{r}') for r in
+                     (('ctl', 'ref') if a.role == 'simctlref' else ('ctl',)) + ('sim',)}
+            for node in nodes.values():
+                ex.add_node(node)
+            ctl(nodes['ctl'], a.design, ex)
+            if 'ref' in nodes:
+                ref(nodes['ref'], a.design, ex)
+            sim(nodes['sim'], a.design, a.steps, ex)
+            return
+        node = Node(f'floor_{a.role}')
         ex.add_node(node)
         if a.role == 'sim':
             sim(node, a.design, a.steps, ex)
+        elif a.role == 'direct':
+            direct(node, a.design, a.steps, ex)
         else:
             {'ctl': ctl, 'ref': ref, 'rec': rec}[a.role](node, a.design, ex)
             while rclpy.ok():

@@ -16,6 +16,10 @@ published as they are: a floor does the bare minimum.
 controller's inputs, ground truth, /joint_states every 10th tick; the controller one JointState of
 the three currents, one controller_state every 10th; the reference one JointState setpoint.
 ``--design C``: B with the sample and command topics best-effort (depth 10).
+
+``--role simctl`` (issue 34, the composed deployment): the sim and ctl roles as two nodes of one
+process on one executor, as arm_composed hosts arm_sim and torque_controller; it prints the
+controller's ``ticks_per_s``.
 """
 from __future__ import annotations
 
@@ -151,29 +155,35 @@ def ref(node, count, stop, design='A'):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument('--role', choices=('sim', 'ctl', 'ref'), required=True)
+    ap.add_argument('--role', choices=('sim', 'ctl', 'ref', 'simctl'), required=True)
     ap.add_argument('--design', choices=('A', 'B', 'C'), default='A')
     a, _ = ap.parse_known_args()
     rclpy.init(signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
-    node = Node(f'floor_{a.role}')
+    roles = ('sim', 'ctl') if a.role == 'simctl' else (a.role,)
+    nodes = [Node(f'floor_{role}') for role in roles]
     count = [0]
     qos = (BEST_EFFORT, BEST_EFFORT) if a.design == 'C' else (PUB, SUB)
-    if a.role == 'ref':
-        ref(node, count, stop, a.design)
-    elif a.design == 'A':
-        (sim if a.role == 'sim' else ctl)(node, count)
-    else:
-        (sim_b if a.role == 'sim' else ctl_b)(node, count, qos)
+    for role, node in zip(roles, nodes):
+        # the controller's ticks are the ones counted (the composed floor's command rate)
+        n = count if role == roles[-1] else [0]
+        if role == 'ref':
+            ref(node, n, stop, a.design)
+        elif a.design == 'A':
+            (sim if role == 'sim' else ctl)(node, n)
+        else:
+            (sim_b if role == 'sim' else ctl_b)(node, n, qos)
     ex = EventsExecutor()
-    ex.add_node(node)
+    for node in nodes:
+        ex.add_node(node)
     t0 = time.monotonic()
     while not stop.is_set():
         ex.spin_once(timeout_sec=0.1)
     print(f'ticks_per_s {count[0] / (time.monotonic() - t0):.1f}', flush=True)
-    node.destroy_node()
+    for node in nodes:
+        node.destroy_node()
     rclpy.try_shutdown()
 
 
