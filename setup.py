@@ -29,6 +29,7 @@ setup(
             'mr_arm = mr_actuator_ros.cli:main',
             'arm_sim = mr_actuator_ros.nodes.arm_sim:main',
             'torque_controller = mr_actuator_ros.nodes.torque_controller:main',
+            'arm_composed = mr_actuator_ros.nodes.arm_composed:main',
             'torque_reference = mr_actuator_ros.nodes.torque_reference:main',
             'bag_recorder = mr_actuator_ros.nodes.bag_recorder:main',
         ],

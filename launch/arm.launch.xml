@@ -1,5 +1,6 @@
-<!-- The whole simulated arm: arm_sim, torque_controller, a torque_reference for joint 1 when a
-     scenario is named, and a bag_recorder with record:=true. Every name is relative: inside a
+<!-- The whole simulated arm: arm_sim, torque_controller (both in one process, arm_composed, unless
+     composition:=separate), a torque_reference for joint 1 when a scenario is named, and a
+     bag_recorder with record:=true. Every name is relative: inside a
      <push_ros_namespace> (or with __ns) the whole arm moves; /clock (lockstep) stays global.
        ros2 launch mr_actuator_ros arm.launch.xml controller:=pid scenario:=2dof_sine_5hz record:=true -->
 <launch>
@@ -12,8 +13,10 @@
   <arg name="plant_mode" default="blocked" description="arm_sim mode: blocked (outputs on load cells, the paper's experiments) or free (the arm moves)"/>
   <arg name="calibration" default="auto" description="auto: the controller calibrates first (calibrate_at_start, 73.5 s with the outputs blocked) and the reference starts after it; none: the datasheet curve, raw Hall readings; or a calibration YAML (of the ~/calibrate action or mr_arm calibrate)"/>
   <arg name="params_file" default="$(find-pkg-share mr_actuator_ros)/config/arm_params.yaml" description="ROS 2 params file for all four nodes (the shipped defaults: config/arm_params.yaml)"/>
+  <arg name="composition" default="composed" description="composed: arm_sim and torque_controller as two nodes of one process (arm_composed; the simulation's default); separate: one process each (as with a hardware driver in place of arm_sim)"/>
   <arg name="robot_state_publisher" default="false" description="true: start robot_state_publisher (apt ros-jazzy-robot-state-publisher) on the shipped urdf/mr_arm.urdf, for /tf; it then publishes robot_description instead of arm_sim"/>
 
+  <let name="composed" value="$(eval '\'$(var composition)\' == \'composed\'')"/>
   <!-- simulated time follows timing, and so does the controller's deployment (its gains' defaults, unless given) -->
   <let name="use_sim_time" value="$(eval '\'$(var timing)\' == \'lockstep\'')"/>
   <let name="n_rec" value="$(eval '1 if \'$(var record)\' == \'true\' else 0')"/>
@@ -27,7 +30,7 @@
   <!-- Fast DDS writer heartbeats every 50 ms (reliable repair at 1 kHz), unless the user set a profile -->
   <set_env name="FASTRTPS_DEFAULT_PROFILES_FILE" value="$(env FASTRTPS_DEFAULT_PROFILES_FILE '$(find-pkg-share mr_actuator_ros)/config/fastdds_profiles.xml')"/>
 
-  <node pkg="mr_actuator_ros" exec="torque_controller" name="torque_controller" output="screen">
+  <node pkg="mr_actuator_ros" exec="torque_controller" name="torque_controller" output="screen" unless="$(var composed)">
     <param from="$(var params_file)"/>
     <param name="use_sim_time" value="$(var use_sim_time)"/>
     <param name="mode" value="$(var controller)"/>
@@ -62,7 +65,7 @@
     <!-- the controller, the recorder, and in lockstep arm_sim (it starts once the stream has) -->
     <param name="wait_for_subscribers" value="$(eval '1 + $(var n_rec) + $(var n_sim) * $(var n_sim_streams)')"/>
   </node>
-  <node pkg="mr_actuator_ros" exec="arm_sim" name="arm_sim" output="screen">
+  <node pkg="mr_actuator_ros" exec="arm_sim" name="arm_sim" output="screen" unless="$(var composed)">
     <param from="$(var params_file)"/>
     <param name="timing" value="$(var timing)"/>
     <param name="mode" value="$(var plant_mode)"/>
@@ -72,6 +75,23 @@
     <!-- auto: the stream begins after the calibration (the controller awaits it there) -->
     <param name="wait_for_setpoint_streams" value="$(var n_sim_streams)"/>
     <param name="publish_robot_description" value="$(eval '\'$(var robot_state_publisher)\' not in [\'true\', \'True\', \'TRUE\', \'1\']')"/>
+  </node>
+  <!-- the same two nodes in one process: each parameter prefixed with its node (arm_composed.py);
+       the controller's clock follows arm_sim's timing -->
+  <node pkg="mr_actuator_ros" exec="arm_composed" output="screen" if="$(var composed)">
+    <param from="$(var params_file)"/>
+    <param name="torque_controller.mode" value="$(var controller)"/>
+    <param name="torque_controller.calibration_file" value="$(var calibration_file)"/>
+    <param name="torque_controller.calibrate_at_start" value="$(var cal_auto)"/>
+    <param name="torque_controller.outputs" value="$(var plant_mode)"/>
+    <param name="torque_controller.await_setpoint_streams" value="$(var n_ref)"/>
+    <param name="arm_sim.timing" value="$(var timing)"/>
+    <param name="arm_sim.mode" value="$(var plant_mode)"/>
+    <param name="arm_sim.wait_for_subscribers" value="$(eval '1 + $(var n_rec)')"/>
+    <param name="arm_sim.wait_for_recorders" value="$(var n_rec)"/>
+    <param name="arm_sim.wait_for_clock_subscribers" value="$(eval '1 + $(var n_rec) + $(var n_ref)')"/>
+    <param name="arm_sim.wait_for_setpoint_streams" value="$(var n_sim_streams)"/>
+    <param name="arm_sim.publish_robot_description" value="$(eval '\'$(var robot_state_publisher)\' not in [\'true\', \'True\', \'TRUE\', \'1\']')"/>
   </node>
   <node pkg="robot_state_publisher" exec="robot_state_publisher" name="robot_state_publisher" output="screen" if="$(var robot_state_publisher)">
     <param name="robot_description" type="str" value="$(command 'cat $(find-pkg-share mr_actuator_ros)/urdf/mr_arm.urdf')"/>

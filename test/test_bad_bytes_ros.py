@@ -19,6 +19,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from mr_actuator_ros import interface
+from mr_actuator_ros.experiments.composition import COMPOSITIONS, arm_keys, start_arm
 
 pytestmark = [pytest.mark.ros, needs_install]
 
@@ -96,15 +97,19 @@ def _refused(diags, name) -> dict:
     return {k.split(' ', 1)[1]: int(x) for k, x in v.items() if k.startswith('refused_messages ')}
 
 
+@pytest.mark.parametrize('composition', COMPOSITIONS)
 @pytest.mark.parametrize('timing', ['realtime', 'lockstep'])
-def test_bad_bytes_are_refused_and_counted_and_the_loop_runs_on(ros, tmp_path, timing):
+def test_bad_bytes_are_refused_and_counted_and_the_loop_runs_on(ros, tmp_path, timing,
+                                                                composition):
     procs, probe = ros
     lockstep = timing == 'lockstep'
     diags = probe.collect(DiagnosticArray, '/diagnostics', 200)
     sim_params = {'timing': timing, 'wait_for_subscribers': 2}
     if lockstep:
         sim_params['wait_for_clock_subscribers'] = 3
-    procs.start('torque_controller', params={'use_sim_time': lockstep, 'supervisor': False})
+    ctl_params = {'supervisor': False}
+    if composition == 'separate':
+        procs.start('torque_controller', params={'use_sim_time': lockstep, **ctl_params})
     procs.start('bag_recorder', params={'use_sim_time': lockstep, 'output': str(tmp_path / 'bag')})
     procs.start('torque_reference', params={'use_sim_time': lockstep, 'amplitude_nm': 2.0,
                                             'wait_for_subscribers': 2})
@@ -119,7 +124,11 @@ def test_bad_bytes_are_refused_and_counted_and_the_loop_runs_on(ros, tmp_path, t
         assert probe.spin_until(reference_reads_clock, 30.0), 'torque_reference: no /clock reader'
         clocks = {'/clock': _topics(random.Random(2), True)['/clock']}
         clock_sent = _sent(probe, clocks)['/clock']
-    procs.start('arm_sim', params=sim_params)
+    if composition == 'separate':
+        procs.start('arm_sim', params=sim_params)
+    else:           # the controller's clock follows arm_sim's timing
+        start_arm(procs, composition, sim_params, ctl_params)
+    arm = arm_keys(procs)
 
     def steps():
         st = latest_status(diags, 'arm_sim: plant')
@@ -142,7 +151,7 @@ def test_bad_bytes_are_refused_and_counted_and_the_loop_runs_on(ros, tmp_path, t
                 and all(sim.get(t, 0) > 0 for t in sim_topics))
     # the nodes report what they refused; one that died on a payload never would
     counted = probe.spin_until(all_counted, 60.0)
-    for name in ('arm_sim', 'torque_controller', 'torque_reference', 'bag_recorder'):
+    for name in arm + ['torque_reference', 'bag_recorder']:
         assert procs.alive(name), (name, (procs.log_dir / f'{name}.log').read_text()[-3000:])
     # lockstep steps as fast as the loaded host answers: the loop runs on, at whatever rate
     assert probe.spin_until(lambda: steps() > s0 + 500 and samples() > c0 + 500, 60.0), \
@@ -161,9 +170,9 @@ def test_bad_bytes_are_refused_and_counted_and_the_loop_runs_on(ros, tmp_path, t
             lambda: _refused(diags, 'torque_reference: joint1').get('/clock', 0), 30.0)
         ref = _refused(diags, 'torque_reference: joint1')
         assert 0 < ref.get('/clock', 0) <= sent['/clock'], ref
-    log = (procs.log_dir / 'torque_controller.log').read_text()
+    log = (procs.log_dir / f'{arm[0]}.log').read_text()
     assert 'message refused' in log and 'Traceback' not in log
-    for name in ('arm_sim', 'torque_controller', 'torque_reference'):
+    for name in arm[::-1] + ['torque_reference']:
         assert procs.stop(name) == 0, name
     assert procs.stop('bag_recorder') == 0
 

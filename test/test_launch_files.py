@@ -12,6 +12,7 @@ import pytest
 import yaml
 from rosutil import ROOT, needs_install
 
+from mr_actuator_ros.experiments.composition import COMPOSED_EXE, ROLES
 from mr_actuator_ros.parameters import declarations
 
 LAUNCH = Path(ROOT) / 'launch'
@@ -20,6 +21,14 @@ TAGS = {'launch', 'arg', 'node', 'param', 'set_env', 'group', 'push_ros_namespac
 # nodes of other packages a launch file may start (behind an argument), with their parameters
 FOREIGN = {'robot_state_publisher': {'robot_description', 'use_sim_time'}}
 SUB = re.compile(r'\$\((\w[\w-]*)\s+([^()$]*)\)')      # an innermost substitution
+
+
+def _declarations(exe: str) -> dict:
+    """The parameters ``exe`` declares; arm_composed's are its two nodes', each prefixed with
+    its node (``arm_sim.mode``)."""
+    if exe == COMPOSED_EXE:
+        return {f'{role}.{n}': d for role in ROLES for n, d in declarations(role).items()}
+    return declarations(exe)
 
 
 def _executables() -> set:
@@ -71,7 +80,7 @@ def test_launch_file_is_declarative_and_matches_the_nodes(path):
             assert {prm.get('name') for prm in node.iter('param')} <= FOREIGN[node.get('pkg')]
             continue
         assert node.get('pkg') == 'mr_actuator_ros' and node.get('exec') in exes, node.attrib
-        decls = declarations(node.get('exec'))
+        decls = _declarations(node.get('exec'))
         for prm in node.iter('param'):
             if prm.get('from') is not None:
                 continue
@@ -103,11 +112,31 @@ def test_every_argument_value_the_description_names_is_accepted():
         for node in root.iter('node'):
             if node.get('pkg') in FOREIGN:
                 continue
-            decls = declarations(node.get('exec'))
+            decls = _declarations(node.get('exec'))
             for prm in node.iter('param'):
                 if prm.get('name') in decls:
                     raw = _resolve(prm.get('value'), env)
                     decls[prm.get('name')].check(yaml.safe_load(raw) if raw else '')
+
+
+def test_the_composed_node_gets_what_the_separate_nodes_get():
+    """arm.launch.xml's composition:=composed gives arm_composed each parameter it gives arm_sim
+    and torque_controller at composition:=separate, prefixed with the node, but use_sim_time
+    (arm_composed sets the controller's clock from arm_sim's timing); and a composition starts
+    either the two nodes or arm_composed, never both."""
+    root = ET.parse(LAUNCH / 'arm.launch.xml').getroot()
+    nodes = {n.get('exec'): n for n in root.iter('node')}
+
+    def params(node):
+        return {p.get('name'): p.get('value') for p in node.iter('param') if p.get('name')}
+    expected = {f'{role}.{k}': v for role in ROLES for k, v in params(nodes[role]).items()
+                if k != 'use_sim_time'}
+    assert params(nodes[COMPOSED_EXE]) == expected
+    assert all(nodes[r].get('unless') == '$(var composed)' for r in ROLES)
+    assert nodes[COMPOSED_EXE].get('if') == '$(var composed)'
+    assert nodes[COMPOSED_EXE].get('name') is None      # a name would rename both nodes
+    froms = [p.get('from') for p in nodes[COMPOSED_EXE].iter('param') if p.get('from')]
+    assert froms == ['$(var params_file)']
 
 
 def test_readme_argument_table_is_the_launch_files():

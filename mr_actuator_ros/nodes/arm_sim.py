@@ -69,8 +69,9 @@ def _plant_defaults(given) -> dict:
 
 
 class ArmSim(Node):
-    def __init__(self):
-        super().__init__('arm_sim')
+    def __init__(self, **node_options):
+        """``node_options``: rclpy Node keywords (arm_composed sets its clock)."""
+        super().__init__('arm_sim', **node_options)
         p = declare_parameters(self, 'arm_sim', defaults=_plant_defaults,
                                validate=self._check_parameters, apply=self._apply_parameters)
         arm = dataclasses.replace(load_plant_params(p['plant_config'] or None).arm,
@@ -347,6 +348,7 @@ class ArmSim(Node):
         arr.header.stamp = self.get_clock().now().to_msg()
         (level, text, values), clutches = self.rt.diagnostics(time.monotonic())
         values.update({'scheduling': getattr(self, 'scheduling', 'SCHED_OTHER'),
+                       'composition': getattr(self, 'composition', 'separate'),
                        'publish_ground_truth': self.publish_truth,
                        'joint_states_divider': self.js_divider, **self.inputs.values()})
         if self.lockstep:

@@ -84,6 +84,12 @@ def declare_parameters(node, stem: str, defaults=None, validate=None, apply=None
     """
     decls = declarations(stem)
     overrides = node._parameter_overrides      # rclpy has no public hook before declaration
+    for name in decls:
+        # ``<stem>.<name>`` (-p or a params file's /** section) is this role's own value: in one
+        # process (arm_composed) a bare name reaches every node that declares it
+        scoped = overrides.get(f'{stem}.{name}')
+        if scoped is not None:
+            overrides[name] = Parameter(name, scoped.type_, scoped.value)
     given = {}
     for name, d in decls.items():
         if name in overrides:
@@ -182,68 +188,86 @@ def run(node_factory, args=None) -> int:
     ``dds_thread_priority`` the middleware's threads (realtime.py); refused: time-shared, with a
     warning. Returns the exit code: 0 on a clean stop, 2 on a malformed config or parameter.
     """
+    return run_nodes([node_factory], args)
+
+
+def run_nodes(factories, args=None, hint=None) -> int:
+    """:func:`run` for one or several nodes in one process (arm_composed): each factory is
+    called with the nodes built before it, all spin on one EventsExecutor, and stop, close and
+    are destroyed in reverse order. One ``thread_priority`` serves the process: the highest any
+    node asks. ``hint(message)``: text added to a malformed-parameter error."""
     from rclpy.experimental.events_executor import EventsExecutor
 
     rclpy.init(args=args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
-    node = None
+    nodes = []
     code = 0
     try:
-        node = node_factory()
-        _schedule(node)
+        for factory in factories:
+            nodes.append(factory(*nodes) if nodes else factory())
+        _schedule(nodes)
         # Everything built so far (modules, numba dispatchers, messages) lives for the whole
         # run: out of the collector's reach, a full collection does not stall a 1 kHz timer
         gc.collect()
         gc.freeze()
-        executor = node.make_executor() if hasattr(node, 'make_executor') else EventsExecutor()
-        executor.add_node(node)
-        if hasattr(node, 'spin'):
+        node = nodes[0]
+        single = len(nodes) == 1
+        executor = node.make_executor() if single and hasattr(node, 'make_executor') \
+            else EventsExecutor()
+        for n in nodes:
+            executor.add_node(n)
+        if single and hasattr(node, 'spin'):
             node.spin(executor, stop)
         else:
             while not stop.is_set() and rclpy.ok():
                 executor.spin_once(timeout_sec=0.1)
-        if hasattr(node, 'drain') and rclpy.ok():
+        if single and hasattr(node, 'drain') and rclpy.ok():
             node.drain()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ConfigError, ValueError, ParameterException, FileExistsError) as exc:
         # a malformed config file or parameter, an output that exists: say so, no traceback
-        print(f'error: {exc}', flush=True)
+        print(f'error: {exc}{hint(str(exc)) if hint is not None else ""}', flush=True)
         code = 2
     finally:
-        if node is not None:
-            close = getattr(node, 'close', None)
+        for n in nodes[::-1]:
+            close = getattr(n, 'close', None)
             if close is not None:
                 close()
-            node.destroy_node()
+            n.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()
     return code
 
 
-def _schedule(node) -> None:
-    """SCHED_FIFO for the node's threads (``thread_priority``) and its middleware threads
-    (``dds_thread_priority``, when higher), as its parameters ask; logs what was applied."""
-    if not node.has_parameter('thread_priority'):
+def _schedule(nodes) -> None:
+    """SCHED_FIFO for the process's threads (``thread_priority``: the highest of its nodes') and
+    its middleware threads (``dds_thread_priority``, when higher), as the parameters ask; logs
+    what was applied; every node's ``scheduling`` says it for /diagnostics."""
+    asking = [n for n in nodes if n.has_parameter('thread_priority')]
+    if not asking:
         return
+    node = max(asking, key=lambda n: n.get_parameter('thread_priority').value)
     prio = node.get_parameter('thread_priority').value
-    applied, node.scheduling = fifo_threads(prio)
+    applied, scheduling = fifo_threads(prio)
     # a warning only when SCHED_FIFO was asked for and refused
     # one call site per severity: rclpy refuses a site whose severity changes between calls
     if applied or prio == 0:
-        node.get_logger().info(f'scheduling: {node.scheduling}')
+        node.get_logger().info(f'scheduling: {scheduling}')
     else:
-        node.get_logger().warning(f'scheduling: {node.scheduling}')
+        node.get_logger().warning(f'scheduling: {scheduling}')
     if node.has_parameter('dds_thread_priority') and \
             node.get_parameter('dds_thread_priority').value > prio:
         applied, text = fifo_middleware_threads(node.get_parameter('dds_thread_priority').value)
-        node.scheduling += '; ' + text
+        scheduling += '; ' + text
         if applied:
             node.get_logger().info(f'scheduling: {text}')
         else:
             node.get_logger().warning(f'scheduling: {text}')
+    for n in asking:
+        n.scheduling = scheduling
 
 
 def status(name: str, hardware_id: str, level, message: str, values: dict) -> DiagnosticStatus:

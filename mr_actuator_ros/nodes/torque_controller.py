@@ -69,8 +69,9 @@ PUB_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
 
 class TorqueController(Node):
-    def __init__(self):
-        super().__init__('torque_controller')
+    def __init__(self, **node_options):
+        """``node_options``: rclpy Node keywords (arm_composed sets its clock)."""
+        super().__init__('torque_controller', **node_options)
         self.sim_time = bool(self.get_parameter('use_sim_time').value)
         p = declare_parameters(self, 'torque_controller',
                                defaults=lambda given: default_gains(given, self.sim_time),
@@ -451,6 +452,7 @@ class TorqueController(Node):
                            'arm_sim_mode': self.arm_mode or 'unknown',
                            'state_publish_divider': self.divider,
                            'scheduling': getattr(self, 'scheduling', 'SCHED_OTHER'),
+                           'composition': getattr(self, 'composition', 'separate'),
                            **self.inputs.values()})
             if self.rt.loop.supervisor is not None:
                 values['supervisor_tripped_at_s'] = self.trip_stamp_s

@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from mr_actuator_ros.experiments.composition import DEFAULT_COMPOSITION, arm_keys, start_arm
+from mr_actuator_ros.experiments.composition import check as check_composition
 from mr_actuator_ros.experiments.processes import ProcessSet
 from mr_actuator_ros.control.deployment import Deployment
 from mr_actuator_ros.control.trajectories import Constant
@@ -243,7 +245,8 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
                  seed: int = 0, compression: str = 'none',
                  controller_params: dict | None = None, timing: str = 'lockstep',
                  real_time_factor: float = 0.0, calibration: str | None = None,
-                 calibration_settings: dict | None = None) -> dict:
+                 calibration_settings: dict | None = None,
+                 composition: str = DEFAULT_COMPOSITION) -> dict:
     """Run one scenario over ROS, recorded; returns the summary dict (also written to
     summary.json), computed from the bag.
     ``timing``: ``lockstep`` (simulated time: arm_sim owns /clock and waits for the
@@ -252,7 +255,10 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
     torque_controller parameters (e.g. gains to try). ``calibration``: a calibration YAML of
     ``mr_arm calibrate --plant arm``, handed to the controller (``calibration_file``), or
     ``'auto'``: calibrate over ROS first (:func:`calibrate_over_ros`, same seed) into
-    DIR/calibration.yaml (``calibration_settings``: the goal's ramp_s, demag_s, zero_s)."""
+    DIR/calibration.yaml (``calibration_settings``: the goal's ramp_s, demag_s, zero_s).
+    ``composition``: ``composed`` (arm_sim and torque_controller in one process, arm_composed)
+    or ``separate`` (experiments/composition.py)."""
+    check_composition(composition)
     scenario = get_scenario(scenario_name)
     out = Path(out_dir)
     calibration, cal = _calibration_for(scenario, calibration, out, seed, calibration_settings)
@@ -265,6 +271,7 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
     out.mkdir(parents=True, exist_ok=True)
     started = time.time()
     custom = _bag_custom_data(scenario, controller, seed, duration, timing, calibration, cal)
+    custom.append(f'composition={composition}')
     j2 = scenario.joint2_reference
     # the controller holds joint 2 at 0 N*m without a setpoint; anything else is streamed
     joint2_streamed = not (isinstance(j2, Constant) and j2.value_nm == 0.0)
@@ -274,7 +281,8 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
         try:
             if timing == 'lockstep':
                 _start_lockstep(procs, probe, scenario, controller, duration, seed, compression,
-                                controller_params, custom, bag, joint2_streamed, real_time_factor)
+                                controller_params, custom, bag, joint2_streamed, real_time_factor,
+                                composition)
                 end_ns = (round(duration * scenario.rate_hz) - 1) * round(1e9 / scenario.rate_hz)
                 limit = CONNECT_TIMEOUT_S + LOCKSTEP_MAX_WALL_PER_SIM * duration
                 _wait(lambda: probe.sim_time_ns() >= end_ns, limit,
@@ -282,13 +290,13 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
                 time.sleep(1.5)       # the recorder takes the last steps, a last /diagnostics
             else:
                 _start_realtime(procs, probe, scenario, controller, duration, seed, compression,
-                                controller_params, custom, bag, joint2_streamed)
+                                controller_params, custom, bag, joint2_streamed, composition)
                 t_end = time.monotonic() + duration + 1.0
                 _wait(lambda: time.monotonic() >= t_end, duration + 5.0,
                       f'the {duration:g} s realtime run', procs, memory)
             codes = {}
             for key in [k for k in procs.procs if k.startswith('torque_reference')] + \
-                    ['bag_recorder', 'torque_controller', 'arm_sim']:
+                    ['bag_recorder'] + arm_keys(procs):
                 codes[key] = procs.stop(key, timeout_s=20.0)
         finally:
             probe.close()
@@ -296,6 +304,7 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
     if bad:
         raise RuntimeError(f'processes did not stop cleanly: {bad} (logs in {out / "logs"})')
     summary = _summary_of_bag(bag, scenario, controller, timing, calibration, out / 'logs')
+    summary['composition'] = composition
     # resident memory per process, from a third of the run (start-up and warm-up done) to its end
     summary['memory_mb'] = {k: {'at_third': v[len(v) // 3], 'at_end': v[-1],
                                 'growth': v[-1] - v[len(v) // 3]}
@@ -384,10 +393,12 @@ def _summary_of_bag(bag: Path, scenario, controller: str, timing: str, calibrati
 
 
 def _start_lockstep(procs, probe, scenario, controller, duration, seed, compression,
-                    controller_params, custom, bag, joint2_streamed, rtf):
+                    controller_params, custom, bag, joint2_streamed, rtf,
+                    composition: str = 'separate'):
     """Controller, recorder and references first (all on simulated time); arm_sim last, which
     sends step 0 once the controller and the recorder subscribe to every sample topic and every
-    reference's stream has begun."""
+    reference's stream has begun. Composed, the recorder and the references first, then
+    arm_composed (its controller is up before its simulator's start timer first runs)."""
     sim = {'use_sim_time': True}
     joints = ['joint1'] + (['joint2'] if joint2_streamed else [])
     # an impedance reference answers each sample (it reads mr_arm/sensors): the controller
@@ -395,11 +406,11 @@ def _start_lockstep(procs, probe, scenario, controller, duration, seed, compress
     law = {j: is_impedance(scenario.reference if j == 'joint1' else scenario.joint2_reference)
            for j in joints}
     laws = sum(law.values())
-    procs.start('torque_controller', params={**sim, 'mode': controller,
-                                             'pid_scenario': scenario.name,
-                                             **({'await_setpoint_streams': len(joints)}
-                                                if laws else {}),
-                                             **(controller_params or {})})
+    ctl = {'mode': controller, 'pid_scenario': scenario.name,
+           **({'await_setpoint_streams': len(joints)} if laws else {}),
+           **(controller_params or {})}
+    if composition == 'separate':
+        procs.start('torque_controller', params={**sim, **ctl})
     # the recorder (1 s of publisher history) and the references (lead_steps ahead) are off the
     # step's critical path: niced, they do not preempt the simulator and the controller
     # its middleware threads at SCHED_FIFO: niced and time-shared, they starve under load until
@@ -414,26 +425,33 @@ def _start_lockstep(procs, probe, scenario, controller, duration, seed, compress
                     params={**sim, 'scenario': scenario.name, 'joint': joint,
                             'duration_s': duration, 'wait_for_subscribers': 3},
                     nice=0 if law[joint] else OFF_PATH_NICE)     # a law is on the step's path
+    arm = {'seed': seed, 'mode': scenario.plant_mode, 'timing': 'lockstep',
+           'end_time_s': duration, 'wait_for_subscribers': 2, 'wait_for_recorders': 1,
+           # the controller's and recorder's TimeSource, the references
+           'wait_for_clock_subscribers': 2 + len(joints),
+           'wait_for_setpoint_streams': len(joints), 'real_time_factor': float(rtf)}
+    if composition == 'composed':
+        # the recorder subscribes to a topic once it sees a publisher: the loop's, once
+        # arm_composed is up (arm_sim's step 0 waits for it)
+        _wait(lambda: probe.publishers('/mr_arm/torque_setpoint') >= len(joints) and
+              probe.subscribers('/mr_arm/torque_setpoint') >= 1,
+              CONNECT_TIMEOUT_S, 'bag_recorder and torque_reference to connect', procs)
+        start_arm(procs, composition, arm, ctl)
+        return
     _wait(lambda: probe.subscribers('/mr_arm/torque_setpoint') >= 2 and
           probe.publishers('/mr_arm/torque_setpoint') >= len(joints) and
           probe.subscribers('/mr_arm/controller_state') >= 1,
           CONNECT_TIMEOUT_S, 'torque_controller, bag_recorder and torque_reference to connect',
           procs)
-    procs.start('arm_sim', params={'seed': seed, 'mode': scenario.plant_mode,
-                                   'timing': 'lockstep', 'end_time_s': duration,
-                                   'wait_for_subscribers': 2, 'wait_for_recorders': 1,
-                                   # the controller's and recorder's TimeSource, the references
-                                   'wait_for_clock_subscribers': 2 + len(joints),
-                                   'wait_for_setpoint_streams': len(joints),
-                                   'real_time_factor': float(rtf)})
+    procs.start('arm_sim', params=arm)
 
 
 def _start_realtime(procs, probe, scenario, controller, duration, seed, compression,
-                    controller_params, custom, bag, joint2_streamed):
-    procs.start('arm_sim', params={'seed': seed, 'mode': scenario.plant_mode})
-    procs.start('torque_controller', params={'mode': controller,
-                                             'pid_scenario': Deployment.ROS.pid_key(scenario.name),
-                                             **(controller_params or {})})
+                    controller_params, custom, bag, joint2_streamed,
+                    composition: str = 'separate'):
+    start_arm(procs, composition, {'seed': seed, 'mode': scenario.plant_mode},
+              {'mode': controller, 'pid_scenario': Deployment.ROS.pid_key(scenario.name),
+               **(controller_params or {})}, ctl_first=False)
     procs.start('bag_recorder', params={'output': str(bag), 'compression': compression,
                                         'custom_data': custom})
     _wait(lambda: probe.subscribers('/mr_arm/sensors') >= 2 and
