@@ -17,6 +17,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from mr_actuator_ros.bag.reader import BagReader
+from mr_actuator_ros.experiments.composition import COMPOSITIONS
 from mr_actuator_ros.model import CLUTCHES
 from mr_actuator_ros.experiments.offline import run_deployed
 from mr_actuator_ros.tools.ros_experiment import run_over_ros
@@ -56,17 +57,23 @@ def _check_run(run, offline, bag_dir, name):
     assert run['lockstep']['recorded_steps'] >= run['lockstep']['steps'], run['lockstep']
     assert abs(run['rmse_nm'] - offline['rmse_nm']) < EXACT_NM, (run['rmse_nm'], offline)
     assert abs(run['rmse_true_nm'] - offline['rmse_true_nm']) < EXACT_NM
+    # within one tree (one numba cache) the figures are the offline run's to the bit
+    assert (run['rmse_nm'], run['rmse_true_nm']) == (offline['rmse_nm'], offline['rmse_true_nm'])
 
 
 # the adaptive loop's lockstep = offline is in the fast suite twice already (test_experiment_ros,
 # calibrated, to the bit; test_a_reference_that_begins_late_holds_step_0 below, uncalibrated)
+@pytest.mark.parametrize('composition', COMPOSITIONS)
 @pytest.mark.parametrize('controller', [pytest.param('adaptive', marks=pytest.mark.long), 'pid'])
-def test_lockstep_equals_offline(tmp_path, controller):
+def test_lockstep_equals_offline(tmp_path, controller, composition):
     """Issue 8's property, on a quiet or busy host alike: the installed nodes in lockstep give
-    the offline runner's result. The run is the scenario's settle window (4 s) plus 1 s
+    the offline runner's result, in either composition (arm_sim and torque_controller as two
+    processes or as arm_composed). The run is the scenario's settle window (4 s) plus 1 s
     measured, the shortest that the RMSE is defined on."""
     offline = run_deployed(SCENARIO, controller, 'paper', seed=0, duration_s=DURATION_S).summary()
-    run = run_over_ros(SCENARIO, controller, DURATION_S, tmp_path, timing='lockstep')
+    run = run_over_ros(SCENARIO, controller, DURATION_S, tmp_path, timing='lockstep',
+                       composition=composition)
+    assert run['composition'] == composition
     print(f"{controller}: offline {offline['rmse_nm']!r}, lockstep {run['rmse_nm']!r}; "
           f"{run['lockstep']['real_time_factor']} x real time")
     _check_run(run, offline, tmp_path / 'bag', 'lockstep')
@@ -75,16 +82,18 @@ def test_lockstep_equals_offline(tmp_path, controller):
 
 
 @pytest.mark.long
+@pytest.mark.parametrize('composition', COMPOSITIONS)
 @pytest.mark.parametrize('controller', ['adaptive', 'pid'])
-def test_lockstep_equals_offline_quiet_and_under_load(tmp_path, controller):
+def test_lockstep_equals_offline_quiet_and_under_load(tmp_path, controller, composition):
     """The same twice, once beside one busy loop per core: the two runs give the same RMSE
-    to the bit (the host's load changes nothing in lockstep)."""
+    to the bit (the host's load changes nothing in lockstep), in either composition."""
     offline = run_deployed(SCENARIO, controller, 'paper', seed=0, duration_s=DURATION_S).summary()
-    quiet = run_over_ros(SCENARIO, controller, DURATION_S, tmp_path / 'quiet', timing='lockstep')
+    quiet = run_over_ros(SCENARIO, controller, DURATION_S, tmp_path / 'quiet', timing='lockstep',
+                         composition=composition)
     burners = _burners()
     try:
         loaded = run_over_ros(SCENARIO, controller, DURATION_S, tmp_path / 'loaded',
-                              timing='lockstep')
+                              timing='lockstep', composition=composition)
         assert all(p.poll() is None for p in burners), 'the burners ran through the whole run'
     finally:
         _end(burners)
