@@ -5,17 +5,23 @@ single arm (n=1, step + measure + truth per sample, as a closed loop or the ROS 
 and batches (many independent arms stepped together: arm-seconds per wall second). One thread.
 Targets (issue 2): n=1 >= 20x real time; batch >= 500 arm-s per wall-s.
 
-    python benchmarks/bench_plant.py [--seconds S]
+``--baseline-tree DIR`` also measures another checkout (e.g. ``git worktree add /tmp/wt_base
+<commit>``) in the same invocation: children on either tree, alternating (benchmarks/_ab.py),
+each case's medians and their ratio.
+
+    python benchmarks/bench_plant.py [--seconds S] [--baseline-tree DIR [--rounds 3]]
 """
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import time
 
 os.environ.setdefault('NUMBA_NUM_THREADS', '1')
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..'))
+if '--child' not in sys.argv:       # a child imports from the tree its PYTHONPATH names
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..'))
 
 import numpy as np  # noqa: E402
 
@@ -43,7 +49,20 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     ap.add_argument('--seconds', type=float, default=2.0,
                     help='wall seconds budget per case (approx)')
+    ap.add_argument('--baseline-tree', help='also measure this checkout, alternating')
+    ap.add_argument('--rounds', type=int, default=3, help='A B rounds with --baseline-tree')
+    ap.add_argument('--child', action='store_true', help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    if args.baseline_tree:
+        from _ab import compare
+        print('plant benchmark, A/B (x real time for n=1, arm-s per wall-s for batches):')
+        med = compare(os.path.abspath(__file__), ['--seconds', str(args.seconds)],
+                      args.baseline_tree, args.rounds, 'simulated s per wall s',
+                      higher_is_better=True)
+        single = min(a for case, (a, _) in med.items()
+                     if case.startswith('arm') and case.endswith(' n=1'))
+        print(f'single arm (A, the slower mode): {single:.1f}x real time')
+        return 0
     params = load_plant_params()
     arm = params.arm
     print(f'plant benchmark: arm dt {arm.dt_s * 1e3:g} ms, {arm.substeps} substeps '
@@ -59,11 +78,18 @@ def main(argv=None):
             rate = n * steps * arm.dt_s / w
             rows.append((f'arm {mode}', n, rate))
             label = 'x real time' if n == 1 else 'arm-s per wall-s'
+            if args.child:
+                continue
             print(f'  arm  {mode:8s} n={n:5d}: {rate:9.1f} {label}  '
                   f'({w / steps * 1e6:.1f} us/step)')
     b = BenchPlant(params.bench, n=1, seed=0)
     steps = 2000
     w = run(b, 1, steps, nc=1)
+    if args.child:
+        figs = {f'{m} n={n}': r for m, n, r in rows}
+        figs['bench blocked n=1'] = steps * b.dt_s / w
+        print(json.dumps(figs))
+        return 0
     print(f'  bench blocked  n=    1: {steps * b.dt_s / w:9.1f} x real time (250 Hz)')
     single = min(r for m, n, r in rows if n == 1)
     batch = max(r for m, n, r in rows if n > 1 and m == 'arm free')

@@ -135,15 +135,17 @@ class Template:
                         for name, (off, n) in fields.items()}
 
     def fill(self, stamp_ns: int, **values) -> bytes:
+        buf = self.buf
         sec, nsec = divmod(stamp_ns, 1_000_000_000)
-        self._stamp.pack_into(self.buf, 4, sec, nsec)
+        self._stamp.pack_into(buf, 4, sec, nsec)
+        fields = self._fields
         for name, v in values.items():
-            off, st = self._fields[name]
+            off, st = fields[name]
             if isinstance(v, float):
-                st.pack_into(self.buf, off, v)
+                st.pack_into(buf, off, v)
             else:
-                st.pack_into(self.buf, off, *v)
-        return bytes(self.buf)
+                st.pack_into(buf, off, *v)
+        return bytes(buf)
 
 
 @_guard
@@ -232,10 +234,14 @@ class NamedReader:
         return stamp, index, effort
 
     def read(self, raw: bytes):
-        if len(raw) == self._size and all(raw[a:a + len(b)] == b for a, b in self._gaps):
-            sec, nsec = _HEADER.unpack_from(raw, 4)
-            arrays = [st.unpack_from(raw, off) if st else () for off, st in self._structs]
-            return sec * 1_000_000_000 + nsec, self._index, *arrays
+        if len(raw) == self._size and type(raw) is bytes:
+            for a, b in self._gaps:
+                if not raw.startswith(b, a):
+                    break
+            else:                            # the layout of the last message: unpack only
+                sec, nsec = _HEADER.unpack_from(raw, 4)
+                return (sec * 1_000_000_000 + nsec, self._index,
+                        *[st.unpack_from(raw, off) if st else () for off, st in self._structs])
         stamp, names, pos, vel, eff = joint_state(raw)
         ns = stamp_ns(raw)
         index = {n: i for i, n in enumerate(names)}

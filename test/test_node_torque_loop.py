@@ -193,6 +193,7 @@ def test_diagnostics_report_each_loop_and_account_for_every_sample(loop):
         assert values.pop('supervisor') == 'off' and values.pop('supervisor_tripped') == 'False'
         assert values.pop('calibrate') == 'idle' and values.pop('outputs') == 'arm_sim', st
         assert values.pop('arm_sim_mode') in ('blocked', 'unknown'), st
+        assert values.pop('composition') == 'separate', st
         values = {k: float(v) for k, v in values.items() if k != 'mode'}
         # every period of the window is a control sample, taken or (max_catch_up_steps 1, the
         # default: a late callback gives up what it missed) given up and counted. The host

@@ -340,11 +340,15 @@ class AdaptiveController:
         self._wdot = np.zeros(n)
         self._started = np.zeros(n, dtype=np.int64)
         self._first = True
+        self._probing = bool(self._probe_left.any())    # False: no lane can be probing again
         self.current_a[:] = 0.0
         self.saturated[:] = False
         self._state = tuple(AdaptiveState(self.v_hat, self.alpha, self.theta_sign,
                                           self._probe_left, self._b_probe0, self._w_prev,
                                           self._wdot, self._started))
+        # adaptive_kernel's arguments after the four inputs (state and outputs in place)
+        self.kernel_args = (self._lanes, self._curve, self._cfg, self._prior, self._state,
+                            self._out)
 
     def set_gains(self, a_per_s=None, nu=None, kappa=None):
         """Change the eq. 12, 15, 16 gains between samples (the node's ``ros2 param set``)."""
@@ -373,13 +377,30 @@ class AdaptiveController:
 
     def step(self, field_t, slip_rad_s, torque_des_nm, torque_des_dot_nm_s) -> np.ndarray:
         """Advance one sample; returns the (n,) current command (A). Inputs are (n,) arrays."""
-        if self._first:
-            self._b_probe0[:] = field_t
-            self._first = False
-        was_probing = self._probe_left.any()
-        adaptive_kernel(field_t, slip_rad_s, torque_des_nm, torque_des_dot_nm_s, self._lanes,
-                        self._curve, self._cfg, self._prior, self._state, self._out)
-        if was_probing and not self._probe_left.any():
+        self.before_kernel(field_t)
+        adaptive_kernel(field_t, slip_rad_s, torque_des_nm, torque_des_dot_nm_s,
+                        *self.kernel_args)
+        self.after_kernel()
+        return self.current_a
+
+
+    def before_kernel(self, field_t=None):
+        """What a sample does before the kernel: the step probe's starting field is the first
+        sample's (``field_t``; None: returns the (n,) array the caller fills with it, or None
+        after the first sample)."""
+        if not self._first:
+            return None
+        self._first = False
+        if field_t is None:
+            return self._b_probe0
+        self._b_probe0[:] = field_t
+        return None
+
+    def after_kernel(self) -> None:
+        """What a sample does after the kernel: v_hat takes sgn(theta) once the probe ends."""
+        # the probe's samples only count down (reset restarts them): once every lane is done,
+        # the test is skipped for good
+        if self._probing and not self._probe_left.any():
+            self._probing = False
             self.set_v_hat_sign_from_theta()
             self._v0[:] = self.theta_sign * np.abs(self._v0)
-        return self.current_a

@@ -27,6 +27,9 @@ from ..jit import njit
 
 
 def _lanes(x, n):
+    """``x`` as the kernel's (n,) float64 lanes (a float: the same for every lane)."""
+    if type(x) is np.ndarray and x.dtype == np.float64 and x.shape == (n,):
+        return x
     a = np.asarray(x, dtype=np.float64)
     if a.ndim == 0:
         return np.full(n, float(a))
@@ -88,16 +91,17 @@ class JointTorqueAllocator:
         self.torque_nm = np.zeros((n, 3))
         self.torque_dot_nm_s = np.zeros((n, 3))
         self.clipped = np.zeros((n, 3), dtype=bool)
+        # _alloc_kernel's arguments after the joint torques (its outputs, in place)
+        self.kernel_args = (params.joint1_floor_nm, params.joint1_bias_nm,
+                            params.joint2_floor_nm, self.spring_torque_nm, self.capacity_nm,
+                            self.torque_nm, self.torque_dot_nm_s, self.clipped)
 
     def allocate(self, tau1_nm, dtau1_nm_s, tau2_nm=0.0, dtau2_nm_s=0.0):
         """Returns (torque_nm (n,3), torque_dot_nm_s (n,3), clipped (n,3) bool) (reused
         buffers)."""
         n = self.n
-        p = self.params
         _alloc_kernel(_lanes(tau1_nm, n), _lanes(dtau1_nm_s, n), _lanes(tau2_nm, n),
-                      _lanes(dtau2_nm_s, n), p.joint1_floor_nm, p.joint1_bias_nm,
-                      p.joint2_floor_nm, self.spring_torque_nm, self.capacity_nm,
-                      self.torque_nm, self.torque_dot_nm_s, self.clipped)
+                      _lanes(dtau2_nm_s, n), *self.kernel_args)
         return self.torque_nm, self.torque_dot_nm_s, self.clipped
 
     @staticmethod
@@ -110,11 +114,19 @@ class JointTorqueAllocator:
         Inputs (n,3), (n,2), (n,2); returns (n,3).
         """
         td = np.asarray(torque_des_nm, dtype=np.float64)
-        jm = np.asarray(joint_meas_nm, dtype=np.float64)
-        jd = np.asarray(joint_des_nm, dtype=np.float64)
-        e1 = jd[..., 0] - jm[..., 0]
-        out = np.empty_like(td)
-        out[..., 0] = td[..., 0] - 0.5 * e1
-        out[..., 1] = td[..., 1] + 0.5 * e1
-        out[..., 2] = jm[..., 1] + spring_torque_nm
+        out = np.empty(td.shape)
+        _measured_kernel(np.ascontiguousarray(td).reshape(-1, 3),
+                         np.ascontiguousarray(joint_meas_nm, dtype=np.float64).reshape(-1, 2),
+                         np.ascontiguousarray(joint_des_nm, dtype=np.float64).reshape(-1, 2),
+                         float(spring_torque_nm), out.reshape(-1, 3))
         return out
+
+
+@njit(cache=True)
+def _measured_kernel(td, jm, jd, spring, out):
+    """clutch_measured_from_joint of (n,3), (n,2), (n,2) into ``out`` (n,3)."""
+    for j in range(td.shape[0]):
+        e1 = jd[j, 0] - jm[j, 0]
+        out[j, 0] = td[j, 0] - 0.5 * e1
+        out[j, 1] = td[j, 1] + 0.5 * e1
+        out[j, 2] = jm[j, 1] + spring

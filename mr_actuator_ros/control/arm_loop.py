@@ -5,20 +5,138 @@
                           --3 clutch loops (adaptive eq. 12, or PID on the load cells)--> currents
 
 The torque_controller node and the offline runner both drive this object one sample at a time,
-so the ROS experiment and the offline experiment run the same code. Lanes: clutch k of arm j is
-lane 3*j + k of the batched controller (CLUTCHES order joint1_pos, joint1_neg, joint2).
+so the ROS experiment and the offline experiment run the same code. A sample is one numba call
+(adaptive_loop_kernel / pid_loop_kernel) that runs the blocks' own kernels in turn on their own
+buffers: for one arm the cost of a sample is mostly the call's, so it is made once, not per
+block. Lanes: clutch k of arm j is lane 3*j + k of the batched controller (CLUTCHES order
+joint1_pos, joint1_neg, joint2).
 """
 from __future__ import annotations
 
 import numpy as np
 
-from .adaptive import AdaptiveController
-from .allocator import JointTorqueAllocator
-from .pid import PidController, PidGains
-from .prefilter import SetpointPrefilter
-from .supervisor import Supervisor
+from ..jit import njit
+from .adaptive import AdaptiveController, adaptive_kernel
+from .allocator import JointTorqueAllocator, _alloc_kernel, _measured_kernel
+from .pid import PidController, PidGains, pid_kernel
+from .prefilter import SetpointPrefilter, prefilter_kernel
+from .supervisor import Supervisor, _supervise
 
 MODES = ('adaptive', 'pid')
+
+
+@njit(cache=True)
+def _loop_front(x, field, zero, slip, lc, hold, probe0, pf, al, sup, est, tripped, bufs):
+    """The law-free part of a sample (adaptive_loop_kernel, pid_loop_kernel): prefilter,
+    allocator, |B - zero|, the supervisor, the held lanes. Returns (T_d, dT_d/dt (3n,) the
+    law is to take, slip (3n,), any lane held, arms tripped now, arms tripped in all)."""
+    b, _, td_h, tdd_h, held = bufs
+    n = field.shape[0]
+    nl = b.shape[0]
+    prefilter_kernel(x, *pf)
+    y = pf[9]
+    dy = pf[10]
+    _alloc_kernel(y[0::2], dy[0::2], y[1::2], dy[1::2], *al)
+    td = al[5].reshape(nl)
+    tdd = al[6].reshape(nl)
+    f = field.reshape(nl)
+    for j in range(nl):
+        b[j] = abs(f[j] - zero[j])
+    if probe0 is not None:
+        probe0[:] = b
+    new, total = 0, 0
+    if sup is not None:
+        new, total = _supervise(y.reshape(n, 2), lc, est, *sup)
+    # joint-level fail-safe: a stale clutch holds every clutch of its joint at 0 A (the safe
+    # state of an antagonistic pair is both clutches off, not one); a tripped arm is held whole
+    any_held = False
+    for p in range(n):
+        h0, h1, h2 = False, False, False
+        if hold is not None:
+            h0, h1, h2 = hold[p, 0], hold[p, 1], hold[p, 2]
+        if total > 0 and tripped[p]:
+            h0, h1, h2 = True, True, True
+        j1 = h0 or h1
+        held[3 * p] = j1
+        held[3 * p + 1] = j1
+        held[3 * p + 2] = h2
+        any_held = any_held or j1 or h2
+    if any_held:
+        td_h[:] = td
+        tdd_h[:] = tdd
+        for j in range(nl):
+            if held[j]:
+                tdd_h[j] = 0.0
+        td = td_h
+        tdd = tdd_h
+    return td, tdd, slip.reshape(nl), any_held, new, total
+
+
+@njit(cache=True)
+def _zero_held(cur, held):
+    """0 A on the held lanes of the (3n,) currents ``cur``."""
+    for j in range(cur.shape[0]):
+        if held[j]:
+            cur[j] = 0.0
+
+
+@njit(cache=True)
+def adaptive_loop_kernel(x, field, zero, slip, lc, hold, probe0, pf, al, sup, est, tripped,
+                         ad, bufs):
+    """One sample of ArmTorqueLoop.step in mode 'adaptive' for n arms in one call: the blocks'
+    kernels in turn, each on its own arguments (the blocks' ``kernel_args``, arrays updated in
+    place).
+
+    x (2n,) joint setpoints; field, slip (n,3); zero (3n,) Hall zeros; lc (n,2) load cells or
+    None (then no supervisor); hold (n,3) bool or None; probe0 (3n,) gets |B| (the adaptive
+    probe's first sample) or None; sup the supervisor's arguments or None, est (n,3) its
+    estimates, tripped (n,) bool its trips (the arms held whole); ad the law's arguments;
+    bufs (|B|, measured torques, T_d and dT_d/dt of held lanes, held) (3n,) each. Returns the
+    supervisor's (arms tripped now, arms tripped in all)."""
+    td, tdd, w, any_held, new, total = _loop_front(x, field, zero, slip, lc, hold, probe0, pf,
+                                                   al, sup, est, tripped, bufs)
+    b, held = bufs[0], bufs[4]
+    out = ad[5]
+    if any_held:        # e_T = 0 on held lanes: eq. 15/16 rates vanish
+        for j in range(b.shape[0]):
+            if held[j]:
+                td[j] = out[1][j]
+    adaptive_kernel(b, w, td, tdd, *ad)
+    if any_held:
+        _zero_held(out[0], held)
+    return new, total
+
+
+@njit(cache=True)
+def pid_loop_kernel(x, field, zero, slip, lc, hold, probe0, pf, al, sup, est, tripped, pid,
+                    spring, bufs):
+    """adaptive_loop_kernel in mode 'pid': ``pid`` the law's arguments, ``spring`` N*m (the
+    joint-2 clutch's measured torque is the load cell's plus the spring's)."""
+    td, tdd, w, any_held, new, total = _loop_front(x, field, zero, slip, lc, hold, probe0, pf,
+                                                   al, sup, est, tripped, bufs)
+    meas, held = bufs[1], bufs[4]
+    n = field.shape[0]
+    _measured_kernel(al[5], lc, pf[9].reshape(n, 2), spring, meas.reshape(n, 3))
+    if any_held:        # e = 0 on held lanes: no integration
+        for j in range(meas.shape[0]):
+            if held[j]:
+                meas[j] = td[j]
+    pid_kernel(meas, w, td, tdd, *pid)
+    if any_held:
+        _zero_held(pid[7][0], held)
+    return new, total
+
+
+def _input(a, shape: tuple, what: str, dtype=np.float64) -> np.ndarray:
+    """``a`` as a C-contiguous array of ``shape`` (any shape of as many elements is taken)."""
+    if type(a) is np.ndarray and a.shape == shape and a.dtype == dtype and a.flags.c_contiguous:
+        return a
+    a = np.asarray(a, dtype=dtype)
+    if a.shape != shape:
+        if a.size != shape[0] * shape[1]:
+            raise ValueError(f'{what}: expected shape {shape}, got {a.shape}')
+        a = a.reshape(shape)
+    return a if a.flags.c_contiguous else np.ascontiguousarray(a)
 
 
 class ArmTorqueLoop:
@@ -68,10 +186,19 @@ class ArmTorqueLoop:
         # safety limits (controller.yaml arm.supervisor): a tripped arm holds all its clutches
         self.supervisor = Supervisor(ctrl.supervisor, [c.capacity_datasheet_nm for c in clutches],
                                      self.dt_s, self.n) if ctrl.supervisor is not None else None
-        self.joint_des_nm = np.zeros((self.n, 2))
-        self.joint_des_dot_nm_s = np.zeros((self.n, 2))
-        self.clutch_des_nm = np.zeros((self.n, 3))
-        self.clipped = np.zeros((self.n, 3), dtype=bool)
+        # views of the blocks' reused output buffers (updated in place by every step): no
+        # copies, no reshapes per sample
+        pf, al = self.prefilter, self.allocator
+        self.joint_des_nm = pf.y.reshape(self.n, 2)
+        self.joint_des_dot_nm_s = pf.dy.reshape(self.n, 2)
+        self.clutch_des_nm = al.torque_nm
+        self.clipped = al.clipped
+        self._current = self.controller.current_a.reshape(self.n, 3)
+        self._estimate = self.controller.estimate_nm.reshape(self.n, 3) \
+            if mode == 'adaptive' else None
+        self._no_trips = np.zeros(self.n, dtype=np.bool_)
+        self._bufs = (np.zeros(lanes), np.zeros(lanes), np.zeros(lanes), np.zeros(lanes),
+                      np.zeros(lanes, dtype=np.bool_))
 
     def reset(self):
         """Adapted parameters back to their priors (adaptive), integrators cleared (PID); the
@@ -107,56 +234,35 @@ class ArmTorqueLoop:
         command 0 A and do not adapt or integrate (their error is taken as zero); an arm the
         supervisor tripped is held whole. Returns the (n,3) current commands, A (a view: copy
         to keep)."""
-        y, dy = self.prefilter.step(np.asarray(setpoint_nm, dtype=np.float64).reshape(-1))
-        self.joint_des_nm[:] = y.reshape(self.n, 2)
-        self.joint_des_dot_nm_s[:] = dy.reshape(self.n, 2)
-        td, tdd, clip = self.allocator.allocate(self.joint_des_nm[:, 0],
-                                                self.joint_des_dot_nm_s[:, 0],
-                                                self.joint_des_nm[:, 1],
-                                                self.joint_des_dot_nm_s[:, 1])
-        self.clutch_des_nm[:] = td
-        self.clipped[:] = clip
-        b = np.abs(np.asarray(field_t, dtype=np.float64).reshape(-1) - self.hall_zero_t)
-        w = np.asarray(slip_rad_s, dtype=np.float64).reshape(-1)
-        td, tdd = td.reshape(-1), tdd.reshape(-1)
-        held = None
-        sup = self.supervisor
-        if sup is not None and load_cell_nm is not None:
-            est = self.controller.estimate_nm.reshape(self.n, 3) if self.mode == 'adaptive' \
-                else None
-            if sup.update(self.joint_des_nm, load_cell_nm, est).any():
-                hold = np.asarray(hold if hold is not None else np.zeros((self.n, 3), bool),
-                                  dtype=bool).reshape(self.n, 3) | sup.tripped[:, None]
-        if hold is not None and np.any(hold):
-            # joint-level fail-safe: a stale clutch holds every clutch of its joint at 0 A (the
-            # safe state of an antagonistic pair is both clutches off, not one)
-            h = np.asarray(hold, dtype=bool).reshape(self.n, 3)
-            j1 = h[:, 0] | h[:, 1]
-            held = np.stack([j1, j1, h[:, 2]], axis=1).reshape(-1)
-            td, tdd = td.copy(), tdd.copy()
-            tdd[held] = 0.0
+        n = self.n
+        x = _input(setpoint_nm, (n, 2), 'setpoint').reshape(2 * n)
+        field = _input(field_t, (n, 3), 'field_t')
+        slip = _input(slip_rad_s, (n, 3), 'slip_rad_s')
+        lc = None if load_cell_nm is None else _input(load_cell_nm, (n, 2), 'load_cell_nm')
+        hold = None if hold is None else _input(hold, (n, 3), 'hold', np.bool_)
+        if self.mode == 'pid' and lc is None:
+            raise ValueError("mode 'pid' needs the load-cell torques")
+        ctl, sup = self.controller, self.supervisor
+        if lc is None:
+            sup = None
+        est = (self._estimate if self.mode == 'adaptive' else sup._nan3) if sup else None
+        args = (x, field, self.hall_zero_t, slip, lc, hold, ctl.before_kernel(),
+                self.prefilter.kernel_args, self.allocator.kernel_args,
+                None if sup is None else sup.kernel_args, est,
+                self._no_trips if sup is None else sup.tripped, ctl.kernel_args)
         if self.mode == 'adaptive':
-            if held is not None:    # e_T = 0 on held lanes: eq. 15/16 rates vanish
-                td[held] = self.controller.estimate_nm[held]
-            i = self.controller.step(b, w, td, tdd)
+            trips = adaptive_loop_kernel(*args, self._bufs)
         else:
-            if load_cell_nm is None:
-                raise ValueError("mode 'pid' needs the load-cell torques")
-            meas = JointTorqueAllocator.clutch_measured_from_joint(
-                td.reshape(self.n, 3),
-                np.asarray(load_cell_nm, dtype=np.float64).reshape(self.n, 2),
-                self.joint_des_nm, self.spring_torque_nm).reshape(-1)
-            if held is not None:    # e = 0 on held lanes: no integration
-                meas[held] = td[held]
-            i = self.controller.step(meas, w, td, tdd)
-        if held is not None:
-            i[held] = 0.0
-        return i.reshape(self.n, 3)
+            trips = pid_loop_kernel(*args, self.spring_torque_nm, self._bufs)
+        if sup is not None:
+            sup.counted(*trips)
+        ctl.after_kernel()
+        return self._current
 
     # Logged state, per clutch (n,3)
     @property
     def current_a(self) -> np.ndarray:
-        return self.controller.current_a.reshape(self.n, 3)
+        return self._current
 
     @property
     def saturated(self) -> np.ndarray:
@@ -166,7 +272,7 @@ class ArmTorqueLoop:
     def estimate_nm(self) -> np.ndarray:
         """Sensorless torque estimate of eq. 6 (adaptive), NaN for the PID."""
         if self.mode == 'adaptive':
-            return self.controller.estimate_nm.reshape(self.n, 3)
+            return self._estimate
         return np.full((self.n, 3), np.nan)
 
     @property

@@ -164,12 +164,22 @@ class PidController:
         self._tmdot = np.zeros(self.n)
         self._started = np.zeros(self.n, dtype=np.int64)
         self._state = (self.integral_a, self._tm_prev, self._tmdot, self._started)
+        # pid_kernel's arguments after the four inputs (state and outputs in place)
+        self.kernel_args = (self._lanes, self._curve, self._gains, self._ff, self.dt_s,
+                            self._df, self._state, self._out)
         self.current_a[:] = 0.0
         self.saturated[:] = False
 
     def step(self, torque_meas_nm, slip_rad_s, torque_des_nm, torque_des_dot_nm_s) -> np.ndarray:
         """Advance one sample; returns the (n,) current command (A)."""
-        pid_kernel(torque_meas_nm, slip_rad_s, torque_des_nm, torque_des_dot_nm_s, self._lanes,
-                   self._curve, self._gains, self._ff, self.dt_s, self._df, self._state,
-                   self._out)
+        pid_kernel(torque_meas_nm, slip_rad_s, torque_des_nm, torque_des_dot_nm_s,
+                   *self.kernel_args)
         return self.current_a
+
+
+    def before_kernel(self, field_t=None):
+        """Nothing before the kernel (the adaptive controller's hook): None."""
+        return None
+
+    def after_kernel(self) -> None:
+        """Nothing after the kernel (as the adaptive controller's hook)."""

@@ -129,6 +129,10 @@ class SetpointPrefilter:
         self._coef = np.zeros((n, 6))
         self._tau = np.zeros(n)
         self._active = np.zeros(n, dtype=np.int64)
+        # prefilter_kernel's arguments after the samples (its state and outputs, in place)
+        self.kernel_args = (self.dt_s, self.threshold_nm, self.params.step_transition_s,
+                            self._count, self._x1, self._x2, self._coef, self._tau,
+                            self._active, self.y, self.dy)
 
     def step(self, x):
         """Feed one sample per lane; returns (y, dy) views of reused (n,) buffers."""
@@ -137,7 +141,5 @@ class SetpointPrefilter:
             x = np.full(self.n, float(x))
         if x.shape != (self.n,):
             raise ValueError(f'setpoint: expected shape ({self.n},), got {x.shape}')
-        prefilter_kernel(x, self.dt_s, self.threshold_nm, self.params.step_transition_s,
-                         self._count, self._x1, self._x2, self._coef, self._tau, self._active,
-                         self.y, self.dy)
+        prefilter_kernel(x, *self.kernel_args)
         return self.y, self.dy

@@ -38,9 +38,12 @@ def _supervise(des, lc, est, lc_limit, est_limit, b, a1, a2, g, rms_limit, state
                enabled, tripped, reason, which):
     """One sample for n arms. des, lc (n,2) N*m; est (n,3) N*m (NaN: none); state (n,2,4)
     biquad memory x1 x2 y1 y2; ms (n,2) band mean square. Sets tripped/reason/which (joint or
-    clutch index) of arms that trip now; NaN inputs are skipped."""
+    clutch index) of arms that trip now; NaN inputs are skipped. Returns (arms that tripped now,
+    arms tripped in all), so that the caller needs no reduction over ``tripped``."""
     n = des.shape[0]
+    new = 0
     for p in range(n):
+        was = tripped[p]
         for j in range(2):
             x = des[p, j] - lc[p, j]
             if not math.isfinite(x):
@@ -56,19 +59,30 @@ def _supervise(des, lc, est, lc_limit, est_limit, b, a1, a2, g, rms_limit, state
                 ms_peak[p, j] = ms[p, j]
         if not enabled or tripped[p]:
             continue
-        for j in range(2):
-            if abs(lc[p, j]) > lc_limit[j]:
-                tripped[p], reason[p], which[p] = True, 1, j
-                break
-            if ms[p, j] > rms_limit * rms_limit:
-                tripped[p], reason[p], which[p] = True, 3, j
-                break
+        _check_limits(p, lc, est, lc_limit, est_limit, rms_limit, ms, tripped, reason, which)
+        if tripped[p] and not was:
+            new += 1
+    total = 0
+    for p in range(n):
         if tripped[p]:
-            continue
-        for c in range(3):
-            if abs(est[p, c]) > est_limit[c]:
-                tripped[p], reason[p], which[p] = True, 2, c
-                break
+            total += 1
+    return new, total
+
+
+@njit(cache=True, inline='always')
+def _check_limits(p, lc, est, lc_limit, est_limit, rms_limit, ms, tripped, reason, which):
+    """Arm p's limits (load cells, band RMS, estimates): trips it on the first one exceeded."""
+    for j in range(2):
+        if abs(lc[p, j]) > lc_limit[j]:
+            tripped[p], reason[p], which[p] = True, 1, j
+            return
+        if ms[p, j] > rms_limit * rms_limit:
+            tripped[p], reason[p], which[p] = True, 3, j
+            return
+    for c in range(3):
+        if abs(est[p, c]) > est_limit[c]:
+            tripped[p], reason[p], which[p] = True, 2, c
+            return
 
 
 class Supervisor:
@@ -97,28 +111,44 @@ class Supervisor:
         self._b, self._a1, self._a2 = (1.0 / a0, 2.0 * (w * w - 1.0) / a0,
                                        (1.0 - q * w + w * w) / a0)
         self._g = min(1.0, dt_s / params.oscillation_window_s)
-        self.enabled = True
         self._state = np.zeros((self.n, 2, 4))
         self.band_ms = np.zeros((self.n, 2))
         self.band_ms_peak = np.zeros((self.n, 2))     # since take_band_peak_nm
         self.tripped = np.zeros(self.n, dtype=np.bool_)
         self._reason = np.zeros(self.n, dtype=np.int64)
         self._which = np.zeros(self.n, dtype=np.int64)
+        self.enabled = True
         self._nan3 = np.full((self.n, 3), np.nan)
         self.trips = 0
+        self.n_tripped = 0                            # arms tripped, as of the last update
 
     def update(self, desired_nm, load_cell_nm, estimate_nm=None) -> np.ndarray:
         """One sample: desired joint torques and load cells (n,2), clutch estimates (n,3) or
         None. Returns the (n,) tripped flags (latched)."""
-        before = int(self.tripped.sum())
         est = self._nan3 if estimate_nm is None else np.asarray(estimate_nm, dtype=np.float64)
-        _supervise(np.asarray(desired_nm, dtype=np.float64),
-                   np.asarray(load_cell_nm, dtype=np.float64),
-                   est, self.lc_limit_nm, self.est_limit_nm, self._b, self._a1, self._a2,
-                   self._g, self.params.oscillation_rms_nm, self._state, self.band_ms,
-                   self.band_ms_peak, self.enabled, self.tripped, self._reason, self._which)
-        self.trips += int(self.tripped.sum()) - before
+        self.counted(*_supervise(np.asarray(desired_nm, dtype=np.float64),
+                                 np.asarray(load_cell_nm, dtype=np.float64), est,
+                                 *self.kernel_args))
         return self.tripped
+
+    @property
+    def enabled(self) -> bool:
+        """Whether the supervisor trips (off: the band RMS is still computed and reported)."""
+        return self._enabled
+
+    @enabled.setter
+    def enabled(self, on: bool) -> None:
+        self._enabled = bool(on)
+        # _supervise's arguments after (desired, load cells, estimates)
+        self.kernel_args = (self.lc_limit_nm, self.est_limit_nm, self._b, self._a1, self._a2,
+                            self._g, self.params.oscillation_rms_nm, self._state,
+                            self.band_ms, self.band_ms_peak, self._enabled, self.tripped,
+                            self._reason, self._which)
+
+    def counted(self, new: int, total: int) -> None:
+        """Count what a _supervise call returned: ``new`` arms tripped now, ``total`` in all."""
+        self.trips += new
+        self.n_tripped = total
 
     def take_band_peak_nm(self) -> np.ndarray:
         """(n,2) the band RMS's peak since the last call, N*m (for a periodic report)."""
@@ -145,6 +175,7 @@ class Supervisor:
     def rearm(self) -> None:
         """Clear the trips and the band's memory (the loops restart from rest)."""
         self.tripped[:] = False
+        self.n_tripped = 0
         self._reason[:] = 0
         self._state[:] = 0.0
         self.band_ms[:] = 0.0

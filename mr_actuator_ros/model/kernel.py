@@ -11,6 +11,9 @@ mode the joint outputs sit on their load cells (model/mount.py): per substep the
 (slip = motor speed minus the deflection rate) drive the deflections d through the exact
 discretisation x+ = Ad x + Bd tau of M d'' + C d' + K d = tau; the joint encoders then read
 q_held + d, d', the load cells K d.
+
+PlantBase.step makes one call per sample (plant_advance: the held command, plant_step, the
+sensors): for one arm the call's argument handling costs more than the substeps' arithmetic.
 """
 from __future__ import annotations
 
@@ -24,6 +27,7 @@ from .clutch import clutch_dtorque_dslip, clutch_torque
 from .fluid import fluid_tau_row
 from .hysteresis import magnetic_substep
 from .arm_dynamics import arm_accel
+from .sensors import sense
 
 
 class PlantState(NamedTuple):
@@ -210,3 +214,25 @@ def plant_step(icmd, state, tables, dt, nsub, free):
             tauj[p, j] += cdir[c] * t
         for j in range(nj):
             lct[p, j] = tauj[p, j] if free else kt[p, j] * dq[p, j]
+
+
+@njit(cache=True)
+def all_finite(a):
+    """True if every element of the 2-D array ``a`` is finite (the command check, without
+    numpy's temporaries)."""
+    for p in range(a.shape[0]):
+        for c in range(a.shape[1]):
+            if not math.isfinite(a[p, c]):
+                return False
+    return True
+
+
+@njit(cache=True)
+def plant_advance(icmd, cmd, state, tables, dt, nsub, free, sensing):
+    """One sample period of the plant in one call: the (n,nc) commands ``icmd`` (checked finite
+    by the caller) copied into the plant's held command ``cmd``, :func:`plant_step`, then the
+    sensors' readings of the new state (sensors.sense; ``sensing`` holds this sample's
+    deviates, drawn by the caller). Per-call overhead of one dispatch instead of three."""
+    cmd[:, :] = icmd
+    plant_step(cmd, state, tables, dt, nsub, free)
+    sense(state[4], state[12], sensing)

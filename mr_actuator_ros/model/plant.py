@@ -7,9 +7,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .clutch import P_AMP_BW, pack_clutch
-from .kernel import PlantState, PlantTables, amplifier_substep, plant_step
+from .kernel import (PlantState, PlantTables, all_finite, amplifier_substep, plant_advance,
+                     plant_step)
 from .mount import BlockedMount
-from .sensors import HallSensors, LoadCells
+from .sensors import HallSensors, LoadCells, _per_lane, sense
 
 @dataclass
 class Measurement:
@@ -145,8 +146,18 @@ class PlantBase:
         self._bd = np.zeros((self.n, 2 * self.nj, self.nj))
         self.mounts = [None] * self.n
         self._cmd = np.zeros(shp)
-        self._zh = np.empty(shp)
-        self._zl = np.empty((self.n, self.nj))
+        # one sample's standard normal deviates, Hall's then the load cells' (the order one
+        # generator draws them in: a single draw fills both), and the readings
+        self._z = np.empty(self.n * (self.nc + self.nj))
+        self._zh = self._z[:self.n * self.nc].reshape(shp)
+        self._zl = self._z[self.n * self.nc:].reshape(self.n, self.nj)
+        self._hall_reading = np.empty(shp)
+        self._lc_reading = np.empty((self.n, self.nj))
+        self._sensing = (np.ascontiguousarray(np.broadcast_to(self.hall.offset_t, shp)),
+                         _per_lane(self.hall.noise_std_t, self.n), self.hall.quantum_t,
+                         self._zh, self._hall_reading,
+                         _per_lane(self.load_cells.noise_std_nm, self.n),
+                         self.load_cells.quantum_nm, self._zl, self._lc_reading)
         # the kernel's two argument groups hold the arrays above (same objects, never rebound),
         # as plain tuples: numba types those in C, a NamedTuple in Python (~2 us more per call)
         self._state = tuple(PlantState(
@@ -195,6 +206,7 @@ class PlantBase:
         'free': let them move."""
         if mode not in self._modes:
             raise ValueError(f'mode must be one of {self._modes}, got {mode!r}')
+        self._free = mode == 'free'       # the kernel's flag
         if mode == 'blocked':
             self._qhold[:] = self._q
             self._qd[:] = 0.0
@@ -218,38 +230,46 @@ class PlantBase:
         self._evaluate()
 
     def _commands(self, current_cmd_a) -> np.ndarray:
-        cmd = np.asarray(current_cmd_a, dtype=float)
-        if cmd.shape == (self.nc,) or cmd.shape == (1, self.nc):
-            cmd = np.broadcast_to(cmd.reshape(1, self.nc), (self.n, self.nc))
-        elif cmd.shape != (self.n, self.nc):
-            raise ValueError(f'current_cmd_a must have shape ({self.n}, {self.nc}), '
-                             f'got {cmd.shape}')
-        if not np.all(np.isfinite(cmd)):
+        """The (n,nc) float64 commands of ``current_cmd_a`` ((n,nc), or (nc,) / (1,nc) for
+        every lane), checked finite; an (n,nc) float64 array is taken as it is (the kernel
+        copies it into the held command)."""
+        cmd = current_cmd_a
+        if not (type(cmd) is np.ndarray and cmd.shape == self._cmd.shape
+                and cmd.dtype == np.float64):
+            cmd = np.asarray(current_cmd_a, dtype=float)
+            if cmd.shape == (self.nc,) or cmd.shape == (1, self.nc):
+                cmd = np.broadcast_to(cmd.reshape(1, self.nc), (self.n, self.nc))
+            elif cmd.shape != (self.n, self.nc):
+                raise ValueError(f'current_cmd_a must have shape ({self.n}, {self.nc}), '
+                                 f'got {cmd.shape}')
+            cmd = np.ascontiguousarray(cmd)
+        if not all_finite(cmd):
             raise ValueError('current_cmd_a contains NaN or inf')
-        self._cmd[:] = cmd
-        return self._cmd
+        return cmd
 
     def step(self, current_cmd_a):
         """Advance one sample period dt_s with the coil current commands (A), held (ZOH)."""
         cmd = self._commands(current_cmd_a)
-        self._kernel(cmd, self._state, self._tables, self.dt_s, self.substeps,
-                     self.mode == 'free')
+        self._draw()
+        plant_advance(cmd, self._cmd, self._state, self._tables, self.dt_s, self.substeps,
+                      self._free, self._sensing)
         self.steps += 1
         self.t = self.steps * self.dt_s
-        self._sample()
+
+    def _draw(self):
+        """This sample's standard normal deviates: per lane group, from its own generator, the
+        Hall deviates, then the load cells'."""
+        if len(self._rngs) == 1:
+            self.rng.standard_normal(out=self._z)
+        else:
+            for sl, rng in zip(self.lane_groups, self._rngs):
+                self._zh[sl] = rng.standard_normal((sl.stop - sl.start, self.nc))
+                self._zl[sl] = rng.standard_normal((sl.stop - sl.start, self.nj))
 
     def _sample(self):
-        # per lane group, from its own generator: the Hall deviates, then the load cells'
-        if len(self._rngs) == 1:
-            zh = self.rng.standard_normal(self._zh.shape)
-            zl = self.rng.standard_normal(self._zl.shape)
-        else:
-            zh, zl = self._zh, self._zl
-            for sl, rng in zip(self.lane_groups, self._rngs):
-                zh[sl] = rng.standard_normal((sl.stop - sl.start, self.nc))
-                zl[sl] = rng.standard_normal((sl.stop - sl.start, self.nj))
-        self._hall_reading = self.hall.read(self._b, zh)
-        self._lc_reading = self.load_cells.read(self._lct, zl)
+        """The sensors' readings of the current state, with fresh deviates."""
+        self._draw()
+        sense(self._b, self._lct, self._sensing)
 
     def measure(self) -> Measurement:
         """Sensor readings of the current sample (noise drawn once per step)."""
@@ -258,6 +278,19 @@ class PlantBase:
                            joint_pos_rad=self._q.copy(), joint_vel_rad_s=self._qd.copy(),
                            motor_pos_rad=self._mpos.copy(),
                            motor_vel_rad_s=self._wm.copy())
+
+    def reading(self, lane: int = 0) -> tuple:
+        """One lane's sensor readings as Python floats, as :meth:`measure` has them (no arrays
+        made: a node publishing every sample): (joint angles [rad], joint rates [rad/s], motor
+        angle rad, motor rate rad/s, load cells [N*m], Hall fields [T])."""
+        return (self._q[lane].tolist(), self._qd[lane].tolist(), float(self._mpos[lane]),
+                float(self._wm[lane]), self._lc_reading[lane].tolist(),
+                self._hall_reading[lane].tolist())
+
+    def true_torques(self, lane: int = 0) -> list:
+        """One lane's true joint torques then clutch torques, N*m, as :meth:`truth` has them
+        (Python floats)."""
+        return self._tauj[lane].tolist() + self._torque[lane].tolist()
 
     def truth(self) -> Truth:
         return Truth(field_t=self._b.copy(), coil_current_a=self._cur.copy(),

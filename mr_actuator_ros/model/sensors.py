@@ -10,12 +10,53 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..jit import njit
 
-def quantise(x: np.ndarray, quantum: float) -> np.ndarray:
-    """Round to the nearest multiple of ``quantum`` (no-op for quantum 0)."""
+
+@njit(cache=True, inline='always')
+def _quantised(x, quantum):
+    """``x`` rounded to the nearest multiple of ``quantum`` (half to even, as np.round; no-op
+    for quantum 0)."""
     if quantum > 0.0:
         return quantum * np.round(x / quantum)
     return x
+
+
+@njit(cache=True)
+def hall_kernel(b_true, offset, std, z, quantum, out):
+    """Hall readings (n,nc) into ``out``: ``quantum * round((b + offset + std * z) / quantum)``
+    with ``offset`` (n,nc) and ``std`` (n,1) per lane; numpy's order of operations, no
+    fastmath (the readings are the same bits as the vectorised expression's)."""
+    n, nc = b_true.shape
+    for p in range(n):
+        s = std[p, 0]
+        for c in range(nc):
+            out[p, c] = _quantised(b_true[p, c] + offset[p, c] + s * z[p, c], quantum)
+
+
+@njit(cache=True)
+def load_cell_kernel(tau, std, z, quantum, out):
+    """Load-cell readings (n,nj) into ``out``: the same of ``tau + std * z``, ``std`` (n,1)."""
+    n, nj = tau.shape
+    for p in range(n):
+        s = std[p, 0]
+        for j in range(nj):
+            out[p, j] = _quantised(tau[p, j] + s * z[p, j], quantum)
+
+
+@njit(cache=True)
+def sense(b_true, tau, sensing):
+    """Both sensors of one sample (the plant's, one kernel call): ``sensing`` is the tuple
+    (hall offset (n,nc), hall std (n,1), hall quantum, Hall deviates (n,nc), Hall readings out
+    (n,nc), load-cell std (n,1), load-cell quantum, load-cell deviates (n,nj), readings out)."""
+    h_off, h_std, h_q, zh, h_out, l_std, l_q, zl, l_out = sensing
+    hall_kernel(b_true, h_off, h_std, zh, h_q, h_out)
+    load_cell_kernel(tau, l_std, zl, l_q, l_out)
+
+
+def _per_lane(std, n: int) -> np.ndarray:
+    """A noise std (float, (n,) or (n,1)) as the kernels' contiguous (n,1) column."""
+    return np.ascontiguousarray(np.broadcast_to(np.reshape(std, (-1, 1)), (n, 1)), dtype=float)
 
 
 class HallSensors:
@@ -29,7 +70,13 @@ class HallSensors:
         self.offset_t = np.asarray(offsets_t, dtype=float)
 
     def read(self, b_true: np.ndarray, z: np.ndarray) -> np.ndarray:
-        return quantise(b_true + self.offset_t + self.noise_std_t * z, self.quantum_t)
+        b = np.ascontiguousarray(np.atleast_2d(b_true), dtype=float)
+        out = np.empty(b.shape)
+        hall_kernel(b, np.ascontiguousarray(np.broadcast_to(self.offset_t, b.shape)),
+                    _per_lane(self.noise_std_t, b.shape[0]),
+                    np.ascontiguousarray(np.broadcast_to(z, b.shape), dtype=float),
+                    self.quantum_t, out)
+        return out.reshape(np.shape(b_true))
 
     def noise_std(self, lane: int = 0) -> np.ndarray:
         """(nc,) std of a reading of ``lane`` about its mean (noise and quantisation q/sqrt(12)),
@@ -49,7 +96,12 @@ class LoadCells:
         self.quantum_nm = float(quantum_nm)
 
     def read(self, tau: np.ndarray, z: np.ndarray) -> np.ndarray:
-        return quantise(tau + self.noise_std_nm * z, self.quantum_nm)
+        t = np.ascontiguousarray(np.atleast_2d(tau), dtype=float)
+        out = np.empty(t.shape)
+        load_cell_kernel(t, _per_lane(self.noise_std_nm, t.shape[0]),
+                         np.ascontiguousarray(np.broadcast_to(z, t.shape), dtype=float),
+                         self.quantum_nm, out)
+        return out.reshape(np.shape(tau))
 
     def noise_std(self, lane: int = 0) -> float:
         s = np.ravel(self.noise_std_nm)[lane if self.noise_std_nm.ndim else 0]

@@ -215,18 +215,23 @@ class ArmSim(Node):
         if self.lockstep and not self.rt.awaits(stamp):
             self.rt.stale_commands += 1
             return
-        ready = False
-        for name, i in index.items():
-            ready |= self._command(self.clutch_index[name], effort[i])
+        ci = self.clutch_index
+        refused, ready = self.rt.commands([(ci[name], effort[i]) for name, i in index.items()],
+                                          time.monotonic())
+        for k, value in refused:
+            self._refused(k, value)
         if ready:
             self._advance()
 
     def _command(self, k: int, value: float) -> bool:
         note, ready = self.rt.command(k, value, time.monotonic())
         if note == 'refused':
-            self.get_logger().warn(f'{CLUTCHES[k]}: refused non-finite current command {value}',
-                                   throttle_duration_sec=1.0)
+            self._refused(k, value)
         return ready
+
+    def _refused(self, k: int, value: float) -> None:
+        self.get_logger().warn(f'{CLUTCHES[k]}: refused non-finite current command {value}',
+                               throttle_duration_sec=1.0)
 
     # ------------------------------------------------------------------ lockstep
     def _setpoint_seen(self, raw: bytes):
@@ -320,11 +325,7 @@ class ArmSim(Node):
 
     # ------------------------------------------------------------------ publishing
     def _publish(self, stamp_ns: int):
-        m = self.plant.measure()
-        q, qd = m.joint_pos_rad[0].tolist(), m.joint_vel_rad_s[0].tolist()
-        qm, qdm = float(m.motor_pos_rad[0]), float(m.motor_vel_rad_s[0])
-        lc = m.load_cell_nm[0].tolist()
-        z = m.field_t[0].tolist()
+        q, qd, qm, qdm, lc, z = self.plant.reading()
         for k in self.failed_hall:
             z[k] = math.nan
         self.sensors_pub.publish(self.sensors_tpl.fill(
@@ -338,9 +339,8 @@ class ArmSim(Node):
                 stamp_ns, position=(q[0], q[1]), velocity=(qd[0], qd[1]), effort=(lc[0], lc[1])))
         self.steps_published += 1
         if self.publish_truth:
-            t = self.plant.truth()
-            self.truth_pub.publish(self.truth_tpl.fill(
-                stamp_ns, effort=t.joint_torque_nm[0].tolist() + t.clutch_torque_nm[0].tolist()))
+            self.truth_pub.publish(self.truth_tpl.fill(stamp_ns,
+                                                       effort=self.plant.true_torques()))
 
     # ------------------------------------------------------------------ diagnostics
     def _diagnostics(self):

@@ -211,23 +211,30 @@ class ControllerRuntime:
         if not self._take_sample(stamp_ns):
             return -1
         bad = 0
-        for k in range(len(CLUTCHES)):
-            z = field_t[k]
-            if math.isfinite(z):
-                self.field_t[0, k] = z
+        isfinite = math.isfinite
+        if isfinite(field_t[0]) and isfinite(field_t[1]) and isfinite(field_t[2]):
+            self.field_t[0] = field_t           # the common case: one row, not three items
+            for k in range(len(CLUTCHES)):
                 self.stale_hold.receive(k, now_s)
                 self.field_stamp_s[k] = stamp_s
-            else:
-                bad += 1
-        if all(math.isfinite(v) for v in vel):
-            wm, q = vel[2], (vel[0], vel[1])
-            for k, (d, j) in enumerate(_SLIP):
-                self.slip[0, k] = wm - d * q[j]
+        else:
+            for k in range(len(CLUTCHES)):
+                z = field_t[k]
+                if isfinite(z):
+                    self.field_t[0, k] = z
+                    self.stale_hold.receive(k, now_s)
+                    self.field_stamp_s[k] = stamp_s
+                else:
+                    bad += 1
+        q0, q1, wm = vel[0], vel[1], vel[2]
+        if isfinite(q0) and isfinite(q1) and isfinite(wm):
+            q = (q0, q1)
+            self.slip[0] = [wm - d * q[j] for d, j in _SLIP]
         else:
             bad += 1
         for j in (0, 1):
             v = load_cell_nm[j]
-            if not math.isfinite(v):
+            if not isfinite(v):
                 bad += 1
             else:
                 self._take_load_cell(j, v, stamp_s)
@@ -370,9 +377,8 @@ class LockstepController(ControllerRuntime):
             current = self.loop.step(self.setpoint, self.field_t, self.slip, self.load_cell)
         self.samples += 1
         self.ticks += 1
-        sat = self.loop.saturated
-        for k, st in enumerate(self.stats):
-            st.tick(now_s, 0.0, bool(sat[0, k]))
+        for st, sat in zip(self.stats, self.loop.saturated[0].tolist()):
+            st.tick(now_s, 0.0, sat)
         return current, s
 
     def watchdog(self, now_s: float) -> bool:

@@ -100,6 +100,21 @@ class _Driver:
     def start_clock(self, now_s: float) -> None:
         """The wall clock's t = 0."""
 
+    def command(self, k: int, value_a: float, now_s: float) -> tuple[str | None, bool]:
+        raise NotImplementedError
+
+    def commands(self, values, now_s: float) -> tuple[list[tuple[int, float]], bool]:
+        """Several clutches' commands of one message, ``values`` [(k, A)]: (the (k, value)
+        refused as non-finite, True when they complete the step's answers), as
+        :meth:`command` one by one."""
+        refused, ready = [], False
+        for k, value_a in values:
+            note, done = self.command(k, value_a, now_s)
+            ready |= done
+            if note == 'refused':
+                refused.append((k, value_a))
+        return refused, ready
+
 
 class RealtimeSim(_Driver):
     """The wall clock's driver: a timer callback steps every period due."""
@@ -199,6 +214,21 @@ class LockstepSim(_Driver):
         ready = (self.k >= 0 and not self.finished and self.barrier.receive(k, value_a)
                  and self.barrier.ready())
         return note, ready
+
+    def commands(self, values, now_s: float) -> tuple[list[tuple[int, float]], bool]:
+        """:meth:`_Driver.commands` with one readiness check for the message: the answers only
+        accumulate within a step, so the step is complete after some command taken iff it is
+        after the last one."""
+        refused, taken = [], False
+        live = self.k >= 0 and not self.finished
+        for k, value_a in values:
+            note, value = self.core.take(k, value_a)
+            if value is None:
+                refused.append((k, value_a))
+                value = 0.0
+            if live and self.barrier.receive(k, value):
+                taken = True
+        return refused, taken and self.barrier.ready()
 
     def awaits(self, stamp_ns: int) -> bool:
         """A command stamped ``stamp_ns`` answers the step whose samples are out."""
