@@ -13,10 +13,10 @@ from rclpy.action import ActionClient
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.serialization import deserialize_message, serialize_message
-from rosutil import TEST_PYTHONPATH, RosProbe, clutch_states, needs_install, status_values
+from rosutil import (TEST_PYTHONPATH, RosProbe, clutch_currents, clutch_states, needs_install,
+                     status_values)
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
-from std_srvs.srv import Trigger
 
 from mr_actuator_ros.control.calibration import file_sha256, load_calibration
 from mr_actuator_ros.experiments.calibrate import calibrate
@@ -198,6 +198,60 @@ def test_feedback_names_each_phase_and_clutch_in_order(first_run):
     assert abs(feedback[-1].elapsed_s - frac[-1] * 3 * 2.1) < 0.01
 
 
+# where a cancel lands in the procedure (its fraction done): in demagnetisation, the Hall zero,
+# the first ramp rising and near its top, the second ramp, the last
+CANCEL_AT = (0.05, 0.2, 0.27, 0.31, 0.6, 0.9)
+# the procedure's fastest fall of a current: the 5 Hz demagnetisation from 3 A, 2 pi 5 Hz 3 A
+# 1 ms = 0.094 A per sample
+FALL_MAX_A = 0.1
+
+
+def _cancel_at(probe, client, diags, cmds, at: float, out) -> tuple:
+    """One goal canceled at ``at`` of it: (the largest current in the 0.2 s before the cancel,
+    the fastest fall of a current from then until the handover's end: the first sample at 0 A
+    on every clutch, A per sample; that end's sample count after the cancel was sent)."""
+    feedback = []
+    handle, result = _start_when_arm_sim_seen(probe, client, diags, feedback,
+                                              output_file=str(out), **SHORT)
+    assert probe.spin_until(lambda: feedback and feedback[-1].fraction_done >= at, 60.0)
+    n0 = len(cmds)
+    cancel = handle.cancel_goal_async()
+    assert probe.spin_until(cancel.done, 10.0)
+    status, res = _outcome(probe, result)
+    assert status == GoalStatus.STATUS_CANCELED, (at, res.message)
+    assert probe.spin_until(lambda: len(cmds) >= n0 + 800, 30.0)
+    currents = np.abs([list(clutch_currents(m).values()) for m in cmds[n0 - 200:]])
+    zero = [k for k in range(200, len(currents)) if not currents[k].any()]
+    assert zero, (at, 'the currents never reached 0 A on every clutch after the cancel')
+    end = zero[0]
+    return currents[:200].max(), -np.diff(currents[:end + 1], axis=0).min(), end - 200
+
+
+def test_a_cancel_anywhere_ramps_the_currents_down_without_a_trip(ros, tmp_path):
+    """~/calibrate canceled at several points: each time the coils ramp from the procedure's
+    current down to 0 A at HANDOVER_A_PER_S, no faster (lockstep, so every command is seen),
+    and the loops take over without tripping the supervisor."""
+    procs, probe = ros
+    diags = probe.collect(DiagnosticArray, '/diagnostics', 200, raw=True)
+    cmds = probe.collect(JointState, '/mr_arm/current_command', 20000, raw=True)
+    procs.start('arm_sim', params={'timing': 'lockstep', 'real_time_factor': 1.0})
+    procs.start('torque_controller', params={'use_sim_time': True})
+    client = _client(probe)
+    for i, at in enumerate(CANCEL_AT):
+        peak, drop, end = _cancel_at(probe, client, diags, cmds, at, tmp_path / f'{i}.yaml')
+        # no current falls faster than the procedure's own until the loops take over from 0 A
+        # (the handover's 0.03 A per sample); before, the cancel dropped the peak (up to 3 A)
+        # at once
+        assert drop <= FALL_MAX_A, (at, peak, drop)
+        n = len(diags)         # two reports after (1 Hz): the loops' first second judged
+        assert probe.spin_until(lambda: len(diags) >= n + 2, 10.0)   # noqa: B023
+        v = _ctl_values(probe, diags)
+        assert v['calibrate'].startswith('idle (last: canceled'), v['calibrate']
+        assert v['supervisor_trips'] == '0', (at, peak, v)
+        print(f'canceled at {at:.2f}: peak {peak:.3f} A, fastest fall {drop:.4f} A/sample, '
+              f'0 A {end} samples after the cancel was sent')
+
+
 def test_refusals_name_their_reason(ros, tmp_path):
     """A realtime controller with no arm_sim: each reason in turn, and nothing written."""
     procs, probe = ros
@@ -210,18 +264,23 @@ def test_refusals_name_their_reason(ros, tmp_path):
     sp = probe.publisher(Float64, '/mr_arm/joint1/torque_setpoint')
     assert probe.spin_until(lambda: sp.get_subscription_count() >= 1, 20.0)
 
-    def desired(nm):
-        """Until the controller's state (stamped when computed, 100 Hz) holds joint 1 at
-        ``nm``: its loops have the setpoint."""
-        n = len(states)
-        return lambda: any(clutch_states(raw)[1]['joints']['joint1/torque_desired'] == nm
-                           for raw in states[n:])
+    def refused_for(reason, attempts=50) -> str:
+        """Goals until one is refused for ``reason`` (once the controller has the setpoint just
+        sent; held at 0 A without a field, its loops track 0 N*m, so its state cannot show it):
+        the last refusal's message."""
+        for _ in range(attempts):
+            msg = _refused(probe, client, output_file=str(out))
+            if reason in msg:
+                return msg
+            probe.spin_for(0.1)
+        return msg
     sp.publish(Float64(data=1.5))
-    assert probe.spin_until(desired(1.5), 10.0)
-    assert 'not idle' in _refused(probe, client, output_file=str(out))
+    assert 'not idle' in refused_for('not idle')
     sp.publish(Float64(data=0.0))
-    assert probe.spin_until(desired(0.0), 10.0)
-    assert 'field data stale' in _refused(probe, client, output_file=str(out))
+    assert 'field data stale' in refused_for('field data stale')
+    # held (no field): the loops' desired torque is 0 N*m, whatever the setpoint
+    assert states and all(clutch_states(raw)[1]['joints']['joint1/torque_desired'] == 0.0
+                          for raw in states)
     exists = tmp_path / 'exists.yaml'
     exists.write_text('x')
     assert 'exists' in _refused(probe, client, output_file=str(exists))
@@ -280,13 +339,11 @@ def test_cancel_and_a_dead_simulation_keep_the_previous_curve(ros, tmp_path):
                             10.0)
     assert _ctl_values(probe, diags)['calibration_sha256'] == file_sha256(before)
 
-    # the cancel hands the procedure's current (up to 3 A) to the loops at once: where it falls
-    # (wall time) the release can ring the blocked joint and trip the supervisor, which then
-    # refuses a goal until ~/rearm (runtime/calibration.refusal); re-armed, as its message says
-    rearm = probe.node.create_client(Trigger, '/torque_controller/rearm')
-    assert rearm.wait_for_service(timeout_sec=10.0)
-    resp = rearm.call_async(Trigger.Request())
-    assert probe.spin_until(resp.done, 10.0) and resp.result().success
+    # the cancel ramps the procedure's current down (runtime/controller.py HANDOVER_A_PER_S)
+    # before the loops take over from 0 A: no supervisor trip
+    n = len(diags)
+    assert probe.spin_until(lambda: len(diags) >= n + 2, 10.0)
+    assert _ctl_values(probe, diags)['supervisor_trips'] == '0'
 
     # the simulation dies mid-run: the controller's watchdog aborts it
     feedback.clear()

@@ -38,6 +38,7 @@ from __future__ import annotations
 import math
 import time
 
+import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from pathlib import Path
 
@@ -58,7 +59,8 @@ from mr_actuator_ros.model import CLUTCHES
 from mr_actuator_ros.nodes.common import RawInputs, declare_parameters, run, status
 from mr_actuator_ros.runtime.calibration import (CalibrationRun, default_output, figures,
                                                  goal_settings, refusal)
-from mr_actuator_ros.runtime.controller import LoopFactory, controller_runtime, default_gains
+from mr_actuator_ros.runtime.controller import (HANDOVER_MAX_S, LoopFactory, controller_runtime,
+                                                default_gains)
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 # stamped setpoints are published ahead of the simulation; a late subscriber gets them too
@@ -212,7 +214,8 @@ class TorqueController(Node):
             settings = goal_settings(g.ramp_s, g.demag_s, g.zero_s)
             out = Path(g.output_file).expanduser().resolve() if g.output_file else default_output()
             reason = refusal(self.rt, self.p['outputs'], self.arm_mode, out,
-                             self.rt.calibration is not None or self.cal_future is not None)
+                             self.rt.calibration is not None or self.cal_future is not None
+                             or self.rt.handover is not None)
         except ValueError as exc:
             reason = str(exc)
         if reason:
@@ -268,8 +271,8 @@ class TorqueController(Node):
                                        f'{100 * p.fraction_done:.0f} %'
         elif run is not None:
             if self.cal_handle.is_cancel_requested:
+                # the run ends at the next sample, which starts its currents' handover ramp
                 run.abort_reason = 'canceled'
-                self.rt.calibration, self.rt.calibration_ended = None, run
             elif run.feedback_due():
                 p = run.proc
                 self.cal_handle.publish_feedback(self.Calibrate.Feedback(
@@ -422,6 +425,25 @@ class TorqueController(Node):
             self.get_logger().info(f'{CLUTCHES[k]}: field data fresh again')
         self._publish(current, time.time_ns())
         self._calibration_progress()
+
+    def spin(self, executor, stop):
+        """nodes.common.run's loop. At SIGINT/SIGTERM a calibration still running is aborted
+        and its currents ramp down (the runtime's handover, HANDOVER_MAX_S at most; lockstep: as
+        the samples come) before the node stops; then 0 A once."""
+        while not stop.is_set() and rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+        run = self.rt.calibration
+        if run is None and self.rt.handover is None:
+            return
+        if run is not None and not run.abort_reason:
+            run.abort_reason = 'interrupted (SIGINT/SIGTERM)'
+        end = time.monotonic() + HANDOVER_MAX_S + 0.2
+        while (self.rt.calibration is not None or self.rt.handover is not None) \
+                and time.monotonic() < end and rclpy.ok():
+            executor.spin_once(timeout_sec=0.01)
+        if rclpy.ok():
+            self.cmd_pub.publish(self.cmd_tpl.fill(time.time_ns(),
+                                                   effort=(0.0,) * len(CLUTCHES)))
 
     # ------------------------------------------------------------------ outputs
     def _publish(self, current, stamp_ns: int):

@@ -35,6 +35,11 @@ from . import ERROR, OK, WARN
 # each clutch's slip w_motor - dir * w_joint, as model.clutch.clutch_slip (plain floats: 1 kHz)
 _SLIP = tuple(zip(CLUTCH_DIR.tolist(), CLUTCH_JOINT.tolist()))
 ADAPTIVE_GAINS = ('a_per_s', 'nu', 'kappa')
+# a calibration that ends with its coils driven (canceled, aborted, interrupted) ramps them down
+# at this rate, for at most HANDOVER_MAX_S, before the loops take over from 0 A (chosen here: the
+# loops at rest, as at start; 3 A at once into the loops' first sample can trip the supervisor)
+HANDOVER_A_PER_S = 30.0
+HANDOVER_MAX_S = 0.1
 PID_GAINS = ('kp_a_per_nm', 'ki_a_per_nm_s', 'kd_a_s_per_nm')
 
 
@@ -156,6 +161,8 @@ class ControllerRuntime:
         self._last_rate = (start_s, 0)
         self.calibration = None                 # the running CalibrationRun, if any
         self.calibration_ended = None           # the run that ended at the last sample
+        self.handover = None                    # after a run: the currents still to ramp, A
+        self._calibration_a = np.zeros(nc)      # the run's last command, A
 
     # ------------------------------------------------------------------ what a driver defines
     def stale_sensors(self) -> str:
@@ -188,18 +195,39 @@ class ControllerRuntime:
     # ------------------------------------------------------------------ the core
     def _calibration_step(self):
         """The running calibration's currents (1, nc) of this sample, or None (none running).
-        The sample it ends at (its last observation, or an abort) answers 0 A and sets
-        :attr:`calibration_ended`; the loops answer from the next one, on whatever curve the
-        node applies in between (deterministic in lockstep)."""
+        The sample it ends at (its last observation, or an abort) sets
+        :attr:`calibration_ended` and answers the first sample of the handover: its last command
+        ramped down to 0 A at HANDOVER_A_PER_S (HANDOVER_MAX_S at most; 0 A at once where it
+        ended below one step of it, as a finished run does); the loops answer from the sample
+        after the handover's 0 A, on whatever curve the node applies in between (deterministic
+        in lockstep)."""
         run = self.calibration
         if run is None:
-            return None
+            return self._handover_step()
         cur = run.step(self.field_t[0], self.load_cell[0], self.non_finite_inputs)
         if cur is None:
             self.calibration, self.calibration_ended = None, run
             self.await_streams(run.await_streams)
-            return np.zeros((1, len(CLUTCHES)))
-        return np.asarray(cur, dtype=float).reshape(1, -1)
+            last = self._calibration_a
+            steps = max(1, min(math.ceil(float(np.max(np.abs(last)))
+                                         / (HANDOVER_A_PER_S * self.dt_s)),
+                               round(HANDOVER_MAX_S / self.dt_s)))
+            self.handover = [last * (1.0 - k / steps) for k in range(1, steps + 1)]
+            self._calibration_a = np.zeros(len(CLUTCHES))
+            return self._handover_step()
+        self._calibration_a = np.asarray(cur, dtype=float).reshape(-1).copy()
+        return self._calibration_a.reshape(1, -1)
+
+    def _handover_step(self):
+        """The next current (1, nc) of the handover after a calibration, or None (the loops
+        answer)."""
+        if not self.handover:
+            self.handover = None
+            return None
+        cur = self.handover.pop(0)
+        if not self.handover:
+            self.handover = None
+        return cur.reshape(1, -1)
 
     def sensors(self, field_t, vel, load_cell_nm, stamp_s: float, stamp_ns: int,
                 now_s: float) -> int:
@@ -469,6 +497,15 @@ class RealtimeController(ControllerRuntime):
             self.setpoint_now[0, j] = self.stream.sample(j, now_s)
         went, back = self.stale_hold.update(now_s)
         self.hold[0, :] = self.stale_hold.stale
+        # a held joint (a stale field, or none yet: before the first sample) commands 0 A, so
+        # its loops track 0 N*m meanwhile: once fresh, the stream's value then reaches them as a
+        # step, through the prefilter's transition (step_transition_s), instead of as the whole
+        # setpoint in e_T at once (eq. 12's a*e_T: a current kick that rings the blocked joint
+        # into a supervisor trip within ~10-50 ms when a reference streams before the fields)
+        if self.hold[0, 0] or self.hold[0, 1]:
+            self.setpoint_now[0, 0] = 0.0
+        if self.hold[0, 2]:
+            self.setpoint_now[0, 1] = 0.0
         self.load_cell[0, 0] = self.lc_stream.sample(0, wall_s)
         self.load_cell[0, 1] = self.lc_stream.sample(1, wall_s)
         prev = self.setpoint.copy() if due > 1 else None
