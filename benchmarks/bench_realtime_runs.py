@@ -74,7 +74,7 @@ def main(argv=None) -> int:
     ap.add_argument('--scenarios', '--scenario', default='2dof_sine_5hz',
                     help='comma-separated scenarios')
     ap.add_argument('--controllers', default='adaptive,pid')
-    ap.add_argument('--compositions', default='composed')
+    ap.add_argument('--compositions', default='separate')
     ap.add_argument('--calibration', default=None, metavar='FILE',
                     help='a calibration YAML every run uses (mr_arm calibrate --plant arm)')
     ap.add_argument('--json', default=None)

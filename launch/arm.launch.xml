@@ -1,5 +1,5 @@
-<!-- The whole simulated arm: arm_sim, torque_controller (both in one process, arm_composed, unless
-     composition:=separate), a torque_reference for joint 1 when a scenario is named, and a
+<!-- The whole simulated arm: arm_sim, torque_controller (both in one process, arm_composed, in
+     lockstep unless composition:=separate), a torque_reference for joint 1 when a scenario is named, and a
      bag_recorder with record:=true. Every name is relative: inside a
      <push_ros_namespace> (or with __ns) the whole arm moves; /clock (lockstep) stays global.
        ros2 launch mr_actuator_ros arm.launch.xml controller:=pid scenario:=2dof_sine_5hz record:=true -->
@@ -13,10 +13,10 @@
   <arg name="plant_mode" default="blocked" description="arm_sim mode: blocked (outputs on load cells, the paper's experiments) or free (the arm moves)"/>
   <arg name="calibration" default="auto" description="auto: the controller calibrates first (calibrate_at_start, 73.5 s with the outputs blocked) and the reference starts after it; none: the datasheet curve, raw Hall readings; or a calibration YAML (of the ~/calibrate action or mr_arm calibrate)"/>
   <arg name="params_file" default="$(find-pkg-share mr_actuator_ros)/config/arm_params.yaml" description="ROS 2 params file for all four nodes (the shipped defaults: config/arm_params.yaml)"/>
-  <arg name="composition" default="composed" description="composed: arm_sim and torque_controller as two nodes of one process (arm_composed; the simulation's default); separate: one process each (as with a hardware driver in place of arm_sim)"/>
+  <arg name="composition" default="auto" description="auto: composed in lockstep, separate in realtime; composed: arm_sim and torque_controller as two nodes of one process (arm_composed); separate: one process each (as with a hardware driver in place of arm_sim)"/>
   <arg name="robot_state_publisher" default="false" description="true: start robot_state_publisher (apt ros-jazzy-robot-state-publisher) on the shipped urdf/mr_arm.urdf, for /tf; it then publishes robot_description instead of arm_sim"/>
 
-  <let name="composed" value="$(eval '\'$(var composition)\' == \'composed\'')"/>
+  <let name="composed" value="$(eval '\'$(var composition)\' == \'composed\' or \'$(var composition)\' == \'auto\' and \'$(var timing)\' == \'lockstep\'')"/>
   <!-- simulated time follows timing, and so does the controller's deployment (its gains' defaults, unless given) -->
   <let name="use_sim_time" value="$(eval '\'$(var timing)\' == \'lockstep\'')"/>
   <let name="n_rec" value="$(eval '1 if \'$(var record)\' == \'true\' else 0')"/>

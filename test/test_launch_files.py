@@ -12,7 +12,8 @@ import pytest
 import yaml
 from rosutil import ROOT, needs_install
 
-from mr_actuator_ros.experiments.composition import COMPOSED_EXE, ROLES
+from mr_actuator_ros.experiments.composition import (COMPOSED_EXE, COMPOSITIONS,
+                                                     DEFAULT_COMPOSITION, ROLES, resolve)
 from mr_actuator_ros.parameters import declarations
 
 LAUNCH = Path(ROOT) / 'launch'
@@ -137,6 +138,15 @@ def test_the_composed_node_gets_what_the_separate_nodes_get():
     assert nodes[COMPOSED_EXE].get('name') is None      # a name would rename both nodes
     froms = [p.get('from') for p in nodes[COMPOSED_EXE].iter('param') if p.get('from')]
     assert froms == ['$(var params_file)']
+    # auto (the default): composed in lockstep, separate in realtime (experiments/composition.py)
+    let = next(x for x in root.iter('let') if x.get('name') == 'composed').get('value')
+    args = {a.get('name'): a.get('default') for a in root.iter('arg')}
+    assert args['composition'] == DEFAULT_COMPOSITION
+    for composition in ('auto', *COMPOSITIONS):
+        for timing in ('lockstep', 'realtime'):
+            env = {**args, 'composition': composition, 'timing': timing}
+            assert _resolve(let, env) == str(resolve(composition, timing) == 'composed'), \
+                (composition, timing)
 
 
 def test_readme_argument_table_is_the_launch_files():

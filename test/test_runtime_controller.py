@@ -3,6 +3,7 @@ timeout) and lockstep samples (one per step, once every input of the step is in)
 import math
 
 import numpy as np
+import pytest
 
 from mr_actuator_ros.control import load_controller_params
 from mr_actuator_ros.control.arm_loop import ArmTorqueLoop
@@ -87,12 +88,16 @@ def test_lockstep_one_sample_per_step_when_every_input_is_in():
 
 
 def test_setpoint_timeout_and_held_float_setpoints_in_lockstep():
+    from mr_actuator_ros.runtime.controller import START_RAMP_S
     rt = _runtime(False, setpoint_timeout_s=0.05)
-    _feed(rt, 0.0, 0)
-    rt.setpoint_in(0, 3.0, 0.0)
-    rt.tick(0.0, 0.0)
-    assert rt.setpoint[0, 0] == 3.0
-    rt.tick(0.1, 0.1)                                   # no setpoint for > 0.05 s: back to 0 N*m
+    # the fields fresh from t = 0: the setpoint scaled up from 0 over START_RAMP_S (soft start)
+    for t, want in ((0.0, 0.0), (START_RAMP_S / 2, 1.5), (START_RAMP_S, 3.0)):
+        _feed(rt, t, round(t * 1e9))
+        rt.setpoint_in(0, 3.0, t)
+        rt.tick(t, t)
+        assert rt.setpoint[0, 0] == pytest.approx(want, abs=1e-12), t
+    _feed(rt, START_RAMP_S + 0.1, round((START_RAMP_S + 0.1) * 1e9))
+    rt.tick(START_RAMP_S + 0.1, START_RAMP_S + 0.1)     # no setpoint for > 0.05 s: 0 N*m
     assert rt.setpoint[0, 0] == 0.0
     ls = _runtime(True)
     ls.setpoint_in(1, 1.5, 0.0)                         # a Float64 setpoint: held for the next

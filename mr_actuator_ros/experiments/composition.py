@@ -4,7 +4,10 @@
   driver keeps: the driver replaces arm_sim, the controller stays as it is).
 - ``composed``: both nodes in one process on one executor (``ros2 run mr_actuator_ros
   arm_composed``, nodes/arm_composed.py): one DDS participant, so the samples and the commands
-  go between them intra-process, with no other process to wake. The default for the simulation.
+  go between them intra-process, with no other process to wake.
+- ``auto`` (the default): composed in lockstep (the same results to the bit, at 1.5x the
+  speed: docs/results.md), separate in realtime, where one thread serving both nodes' 1 kHz
+  timers gave up more samples and tracked worse than two processes (measured 2026-12-22).
 
 In one process a bare ``-p name:=value`` reaches both nodes. A parameter both declare (``mode``:
 blocked|free for arm_sim, adaptive|pid for the controller) is given per node, as
@@ -16,7 +19,7 @@ No rclpy here (experiments/processes.py starts the executables).
 from __future__ import annotations
 
 COMPOSITIONS = ('separate', 'composed')
-DEFAULT_COMPOSITION = 'composed'
+DEFAULT_COMPOSITION = 'auto'
 # the roles arm_composed hosts, by their default node names (their parameter prefixes)
 ROLES = ('arm_sim', 'torque_controller')
 COMPOSED_EXE = 'arm_composed'
@@ -27,6 +30,13 @@ def check(composition: str) -> str:
         raise ValueError(f'composition: must be one of {", ".join(COMPOSITIONS)}, '
                          f'got {composition!r}')
     return composition
+
+
+def resolve(composition: str, timing: str) -> str:
+    """``composition`` (``auto``, ``separate`` or ``composed``) for a run of ``timing``."""
+    if composition == 'auto':
+        return 'composed' if timing == 'lockstep' else 'separate'
+    return check(composition)
 
 
 def scoped(role: str, params: dict | None) -> dict:

@@ -40,6 +40,10 @@ ADAPTIVE_GAINS = ('a_per_s', 'nu', 'kappa')
 # loops at rest, as at start; 3 A at once into the loops' first sample can trip the supervisor)
 HANDOVER_A_PER_S = 30.0
 HANDOVER_MAX_S = 0.1
+# realtime: a joint's setpoint, once its fields are fresh after a hold (at start, or after a
+# stale field), scaled up from 0 over this long: many periods of the blocked joint's ~85 Hz
+# load-cell mode, which a faster start rings with a realtime loop's sensor delay
+START_RAMP_S = 0.5
 PID_GAINS = ('kp_a_per_nm', 'ki_a_per_nm_s', 'kd_a_s_per_nm')
 
 
@@ -455,6 +459,7 @@ class RealtimeController(ControllerRuntime):
         # a tick seeing one sample twice then two new ones spikes the PID's derivative at 88 Hz
         self.lc_stream = SetpointStream(2, step_nm=1e3, max_extrapolation_s=dt_s)
         self.caught_up = 0                      # samples taken late, in a later callback
+        self.fresh_since_s = [math.nan, math.nan]   # per joint: since when unheld (monotonic s)
 
     def stale_sensors(self) -> str:
         """A field or the load cells stale or never received, as of the last tick."""
@@ -498,14 +503,19 @@ class RealtimeController(ControllerRuntime):
         went, back = self.stale_hold.update(now_s)
         self.hold[0, :] = self.stale_hold.stale
         # a held joint (a stale field, or none yet: before the first sample) commands 0 A, so
-        # its loops track 0 N*m meanwhile: once fresh, the stream's value then reaches them as a
-        # step, through the prefilter's transition (step_transition_s), instead of as the whole
-        # setpoint in e_T at once (eq. 12's a*e_T: a current kick that rings the blocked joint
-        # into a supervisor trip within ~10-50 ms when a reference streams before the fields)
-        if self.hold[0, 0] or self.hold[0, 1]:
-            self.setpoint_now[0, 0] = 0.0
-        if self.hold[0, 2]:
-            self.setpoint_now[0, 1] = 0.0
+        # its loops track 0 N*m meanwhile; once fresh, the stream's value reaches them scaled up
+        # from 0 over START_RAMP_S (a soft start), instead of as the whole setpoint in e_T at once
+        # (eq. 12's a*e_T: a current kick that rang the blocked joint into a supervisor trip
+        # within ~10-50 ms when a reference streamed before the fields; a 30 ms step transition
+        # still did, with the sensor delays of a realtime start)
+        for j, held in enumerate((self.hold[0, 0] or self.hold[0, 1], self.hold[0, 2])):
+            if held:
+                self.fresh_since_s[j] = math.nan
+            elif math.isnan(self.fresh_since_s[j]):
+                self.fresh_since_s[j] = now_s
+            ramp = 0.0 if held else min(1.0, (now_s - self.fresh_since_s[j]) / START_RAMP_S)
+            if ramp < 1.0:
+                self.setpoint_now[0, j] *= ramp
         self.load_cell[0, 0] = self.lc_stream.sample(0, wall_s)
         self.load_cell[0, 1] = self.lc_stream.sample(1, wall_s)
         prev = self.setpoint.copy() if due > 1 else None

@@ -10,7 +10,7 @@
 
     mr_arm experiment --scenario NAME --controller {adaptive,pid} --out DIR
                       [--timing {lockstep,realtime}] [--real-time-factor F] [--calibration FILE]
-                      [--composition {composed,separate}]
+                      [--composition {auto,composed,separate}]
 
 --calibration FILE (of `mr_arm calibrate`) gives the controllers the calibrated torque curves and
 Hall zeros; without it they run on the datasheet curve and the raw Hall readings. The
@@ -18,9 +18,10 @@ Hall zeros; without it they run on the datasheet curve and the raw Hall readings
 profile of config/plant_profiles.yaml, with the PID re-tuned on that plant.
 
 --offline runs the closed loop of plant and controller in this process (no ROS), deterministic
-for a seed. Without --offline the scenario runs over ROS, the installed executables as processes
-(arm_sim and torque_controller in one, arm_composed, unless --composition separate): in lockstep
-(simulated time, the paper's platform; the default) or on wall clocks (--timing realtime).
+for a seed. Without --offline the scenario runs over ROS, the installed executables as processes:
+in lockstep (simulated time, the paper's platform; the default; arm_sim and torque_controller in
+one process, arm_composed) or on wall clocks (--timing realtime; the two as separate processes);
+--composition sets it.
 """
 from __future__ import annotations
 
@@ -58,9 +59,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help='over ROS: lockstep = simulated time, arm_sim waits for every step\'s '
                         'commands (the paper\'s platform and gains; deterministic; the default); '
                         'realtime = wall clocks (the realtime gain set; depends on the host)')
-    p.add_argument('--composition', choices=COMPOSITIONS, default=DEFAULT_COMPOSITION,
+    p.add_argument('--composition', choices=('auto',) + COMPOSITIONS,
+                   default=DEFAULT_COMPOSITION,
                    help='over ROS: composed = arm_sim and torque_controller in one process '
-                        '(arm_composed; the default), separate = one process each')
+                        '(arm_composed), separate = one process each, auto = composed in '
+                        'lockstep and separate in realtime (the default)')
     p.add_argument('--real-time-factor', type=float, default=0.0,
                    help='over ROS in lockstep: 0 = as fast as the loop goes, 1 = no faster '
                         'than the wall clock')

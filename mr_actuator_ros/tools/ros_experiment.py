@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from mr_actuator_ros.experiments.composition import DEFAULT_COMPOSITION, arm_keys, start_arm
-from mr_actuator_ros.experiments.composition import check as check_composition
+from mr_actuator_ros.experiments.composition import (DEFAULT_COMPOSITION, arm_keys, resolve,
+                                                     start_arm)
 from mr_actuator_ros.experiments.processes import ProcessSet
 from mr_actuator_ros.control.deployment import Deployment
 from mr_actuator_ros.control.trajectories import Constant
@@ -256,9 +256,12 @@ def run_over_ros(scenario_name: str, controller: str, duration_s: float | None, 
     ``mr_arm calibrate --plant arm``, handed to the controller (``calibration_file``), or
     ``'auto'``: calibrate over ROS first (:func:`calibrate_over_ros`, same seed) into
     DIR/calibration.yaml (``calibration_settings``: the goal's ramp_s, demag_s, zero_s).
-    ``composition``: ``composed`` (arm_sim and torque_controller in one process, arm_composed)
-    or ``separate`` (experiments/composition.py)."""
-    check_composition(composition)
+    ``composition``: ``composed`` (arm_sim and torque_controller in one process, arm_composed),
+    ``separate``, or ``auto``: composed in lockstep, separate in realtime
+    (experiments/composition.py)."""
+    if timing not in TIMINGS:
+        raise ValueError(f'timing: must be one of {TIMINGS}, got {timing!r}')
+    composition = resolve(composition, timing)
     scenario = get_scenario(scenario_name)
     out = Path(out_dir)
     calibration, cal = _calibration_for(scenario, calibration, out, seed, calibration_settings)
