@@ -13,8 +13,7 @@ from rclpy.action import ActionClient
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.serialization import deserialize_message, serialize_message
-from rosutil import (TEST_PYTHONPATH, RosProbe, clutch_currents, clutch_states, needs_install,
-                     status_values)
+from rosutil import TEST_PYTHONPATH, RosProbe, clutch_states, needs_install, status_values
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
@@ -201,55 +200,41 @@ def test_feedback_names_each_phase_and_clutch_in_order(first_run):
 # where a cancel lands in the procedure (its fraction done): in demagnetisation, the Hall zero,
 # the first ramp rising and near its top, the second ramp, the last
 CANCEL_AT = (0.05, 0.2, 0.27, 0.31, 0.6, 0.9)
-# the procedure's fastest fall of a current: the 5 Hz demagnetisation from 3 A, 2 pi 5 Hz 3 A
-# 1 ms = 0.094 A per sample
-FALL_MAX_A = 0.1
 
 
-def _cancel_at(probe, client, diags, cmds, at: float, out) -> tuple:
-    """One goal canceled at ``at`` of it: (the largest current in the 0.2 s before the cancel,
-    the fastest fall of a current from then until the handover's end: the first sample at 0 A
-    on every clutch, A per sample; that end's sample count after the cancel was sent)."""
+def _cancel_at(probe, client, diags, at: float, out) -> None:
+    """One goal canceled once its feedback says ``at`` of it is done."""
     feedback = []
     handle, result = _start_when_arm_sim_seen(probe, client, diags, feedback,
                                               output_file=str(out), **SHORT)
     assert probe.spin_until(lambda: feedback and feedback[-1].fraction_done >= at, 60.0)
-    n0 = len(cmds)
     cancel = handle.cancel_goal_async()
     assert probe.spin_until(cancel.done, 10.0)
     status, res = _outcome(probe, result)
     assert status == GoalStatus.STATUS_CANCELED, (at, res.message)
-    assert probe.spin_until(lambda: len(cmds) >= n0 + 800, 30.0)
-    currents = np.abs([list(clutch_currents(m).values()) for m in cmds[n0 - 200:]])
-    zero = [k for k in range(200, len(currents)) if not currents[k].any()]
-    assert zero, (at, 'the currents never reached 0 A on every clutch after the cancel')
-    end = zero[0]
-    return currents[:200].max(), -np.diff(currents[:end + 1], axis=0).min(), end - 200
 
 
-def test_a_cancel_anywhere_ramps_the_currents_down_without_a_trip(ros, tmp_path):
-    """~/calibrate canceled at several points: each time the coils ramp from the procedure's
-    current down to 0 A at HANDOVER_A_PER_S, no faster (lockstep, so every command is seen),
-    and the loops take over without tripping the supervisor."""
+def test_a_cancel_anywhere_hands_over_without_a_trip(ros, tmp_path):
+    """~/calibrate canceled at several points: each time the coils ramp down to 0 A before the
+    loops take over (the ramp itself, sample by sample:
+    test_runtime_controller.py::test_a_cancelled_calibration_ramps_its_currents_down_before_the_
+    loops), and the loops' first second after it trips no supervisor. Before, the cancel handed
+    up to 3 A to the loops at once."""
     procs, probe = ros
     diags = probe.collect(DiagnosticArray, '/diagnostics', 200, raw=True)
-    cmds = probe.collect(JointState, '/mr_arm/current_command', 20000, raw=True)
     procs.start('arm_sim', params={'timing': 'lockstep', 'real_time_factor': 1.0})
     procs.start('torque_controller', params={'use_sim_time': True})
     client = _client(probe)
     for i, at in enumerate(CANCEL_AT):
-        peak, drop, end = _cancel_at(probe, client, diags, cmds, at, tmp_path / f'{i}.yaml')
-        # no current falls faster than the procedure's own until the loops take over from 0 A
-        # (the handover's 0.03 A per sample); before, the cancel dropped the peak (up to 3 A)
-        # at once
-        assert drop <= FALL_MAX_A, (at, peak, drop)
-        n = len(diags)         # two reports after (1 Hz): the loops' first second judged
-        assert probe.spin_until(lambda: len(diags) >= n + 2, 10.0)   # noqa: B023
+        _cancel_at(probe, client, diags, at, tmp_path / f'{i}.yaml')
+        # the first report after the cancel (a probe behind a loaded host takes them late),
+        # then two more (1 Hz): the loops' first second judged
+        assert probe.spin_until(lambda: _ctl_values(probe, diags).get('calibrate', '')
+                                .startswith('idle (last: canceled'), 60.0), (at, diags[-1:])
+        n = len(diags)
+        assert probe.spin_until(lambda: len(diags) >= n + 2, 30.0)   # noqa: B023
         v = _ctl_values(probe, diags)
-        assert v['calibrate'].startswith('idle (last: canceled'), v['calibrate']
-        assert v['supervisor_trips'] == '0', (at, peak, v)
-        print(f'canceled at {at:.2f}: peak {peak:.3f} A, fastest fall {drop:.4f} A/sample, '
-              f'0 A {end} samples after the cancel was sent')
+        assert v['supervisor_trips'] == '0', (at, v)
 
 
 def test_refusals_name_their_reason(ros, tmp_path):

@@ -192,3 +192,38 @@ def test_a_watchdog_late_by_jitter_still_trips():
     _feed(rt, 0.0, 0)
     assert not any(rt.watchdog(0.4 * i) for i in range(1, 3))
     assert rt.watchdog(1.2)
+
+
+@pytest.mark.parametrize('lockstep', [False, True])
+def test_a_cancelled_calibration_ramps_its_currents_down_before_the_loops(lockstep, tmp_path):
+    """A calibration cancelled at its peak current: the coils ramp from it to 0 A at
+    HANDOVER_A_PER_S (0.03 A per sample here), then the loops answer; a finished run's last
+    command (0 A) needs no ramp."""
+    from mr_actuator_ros.runtime.calibration import CalibrationRun
+    from mr_actuator_ros.runtime.controller import HANDOVER_A_PER_S, HANDOVER_MAX_S
+    rt = _runtime(lockstep)
+    run = CalibrationRun(load_plant_params().arm, DT, tmp_path / 'c.yaml',
+                         demag_s=0.5, zero_s=0.1, ramp_s=1.5)
+    rt.calibration = run
+
+    def sample(k):
+        _feed(rt, k * DT, k * 1_000_000, load_cells=(0.5, 0.5))
+        if lockstep:
+            out = rt.lockstep_sample(k * DT)
+            return None if out is None else out[0][0]
+        return rt.tick(k * DT, k * DT)[0][0]
+    currents = [sample(k) for k in range(20)]       # into the demagnetisation: up to 3 A
+    peak = np.abs(currents[-1]).max()
+    assert peak > 1.0, currents[-1]
+    run.abort_reason = 'canceled'
+    falls, k = [], 20
+    while rt.calibration is not None or rt.handover is not None:
+        prev, cur = currents[-1], sample(k)
+        currents.append(cur)
+        falls.append(np.max(np.abs(prev) - np.abs(cur)))
+        k += 1
+    assert rt.calibration_ended is run and rt.calibration is None
+    assert np.all(currents[-1] == 0.0)                 # the handover's last: 0 A on every clutch
+    assert max(falls) <= HANDOVER_A_PER_S * DT + 1e-12, max(falls)
+    assert len(falls) <= round(HANDOVER_MAX_S / DT)
+    assert sample(k) is not None                      # then the loops answer
