@@ -4,9 +4,11 @@ topics, services, action, log level and /diagnostics, through rclpy's parameter,
 action clients; a parameter both nodes declare given bare is refused with the way to give it; a
 killed arm_composed leaves the recorder's bag whole. (Bad bytes in both compositions:
 test_bad_bytes_ros.py; lockstep = offline in both: test_lockstep_ros.py.)"""
+import json
 import signal
 
 import pytest
+import yaml
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
@@ -142,5 +144,12 @@ def test_a_killed_arm_composed_leaves_the_bag_whole(ros, tmp_path):
         counts = {c.topic: c.msgcount for c in reader.connections}
         n = sum(1 for _ in reader.messages(
             connections=[c for c in reader.connections if c.topic == '/mr_arm/sensors']))
-    assert counts['/mr_arm/sensors'] == n > 1000, counts
-    assert counts['/mr_arm/current_command'] > 1000, counts
+    # everything the recorder took is in the bag (a recorder behind a loaded host may drop
+    # some from its queue, and says so): nothing of it lost by the kill
+    custom = yaml.safe_load((bag / 'metadata.yaml').read_text())[
+        'rosbag2_bagfile_information']['custom_data']
+    received, dropped = (json.loads(custom[k]) for k in ('recorder_received', 'recorder_dropped'))
+    for topic in ('/mr_arm/sensors', '/mr_arm/current_command'):
+        assert counts[topic] == received[topic] - dropped.get(topic, 0) > 0, (topic, counts)
+    assert counts['/mr_arm/sensors'] == n
+    assert received['/mr_arm/sensors'] > 1000, received
