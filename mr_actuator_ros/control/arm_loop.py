@@ -13,6 +13,8 @@ joint1_pos, joint1_neg, joint2).
 """
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from ..jit import njit
@@ -307,14 +309,18 @@ def warm_up(arm, ctrl, dt_s: float, pid_gains: PidGains, steps: int = 120) -> No
     would stall a 1 kHz loop or trip a lockstep timeout. Drives throwaway loops through a rest, a
     step (the prefilter's transition), a sine, saturation and a held (stale) lane."""
     z = np.zeros((1, 3))
-    for mode in MODES:
+    # each combination of the optional arguments is a kernel of its own (lockstep passes no
+    # hold; a supervisor switched off passes none), so each is driven
+    for mode, supervised, first in itertools.product(MODES, (True, False), (0, 1)):
         loop = ArmTorqueLoop(mode, arm, ctrl, dt_s, n=1, pid_gains=pid_gains)
+        if loop.supervisor is not None:
+            loop.supervisor.enabled = supervised
         for k in range(steps):
             t = k * dt_s
             sp = 0.0 if k < 10 else (4.0 if k < 60 else 3.0 + 20.0 * np.sin(2e3 * t))
             setpoint = np.array([[sp, 0.5 * sp]])
             field = np.full((1, 3), 0.05 + 0.002 * k)
-            hold = z.astype(bool)
+            hold = None if (k + first) % 2 else z.astype(bool)
             if 90 <= k < 100:
                 hold = np.array([[False, True, False]])
             loop.step(setpoint, field, np.full((1, 3), 20.0), setpoint.copy(), hold=hold)
