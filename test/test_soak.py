@@ -84,7 +84,9 @@ def test_thirty_seconds_over_ros_with_all_four_nodes(tmp_path):
     assert np.all(np.isfinite(data.joint_states.effort[:, :2])), 'load cells'   # motor: NaN by
                                                                                 # definition
     mem = s['memory_mb']
-    assert set(mem) >= {'arm_sim', 'torque_controller', 'bag_recorder'}, mem
+    # arm_sim and torque_controller in one process (lockstep's default composition) or two
+    arm = {'arm_composed'} if s['composition'] == 'composed' else {'arm_sim', 'torque_controller'}
+    assert set(mem) >= arm | {'bag_recorder'}, mem
     for key, m in mem.items():
         assert m['growth'] < MEMORY_MB, (key, m)
     print('memory (MB, a third of the run -> its end):',
