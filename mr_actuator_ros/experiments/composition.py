@@ -5,7 +5,7 @@
 - ``composed``: both nodes in one process on one executor (``ros2 run mr_actuator_ros
   arm_composed``, nodes/arm_composed.py): one DDS participant, so the samples and the commands
   go between them intra-process, with no other process to wake.
-- ``auto`` (the default): composed in lockstep (the same results to the bit, at 1.5x the
+- ``auto`` (the default): composed in lockstep (the same results to the bit, at 1.2-1.5x the
   speed: docs/results.md), separate in realtime, where one thread serving both nodes' 1 kHz
   timers gave up more samples and tracked worse than two processes (measured 2026-12-22).
 
