@@ -10,7 +10,9 @@ lockstep ping-pong of the same topics (benchmarks/lockstep_floor.py).
 ``--compositions separate,composed`` (issue 34): each composition's floor (``composed``: the sim
 and ctl roles as two nodes of one process) and its node set (``composed``: arm_composed in place
 of arm_sim and torque_controller), in one invocation; each node set as a ratio to its own floor,
-and composed against separate. ``--floor-options`` adds the floors of two further options:
+and composed against separate, beside the most the floors allow once the nodes' own work per
+step (benchmarks/bench_node_work.py, measured in the same run) is added to each floor's step.
+``--floor-options`` adds the floors of two further options:
 torque_reference in the composed process, and the controller called from the simulator's step.
 """
 from __future__ import annotations
@@ -74,13 +76,33 @@ def floor(steps: int, design: str = 'A', composition: str = 'separate') -> dict:
             'cpu_us_per_step': {k: 1e6 * v / steps for k, v in cpu.items()}}
 
 
+def node_work_us(steps: int, controller: str) -> float:
+    """The two nodes' own work per step without DDS (benchmarks/bench_node_work.py, in a child):
+    serial in either composition, since step k+1 waits for step k's command."""
+    import subprocess
+    here = os.path.dirname(os.path.abspath(__file__))
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [os.path.dirname(here)] + [p for p in [os.environ.get('PYTHONPATH')] if p]))
+    out = subprocess.run([sys.executable, os.path.join(here, 'bench_node_work.py'), '--child',
+                          '--steps', str(steps), '--mode', controller],
+                         capture_output=True, text=True, check=True, env=env).stdout
+    return float(json.loads(out.strip().splitlines()[-1])['us_per_step'])
+
+
+def ratio_allowed(separate_floor: float, composed_floor: float, work_us: float) -> float:
+    """The most composed / separate can be when each step adds ``work_us`` of serial work to its
+    floor's step (floors in simulated s per wall s: one 1 ms step takes 1000 / floor us)."""
+    return (1000.0 / separate_floor + work_us) / (1000.0 / composed_floor + work_us)
+
+
 def profile_steps(procs, seconds: float) -> dict:
     """py-spy profile (profile_nodes.profile) of arm_sim and torque_controller in turn: the
     share of each node's CPU by callback and kind of work (``full`` scales the shares to the
     node's CPU per simulated step of the whole run)."""
     import profile_nodes
     out = {}
-    for name in ('arm_sim', 'torque_controller'):
+    for name in [k for k in ('arm_sim', 'torque_controller', 'arm_composed')
+                 if k in procs.procs]:
         r = profile_nodes.profile(procs.procs[name].pid, seconds, 500,
                                   str(procs.log_dir / f'{name}.raw'))
         total = max(r['cpu_s'], 1e-9)
@@ -133,8 +155,8 @@ def main(argv=None) -> int:
     ap.add_argument('--controller', default='adaptive', choices=('adaptive', 'pid'))
     ap.add_argument('--json', help='write the figures to this file')
     ap.add_argument('--profile', type=float, default=0.0, metavar='S',
-                    help='also py-spy arm_sim and torque_controller for S s each '
-                         '(skews the speed; separate composition only)')
+                    help='also py-spy arm_sim and torque_controller (or arm_composed) for S s '
+                         'each (skews the speed)')
     ap.add_argument('--designs', default='A',
                     help='floor designs of lockstep_floor.py to run first, comma-separated '
                          '(A,B,C,D,BD,CD); the first one is the ratio\'s floor')
@@ -161,7 +183,7 @@ def main(argv=None) -> int:
     if not a.floor_only:
         for c in compositions:
             n = r['nodes'][c] = full(a.scenario, a.controller, a.duration,
-                                     a.profile if c == 'separate' else 0.0, c)
+                                     a.profile, c)
             fl = r['floors'][f'{c}:{designs[0]}']['sim_s_per_wall_s']
             n['floor_sim_s_per_wall_s'] = fl
             n['ratio_to_floor'] = n['sim_s_per_wall_s'] / fl
@@ -182,6 +204,14 @@ def main(argv=None) -> int:
                      / r['nodes']['separate']['sim_s_per_wall_s'])
             r['composed_vs_separate'] = ratio
             print(f'composed against separate (same run): {ratio:.2f}x (gate >= 1.8x)')
+            fs = r['floors'][f'separate:{designs[0]}']['sim_s_per_wall_s']
+            fc = r['floors'][f'composed:{designs[0]}']['sim_s_per_wall_s']
+            w = r['node_work_us_per_step'] = node_work_us(10000, a.controller)
+            r['composed_vs_separate_allowed'] = allowed = ratio_allowed(fs, fc, w)
+            print(f'  the floors allow {fc / fs:.2f}x with no work; with the nodes\' own work '
+                  f'({w:.0f} us per step without DDS, same run, serial in both) at most '
+                  f'{allowed:.2f}x; separate at most {1000 / fs / (1000 / fs + w):.2f} of its '
+                  'floor')
     if a.json:
         Path(a.json).write_text(json.dumps(r, indent=2) + '\n')
     return 0

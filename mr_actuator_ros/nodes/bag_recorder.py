@@ -35,7 +35,6 @@ from __future__ import annotations
 import importlib
 import os
 import sys
-import threading
 import time
 from datetime import datetime
 from typing import Any
@@ -50,7 +49,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from mr_actuator_ros.bag import msgdefs
 from mr_actuator_ros.bag.qos import adapt_request_to_offers, qos_from_profile
 from mr_actuator_ros.bag.writer import BagRecord, BagWriter, ThreadedBagWriter
-from mr_actuator_ros.nodes.common import declare_parameters, run, status
+from mr_actuator_ros.nodes.common import Stop, declare_parameters, run, spin_until_stopped, status
 
 NODE_NAME = 'bag_recorder'
 
@@ -229,12 +228,11 @@ class BagRecorder(Node):
             return EventsExecutor()
         return SingleThreadedExecutor()
 
-    def spin(self, executor, stop: threading.Event) -> None:
+    def spin(self, executor, stop: Stop) -> None:
         """'poll': every ``poll_period_s`` a take of everything pending, the executor spun at
         100 Hz for the timers (discovery, diagnostics) and /clock; else the executor alone."""
         if self.executor_kind != 'poll':
-            while not stop.is_set() and rclpy.ok():
-                executor.spin_once(timeout_sec=0.1)
+            spin_until_stopped(executor, stop)
             return
         next_spin = 0.0
         while not stop.is_set() and rclpy.ok():

@@ -177,6 +177,37 @@ def _descriptor(d) -> ParameterDescriptor:
     return desc
 
 
+class Stop:
+    """SIGINT/SIGTERM's flag (``set()``, ``is_set()``), also a Future the executor can spin on:
+    ``spin_until_stopped`` stays in the executor's C++ loop instead of one Python
+    ``spin_once`` call per event (benchmarks/bench_lockstep.py has the difference)."""
+
+    def __init__(self):
+        from rclpy.task import Future
+        self._event = threading.Event()
+        self.future = Future()
+
+    def set(self) -> None:
+        self._event.set()
+        if not self.future.done():
+            self.future.set_result(True)
+
+    def is_set(self) -> bool:
+        return self._event.is_set()
+
+
+def spin_until_stopped(executor, stop: Stop) -> None:
+    """Spin until ``stop`` is set or the context shuts down. A signal's Python handler runs at the
+    next Python callback: every node has a 1 Hz wall timer at least, and the 0.1 s timer below
+    bounds the wait on an idle node."""
+    if isinstance(stop, Stop) and hasattr(executor, 'spin_until_future_complete'):
+        while not stop.is_set() and rclpy.ok():
+            executor.spin_until_future_complete(stop.future, timeout_sec=0.1)
+        return
+    while not stop.is_set() and rclpy.ok():
+        executor.spin_once(timeout_sec=0.1)
+
+
 def run(node_factory, args=None) -> int:
     """Create the node, spin it until SIGINT/SIGTERM or shutdown, then tear down cleanly.
 
@@ -199,7 +230,7 @@ def run_nodes(factories, args=None, hint=None) -> int:
     from rclpy.experimental.events_executor import EventsExecutor
 
     rclpy.init(args=args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-    stop = threading.Event()
+    stop = Stop()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
     nodes = []
@@ -221,8 +252,7 @@ def run_nodes(factories, args=None, hint=None) -> int:
         if single and hasattr(node, 'spin'):
             node.spin(executor, stop)
         else:
-            while not stop.is_set() and rclpy.ok():
-                executor.spin_once(timeout_sec=0.1)
+            spin_until_stopped(executor, stop)
         if single and hasattr(node, 'drain') and rclpy.ok():
             node.drain()
     except (KeyboardInterrupt, ExternalShutdownException):

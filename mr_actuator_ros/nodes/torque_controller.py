@@ -56,7 +56,8 @@ from std_srvs.srv import Trigger
 from mr_actuator_ros import cdr, interface
 from mr_actuator_ros.control.calibration import file_sha256, load_calibration
 from mr_actuator_ros.model import CLUTCHES
-from mr_actuator_ros.nodes.common import RawInputs, declare_parameters, run, status
+from mr_actuator_ros.nodes.common import (RawInputs, declare_parameters, run, spin_until_stopped,
+                                          status)
 from mr_actuator_ros.runtime.calibration import (CalibrationRun, default_output, figures,
                                                  goal_settings, refusal)
 from mr_actuator_ros.runtime.controller import (HANDOVER_MAX_S, LoopFactory, controller_runtime,
@@ -430,8 +431,7 @@ class TorqueController(Node):
         """nodes.common.run's loop. At SIGINT/SIGTERM a calibration still running is aborted
         and its currents ramp down (the runtime's handover, HANDOVER_MAX_S at most; lockstep: as
         the samples come) before the node stops; then 0 A once."""
-        while not stop.is_set() and rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
+        spin_until_stopped(executor, stop)
         run = self.rt.calibration
         if run is None and self.rt.handover is None:
             return
