@@ -7,13 +7,14 @@ lockstep ping-pong of the same topics (benchmarks/lockstep_floor.py).
         [--controller adaptive|pid] [--json out.json] [--profile S] [--designs A,B,C,D]
         [--compositions separate,composed] [--floor-options] [--floor-only]
 
-``--compositions separate,composed`` (issue 34): each composition's floor (``composed``: the sim
-and ctl roles as two nodes of one process) and its node set (``composed``: arm_composed in place
-of arm_sim and torque_controller), in one invocation; each node set as a ratio to its own floor,
+``--compositions separate,composed`` (issue 34): each composition's floor (``composed``: the
+controller called from the simulator's step, lockstep_floor.py's ``direct``, as arm_composed's
+StepLink does) and its node set (``composed``: arm_composed in place of arm_sim and
+torque_controller), in one invocation; each node set as a ratio to its own floor,
 and composed against separate, beside the most the floors allow once the nodes' own work per
 step (benchmarks/bench_node_work.py, measured in the same run) is added to each floor's step.
-``--floor-options`` adds the floors of two further options:
-torque_reference in the composed process, and the controller called from the simulator's step.
+``--floor-options`` adds the floors of two further options: the sim and ctl roles as two nodes of
+one process over DDS (``composed_dds``), and torque_reference in that process too.
 """
 from __future__ import annotations
 
@@ -38,12 +39,12 @@ FLOOR_ROLES = {'torque_controller': 'ctl', 'torque_reference': 'ref', 'bag_recor
                'arm_sim': 'sim'}
 COMPOSITION_FLOOR_ROLES = {
     'separate': FLOOR_ROLES,
-    # arm_composed: the sim and ctl roles as two nodes of one process
-    'composed': {'torque_reference': 'ref', 'bag_recorder': 'rec', 'arm_composed': 'simctl'},
-    # the options of issue 34: torque_reference in the process too; or the controller called
-    # from the simulator's step
+    # arm_composed in lockstep: the controller called from the simulator's step (StepLink)
+    'composed': {'torque_reference': 'ref', 'bag_recorder': 'rec', 'arm_composed': 'direct'},
+    # the other options of issue 34: the sim and ctl roles as two nodes of one process, over
+    # DDS (arm_composed before StepLink, and in realtime); torque_reference in that process too
+    'composed_dds': {'torque_reference': 'ref', 'bag_recorder': 'rec', 'arm_composed': 'simctl'},
     'composed_ref': {'bag_recorder': 'rec', 'arm_composed': 'simctlref'},
-    'direct': {'torque_reference': 'ref', 'bag_recorder': 'rec', 'arm_composed': 'direct'},
 }
 
 
@@ -163,8 +164,9 @@ def main(argv=None) -> int:
     ap.add_argument('--compositions', default='separate',
                     help='separate,composed: each composition\'s floors, then its node set')
     ap.add_argument('--floor-options', action='store_true',
-                    help='also the floors of the options: torque_reference in the composed '
-                         'process (composed_ref), the controller called from the step (direct)')
+                    help='also the floors of the other options: the two nodes over DDS in '
+                         'one process (composed_dds), and torque_reference with them '
+                         '(composed_ref)')
     ap.add_argument('--floor-steps', type=int, default=20000)
     ap.add_argument('--floor-only', action='store_true', help='the floors only, not the nodes')
     a = ap.parse_args(argv)
@@ -174,7 +176,7 @@ def main(argv=None) -> int:
             ap.error(f'--compositions: {c!r} is not separate or composed')
     designs = a.designs.split(',')
     r = {'date': time.strftime('%Y-%m-%d %H:%M'), 'floors': {}, 'nodes': {}}
-    for c in compositions + (['composed_ref', 'direct'] if a.floor_options else []):
+    for c in compositions + (['composed_dds', 'composed_ref'] if a.floor_options else []):
         for d in designs:
             f = r['floors'][f'{c}:{d}'] = floor(a.floor_steps, d, c)
             print(f"floor {c} {d:<3} {f['sim_s_per_wall_s']:6.3f} x real time "

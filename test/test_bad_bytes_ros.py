@@ -143,6 +143,15 @@ def test_bad_bytes_are_refused_and_counted_and_the_loop_runs_on(ros, tmp_path, t
     ctl_topics = ('/mr_arm/sensors', '/mr_arm/torque_setpoint', '/mr_arm/joint2/torque_setpoint',
                   '/mr_arm/joint_command')
     sim_topics = ('/mr_arm/current_command', '/mr_arm/clutch/joint2/current_command')
+    if composition == 'composed' and lockstep:
+        # arm_composed's StepLink: the pair hands samples and commands by a call, so neither
+        # node reads the other's topic, and the bad payloads on those two reach nobody of it
+        linked = {'/mr_arm/sensors': 'torque_controller', '/mr_arm/current_command': 'arm_sim'}
+        for topic, node in linked.items():
+            readers = {i.node_name for i in probe.node.get_subscriptions_info_by_topic(topic)}
+            assert node not in readers and 'bag_recorder' in readers, (topic, readers)
+        ctl_topics = tuple(t for t in ctl_topics if t not in linked)
+        sim_topics = tuple(t for t in sim_topics if t not in linked)
 
     def all_counted():
         ctl = _refused(diags, 'torque_controller: loop joint1_pos')

@@ -3,9 +3,14 @@ one executor (experiments/composition.py).
 
 Each node keeps its name, namespace, parameters, topics, services, action and /diagnostics (with
 ``composition: composed``), as when it runs alone; the loop's topics stay on DDS, so any tool
-(and bag_recorder, in its own process) sees them. Sharing one DDS participant, the two nodes
-exchange the samples and the commands intra-process: no shared-memory notify, no wake-up of
-another process, one executor thread for both timers (docs/interfaces.md has the figures).
+(and bag_recorder, in its own process) sees them. In realtime the two nodes, sharing one DDS
+participant, exchange the samples and the commands intra-process: no shared-memory notify, no
+wake-up of another process, one executor thread for both timers. In lockstep arm_sim hands each
+step's samples to the controller, and the controller its command back, by a call
+(nodes.common.StepLink, as a simulator calls its controller in its step): neither subscribes to
+the other's topic, so a third publisher on mr_arm/sensors or the combined
+mr_arm/current_command is not heard (the per-clutch Float64 commands are). docs/interfaces.md
+has the figures.
 
 Parameters: a params file's node sections, as for separate nodes; a bare ``-p name:=value``
 reaches both nodes, so a name both declare (``mode``, ``plant_config``, ``max_catch_up_steps``)
@@ -24,7 +29,7 @@ from rclpy.parameter import Parameter
 
 from mr_actuator_ros.experiments.composition import ROLES
 from mr_actuator_ros.nodes.arm_sim import ArmSim
-from mr_actuator_ros.nodes.common import run_nodes
+from mr_actuator_ros.nodes.common import StepLink, run_nodes
 from mr_actuator_ros.nodes.torque_controller import TorqueController
 from mr_actuator_ros.parameters import declarations
 
@@ -34,14 +39,15 @@ SHARED = sorted(set(declarations('arm_sim')) & set(declarations('torque_controll
 
 def _simulator() -> ArmSim:
     """arm_sim on the wall clock: in lockstep it is /clock's source, which it must not follow."""
-    node = ArmSim(parameter_overrides=[Parameter('use_sim_time', value=False)])
+    node = ArmSim(link=StepLink(), parameter_overrides=[Parameter('use_sim_time', value=False)])
     node.composition = 'composed'
     return node
 
 
 def _controller(sim: ArmSim) -> TorqueController:
     """The controller on arm_sim's clock: simulated time in lockstep, else the wall clock."""
-    node = TorqueController(parameter_overrides=[Parameter('use_sim_time', value=sim.lockstep)])
+    node = TorqueController(link=sim.link,
+                            parameter_overrides=[Parameter('use_sim_time', value=sim.lockstep)])
     node.composition = 'composed'
     return node
 

@@ -48,7 +48,7 @@ from std_msgs.msg import Float64, String
 from mr_actuator_ros import cdr, interface
 from mr_actuator_ros.model import CLUTCHES, load_plant_params
 from mr_actuator_ros.model.urdf import arm_urdf
-from mr_actuator_ros.nodes.common import RawInputs, declare_parameters, run, status
+from mr_actuator_ros.nodes.common import RawInputs, StepLink, declare_parameters, run, status
 from mr_actuator_ros.runtime.simulator import sim_runtime
 
 SENSOR_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -69,8 +69,10 @@ def _plant_defaults(given) -> dict:
 
 
 class ArmSim(Node):
-    def __init__(self, **node_options):
-        """``node_options``: rclpy Node keywords (arm_composed sets its clock)."""
+    def __init__(self, link: StepLink | None = None, **node_options):
+        """``node_options``: rclpy Node keywords (arm_composed sets its clock). ``link``
+        (arm_composed): in lockstep, the step's samples go to the controller, and its commands
+        come back, by a call (nodes.common.StepLink) rather than a subscription."""
         super().__init__('arm_sim', **node_options)
         p = declare_parameters(self, 'arm_sim', defaults=_plant_defaults,
                                validate=self._check_parameters, apply=self._apply_parameters)
@@ -80,6 +82,7 @@ class ArmSim(Node):
         if abs(self.dt_s - arm.dt_s) > 1e-12:
             arm = dataclasses.replace(arm, dt_s=self.dt_s)
         self.lockstep = p['timing'] == 'lockstep'
+        self.link = link if self.lockstep else None
         self.publish_truth = bool(p['publish_ground_truth'])
         self.rt = sim_runtime(
             arm, timing=p['timing'], seed=int(p['seed']), mode=p['mode'],
@@ -109,8 +112,14 @@ class ArmSim(Node):
         self.clock_divider = int(p['clock_divider'])
         self.inputs = RawInputs(self)
         self.cmd_reader = cdr.NamedReader()
-        self.cmd_subs = [self.inputs.subscribe(JointState, interface.CURRENT_COMMAND,
-                                               self._commands_cb, SENSOR_QOS)]
+        if self.link is not None:
+            self.link.node = self
+            self.link.to_simulator_cb = self.inputs.guard(interface.CURRENT_COMMAND,
+                                                          self._commands_cb)
+            self.cmd_subs = []
+        else:
+            self.cmd_subs = [self.inputs.subscribe(JointState, interface.CURRENT_COMMAND,
+                                                   self._commands_cb, SENSOR_QOS)]
         self.cmd_subs += [self.inputs.subscribe(Float64, interface.clutch_command_topic(c),
                                                 self._command_cb(k), SENSOR_QOS)
                           for k, c in enumerate(CLUTCHES)]
@@ -258,16 +267,18 @@ class ArmSim(Node):
         only its first lead_steps setpoints, and the controller stalls there; one that begins
         after step 0 leaves the steps before it without their setpoints."""
         laws = self._setpoint_laws() if self.wait_streams else 0
+        linked = int(self.link is not None)     # the linked controller: a reader, a commander
         # a law must not miss sample 0: with laws, every reader the graph shows is matched
         readers = (len(self.get_subscriptions_info_by_topic(self.sensors_pub.topic_name))
                    if laws else 0)
         recorded = [pub for pub in (self.js_pub, self.truth_pub if self.publish_truth else None)
                     if pub is not None]
-        ok = self.sensors_pub.get_subscription_count() >= max(self.wait_subs + laws, readers) and \
+        ok = self.sensors_pub.get_subscription_count() + linked >= \
+            max(self.wait_subs + laws, readers + linked) and \
             all(pub.get_subscription_count() >= self.wait_recorders for pub in recorded) and \
             self.clock_pub.get_subscription_count() >= self.wait_clock_subs and \
             len(self.streams_begun) + laws >= self.wait_streams and \
-            any(sub.get_publisher_count() >= 1 for sub in self.cmd_subs)
+            (linked or any(sub.get_publisher_count() >= 1 for sub in self.cmd_subs))
         now = time.monotonic()
         if not ok:
             self.ready_since = None
@@ -285,12 +296,14 @@ class ArmSim(Node):
 
     def _publish_step(self):
         stamp_ns, rearmed = self.rt.begin_step(time.monotonic())
-        self._publish(stamp_ns)
+        sensors = self._publish(stamp_ns)
         k = self.rt.k
         if k % self.clock_divider == 0 or k + 1 == self.rt.end_step:
             self.clock_pub.publish(self.clock_tpl.fill(stamp_ns))
         for j in rearmed:
             self.get_logger().info(f'joint{j + 1}: commands are back, lockstep re-armed')
+        if self.link is not None:
+            self.link.to_controller(sensors)
 
     def _advance(self):
         """Apply the answers to step k, integrate, publish step k+1 (paced by real_time_factor)."""
@@ -324,12 +337,14 @@ class ArmSim(Node):
             self._publish(stamp_ns)
 
     # ------------------------------------------------------------------ publishing
-    def _publish(self, stamp_ns: int):
+    def _publish(self, stamp_ns: int) -> bytes:
+        """The step's messages; returns mr_arm/sensors' bytes."""
         q, qd, qm, qdm, lc, z = self.plant.reading()
         for k in self.failed_hall:
             z[k] = math.nan
-        self.sensors_pub.publish(self.sensors_tpl.fill(
-            stamp_ns, position=(q[0], q[1], qm, qd[0], qd[1], qdm, lc[0], lc[1], *z)))
+        sensors = self.sensors_tpl.fill(
+            stamp_ns, position=(q[0], q[1], qm, qd[0], qd[1], qdm, lc[0], lc[1], *z))
+        self.sensors_pub.publish(sensors)
         if self.js_pub is not None and self.steps_published % self.js_divider == 0:
             self.js_pub.publish(self.js_tpl.fill(
                 stamp_ns, position=(q[0], q[1], qm), velocity=(qd[0], qd[1], qdm),
@@ -341,6 +356,7 @@ class ArmSim(Node):
         if self.publish_truth:
             self.truth_pub.publish(self.truth_tpl.fill(stamp_ns,
                                                        effort=self.plant.true_torques()))
+        return sensors
 
     # ------------------------------------------------------------------ diagnostics
     def _diagnostics(self):

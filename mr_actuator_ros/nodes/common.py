@@ -2,6 +2,7 @@
 loop, clean shutdown on SIGINT/SIGTERM, diagnostics helpers."""
 from __future__ import annotations
 
+import collections
 import gc
 import math
 import signal
@@ -321,8 +322,10 @@ class RawInputs:
         self.node = node
         self.refused: dict[str, int] = {}
 
-    def subscribe(self, msg_type, topic: str, callback, qos):
-        name = topic
+    def guard(self, topic: str, callback):
+        """``callback`` refusing and counting what it cannot use, under ``topic``'s resolved
+        name (the namespace's, as the diagnostics name it)."""
+        name = self.node.resolve_topic_name(topic)
 
         def guarded(raw: bytes):
             try:
@@ -331,11 +334,61 @@ class RawInputs:
                 self.refused[name] = self.refused.get(name, 0) + 1
                 self.node.get_logger().warning(f'{name}: message refused: {e}',
                                                throttle_duration_sec=1.0)
-        sub = self.node.create_subscription(msg_type, topic, guarded, qos, raw=True)
-        name = sub.topic_name               # resolved (namespace), as the diagnostics name it
-        return sub
+        return guarded
+
+    def subscribe(self, msg_type, topic: str, callback, qos):
+        return self.node.create_subscription(msg_type, topic, self.guard(topic, callback), qos,
+                                             raw=True)
 
     def values(self) -> dict:
         out = {'refused_messages': sum(self.refused.values())}
         out.update({f'refused_messages {t}': n for t, n in sorted(self.refused.items())})
         return out
+
+
+class StepLink:
+    """arm_composed in lockstep: the step's samples and its command handed between arm_sim and
+    torque_controller by a call, as a simulator calls its controller in its step
+    (gz_ros2_control), instead of through a subscription of each. The messages still go out on
+    their topics (for the recorder and any tool); only the two nodes' own subscriptions to each
+    other's are not made, so a third publisher on mr_arm/sensors or mr_arm/current_command is
+    not heard by the composed pair.
+
+    Hand-overs run in order from one loop (a command that completes a step publishes the next
+    step's samples: no recursion), ``max_run`` at a time before the executor gets its turn
+    (setpoints, timers, services) and the rest resumes as an executor task."""
+
+    def __init__(self, max_run: int = 100):
+        self.to_controller_cb = self.to_simulator_cb = None     # the guarded callbacks
+        self.node = None                   # whose executor resumes a long run
+        self.max_run = max_run
+        self._pending = collections.deque()
+        self._busy = False
+
+    def to_controller(self, raw: bytes) -> None:
+        self._pending.append((self.to_controller_cb, raw))
+        if not self._busy:
+            self._run()
+
+    def to_simulator(self, raw: bytes) -> None:
+        self._pending.append((self.to_simulator_cb, raw))
+        if not self._busy:
+            self._run()
+
+    def _run(self) -> None:
+        self._busy = True
+        try:
+            for _ in range(self.max_run):
+                if not self._pending:
+                    return
+                callback, raw = self._pending.popleft()
+                callback(raw)
+            if self._pending:
+                self.node.executor.create_task(self._resume)
+        finally:
+            self._busy = False
+
+    def _resume(self) -> None:
+        if not self._busy:
+            self._run()
+

@@ -56,8 +56,8 @@ from std_srvs.srv import Trigger
 from mr_actuator_ros import cdr, interface
 from mr_actuator_ros.control.calibration import file_sha256, load_calibration
 from mr_actuator_ros.model import CLUTCHES
-from mr_actuator_ros.nodes.common import (RawInputs, declare_parameters, run, spin_until_stopped,
-                                          status)
+from mr_actuator_ros.nodes.common import (RawInputs, StepLink, declare_parameters, run,
+                                          spin_until_stopped, status)
 from mr_actuator_ros.runtime.calibration import (CalibrationRun, default_output, figures,
                                                  goal_settings, refusal)
 from mr_actuator_ros.runtime.controller import (HANDOVER_MAX_S, LoopFactory, controller_runtime,
@@ -72,9 +72,12 @@ PUB_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
 
 class TorqueController(Node):
-    def __init__(self, **node_options):
-        """``node_options``: rclpy Node keywords (arm_composed sets its clock)."""
+    def __init__(self, link: StepLink | None = None, **node_options):
+        """``node_options``: rclpy Node keywords (arm_composed sets its clock). ``link``
+        (arm_composed, lockstep): the samples come from arm_sim, and the commands go back to it,
+        by a call (nodes.common.StepLink) rather than a subscription."""
         super().__init__('torque_controller', **node_options)
+        self.link = link
         self.sim_time = bool(self.get_parameter('use_sim_time').value)
         p = declare_parameters(self, 'torque_controller',
                                defaults=lambda given: default_gains(given, self.sim_time),
@@ -123,7 +126,10 @@ class TorqueController(Node):
         self._calibrate_server()
         # subscriptions last: a simulator waiting for this node starts once the loops are warm
         self.inputs = RawInputs(self)
-        self.inputs.subscribe(JointState, interface.SENSORS, self._sensors_cb, QOS)
+        if link is not None:
+            link.to_controller_cb = self.inputs.guard(interface.SENSORS, self._sensors_cb)
+        else:
+            self.inputs.subscribe(JointState, interface.SENSORS, self._sensors_cb, QOS)
         self.inputs.subscribe(JointState, interface.TORQUE_SETPOINT, self._setpoints_cb,
                               STAMPED_QOS if self.sim_time else QOS)
         # held commands at their sender's rate: best effort matches reliable and best-effort
@@ -448,7 +454,10 @@ class TorqueController(Node):
     # ------------------------------------------------------------------ outputs
     def _publish(self, current, stamp_ns: int):
         """The commands; the supervisor's trip logged once; controller_state every divider."""
-        self.cmd_pub.publish(self.cmd_tpl.fill(stamp_ns, effort=current[0].tolist()))
+        command = self.cmd_tpl.fill(stamp_ns, effort=current[0].tolist())
+        self.cmd_pub.publish(command)
+        if self.link is not None:
+            self.link.to_simulator(command)
         self._check_supervisor(stamp_ns)
         if self.rt.ticks % self.divider == 0:
             stamp = stamp_ns if self.sim_time else self.get_clock().now().nanoseconds
