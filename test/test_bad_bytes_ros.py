@@ -143,7 +143,7 @@ def test_bad_bytes_are_refused_and_counted_and_the_loop_runs_on(ros, tmp_path, t
     ctl_topics = ('/mr_arm/sensors', '/mr_arm/torque_setpoint', '/mr_arm/joint2/torque_setpoint',
                   '/mr_arm/joint_command')
     sim_topics = ('/mr_arm/current_command', '/mr_arm/clutch/joint2/current_command')
-    if composition == 'composed' and lockstep:
+    if composition == 'composed':
         # arm_composed's StepLink: the pair hands samples and commands by a call, so neither
         # node reads the other's topic, and the bad payloads on those two reach nobody of it
         linked = {'/mr_arm/sensors': 'torque_controller', '/mr_arm/current_command': 'arm_sim'}

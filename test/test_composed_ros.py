@@ -69,9 +69,11 @@ def test_both_nodes_keep_their_names_topics_and_diagnostics(composed):
     assert {(SIM, NS), ('torque_controller', NS)} <= names, names
     wiring = {f'{NS}/mr_arm/sensors': (SIM, 'torque_controller'),
               f'{NS}/mr_arm/current_command': ('torque_controller', SIM)}
-    for topic, (pubs, subs) in wiring.items():
-        assert pubs in {i.node_name for i in probe.node.get_publishers_info_by_topic(topic)}
-        assert subs in {i.node_name for i in probe.node.get_subscriptions_info_by_topic(topic)}
+    for topic, (pub, partner) in wiring.items():
+        assert pub in {i.node_name for i in probe.node.get_publishers_info_by_topic(topic)}
+        # StepLink: the partner takes them by a call in the process, not by a subscription
+        readers = {i.node_name for i in probe.node.get_subscriptions_info_by_topic(topic)}
+        assert partner not in readers, (topic, readers)
     for name in (LOOP, 'arm_sim: plant'):
         v = status_values(latest_status(diags, name))
         assert v['composition'] == 'composed', (name, v)

@@ -3,11 +3,11 @@
 - ``separate``: arm_sim and torque_controller, one process each (the deployment a hardware
   driver keeps: the driver replaces arm_sim, the controller stays as it is).
 - ``composed``: both nodes in one process on one executor (``ros2 run mr_actuator_ros
-  arm_composed``, nodes/arm_composed.py): one DDS participant, so the samples and the commands
-  go between them intra-process, with no other process to wake.
-- ``auto`` (the default): composed in lockstep (the same results to the bit, at 1.2-1.5x the
-  speed: docs/results.md), separate in realtime, where one thread serving both nodes' 1 kHz
-  timers gave up more samples and tracked worse than two processes (measured 2026-12-22).
+  arm_composed``, nodes/arm_composed.py): arm_sim hands each step's samples to the controller,
+  and the controller its command back, by a call; the topics still go out for every other
+  reader, but neither node subscribes to the other's (``controller_readers``).
+- ``auto`` (the default): composed in lockstep (the same results to the bit, faster:
+  docs/results.md), separate in realtime, the deployment a hardware driver keeps.
 
 In one process a bare ``-p name:=value`` reaches both nodes. A parameter both declare (``mode``:
 blocked|free for arm_sim, adaptive|pid for the controller) is given per node, as
@@ -37,6 +37,12 @@ def resolve(composition: str, timing: str) -> str:
     if composition == 'auto':
         return 'composed' if timing == 'lockstep' else 'separate'
     return check(composition)
+
+
+def controller_readers(composition: str) -> int:
+    """The subscriptions to mr_arm/sensors the arm's own controller makes in ``composition``
+    (composed: none, it takes them by a call)."""
+    return 0 if check(composition) == 'composed' else 1
 
 
 def scoped(role: str, params: dict | None) -> dict:

@@ -71,8 +71,10 @@ def _plant_defaults(given) -> dict:
 class ArmSim(Node):
     def __init__(self, link: StepLink | None = None, **node_options):
         """``node_options``: rclpy Node keywords (arm_composed sets its clock). ``link``
-        (arm_composed): in lockstep, the step's samples go to the controller, and its commands
-        come back, by a call (nodes.common.StepLink) rather than a subscription."""
+        (arm_composed): the step's samples go to the controller, and its commands come back, by
+        a call (nodes.common.StepLink) rather than a subscription; in realtime this node's timer
+        then runs the controller's sample right after the step (one loop, as ros2_control's
+        read, update, write)."""
         super().__init__('arm_sim', **node_options)
         p = declare_parameters(self, 'arm_sim', defaults=_plant_defaults,
                                validate=self._check_parameters, apply=self._apply_parameters)
@@ -82,7 +84,7 @@ class ArmSim(Node):
         if abs(self.dt_s - arm.dt_s) > 1e-12:
             arm = dataclasses.replace(arm, dt_s=self.dt_s)
         self.lockstep = p['timing'] == 'lockstep'
-        self.link = link if self.lockstep else None
+        self.link = link
         self.publish_truth = bool(p['publish_ground_truth'])
         self.rt = sim_runtime(
             arm, timing=p['timing'], seed=int(p['seed']), mode=p['mode'],
@@ -113,7 +115,7 @@ class ArmSim(Node):
         self.inputs = RawInputs(self)
         self.cmd_reader = cdr.NamedReader()
         if self.link is not None:
-            self.link.node = self
+            self.link.node, self.link.step_s = self, self.dt_s
             self.link.to_simulator_cb = self.inputs.guard(interface.CURRENT_COMMAND,
                                                           self._commands_cb)
             self.cmd_subs = []
@@ -333,8 +335,13 @@ class ArmSim(Node):
         for k in self.rt.check_timeouts(now):
             self.get_logger().warn(f'{CLUTCHES[k]}: no current command for '
                                    f'{self.rt.timeout_s:g} s, coil current set to 0 A')
+        link = self.link
         for stamp_ns in self.rt.realtime_steps(now, time.time_ns()):
-            self._publish(stamp_ns)
+            sensors = self._publish(stamp_ns)
+            if link is not None:
+                link.to_controller(sensors)
+        if link is not None and link.controller_tick is not None:
+            link.controller_tick()
 
     # ------------------------------------------------------------------ publishing
     def _publish(self, stamp_ns: int) -> bytes:

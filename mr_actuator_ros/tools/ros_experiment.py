@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from mr_actuator_ros.experiments.composition import (DEFAULT_COMPOSITION, arm_keys, resolve,
-                                                     start_arm)
+from mr_actuator_ros.experiments.composition import (DEFAULT_COMPOSITION, arm_keys,
+                                                     controller_readers, resolve, start_arm)
 from mr_actuator_ros.experiments.processes import ProcessSet
 from mr_actuator_ros.control.deployment import Deployment
 from mr_actuator_ros.control.trajectories import Constant
@@ -457,7 +457,9 @@ def _start_realtime(procs, probe, scenario, controller, duration, seed, compress
                **(controller_params or {})}, ctl_first=False)
     procs.start('bag_recorder', params={'output': str(bag), 'compression': compression,
                                         'custom_data': custom})
-    _wait(lambda: probe.subscribers('/mr_arm/sensors') >= 2 and
+    # the recorder, and the controller unless it takes the samples by a call (composed)
+    readers = 1 + controller_readers(composition)
+    _wait(lambda: probe.subscribers('/mr_arm/sensors') >= readers and
           probe.subscribers('/mr_arm/controller_state') >= 1,
         CONNECT_TIMEOUT_S, 'arm_sim, torque_controller and bag_recorder to connect', procs)
     procs.start('torque_reference', params={'scenario': scenario.name, 'duration_s': duration,
