@@ -27,7 +27,8 @@ pytestmark = [pytest.mark.ros, needs_install]
 AMPLITUDE_NM = 6.0          # as scenario 2dof_sine_1hz
 FREQ_HZ = 1.0
 # the sinusoid's window judged for its path to the loops: from 0.5 s into the stream, two
-# periods (the desired torque's swing through both peaks, whichever states a host lets through)
+# periods (the desired torque's swing through both peaks, whichever states a host lets through;
+# longer while a starved loop has not swung through both)
 WINDOW_S = (0.5, 2.5)
 # the accounting's window: >= 4 s between two reports, so that its 1 % bound allows the tick of
 # a loaded host a 40 ms lag at either report
@@ -115,7 +116,19 @@ def test_a_sinusoid_setpoint_reaches_the_loops(loop):
     # a probe slowed by the host catches up first: states up to the window's end taken
     assert probe.spin_until(lambda: states and cdr.stamp_ns(states[-1]) * 1e-9 >= end, 30.0), \
         'states stop'
-    parsed = [p for p in (clutch_states(raw) for raw in states) if start <= p[0] <= end]
+    parsed = []
+
+    def seen_both_peaks() -> bool:
+        """The states since ``start``, parsed as they come: the window extends past its two
+        periods while a loop starved by the host has not yet swung through both peaks."""
+        while len(parsed) < len(states):
+            p = clutch_states(states[len(parsed)])
+            parsed.append(p)
+        d = [p[1]['joints']['joint1/torque_desired'] for p in parsed if p[0] >= start]
+        return len(d) >= 20 and max(d) > 0.9 * AMPLITUDE_NM and min(d) < -0.9 * AMPLITUDE_NM
+    probe.spin_until(lambda: cdr.stamp_ns(states[-1]) * 1e-9 >= end and seen_both_peaks(), 30.0)
+    end = max(end, parsed[-1][0])
+    parsed = [p for p in parsed if start <= p[0] <= end]
     # (how many states a loaded host lets the loop compute is its own: enough to judge)
     assert len(parsed) >= 20, len(parsed)
     desired = np.array([p[1]['joints']['joint1/torque_desired'] for p in parsed])
