@@ -13,8 +13,8 @@
 arm:                                 # the three clutches of the 2-DOF arm (joint1_pos, joint1_neg, joint2)
   adaptive:
     a_per_s: 1500.0                  # 1/s ; eq. 12 error gain a (chosen here by a scan on 2dof_sine_1hz/5hz, docs/measurements.md "Arm gain scan"; a*dt = 1.5 < 2 keeps e_k+1 ~ (1 - a*dt)*e_k stable)
-    nu: 5.0e-8                       # A*s^2/(T*N^2*m^2) ; eq. 15 gain (chosen here: 1/theta adaptation bandwidth ~10 rad/s for u_c ~ 4e3 N*m/s; the scan as a_per_s)
-    kappa: 3000.0                    # (T/s^2)/((N*m)^2/T * T^i) ; eq. 16 gain (chosen here by the same scan: sqrt(kappa)*p1*g ~ 1e3 rad/s)
+    nu: 5.0e-8                       # A*s/(T*N^2*m^2) ; eq. 15 gain (chosen here: 1/theta adaptation bandwidth ~10 rad/s for u_c ~ 4e3 N*m/s; the scan as a_per_s)
+    kappa: 3000.0                    # T^(2-2i)/(s^2*N^2*m^2) for alpha_i ; eq. 16 gain (chosen here by the same scan: sqrt(kappa)*p1*g ~ 1e3 rad/s)
     m: 1                             # - ; eq. 10-11 polynomial degree (chosen here by the same scan)
     v_hat0_a_s_t: 0.008              # A*s/T ; prior 1/theta = 1.2*50*0.08/600 (see header)
     alpha0: [0.0, 286.5]             # T/s per T^i ; prior: 0.0216/(mu0*60) = 286.5 1/s on B^1 (see header)
@@ -31,7 +31,7 @@ arm:                                 # the three clutches of the 2-DOF arm (join
       v_hat_min_a_s_t: 0.002         # A*s/T ; |v_hat| >= : theta at most 3x the nominal 150 T/(A*s)
       v_hat_max_a_s_t: 0.03          # A*s/T ; |v_hat| <= : theta at least 1/4.5 of nominal
       alpha_abs_max: [300.0, 2000.0] # T/s per T^i ; |alpha_i| bounds, several times the static loop's coefficients (~400 1/s)
-      sigma_per_s: 0.0               # 1/s ; sigma-modification leakage toward the prior (0 = off; projection suffices here)
+      sigma_per_s: 0.0               # 1/s ; sigma-modification, eq. 15/16 minus sigma*(v_hat - v_hat0) and sigma*(alpha_i - alpha0_i): leakage toward the priors above (0 = off, the default; chosen here: off, it helps 2dof_sine_5hz and breaks 2dof_sine_1hz at 0.1, docs/steady_state.md)
       deadzone_nm: 0.0               # N*m ; no adaptation while |e_T| < this (0 = off)
   realtime_gains:                    # the gain set torque_controller runs on wall clocks (deployment: ros); `adaptive` above is the paper set (lockstep, offline)
     a_per_s: 600.0                   # 1/s ; eq. 12 (chosen here: holds with up to 10 samples of delay at 1 Hz, 6 at 5 Hz; the scan is in docs/measurements.md)
@@ -56,8 +56,8 @@ arm:                                 # the three clutches of the 2-DOF arm (join
 bench:                               # the 75 N*m clutch of the 1-DOF bench controlled at 1 kHz (scenario 1dof_multisine)
   adaptive:
     a_per_s: 1000.0                  # 1/s ; eq. 12 (chosen here by a scan on 1dof_multisine at 1 kHz, calibrated: a*dt = 1.0; docs/measurements.md "Calibration, the true curve's shape, the bench at 1 kHz")
-    nu: 1.0e-9                       # A*s^2/(T*N^2*m^2) ; eq. 15 (chosen here: u_c ~ 2e4 N*m/s on the bench)
-    kappa: 30.0                      # (T/s^2)/((N*m)^2/T * T^i) ; eq. 16 (chosen here by the same scan)
+    nu: 1.0e-9                       # A*s/(T*N^2*m^2) ; eq. 15 (chosen here: u_c ~ 2e4 N*m/s on the bench)
+    kappa: 30.0                      # T^(2-2i)/(s^2*N^2*m^2) for alpha_i ; eq. 16 (chosen here by the same scan)
     m: 1                             # - ; as arm
     v_hat0_a_s_t: 0.01568            # A*s/T ; prior 1/theta = 1.2*98*0.08/600 (see header)
     alpha0: [0.0, 146.2]             # T/s per T^i ; prior 0.0216/(mu0*117.6) (see header)
@@ -86,8 +86,8 @@ bench:                               # the 75 N*m clutch of the 1-DOF bench cont
 bench_250hz:                         # the 75 N*m clutch of the 1-DOF bench controlled at 250 Hz (scenario 1dof_multisine_250hz)
   adaptive:
     a_per_s: 250.0                   # 1/s ; eq. 12 (chosen here by a scan on 1dof_multisine_250hz: a*dt = 1.0 at 250 Hz; docs/measurements.md "Moved from comments")
-    nu: 1.0e-9                       # A*s^2/(T*N^2*m^2) ; eq. 15 (chosen here: u_c ~ 2e4 N*m/s on the bench)
-    kappa: 10.0                      # (T/s^2)/((N*m)^2/T * T^i) ; eq. 16 (chosen here by the same scan)
+    nu: 1.0e-9                       # A*s/(T*N^2*m^2) ; eq. 15 (chosen here: u_c ~ 2e4 N*m/s on the bench)
+    kappa: 10.0                      # T^(2-2i)/(s^2*N^2*m^2) for alpha_i ; eq. 16 (chosen here by the same scan)
     m: 1                             # - ; as arm
     v_hat0_a_s_t: 0.01568            # A*s/T ; prior 1/theta = 1.2*98*0.08/600 (see header)
     alpha0: [0.0, 146.2]             # T/s per T^i ; prior 0.0216/(mu0*117.6) (see header)

@@ -9,6 +9,8 @@
 # (joint1_pos, joint1_neg, joint2, bench); the others once per draw, for the arm and the bench.
 scenarios: [2dof_sine_1hz, 2dof_sine_5hz, 1dof_multisine]   # - ; the paper's three (Figs. 6-8)
 duration_s: null                 # s ; null: each scenario's own duration (a shorter one for quick studies)
+steady_state: null               # null, or {duration_s: s, from_s: s}: the runs that long, each scenario also scored from from_s on (NAME@steady; chosen here: 180 and 60 s, docs/steady_state.md); the PID is tuned on the short runs
+adaptive_sigma_per_s: null       # 1/s ; null: controller.yaml's robust.sigma_per_s (0: the paper's law); > 0: the adaptive loop with that sigma-modification
 tuning:                          # the package's tuner (experiments/tuning.py) on each draw's plant
   batch: 24                      # - ; gain sets simulated at once per round (the batched lanes)
   rounds: 2                      # - ; refinement rounds after the first sample

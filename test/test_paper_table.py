@@ -3,7 +3,9 @@ calibration residuals are recomputed and compared with what docs/results.md prin
 README's calibrated table with docs/results.md's rows, to the printed precision (+-1 in the last
 digit: numba compiles for the host's CPU). The tables are read by structure (test/_markdown.py).
 The ranking the paper claims is asserted where it must hold (after calibration: adaptive/PID
-<= 0.85 on both arm scenarios, within 1.5x of the PID on the bench at 1 kHz)."""
+<= 0.85 on both arm scenarios, within 1.5x of the PID on the bench at 1 kHz). The table at steady
+state (its scenarios run 180 s, scored from 60 s on, beside each scenario's own window) is pinned
+the same way."""
 from __future__ import annotations
 
 import json
@@ -21,13 +23,15 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS, README = ROOT / 'docs' / 'results.md', ROOT / 'README.md'
 PAPER_HEADER = ['scenario', 'calibrated', 'adaptive RMSE (bias / dynamic)',
                 'PID RMSE (bias / dynamic)', 'adaptive / PID']
+STEADY_HEADER = ['scenario', 'window', 'adaptive RMSE (bias / dynamic)',
+                 'PID RMSE (bias / dynamic)', 'adaptive / PID']
 
 
 @pytest.fixture(scope='module')
 def table(tmp_path_factory):
     out = tmp_path_factory.mktemp('paper_table')
-    assert experiment.main(['--offline', '--paper-table', '--out', str(out / 'plots'),
-                            '--json', str(out / 't.json')]) == 0
+    assert experiment.main(['--offline', '--paper-table', '--steady-state', '--out',
+                            str(out / 'plots'), '--json', str(out / 't.json')]) == 0
     return json.loads((out / 't.json').read_text())
 
 
@@ -44,7 +48,19 @@ def paper_rows(path: Path) -> dict:
     return rows
 
 
-@pytest.mark.long          # the whole paper table with its calibrations: 34-57 s
+def _values(a: dict, p: dict) -> tuple:
+    return (a['rmse_nm'], a['bias_nm'], a['dynamic_rms_nm'], p['rmse_nm'], p['bias_nm'],
+            p['dynamic_rms_nm'], a['rmse_nm'] / p['rmse_nm'])
+
+
+def _matches(printed: tuple, values: tuple, what) -> None:
+    for text, v in zip(printed, values):
+        # to the printed digits, +-1 in the last one (numba compiles for the host's CPU)
+        unit = 10.0 ** -len(text.split('.')[1])
+        assert abs(v - float(text)) <= 1.5 * unit, (what, text, v)
+
+
+@pytest.mark.long          # the whole paper table with its calibrations, at steady state: ~75 s
 def test_the_ranking_holds_after_calibration(table):
     r = table['ratio_adaptive_over_pid_calibrated']
     assert r['2dof_sine_1hz'] <= 0.85 and r['2dof_sine_5hz'] <= 0.85, r
@@ -53,7 +69,7 @@ def test_the_ranking_holds_after_calibration(table):
         assert s['adaptive_calibrated']['rmse_nm'] < 0.5 * s['adaptive']['rmse_nm'], name
 
 
-@pytest.mark.long          # the whole paper table with its calibrations: 34-57 s
+@pytest.mark.long          # the whole paper table with its calibrations, at steady state: ~75 s
 def test_printed_paper_table_matches_to_its_digits(table):
     rows = paper_rows(RESULTS)
     assert len(rows) == 2 * len(table['scenarios']), sorted(rows)
@@ -61,12 +77,30 @@ def test_printed_paper_table_matches_to_its_digits(table):
         s = table['scenarios'][name]
         a, p = (s['adaptive' + ('_calibrated' if cal else '')],
                 s['pid' + ('_calibrated' if cal else '')])
-        values = (a['rmse_nm'], a['bias_nm'], a['dynamic_rms_nm'], p['rmse_nm'], p['bias_nm'],
-                  p['dynamic_rms_nm'], a['rmse_nm'] / p['rmse_nm'])
-        for text, v in zip(printed, values):
-            # to the printed digits, +-1 in the last one (numba compiles for the host's CPU)
-            unit = 10.0 ** -len(text.split('.')[1])
-            assert abs(v - float(text)) <= 1.5 * unit, (name, cal, text, v)
+        _matches(printed, _values(a, p), (name, cal))
+
+
+@pytest.mark.long          # the whole paper table with its calibrations, at steady state: ~75 s
+def test_printed_steady_state_table_matches_to_its_digits(table):
+    """docs/results.md's table at steady state: each scenario's own window (the calibrated row
+    of the table above) and 60-180 s of a 180 s run, to its digits."""
+    st = table['steady_state']
+    assert st['duration_s'] == 180.0 and st['from_s'] == 60.0, st
+    rows = {}
+    for r in md_table(RESULTS.read_text(), STEADY_HEADER):
+        printed = tuple(numbers(r['adaptive RMSE (bias / dynamic)'])
+                        + numbers(r['PID RMSE (bias / dynamic)']) + numbers(r['adaptive / PID']))
+        assert len(printed) == 7, r
+        rows[(r['scenario'].split('`')[1], r['window'])] = printed
+    assert sorted(rows) == sorted((n, w) for n in table['scenarios']
+                                  for w in ('own run', '60-180 s')), sorted(rows)
+    for (name, window), printed in rows.items():
+        s = table['scenarios'][name]
+        suffix = '_calibrated' if window == 'own run' else '_steady'
+        _matches(printed, _values(s['adaptive' + suffix], s['pid' + suffix]), (name, window))
+        if window == '60-180 s':
+            assert s['adaptive_steady']['settle_s'] == 60.0
+            assert s['adaptive_steady']['duration_s'] == 180.0
 
 
 def test_readme_table_is_the_calibrated_rows_of_the_results():

@@ -70,8 +70,8 @@ class RobustParams:
 class AdaptiveParams:
     """Gains and choices of the adaptive controller (config/controller.yaml, section adaptive)."""
     a_per_s: float                        # eq. 12 error gain a (1/s)
-    nu: float                             # eq. 15 gain (A*s/T per (N*m)^2/s)
-    kappa: float                          # eq. 16 gain (T/s^2 per (N*m)^2/T ... see config)
+    nu: float                             # eq. 15 gain, A*s/(T*N^2*m^2)
+    kappa: float                          # eq. 16 gain, T^(2-2i)/(s^2*N^2*m^2) on alpha_i
     m: int                                # eq. 10/11 polynomial degree
     v_hat0: float                         # initial 1/theta_hat (A*s/T)
     alpha0: tuple                         # initial alpha_hat_0..m (T/s / T^i)

@@ -23,6 +23,7 @@ loops on its result from the next sample, which is the experiment's t = 0.
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
@@ -74,13 +75,39 @@ class RunResult:
         return rmse(self.t_s, np.broadcast_to(self.desired_nm, self.true_nm.shape),
                     self.true_nm, self.scenario.settle_s)
 
-    def summary(self, lane: int = 0) -> dict:
-        """One lane's result, the JSON object of summary.json (RMSE, its parts, flags)."""
+    def until(self, t_s: float) -> RunResult:
+        """The run's first part, the samples before ``t_s`` (what a run that long would have
+        logged: the loop is causal and its noise drawn per sample), for its summary; the
+        supervisor's trips stay the whole run's (a trip after ``t_s`` counts)."""
+        k = int(np.searchsorted(self.t_s, t_s - 1e-9 * self.scenario.dt_s))
+
+        def cut(a, axis):
+            if a is None:
+                return None
+            return a[:k] if axis == 0 or a.ndim == 1 else a[:, :k]
+        info = {key: v for key, v in self.info.items()
+                if key not in ('max_abs_current_a_all', 'saturated_fraction_all')}
+        info['duration_s'] = float(t_s)
+        return dataclasses.replace(
+            self, t_s=self.t_s[:k], desired_nm=cut(self.desired_nm, 1),
+            desired_filtered_nm=cut(self.desired_filtered_nm, 1),
+            measured_nm=cut(self.measured_nm, 1), true_nm=cut(self.true_nm, 1),
+            current_a=cut(self.current_a, 1), saturated=cut(self.saturated, 1),
+            clutch_desired_nm=cut(self.clutch_desired_nm, 1),
+            clutch_true_nm=cut(self.clutch_true_nm, 1), estimate_nm=cut(self.estimate_nm, 1),
+            joint_position_rad=cut(self.joint_position_rad, 1), info=info)
+
+    def summary(self, lane: int = 0, from_s: float | None = None) -> dict:
+        """One lane's result, the JSON object of summary.json (RMSE, its parts, flags), scored
+        after the scenario's settle window (``from_s``: from this time on instead)."""
         sc = self.scenario
+        if from_s is not None:
+            sc = dataclasses.replace(sc, settle_s=float(from_s))
         amp = sc.amplitude_nm
-        r = float(self.rmse_nm()[lane])
-        rt = float(self.rmse_true_nm()[lane])
         win = settle_mask(self.t_s, sc.settle_s)
+        des = np.broadcast_to(self.desired_nm, self.measured_nm.shape)
+        r = float(rmse(self.t_s, des, self.measured_nm, sc.settle_s)[lane])
+        rt = float(rmse(self.t_s, des, self.true_nm, sc.settle_s)[lane])
         err = (self.measured_nm[lane] - np.broadcast_to(
             self.desired_nm, self.measured_nm.shape)[lane])[win]
         low, high = band_rms(self.t_s[win], err, TRACKING_BAND_HZ)
@@ -450,14 +477,18 @@ def run_closed_loop(scenario: Scenario | str, controller: str = 'adaptive', *, n
 def run_deployed(scenario: str, controller: str, deployment: str = 'paper', *, seed: int = 0,
                  duration_s=None, pid_gains_path=None, n: int = 1, calibration=None,
                  calibrate_first: dict | None = None, plant_params=None,
-                 pid_gains: PidGains | None = None) -> RunResult:
+                 pid_gains: PidGains | None = None,
+                 sigma_per_s: float | None = None) -> RunResult:
     """run_closed_loop in a deployment's loop (experiments/deployment.py: the paper's platform
     or the ROS deployment's twin), with the controllers calibrated if ``calibration``
     (control.calibration.Calibration) is given; ``plant_params`` (default the shipped plant),
-    ``pid_gains`` (default pid_gains.yaml's entry)."""
+    ``pid_gains`` (default pid_gains.yaml's entry); ``sigma_per_s`` (1/s) overrides the adaptive
+    law's sigma-modification (controller.yaml robust.sigma_per_s; None: the config's)."""
     sc = dep.scenario_for(get_scenario(scenario), deployment)
     cp = dep.controller_params_for(load_controller_params(
         plant=sc.plant, section=sc.controller_section or None), deployment)
+    if sigma_per_s is not None:
+        cp = with_sigma(cp, sigma_per_s)
     gains = (pid_gains or load_pid_gains(dep.pid_key(scenario, deployment), pid_gains_path)
              if controller == 'pid' else None)
     res = run_closed_loop(sc, controller, n=n, seed=seed, duration_s=duration_s,
@@ -465,3 +496,17 @@ def run_deployed(scenario: str, controller: str, deployment: str = 'paper', *, s
                           calibrate_first=calibrate_first, plant_params=plant_params)
     res.info['deployment'] = deployment
     return res
+
+
+def with_sigma(cp, sigma_per_s: float):
+    """ControllerParams ``cp`` with the adaptive law's sigma-modification at ``sigma_per_s``
+    (1/s, >= 0; 0 = off). It acts in the robust modification of control/adaptive.py, which must
+    be enabled (controller.yaml robust.enabled)."""
+    sigma = float(sigma_per_s)
+    if not (np.isfinite(sigma) and sigma >= 0):
+        raise ValueError(f'sigma_per_s: must be finite and >= 0 (1/s), got {sigma_per_s}')
+    r = cp.adaptive.robust
+    if sigma > 0 and not r.enabled:
+        raise ValueError('sigma_per_s: the robust modification is off (controller.yaml '
+                         'robust.enabled: false); the sigma-modification is part of it')
+    return replace(cp, adaptive=replace(cp.adaptive, robust=replace(r, sigma_per_s=sigma)))

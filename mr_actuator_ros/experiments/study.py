@@ -12,10 +12,17 @@ draw (model/plant.py), and a draw's lanes compute what they would alone.
 
 The summary: P(adaptive RMSE < PID RMSE) per scenario with a Wilson 95 % interval, the ratio's
 quantiles and histogram, and the Spearman rank correlation of the ratio with each drawn value.
+
+At steady state (study.yaml ``steady_state``): the runs last ``steady_state.duration_s`` and each
+scenario has two rows, its own window (the first ``duration_s`` of the same runs, the short
+study's figures) and ``NAME@steady``, scored from ``steady_state.from_s`` on; the PID is tuned
+on the short runs (it does not adapt). ``adaptive_sigma_per_s`` runs the adaptive loop with the
+sigma-modification of control/adaptive.py (null: controller.yaml's, 0 = the paper's law).
 """
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import time
 
@@ -23,13 +30,13 @@ import numpy as np
 
 from ..analysis.paper_comparison import PAPER_RMSE_NM, scenario_frequency_hz
 from ..config import ConfigError, Section, config_path, load_section
-from ..control import PidGains, load_pid_gains
+from ..control import PidGains, load_controller_params, load_pid_gains
 from ..model import load_plant_params
 from ..model.clutch import CLUTCHES
 from ..model.profiles import with_load_cell_noise_floor, with_mount
 from ..scenarios import get_scenario, load_scenarios
 from .calibrate import calibrate_many
-from .offline import run_closed_loop
+from .offline import run_closed_loop, with_sigma
 from .tuning import tune_pid_many
 
 CLUTCH_NAMES = (*CLUTCHES, 'bench')
@@ -49,7 +56,9 @@ PHYSICAL = {
 }
 NONNEG = ('hall_noise_std_t', 'noise_floor_nm')     # these may reach their lower bound 0
 DISTS = ('uniform', 'loguniform', 'fixed')
-TOP_KEYS = ('scenarios', 'duration_s', 'tuning', 'values')
+TOP_KEYS = ('scenarios', 'duration_s', 'steady_state', 'adaptive_sigma_per_s', 'tuning',
+            'values')
+STEADY = '@steady'          # suffix of a scenario's steady-state row
 
 
 @dataclasses.dataclass(frozen=True)
@@ -62,6 +71,13 @@ class StudySpec:
     tuning_rounds: int
     values: dict          # name -> (dist, low, high); fixed: low == high
     source: str = ''
+    steady_state: tuple | None = None        # (duration_s, from_s) of the long runs, s
+    adaptive_sigma_per_s: float | None = None  # 1/s ; None: controller.yaml's
+
+    def row_names(self) -> list:
+        """The summary's rows: each scenario, and at steady state its NAME@steady."""
+        return [n + suffix for n in self.scenarios
+                for suffix in (('', STEADY) if self.steady_state else ('',))]
 
 
 def _value(sec: Section, name: str):
@@ -125,8 +141,20 @@ def load_study_spec(path=None) -> StudySpec:
     missing = set(PHYSICAL) - set(vals.keys())
     if missing:
         raise vals.error(sorted(missing)[0], 'missing key')
+    steady = None
+    if top.raw('steady_state', None) is not None:
+        st = top.section('steady_state')
+        unknown = set(st.keys()) - {'duration_s', 'from_s'}
+        if unknown:
+            raise st.error(sorted(unknown)[0], 'unknown key (known: duration_s, from_s)')
+        own = max(dur or known[s].duration_s for s in scen)
+        frm = st.number('from_s', gt=max(known[s].settle_s for s in scen))
+        steady = (st.number('duration_s', gt=max(frm, own)), frm)
+    sigma = top.raw('adaptive_sigma_per_s', None)
+    if sigma is not None:
+        sigma = top.number('adaptive_sigma_per_s', ge=0.0)
     return StudySpec(tuple(scen), dur, tu.integer('batch', ge=4), tu.integer('rounds', ge=1),
-                     {name: _value(vals, name) for name in PHYSICAL}, str(path))
+                     {name: _value(vals, name) for name in PHYSICAL}, str(path), steady, sigma)
 
 
 def draw_values(spec: StudySpec, seed: int, i: int) -> dict:
@@ -215,23 +243,35 @@ def run_chunk(spec: StudySpec, seed: int, draws, pp0=None) -> list:
     for name in spec.scenarios:
         sc = get_scenario(name)
         dur = spec.duration_s or sc.duration_s
+        run_dur = spec.steady_state[0] if spec.steady_state else dur
         # from the shipped gains (tuned on the default plant with a larger budget), kept unless
         # a set beats them on this draw's plant
         tuned = tune_pid_many(sc, pps, cal[sc.plant], seeds=seeds, sim_seeds=seeds,
                               batch=spec.tuning_batch, rounds=spec.tuning_rounds,
                               duration_s=dur, log=lambda *_: None, start=load_pid_gains(name))
-        run = {'seed': seeds, 'plant_params': pps, 'duration_s': dur,     # lane groups
+        run = {'seed': seeds, 'plant_params': pps, 'duration_s': run_dur,     # lane groups
                'calibration': cal[sc.plant], 'record_params': False}
-        ra = run_closed_loop(sc, 'adaptive', **run)
+        cp = None
+        if spec.adaptive_sigma_per_s is not None:
+            cp = with_sigma(load_controller_params(plant=sc.plant,
+                                                   section=sc.controller_section or None),
+                            spec.adaptive_sigma_per_s)
+        ra = run_closed_loop(sc, 'adaptive', controller_params=cp, **run)
         best = [t.best for t in tuned]
         gains = PidGains(*(np.array([getattr(b, k) for b in best]) for k in
                            ('kp_a_per_nm', 'ki_a_per_nm_s', 'kd_a_s_per_nm')))
         rp = run_closed_loop(sc, 'pid', pid_gains=gains, **run)
         for g in range(G):
-            sa, sp = ra.summary(lane=g), rp.summary(lane=g)
+            arm_s[g] += (dur * (tuned[g].evaluated + 2) if run_dur == dur
+                         else dur * tuned[g].evaluated + 2 * run_dur)
+        windows = [(name, ra, rp, None)]
+        if spec.steady_state:
+            windows = [(name, ra.until(dur), rp.until(dur), None),
+                       (name + STEADY, ra, rp, spec.steady_state[1])]
+        for g, (row, ra_w, rp_w, from_s) in itertools.product(range(G), windows):
+            sa, sp = ra_w.summary(lane=g, from_s=from_s), rp_w.summary(lane=g, from_s=from_s)
             a, p = sa['rmse_nm'], sp['rmse_nm']
-            arm_s[g] += dur * (tuned[g].evaluated + 2)
-            rows[g][name] = {
+            rows[g][row] = {
                 'adaptive_rmse_nm': _finite(a), 'pid_rmse_nm': _finite(p),
                 # None: a loop that diverged (NaN / inf RMSE), or a PID at 0
                 'ratio': _finite(a / p) if p > 0 else None,
@@ -309,12 +349,12 @@ def flat_values(values: dict) -> dict:
 
 
 def summarize(draws: list, spec: StudySpec) -> dict:
-    """Per scenario: P(adaptive < PID) and its interval, the ratio's distribution, and the
-    values ranked by |Spearman rho| with the ratio (the values that vary, and of the clutches the
-    scenario's plant has)."""
+    """Per scenario (and at steady state per NAME@steady): P(adaptive < PID) and its interval,
+    the ratio's distribution, and the values ranked by |Spearman rho| with the ratio (the values
+    that vary, and of the clutches the scenario's plant has)."""
     draws = sorted(draws, key=lambda d: d['draw'])
     out = {}
-    for name in spec.scenarios:
+    for name in spec.row_names():
         rows = [d['scenarios'][name] for d in draws]
         wins = int(sum(adaptive_better(r) for r in rows))
         n = len(rows)
@@ -323,7 +363,8 @@ def summarize(draws: list, spec: StudySpec) -> dict:
         draws_ok = [draws[i] for i in ok]
         flat = [flat_values(d['values']) for d in draws_ok]
         rho = {}
-        own = ('bench',) if get_scenario(name).plant == 'bench' else CLUTCHES
+        own = ('bench',) if get_scenario(name.removesuffix(STEADY)).plant == 'bench' \
+            else CLUTCHES
         for key in [k for k in (flat[0] if flat else {})
                     if '[' not in k or k[k.index('[') + 1:-1] in own]:
             r = spearman([f[key] for f in flat], ratio)
@@ -350,6 +391,9 @@ def summarize(draws: list, spec: StudySpec) -> dict:
 
 def spec_json(spec: StudySpec) -> dict:
     return {'scenarios': list(spec.scenarios), 'duration_s': spec.duration_s,
+            'steady_state': None if spec.steady_state is None else
+            dict(zip(('duration_s', 'from_s'), spec.steady_state)),
+            'adaptive_sigma_per_s': spec.adaptive_sigma_per_s,
             'tuning': {'batch': spec.tuning_batch, 'rounds': spec.tuning_rounds},
             'values': {k: {'dist': d, 'low': lo, 'high': hi}
                        for k, (d, lo, hi) in spec.values.items()},
@@ -374,7 +418,8 @@ def study_figure(path, result: dict):
         ax.hist(ratio, bins=np.geomspace(lo_r, hi_r, nb + 1), color='tab:blue', alpha=0.8)
         ax.set_xscale('log')
         ax.axvline(1.0, color='0.3', lw=0.8)
-        f = scenario_frequency_hz(name) if get_scenario(name).plant == 'arm' else None
+        base = name.removesuffix(STEADY)
+        f = scenario_frequency_hz(base) if get_scenario(base).plant == 'arm' else None
         paper = PAPER_RMSE_NM.get(float(f)) if f is not None else None
         if paper:
             r = paper['adaptive'] / paper['pid']

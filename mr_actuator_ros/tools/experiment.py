@@ -5,6 +5,7 @@
                       [--calibration FILE]
     mr_arm experiment --offline --paper-table [--out DIR] [--json PATH] [--seed N]
                       [--plant-profile {default,paper_rig}]
+                      [--steady-state [--steady-duration 180] [--steady-from 60]]
     mr_arm experiment --offline --sensitivity [--scenario NAME ...] [--draws 3] [--out DIR]
                       (writes DIR/sensitivity.json and DIR/sensitivity.png)
 
@@ -16,6 +17,11 @@
 Hall zeros; without it they run on the datasheet curve and the raw Hall readings. The
 --paper-table makes its own calibrations (seeded) and shows both; --plant-profile runs it on a
 profile of config/plant_profiles.yaml, with the PID re-tuned on that plant.
+
+--steady-state adds the calibrated rows at steady state: each scenario run --steady-duration s,
+scored from --steady-from s on (the adapted parameters have settled by then). Offline,
+--sigma-per-s S runs the adaptive law with the sigma-modification at S 1/s (controller.yaml
+robust.sigma_per_s; 0, the default, is off).
 
 --offline runs the closed loop of plant and controller in this process (no ROS), deterministic
 for a seed. Without --offline the scenario runs over ROS, the installed executables as processes:
@@ -43,6 +49,10 @@ PAPER = {'2dof_sine_1hz': {'adaptive': 0.2243, 'pid': 0.2776},
          '1dof_multisine': {'adaptive': None, 'pid': None},   # Fig. 6: no RMSE given
          '1dof_multisine_250hz': {'adaptive': None, 'pid': None}}
 TABLE_SCENARIOS = ('2dof_sine_1hz', '2dof_sine_5hz', '1dof_multisine', '1dof_multisine_250hz')
+# --paper-table --steady-state: the run's length and the start of its scored window, s (chosen
+# here: the adapted parameters' window means settle within 60-170 s, docs/steady_state.md)
+STEADY_DURATION_S = 180.0
+STEADY_FROM_S = 60.0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -95,6 +105,17 @@ def build_parser() -> argparse.ArgumentParser:
                    help='--paper-table: a profile of config/plant_profiles.yaml (paper_rig: the '
                         'load-cell noise floor inferred from the paper\'s table); other than '
                         'default, the PID is re-tuned on that plant, calibrated')
+    p.add_argument('--steady-state', action='store_true',
+                   help='--paper-table: also the calibrated rows at steady state, each scenario '
+                        'run --steady-duration s and scored from --steady-from s on')
+    p.add_argument('--steady-duration', type=float, default=STEADY_DURATION_S,
+                   help='--steady-state: run length (s)')
+    p.add_argument('--steady-from', type=float, default=STEADY_FROM_S,
+                   help='--steady-state: start of the scored window (s)')
+    p.add_argument('--sigma-per-s', type=float, default=None,
+                   help='offline: the adaptive law\'s sigma-modification (controller.yaml '
+                        'robust.sigma_per_s, 1/s; leakage of v_hat and alpha_hat toward their '
+                        'priors); default: the config\'s (0, the paper\'s eq. 15-16)')
     p.add_argument('--draws', type=int, default=3,
                    help='--sensitivity: random sign draws of the clutches\' errors per point')
     return p
@@ -142,6 +163,12 @@ def run_offline(args) -> int:
                              '--sensitivity (it runs uncalibrated curves)')
         if args.plant_profile != 'default' and not args.paper_table:
             raise ValueError('--plant-profile: with --paper-table only')
+        if args.steady_state and not args.paper_table:
+            raise ValueError('--steady-state: with --paper-table only')
+        if args.steady_state and not (args.steady_duration > args.steady_from > 0):
+            raise ValueError('--steady-duration must exceed --steady-from > 0')
+        if args.sigma_per_s is not None and args.sensitivity:
+            raise ValueError('--sigma-per-s: not with --sensitivity')
         if args.paper_table:
             return _paper_table(args)
         if args.sensitivity:
@@ -152,7 +179,8 @@ def run_offline(args) -> int:
             return 2
         res = run_deployed(args.scenario, args.controller, args.deployment or 'paper',
                            seed=args.seed, duration_s=args.duration, pid_gains_path=args.pid_gains,
-                           calibration=_calibration(args.calibration, args.scenario))
+                           calibration=_calibration(args.calibration, args.scenario),
+                           sigma_per_s=args.sigma_per_s)
     except (ConfigError, ValueError) as exc:
         print(f'mr_arm experiment: {exc}', file=sys.stderr)
         return 2
@@ -247,13 +275,20 @@ def _paper_table(args) -> int:
             gains = t.best
             retuned[name] = dataclasses.asdict(t.best) | {'rmse_nm': t.best_rmse_nm}
         per, per_cal = {}, {}
+        sigma = args.sigma_per_s
         for ctl in ('adaptive', 'pid'):
             per[ctl] = run_deployed(name, ctl, deployment, seed=args.seed, plant_params=pp,
-                                    pid_gains=gains)
+                                    pid_gains=gains, sigma_per_s=sigma)
             per_cal[ctl] = run_deployed(name, ctl, deployment, seed=args.seed, calibration=cal,
-                                        plant_params=pp, pid_gains=gains)
+                                        plant_params=pp, pid_gains=gains, sigma_per_s=sigma)
         results[name] = {c: r.summary() for c, r in per.items()}
         results[name].update({f'{c}_calibrated': r.summary() for c, r in per_cal.items()})
+        if args.steady_state:
+            for ctl in ('adaptive', 'pid'):
+                r = run_deployed(name, ctl, deployment, seed=args.seed, calibration=cal,
+                                 plant_params=pp, pid_gains=gains, sigma_per_s=sigma,
+                                 duration_s=args.steady_duration)
+                results[name][f'{ctl}_steady'] = r.summary(from_s=args.steady_from)
         # the calibration's residual at the scenario's operating point: each clutch's mean
         # desired torque over the RMSE window
         clutches = pp.arm.clutches if sc.plant == 'arm' else [pp.bench.clutch]
@@ -282,6 +317,14 @@ def _paper_table(args) -> int:
                   f'{a["dynamic_rms_nm"]:7.3f} {p["rmse_nm"]:8.4f} {p["bias_nm"]:+7.3f} '
                   f'{p["dynamic_rms_nm"]:7.3f} {a["rmse_nm"] / p["rmse_nm"]:6.2f} | '
                   f'{_fmt(pa):>9} {_fmt(ppid):>9} {_fmt(pr, ".2f"):>6}')
+    if args.steady_state:
+        print(f'at steady state (calibrated; {args.steady_duration:g} s runs, RMSE from '
+              f'{args.steady_from:g} s on)')
+        for name, r, _ in rows:
+            a, p = r['adaptive_steady'], r['pid_steady']
+            print(f'{name:<22} {"steady":<6} {a["rmse_nm"]:9.4f} {a["bias_nm"]:+7.3f} '
+                  f'{a["dynamic_rms_nm"]:7.3f} {p["rmse_nm"]:8.4f} {p["bias_nm"]:+7.3f} '
+                  f'{p["dynamic_rms_nm"]:7.3f} {a["rmse_nm"] / p["rmse_nm"]:6.2f}')
     print('calibration residual at the operating point (controller curve - true fluid, N*m, '
           'at each clutch\'s mean desired torque): ' + '; '.join(
               f'{name}: ' + ', '.join(
@@ -303,7 +346,14 @@ def _paper_table(args) -> int:
           + ('; PID re-tuned on it (calibrated): ' + '; '.join(
               f'{n} kp={g["kp_a_per_nm"]:.3g} ki={g["ki_a_per_nm_s"]:.3g} '
               f'kd={g["kd_a_s_per_nm"]:.3g}' for n, g in retuned.items()) if retuned else ''))
+    if args.steady_state:
+        steady = {'duration_s': args.steady_duration, 'from_s': args.steady_from,
+                  'ratio_adaptive_over_pid': {
+                      n: r['adaptive_steady']['rmse_nm'] / r['pid_steady']['rmse_nm']
+                      for n, r, _ in rows}}
     summary = {'scenarios': results, 'wall_s': wall, 'load_cell_modes': modes,
+               'sigma_per_s': args.sigma_per_s,
+               'steady_state': steady if args.steady_state else None,
                'plant_profile': profile, 'pid_retuned': retuned,
                'ratio_adaptive_over_pid': {n: r['adaptive']['rmse_nm'] / r['pid']['rmse_nm']
                                            for n, r, _ in rows},
@@ -339,6 +389,10 @@ def run_ros(args) -> int:
     if not args.scenario or not args.out:
         print('mr_arm experiment: over ROS needs --scenario NAME and --out DIR '
               '(or --offline for the in-process run)', file=sys.stderr)
+        return 2
+    if args.sigma_per_s is not None or args.steady_state:
+        print('mr_arm experiment: --sigma-per-s and --steady-state are for --offline (over ROS '
+              'the controller reads controller.yaml)', file=sys.stderr)
         return 2
     if args.deployment is not None:
         print('mr_arm experiment: --deployment is for --offline (over ROS: --timing lockstep '
