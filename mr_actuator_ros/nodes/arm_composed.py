@@ -7,9 +7,8 @@ Each node keeps its name, namespace, parameters, topics, services, action and /d
 controller, and the controller its command back, by a call (nodes.common.StepLink, as a
 simulator calls its controller in its step): neither subscribes to the other's topic, so a third
 publisher on mr_arm/sensors or the combined mr_arm/current_command is not heard (the per-clutch
-Float64 commands are). In realtime one timer, arm_sim's, runs the step and then the controller's
-sample (when their rates agree), as ros2_control's loop runs read, update and write.
-docs/interfaces.md has the figures.
+Float64 commands are). In realtime each node keeps its own timer. docs/interfaces.md has the
+figures.
 
 Parameters: a params file's node sections, as for separate nodes; a bare ``-p name:=value``
 reaches both nodes, so a name both declare (``mode``, ``plant_config``, ``max_catch_up_steps``)

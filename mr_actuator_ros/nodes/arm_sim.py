@@ -72,9 +72,7 @@ class ArmSim(Node):
     def __init__(self, link: StepLink | None = None, **node_options):
         """``node_options``: rclpy Node keywords (arm_composed sets its clock). ``link``
         (arm_composed): the step's samples go to the controller, and its commands come back, by
-        a call (nodes.common.StepLink) rather than a subscription; in realtime this node's timer
-        then runs the controller's sample right after the step (one loop, as ros2_control's
-        read, update, write)."""
+        a call (nodes.common.StepLink) rather than a subscription."""
         super().__init__('arm_sim', **node_options)
         p = declare_parameters(self, 'arm_sim', defaults=_plant_defaults,
                                validate=self._check_parameters, apply=self._apply_parameters)
@@ -115,7 +113,7 @@ class ArmSim(Node):
         self.inputs = RawInputs(self)
         self.cmd_reader = cdr.NamedReader()
         if self.link is not None:
-            self.link.node, self.link.step_s = self, self.dt_s
+            self.link.node = self
             self.link.to_simulator_cb = self.inputs.guard(interface.CURRENT_COMMAND,
                                                           self._commands_cb)
             self.cmd_subs = []
@@ -340,8 +338,6 @@ class ArmSim(Node):
             sensors = self._publish(stamp_ns)
             if link is not None:
                 link.to_controller(sensors)
-        if link is not None and link.controller_tick is not None:
-            link.controller_tick()
 
     # ------------------------------------------------------------------ publishing
     def _publish(self, stamp_ns: int) -> bytes:

@@ -352,8 +352,8 @@ class StepLink:
     (gz_ros2_control), instead of through a subscription of each. The messages still go out on
     their topics (for the recorder and any tool); only the two nodes' own subscriptions to each
     other's are not made, so a third publisher on mr_arm/sensors or mr_arm/current_command is
-    not heard by the composed pair. In realtime, arm_sim's timer also runs the controller's
-    sample right after its step (``controller_tick``, when their rates agree): one loop.
+    not heard by the composed pair. In realtime each node keeps its timer: the controller
+    samples on its own clock, as against hardware.
 
     Hand-overs run in order from one loop (a command that completes a step publishes the next
     step's samples: no recursion), ``max_run`` at a time before the executor gets its turn
@@ -361,8 +361,6 @@ class StepLink:
 
     def __init__(self, max_run: int = 100):
         self.to_controller_cb = self.to_simulator_cb = None     # the guarded callbacks
-        self.controller_tick = None        # realtime: the controller's sample, after each step
-        self.step_s = None                 # arm_sim's step, s
         self.node = None                   # whose executor resumes a long run
         self.max_run = max_run
         self._pending = collections.deque()

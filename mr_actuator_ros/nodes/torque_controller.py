@@ -75,9 +75,7 @@ class TorqueController(Node):
     def __init__(self, link: StepLink | None = None, **node_options):
         """``node_options``: rclpy Node keywords (arm_composed sets its clock). ``link``
         (arm_composed): the samples come from arm_sim, and the commands go back to it, by a call
-        (nodes.common.StepLink) rather than a subscription; in realtime at arm_sim's rate,
-        arm_sim's timer runs this node's sample (``link.controller_tick``) instead of a timer of
-        its own."""
+        (nodes.common.StepLink) rather than a subscription."""
         super().__init__('torque_controller', **node_options)
         self.link = link
         self.sim_time = bool(self.get_parameter('use_sim_time').value)
@@ -146,8 +144,6 @@ class TorqueController(Node):
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         if self.sim_time:
             self.create_timer(0.1, self._watchdog, clock=wall)
-        elif link is not None and abs(link.step_s - self.dt_s) < 1e-12:
-            link.controller_tick = self._tick
         else:
             self.create_timer(self.dt_s, self._tick)
         self.create_timer(1.0, self._diagnostics, clock=wall)
