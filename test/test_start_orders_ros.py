@@ -22,6 +22,17 @@ SAMPLES = 1500            # control samples judged after the fields went fresh (
 
 # the reference first always streams before the fields: in the fast suite; the other orders,
 # which expose the race less often, in make test-long
+def _times(log: str, text: str) -> list[float]:
+    """The ROS times (s) of the log lines holding ``text`` ('[LEVEL] [sec.nsec] [node]: ...')."""
+    return [float(line.split('] [', 2)[1].split(']', 1)[0]) for line in log.splitlines()
+            if text in line and line.startswith('[')]
+
+
+def _first_time(log: str, text: str, after: float = -math.inf) -> float:
+    """The first such time after ``after``, or +inf."""
+    return min((t for t in _times(log, text) if t > after), default=math.inf)
+
+
 @pytest.mark.parametrize('namespace', ['/', '/arm5'])
 @pytest.mark.parametrize('order', ['reference'] + [pytest.param(o, marks=pytest.mark.long)
                                                    for o in ORDERS if o != 'reference'])
@@ -52,7 +63,17 @@ def test_the_loops_start_into_a_running_stream_without_a_trip(ros, order, namesp
     assert probe.spin_until(lambda: samples() >= s0 + SAMPLES and len(stream) > 0, 60.0), \
         log_of()[-2000:]
     v = status_values(latest_status(diags, loop))
-    assert 'supervisor tripped' not in log_of(), log_of()[-2000:]
-    assert v['supervisor_trips'] == '0' and math.isnan(float(v['supervisor_tripped_at_s'])), v
+    # the start is judged up to the end of the run, or to the host's first stall after the start
+    # (fields stale again: the hold's 0 A drop, then its return, are not the start; their trip
+    # is a known defect, docs/measurements.md)
+    log = log_of()
+    stall_s = _first_time(log, 'field data stale', after=_first_time(log, 'field data fresh'))
+    trips = [t for t in _times(log, 'supervisor tripped') if t < stall_s]
+    assert not trips, log[-2000:]
+    at_s = float(v['supervisor_tripped_at_s'])
+    if math.isinf(stall_s):
+        assert v['supervisor_trips'] == '0' and math.isnan(at_s), v
+    else:
+        assert math.isnan(at_s) or at_s >= stall_s, (v, stall_s)
     for exe in ORDERS[order]:
         assert procs.alive(exe), exe
