@@ -178,33 +178,13 @@ def _descriptor(d) -> ParameterDescriptor:
     return desc
 
 
-class Stop:
-    """SIGINT/SIGTERM's flag (``set()``, ``is_set()``), also a Future the executor can spin on:
-    ``spin_until_stopped`` stays in the executor's C++ loop instead of one Python
-    ``spin_once`` call per event (benchmarks/bench_lockstep.py has the difference)."""
-
-    def __init__(self):
-        from rclpy.task import Future
-        self._event = threading.Event()
-        self.future = Future()
-
-    def set(self) -> None:
-        self._event.set()
-        if not self.future.done():
-            self.future.set_result(True)
-
-    def is_set(self) -> bool:
-        return self._event.is_set()
+Stop = threading.Event             # SIGINT/SIGTERM's flag
 
 
 def spin_until_stopped(executor, stop: Stop) -> None:
-    """Spin until ``stop`` is set or the context shuts down. A signal's Python handler runs at the
-    next Python callback: every node has a 1 Hz wall timer at least, and the 0.1 s timer below
-    bounds the wait on an idle node."""
-    if isinstance(stop, Stop) and hasattr(executor, 'spin_until_future_complete'):
-        while not stop.is_set() and rclpy.ok():
-            executor.spin_until_future_complete(stop.future, timeout_sec=0.1)
-        return
+    """Spin until ``stop`` is set or the context shuts down: ``spin_once`` in a loop. (The
+    EventsExecutor's ``spin_until_future_complete`` on the stop's future costs less per event,
+    and was withdrawn after realtime start trips in CI: docs/measurements.md.)"""
     while not stop.is_set() and rclpy.ok():
         executor.spin_once(timeout_sec=0.1)
 
